@@ -1,0 +1,5 @@
+# control laws, interaction matrices and the spatial algebra they share: Eigen only
+add_library(servobench_controllers spatial.cc)
+add_library(servobench::controllers ALIAS servobench_controllers)
+target_include_directories(servobench_controllers PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(servobench_controllers PUBLIC Eigen3::Eigen)

@@ -1,0 +1,61 @@
+#include "controllers/spatial.h"
+
+#include <cmath>
+
+namespace servobench {
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& a) {
+  Eigen::Matrix3d S;
+  S << 0, -a.z(), a.y(),
+       a.z(), 0, -a.x(),
+       -a.y(), a.x(), 0;
+  return S;
+}
+
+Matrix6d TwistTransform(const Eigen::Isometry3d& X_AB) {
+  const Eigen::Matrix3d R = X_AB.linear();
+  Matrix6d M = Matrix6d::Zero();
+  M.topLeftCorner<3, 3>() = R;
+  M.topRightCorner<3, 3>() = Skew(X_AB.translation()) * R;
+  M.bottomRightCorner<3, 3>() = R;
+  return M;
+}
+
+Eigen::Vector3d RotationLog(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.axis() * aa.angle();
+}
+
+// V(ω) = I + (1 − cos θ)/θ² [ω]× + (θ − sin θ)/θ³ [ω]×², the left Jacobian of SO(3)
+static Eigen::Matrix3d LeftJacobian(const Eigen::Vector3d& w) {
+  const double theta = w.norm();
+  const Eigen::Matrix3d W = Skew(w);
+  if (theta < 1e-8) return Eigen::Matrix3d::Identity() + 0.5 * W + W * W / 6.0;
+  const double t2 = theta * theta;
+  return Eigen::Matrix3d::Identity() + (1 - std::cos(theta)) / t2 * W +
+         (theta - std::sin(theta)) / (t2 * theta) * W * W;
+}
+
+Vector6d SE3Log(const Eigen::Isometry3d& X) {
+  const Eigen::Vector3d w = RotationLog(X.linear());
+  Vector6d xi;
+  xi.head<3>() = LeftJacobian(w).inverse() * X.translation();
+  xi.tail<3>() = w;
+  return xi;
+}
+
+Eigen::Isometry3d SE3Exp(const Vector6d& xi) {
+  const Eigen::Vector3d w = xi.tail<3>();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  const double theta = w.norm();
+  if (theta > 0) X.linear() = Eigen::AngleAxisd(theta, w / theta).toRotationMatrix();
+  X.translation() = LeftJacobian(w) * xi.head<3>();
+  return X;
+}
+
+Vector6d BodyTwistBetween(const Eigen::Isometry3d& X_W0, const Eigen::Isometry3d& X_W1,
+                          double dt) {
+  return SE3Log(X_W0.inverse() * X_W1) / dt;
+}
+
+}  // namespace servobench
