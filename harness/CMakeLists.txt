@@ -1,0 +1,16 @@
+# the only library that talks to MuJoCo and EGL
+add_library(servobench_harness
+  arm.cc
+  camera.cc
+  head.cc
+  renderer.cc
+  scenes.cc
+  world.cc
+)
+add_library(servobench::harness ALIAS servobench_harness)
+target_include_directories(servobench_harness PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(servobench_harness
+  PRIVATE SERVOBENCH_MODELS_DIR="${SERVOBENCH_MODELS_DIR}")
+target_link_libraries(servobench_harness
+  PUBLIC servobench::controllers servobench::perception Eigen3::Eigen ${OpenCV_LIBS}
+  PRIVATE mujoco::mujoco OpenGL::EGL OpenGL::OpenGL)

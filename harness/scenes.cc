@@ -1,0 +1,46 @@
+#include "harness/scenes.h"
+
+#include <cstdlib>
+
+#include "harness/errors.h"
+
+namespace servobench {
+
+const std::vector<SceneInfo>& Scenes() {
+  static const RigInfo kEyeInHand{"eye_in_hand", "eye_in_hand_left", "eye_in_hand_right"};
+  static const RigInfo kHead{"head", "head_left", "head_right"};
+  static const std::vector<SceneInfo> kScenes = {
+      {"pliers", "scenes/pliers/scene.xml", "home", {kEyeInHand},
+       "orange pliers on a black floor below the eye-in-hand stereo rig (Cervera et al.)"},
+      {"peg_in_hole", "scenes/peg_in_hole/scene.xml", "home", {kHead},
+       "peg board, pegs, arm with gripper and the external stereo head (Pauli et al.)"},
+  };
+  return kScenes;
+}
+
+const SceneInfo& FindScene(const std::string& name) {
+  std::string known;
+  for (const SceneInfo& s : Scenes()) {
+    if (s.name == name) return s;
+    known += (known.empty() ? "" : ", ") + s.name;
+  }
+  throw UsageError("unknown scene '" + name + "' (known: " + known + ")");
+}
+
+const RigInfo& FindRig(const SceneInfo& scene, const std::string& rig) {
+  std::string known;
+  for (const RigInfo& r : scene.rigs) {
+    if (r.name == rig) return r;
+    known += (known.empty() ? "" : ", ") + r.name;
+  }
+  throw UsageError("scene '" + scene.name + "' has no rig '" + rig + "' (it has: " + known + ")");
+}
+
+std::string ModelsDir() {
+  const char* env = std::getenv("SERVOBENCH_MODELS");
+  return env && *env ? std::string(env) : std::string(SERVOBENCH_MODELS_DIR);
+}
+
+std::string ModelPath(const SceneInfo& scene) { return ModelsDir() + "/" + scene.model; }
+
+}  // namespace servobench

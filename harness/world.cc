@@ -1,0 +1,182 @@
+#include "harness/world.h"
+
+#include <mujoco/mujoco.h>
+
+#include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <mutex>
+
+#include "harness/errors.h"
+
+namespace servobench {
+namespace {
+
+// MuJoCo's default error handler exits the process; ours throws so that the command line
+// can report it as one line. Warnings are counted in mjData and read by World::Warnings().
+void ThrowingErrorHandler(const char* message) {
+  throw EnvironmentError(std::string("MuJoCo error: ") + message);
+}
+void QuietWarningHandler(const char*) {}
+
+void InstallHandlersOnce() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mju_user_error = ThrowingErrorHandler;
+    mju_user_warning = QuietWarningHandler;
+  });
+}
+
+constexpr const char* kWarningNames[mjNWARNING] = {
+    "inertia", "contact_full", "constraint_full", "visual_geom_full",
+    "bad_qpos", "bad_qvel", "bad_qacc", "bad_ctrl"};
+
+std::string OneLine(std::string s) {
+  for (char& c : s) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s;
+}
+
+}  // namespace
+
+std::unique_ptr<World> World::Load(const std::string& mjcf_path) {
+  InstallHandlersOnce();
+  if (!std::ifstream(mjcf_path).good()) {
+    throw EnvironmentError("cannot read model file '" + mjcf_path + "'");
+  }
+  char error[1024] = "";
+  mjModel* model = mj_loadXML(mjcf_path.c_str(), nullptr, error, sizeof(error));
+  if (!model) {
+    throw EnvironmentError("cannot load model '" + mjcf_path + "': " + OneLine(error));
+  }
+  std::unique_ptr<World> world(new World(mjcf_path, model));
+  world->load_warning_ = OneLine(error);
+  return world;
+}
+
+World::World(std::string path, mjModel* model) : path_(std::move(path)), model_(model) {
+  static std::atomic<long> next_serial{1};
+  serial_ = next_serial++;
+  data_ = mj_makeData(model_);
+  for (int j = 0; j < model_->njnt; ++j) {
+    const int type = model_->jnt_type[j];
+    if (type == mjJNT_HINGE || type == mjJNT_SLIDE) {
+      compensated_dofs_.push_back(model_->jnt_dofadr[j]);
+    }
+  }
+  mj_forward(model_, data_);
+}
+
+World::~World() {
+  mj_deleteData(data_);
+  mj_deleteModel(model_);
+}
+
+int World::IdOrThrow(int type, const std::string& name, const char* what) const {
+  const int id = mj_name2id(model_, type, name.c_str());
+  if (id >= 0) return id;
+  int count = 0;
+  switch (type) {
+    case mjOBJ_JOINT: count = model_->njnt; break;
+    case mjOBJ_SITE: count = model_->nsite; break;
+    case mjOBJ_CAMERA: count = model_->ncam; break;
+    case mjOBJ_BODY: count = model_->nbody; break;
+    case mjOBJ_ACTUATOR: count = model_->nu; break;
+  }
+  std::string known;
+  for (int i = 0; i < count; ++i) {
+    const char* n = mj_id2name(model_, type, i);
+    if (n && *n) known += (known.empty() ? "" : ", ") + std::string(n);
+  }
+  throw UsageError("unknown " + std::string(what) + " '" + name + "' in model '" + path_ +
+                   "' (known: " + known + ")");
+}
+
+int World::JointId(const std::string& name) const {
+  return IdOrThrow(mjOBJ_JOINT, name, "joint");
+}
+int World::SiteId(const std::string& name) const { return IdOrThrow(mjOBJ_SITE, name, "site"); }
+int World::CameraId(const std::string& name) const {
+  return IdOrThrow(mjOBJ_CAMERA, name, "camera");
+}
+int World::BodyId(const std::string& name) const { return IdOrThrow(mjOBJ_BODY, name, "body"); }
+int World::ActuatorId(const std::string& name) const {
+  return IdOrThrow(mjOBJ_ACTUATOR, name, "actuator");
+}
+bool World::HasCamera(const std::string& name) const {
+  return mj_name2id(model_, mjOBJ_CAMERA, name.c_str()) >= 0;
+}
+
+void World::ResetToKeyframe(const std::string& name) {
+  const int key = mj_name2id(model_, mjOBJ_KEY, name.c_str());
+  if (key < 0) throw UsageError("model '" + path_ + "' has no keyframe '" + name + "'");
+  mj_resetDataKeyframe(model_, data_, key);
+  mj_forward(model_, data_);
+}
+
+void World::SetJointPositions(const std::vector<std::string>& joints,
+                              const Eigen::VectorXd& q) {
+  if (static_cast<int>(joints.size()) != q.size()) {
+    throw std::invalid_argument("SetJointPositions: " + std::to_string(joints.size()) +
+                                " joints but " + std::to_string(q.size()) + " values");
+  }
+  for (size_t i = 0; i < joints.size(); ++i) {
+    const int j = JointId(joints[i]);
+    data_->qpos[model_->jnt_qposadr[j]] = q[static_cast<int>(i)];
+    data_->qvel[model_->jnt_dofadr[j]] = 0;
+  }
+  mj_forward(model_, data_);
+}
+
+void World::SetControl(const std::string& actuator, double value) {
+  data_->ctrl[ActuatorId(actuator)] = value;
+}
+
+void World::Step(int n) {
+  for (int i = 0; i < n; ++i) {
+    mj_step1(model_, data_);
+    for (int dof : compensated_dofs_) data_->qfrc_applied[dof] = data_->qfrc_bias[dof];
+    mj_step2(model_, data_);
+  }
+  mj_forward(model_, data_);
+}
+
+void World::Forward() { mj_forward(model_, data_); }
+
+double World::time() const { return data_->time; }
+double World::timestep() const { return model_->opt.timestep; }
+
+Eigen::Isometry3d World::SitePose(int site_id) const {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
+      data_->site_xmat + 9 * site_id);
+  X.translation() = Eigen::Map<const Eigen::Vector3d>(data_->site_xpos + 3 * site_id);
+  return X;
+}
+
+Eigen::Isometry3d World::BodyPose(int body_id) const {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
+      data_->xmat + 9 * body_id);
+  X.translation() = Eigen::Map<const Eigen::Vector3d>(data_->xpos + 3 * body_id);
+  return X;
+}
+
+double World::JointPosition(int joint_id) const {
+  return data_->qpos[model_->jnt_qposadr[joint_id]];
+}
+
+std::vector<std::string> World::Warnings() const {
+  std::vector<std::string> out;
+  for (int i = 0; i < mjNWARNING; ++i) {
+    if (data_->warning[i].number > 0) {
+      out.push_back(std::string(kWarningNames[i]) + " (" +
+                    std::to_string(data_->warning[i].number) + ")");
+    }
+  }
+  return out;
+}
+
+}  // namespace servobench

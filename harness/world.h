@@ -1,0 +1,84 @@
+#pragma once
+// A loaded MuJoCo model and its simulation state. The mjModel is fixed for the World's
+// lifetime apart from run-time camera settings (zoom); mjData is the episode state.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+struct mjModel_;
+struct mjData_;
+
+namespace servobench {
+
+class World {
+ public:
+  /// Loads an MJCF file. Throws EnvironmentError naming the file and carrying MuJoCo's
+  /// parser message when the file is missing or does not compile.
+  static std::unique_ptr<World> Load(const std::string& mjcf_path);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  const std::string& path() const { return path_; }
+  /// A number unique to this World within the process (renderers key GPU state on it).
+  long serial() const { return serial_; }
+  const mjModel_* model() const { return model_; }
+  mjModel_* mutable_model() { return model_; }
+  const mjData_* data() const { return data_; }
+  mjData_* mutable_data() { return data_; }
+
+  /// Resets the state to a named keyframe (qpos, qvel, ctrl, act) and runs mj_forward.
+  void ResetToKeyframe(const std::string& name);
+  /// Writes joint positions (hinge and slide joints only) by name, zeroes their
+  /// velocities and runs mj_forward.
+  void SetJointPositions(const std::vector<std::string>& joints, const Eigen::VectorXd& q);
+  /// Sets an actuator's control, by actuator name.
+  void SetControl(const std::string& actuator, double value);
+
+  /// Advances n physics steps with gravity compensation on every hinge and slide joint
+  /// (qfrc_applied = qfrc_bias between mj_step1 and mj_step2), then brings positions,
+  /// cameras and sites up to date (mj_forward) so they match the new state.
+  void Step(int n = 1);
+  /// Recomputes everything derived from the state (after editing it by hand).
+  void Forward();
+
+  double time() const;
+  double timestep() const;
+
+  /// Ids by name; throw UsageError listing what exists when the name is unknown.
+  int JointId(const std::string& name) const;
+  int SiteId(const std::string& name) const;
+  int CameraId(const std::string& name) const;
+  int BodyId(const std::string& name) const;
+  int ActuatorId(const std::string& name) const;
+  bool HasCamera(const std::string& name) const;
+
+  Eigen::Isometry3d SitePose(int site_id) const;    // X_WS
+  Eigen::Isometry3d BodyPose(int body_id) const;    // X_WB
+  double JointPosition(int joint_id) const;
+
+  /// What MuJoCo's compiler warned about while loading (empty when it said nothing).
+  const std::string& load_warning() const { return load_warning_; }
+  /// MuJoCo's warnings raised since the last reset, as "NAME (count)" strings; empty when
+  /// the simulation is healthy.
+  std::vector<std::string> Warnings() const;
+  /// The number of degrees of freedom with gravity compensation (all hinge and slide).
+  int CompensatedDofCount() const { return static_cast<int>(compensated_dofs_.size()); }
+
+ private:
+  World(std::string path, mjModel_* model);
+  int IdOrThrow(int type, const std::string& name, const char* what) const;
+
+  std::string path_;
+  std::string load_warning_;
+  long serial_ = 0;
+  mjModel_* model_ = nullptr;
+  mjData_* data_ = nullptr;
+  std::vector<int> compensated_dofs_;
+};
+
+}  // namespace servobench
