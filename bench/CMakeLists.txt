@@ -1,0 +1,9 @@
+# the servobench command line
+add_library(servobench_bench render_command.cc)
+add_library(servobench::bench ALIAS servobench_bench)
+target_include_directories(servobench_bench PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(servobench_bench
+  PUBLIC servobench::harness nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+
+add_executable(servobench main.cc)
+target_link_libraries(servobench PRIVATE servobench::bench CLI11::CLI11)

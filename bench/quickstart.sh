@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# One-command set-up on a fresh Debian 12 machine, then the default job or the tests.
+#   bash bench/quickstart.sh benchmark   # install, build, run the default job into results/
+#   bash bench/quickstart.sh test        # install, build, run the whole test suite
+# Installs the Debian packages that are missing (as root, or through sudo), configures
+# and builds into build/ (override with BUILD_DIR), and never touches anything else.
+set -euo pipefail
+
+mode=${1:-}
+case "$mode" in
+  benchmark|test) ;;
+  *) echo "usage: bash bench/quickstart.sh benchmark|test" >&2; exit 2 ;;
+esac
+
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${BUILD_DIR:-$root/build}
+
+packages=(
+  cmake g++ make
+  libmujoco-dev libqhull-dev     # Debian's mujoco CMake config names qhull's headers
+  libeigen3-dev libopencv-dev nlohmann-json3-dev libcli11-dev
+  libegl-dev libegl-mesa0 libgl1-mesa-dri  # headless EGL; llvmpipe where there is no GPU
+  libgtest-dev libbenchmark-dev
+  python3 python3-matplotlib
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "quickstart: installing ${missing[*]}" >&2
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo=sudo
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends \
+    "${missing[@]}" >/dev/null
+fi
+
+jobs=$(nproc)
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$build" -j "$jobs"
+
+servobench="$build/bench/servobench"
+case "$mode" in
+  benchmark)
+    # until the benchmark runner lands: every scene's stereo views, with depth
+    out="$root/results/renders"
+    "$servobench" scenes | while read -r scene rig; do
+      "$servobench" render --scene "$scene" --rig "$rig" --width 640 --height 480 --depth \
+        --out "$out/${scene}_${rig}"
+      echo "quickstart: wrote $out/${scene}_${rig}"
+    done
+    ;;
+  test)
+    ctest --test-dir "$build" --output-on-failure -j "$jobs"
+    ;;
+esac
