@@ -1,0 +1,35 @@
+# GoogleTest suites mirroring the source folders; each test runs in its own process
+# (gtest_discover_tests), which also gives each its own EGL context.
+include(GoogleTest)
+
+add_library(servobench_test_util INTERFACE)
+target_include_directories(servobench_test_util INTERFACE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(servobench_test_util INTERFACE
+  SERVOBENCH_TEST_MODELS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models"
+  SERVOBENCH_MODELS_DIR="${SERVOBENCH_MODELS_DIR}")
+
+function(servobench_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE servobench_test_util GTest::gtest GTest::gtest_main
+                        ${SERVOBENCH_TEST_LIBS})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+set(SERVOBENCH_TEST_LIBS servobench::controllers)
+servobench_test(controllers_test controllers/spatial_test.cc)
+
+set(SERVOBENCH_TEST_LIBS servobench::perception)
+servobench_test(perception_test perception/pinhole_test.cc)
+
+set(SERVOBENCH_TEST_LIBS servobench::harness mujoco::mujoco)
+servobench_test(harness_test
+  harness/model_test.cc
+  harness/camera_projection_test.cc
+  harness/arm_test.cc
+  harness/head_test.cc
+  harness/renderer_test.cc)
+
+set(SERVOBENCH_TEST_LIBS servobench::harness nlohmann_json::nlohmann_json)
+servobench_test(bench_test bench/render_cli_test.cc)
+target_compile_definitions(bench_test PRIVATE SERVOBENCH_EXECUTABLE="$<TARGET_FILE:servobench>")
+add_dependencies(bench_test servobench)
