@@ -1,5 +1,14 @@
-# control laws, interaction matrices and the spatial algebra they share: Eigen only
-add_library(servobench_controllers spatial.cc)
+# control laws, interaction matrices, feature types, the camera model and the spatial
+# algebra they share: Eigen only
+add_library(servobench_controllers
+  blob2d.cc
+  blob3d.cc
+  controller.cc
+  pinhole.cc
+  register.cc
+  registry.cc
+  spatial.cc
+)
 add_library(servobench::controllers ALIAS servobench_controllers)
 target_include_directories(servobench_controllers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(servobench_controllers PUBLIC Eigen3::Eigen)

@@ -8,7 +8,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "perception/pinhole.h"
+#include "controllers/pinhole.h"
 
 namespace servobench {
 

@@ -16,10 +16,14 @@ function(servobench_test name)
 endfunction()
 
 set(SERVOBENCH_TEST_LIBS servobench::controllers)
-servobench_test(controllers_test controllers/spatial_test.cc)
+servobench_test(controllers_test
+  controllers/blob_interaction_test.cc
+  controllers/law_test.cc
+  controllers/pinhole_test.cc
+  controllers/spatial_test.cc)
 
 set(SERVOBENCH_TEST_LIBS servobench::perception)
-servobench_test(perception_test perception/pinhole_test.cc)
+servobench_test(perception_test perception/stereo_test.cc)
 
 set(SERVOBENCH_TEST_LIBS servobench::harness mujoco::mujoco)
 servobench_test(harness_test

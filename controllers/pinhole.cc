@@ -1,4 +1,4 @@
-#include "perception/pinhole.h"
+#include "controllers/pinhole.h"
 
 #include <cmath>
 #include <stdexcept>

@@ -1,0 +1,73 @@
+#include "controllers/blob2d.h"
+
+#include <cmath>
+
+namespace servobench {
+
+static double WrapUndirectedAngle(double a) {
+  a = std::fmod(a, M_PI);
+  if (a <= -M_PI / 2) a += M_PI;
+  if (a > M_PI / 2) a -= M_PI;
+  return a;
+}
+
+Eigen::Matrix<double, 3, 6> OrientedBlobInteraction(const BlobImageFeature& f,
+                                                    const PinholeIntrinsics& k,
+                                                    const Eigen::Vector3d& p_C,
+                                                    const Eigen::Vector3d& d_C) {
+  const double x = (f.u - k.u0) / k.fu, y = (f.v - k.v0) / k.fv, Z = p_C.z();
+  Eigen::Matrix<double, 3, 6> L;
+  // the point: ẋ = [−1/Z, 0, x/Z, xy, −(1 + x²), y] T, scaled to pixels
+  L.row(0) << -1 / Z, 0, x / Z, x * y, -(1 + x * x), y;
+  L.row(1) << 0, -1 / Z, y / Z, 1 + y * y, -x * y, -x;
+  L.row(0) *= k.fu;
+  L.row(1) *= k.fv;
+  // the line: its interpretation plane's (unnormalised) normal n = p × d moves as
+  // ṅ = [d]× v + [n]× ω; the pixel line is K⁻ᵀ n = (a, b, ·) with a = n_x/Fu, b = n_y/Fv,
+  // and θ = atan2(b, a)
+  const Eigen::Vector3d n = p_C.cross(d_C);
+  Eigen::Matrix<double, 3, 6> n_dot;
+  n_dot << Skew(d_C), Skew(n);
+  const double a = n.x() / k.fu, b = n.y() / k.fv;
+  L.row(2) = (a * n_dot.row(1) / k.fv - b * n_dot.row(0) / k.fu) / (a * a + b * b);
+  return L;
+}
+
+Eigen::VectorXd Blob2dController::Features(const StereoBlobObservation& o) const {
+  const int n = static_cast<int>(o.blobs.size());
+  Eigen::VectorXd s(6 * n);
+  for (int c = 0; c < 2; ++c) {
+    for (int i = 0; i < n; ++i) {
+      const BlobImageFeature& f = o.blobs[i].image[c];
+      s.segment<3>(3 * (c * n + i)) << f.u, f.v, f.theta;
+    }
+  }
+  return s;
+}
+
+Eigen::MatrixXd Blob2dController::InteractionMatrix(const StereoBlobObservation& o,
+                                                    const StereoCalibration& calibration) const {
+  const int n = static_cast<int>(o.blobs.size());
+  Eigen::MatrixXd L(6 * n, 6);
+  for (int c = 0; c < 2; ++c) {
+    const CameraCalibration& camera = calibration.camera[c];
+    const Eigen::Isometry3d X_CE = camera.X_EC.inverse();
+    const Matrix6d M = TwistTransform(X_CE);   // end-effector twist → camera twist
+    for (int i = 0; i < n; ++i) {
+      const StereoBlob& blob = o.blobs[i];
+      L.block<3, 6>(3 * (c * n + i), 0) =
+          OrientedBlobInteraction(blob.image[c], camera.intrinsics, X_CE * blob.p_E,
+                                  X_CE.linear() * blob.d_E) * M;
+    }
+  }
+  return L;
+}
+
+Eigen::VectorXd Blob2dController::Error(const Eigen::VectorXd& s,
+                                        const Eigen::VectorXd& s_star) const {
+  Eigen::VectorXd e = s - s_star;
+  for (int i = 2; i < e.size(); i += 3) e[i] = WrapUndirectedAngle(e[i]);
+  return e;
+}
+
+}  // namespace servobench

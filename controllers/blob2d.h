@@ -1,0 +1,36 @@
+#pragma once
+// blob2d: image-based stereo servoing on oriented blobs (Cervera et al., §3.1). Per
+// camera and blob the features (u, v, θ); the point rows are the pixel-scaled point
+// interaction matrix of that camera, the θ row needs the blob's 3D line, which stereo
+// gives as the intersection of this camera's interpretation plane with the *other*
+// camera's (a camera's own plane passes through its centre and fixes no depth). Each
+// camera block is moved to the end-effector frame by its screw transform (eqs. 13–14).
+// Written for any rig geometry; on a parallel rig it reduces to the paper's eq. 11
+// (with the erratum on its first two rows corrected).
+
+#include <Eigen/Core>
+
+#include "controllers/controller.h"
+
+namespace servobench {
+
+/// The 3×6 interaction matrix of (u, v, θ) for the camera's own twist (v, ω) in its frame,
+/// with p_C a point of the blob's 3D axis (its depth feeds the point rows) and d_C the
+/// axis direction, both in the camera frame.
+Eigen::Matrix<double, 3, 6> OrientedBlobInteraction(const BlobImageFeature& f,
+                                                    const PinholeIntrinsics& k,
+                                                    const Eigen::Vector3d& p_C,
+                                                    const Eigen::Vector3d& d_C);
+
+class Blob2dController : public Controller {
+ public:
+  using Controller::Controller;
+  /// s = (u, v, θ) of every blob in the left camera, then of every blob in the right
+  /// (eq. 21).
+  Eigen::VectorXd Features(const StereoBlobObservation& o) const override;
+  Eigen::MatrixXd InteractionMatrix(const StereoBlobObservation& o,
+                                    const StereoCalibration& calibration) const override;
+  Eigen::VectorXd Error(const Eigen::VectorXd& s, const Eigen::VectorXd& s_star) const override;
+};
+
+}  // namespace servobench

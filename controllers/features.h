@@ -1,0 +1,45 @@
+#pragma once
+// What the blob servoing laws see: per blob the image features of both cameras and the
+// stereo estimates, all computed with the *believed* calibration, and that calibration.
+
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "controllers/pinhole.h"
+
+namespace servobench {
+
+enum Camera { kLeft = 0, kRight = 1 };
+
+struct CameraCalibration {
+  PinholeIntrinsics intrinsics;
+  Eigen::Isometry3d X_EC = Eigen::Isometry3d::Identity();   // camera C in end-effector E
+};
+
+struct StereoCalibration {
+  CameraCalibration camera[2];   // kLeft, kRight
+  /// The distance between the optical centres.
+  double baseline() const {
+    return (camera[kLeft].X_EC.translation() - camera[kRight].X_EC.translation()).norm();
+  }
+};
+
+/// (u, v, θ): centroid in pixels and line angle of the blob's major axis (rad, in
+/// (−π/2, π/2], direction (−sin θ, cos θ) in pixels; θ = 0 is vertical).
+struct BlobImageFeature {
+  double u = 0, v = 0, theta = 0;
+};
+
+struct StereoBlob {
+  BlobImageFeature image[2];   // kLeft, kRight
+  Eigen::Vector3d p_E = Eigen::Vector3d::Zero();   // the blob's 3D point (stereo), in E
+  Eigen::Vector3d d_E = Eigen::Vector3d::UnitY();  // unit direction of its 3D axis, in E
+};
+
+struct StereoBlobObservation {
+  std::vector<StereoBlob> blobs;   // in label order
+};
+
+}  // namespace servobench

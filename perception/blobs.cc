@@ -1,0 +1,108 @@
+#include "perception/blobs.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+
+namespace servobench {
+
+void ColorThresholds::Validate() const {
+  auto check = [](const char* name, int v, int hi) {
+    if (v < 0 || v > hi) {
+      throw std::invalid_argument(std::string("colour threshold ") + name + " = " +
+                                  std::to_string(v) + " is out of range [0, " +
+                                  std::to_string(hi) + "]");
+    }
+  };
+  check("hue_min", hue_min, 179);
+  check("hue_max", hue_max, 179);
+  check("saturation_min", saturation_min, 255);
+  check("saturation_max", saturation_max, 255);
+  check("value_min", value_min, 255);
+  check("value_max", value_max, 255);
+  if (saturation_min > saturation_max || value_min > value_max) {
+    throw std::invalid_argument("colour thresholds: a minimum exceeds its maximum");
+  }
+}
+
+double WrapLineAngle(double angle) {
+  double a = std::fmod(angle, M_PI);
+  if (a <= -M_PI / 2) a += M_PI;
+  if (a > M_PI / 2) a -= M_PI;
+  return a;
+}
+
+cv::Mat SegmentColor(const cv::Mat& bgr, const ColorThresholds& t) {
+  cv::Mat hsv, mask;
+  cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
+  if (t.hue_min <= t.hue_max) {
+    cv::inRange(hsv, cv::Scalar(t.hue_min, t.saturation_min, t.value_min),
+                cv::Scalar(t.hue_max, t.saturation_max, t.value_max), mask);
+  } else {  // wraps through red
+    cv::Mat low, high;
+    cv::inRange(hsv, cv::Scalar(0, t.saturation_min, t.value_min),
+                cv::Scalar(t.hue_max, t.saturation_max, t.value_max), low);
+    cv::inRange(hsv, cv::Scalar(t.hue_min, t.saturation_min, t.value_min),
+                cv::Scalar(179, t.saturation_max, t.value_max), high);
+    mask = low | high;
+  }
+  return mask;
+}
+
+std::vector<Blob> FindBlobs(const cv::Mat& mask, const BlobOptions& options) {
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  // raw moments up to second order per label, accumulated in one pass
+  struct Sums { double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m11 = 0, m02 = 0; };
+  std::vector<Sums> sums(n);
+  for (int r = 0; r < labels.rows; ++r) {
+    const int* row = labels.ptr<int>(r);
+    for (int c = 0; c < labels.cols; ++c) {
+      const int l = row[c];
+      if (l == 0) continue;
+      Sums& s = sums[l];
+      s.m00 += 1;
+      s.m10 += c;
+      s.m01 += r;
+      s.m20 += double(c) * c;
+      s.m11 += double(c) * r;
+      s.m02 += double(r) * r;
+    }
+  }
+  std::vector<Blob> blobs;
+  for (int l = 1; l < n; ++l) {
+    const Sums& s = sums[l];
+    if (s.m00 < options.min_area_px) continue;
+    Blob b;
+    b.area_px = s.m00;
+    b.centroid = {s.m10 / s.m00, s.m01 / s.m00};
+    // central moments normalised by area: the inertia tensor of the region
+    const double mu20 = s.m20 / s.m00 - b.centroid.x() * b.centroid.x();
+    const double mu02 = s.m02 / s.m00 - b.centroid.y() * b.centroid.y();
+    const double mu11 = s.m11 / s.m00 - b.centroid.x() * b.centroid.y();
+    b.axis_angle = WrapLineAngle(0.5 * std::atan2(2 * mu11, mu20 - mu02));
+    b.theta = WrapLineAngle(b.axis_angle - M_PI / 2);
+    const double half_trace = 0.5 * (mu20 + mu02);
+    const double root = std::sqrt(0.25 * (mu20 - mu02) * (mu20 - mu02) + mu11 * mu11);
+    const double major = half_trace + root, minor = std::max(half_trace - root, 1e-12);
+    b.elongation = std::sqrt(major / minor);
+    b.axis_reliable = b.elongation >= options.min_elongation;
+    b.bounding_box = cv::Rect(stats.at<int>(l, cv::CC_STAT_LEFT), stats.at<int>(l, cv::CC_STAT_TOP),
+                              stats.at<int>(l, cv::CC_STAT_WIDTH),
+                              stats.at<int>(l, cv::CC_STAT_HEIGHT));
+    b.touches_border = b.bounding_box.x == 0 || b.bounding_box.y == 0 ||
+                       b.bounding_box.br().x == mask.cols || b.bounding_box.br().y == mask.rows;
+    blobs.push_back(b);
+  }
+  std::sort(blobs.begin(), blobs.end(),
+            [](const Blob& a, const Blob& b) { return a.area_px > b.area_px; });
+  return blobs;
+}
+
+std::vector<Blob> DetectBlobs(const cv::Mat& bgr, const BlobOptions& options) {
+  return FindBlobs(SegmentColor(bgr, options.color), options);
+}
+
+}  // namespace servobench

@@ -1,0 +1,57 @@
+#pragma once
+// Oriented blobs: colour segmentation, connected components and, per blob, area,
+// centroid and major inertia axis from the central moments (Cervera et al., §2).
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+namespace servobench {
+
+/// An HSV box in OpenCV's ranges (H in [0, 180), S and V in [0, 255]); a hue range with
+/// hue_min > hue_max wraps through red.
+struct ColorThresholds {
+  int hue_min = 5, hue_max = 25;       // orange: RGB (255, 107, 0) has H = 12
+  int saturation_min = 150, saturation_max = 255;
+  int value_min = 80, value_max = 255;
+  void Validate() const;               // throws std::invalid_argument naming the field
+};
+
+struct BlobOptions {
+  ColorThresholds color;
+  int min_area_px = 30;                // smaller components are noise
+  double min_elongation = 2.0;         // major/minor axis ratio for a reliable axis
+};
+
+struct Blob {
+  double area_px = 0;
+  Eigen::Vector2d centroid;            // (u, v) in pixels, top-left pixel centre at (0, 0)
+  // major axis direction angle α (rad, in (−π/2, π/2]): direction (cos α, sin α) in
+  // (u, v) with v pointing down
+  double axis_angle = 0;
+  // the line angle θ of the paper's (ρ, θ) line x cos θ + y sin θ = ρ through the
+  // centroid along the axis: θ = α − π/2, wrapped to (−π/2, π/2]. (The paper's θ = π/2 − φ
+  // with φ measured with v up; θ = 0 is a vertical blob.)
+  double theta = 0;
+  double elongation = 1;               // sqrt(λ_major / λ_minor) of the inertia tensor
+  bool axis_reliable = false;          // elongation ≥ min_elongation
+  bool touches_border = false;         // cut by the image edge: its moments are biased
+  cv::Rect bounding_box;
+};
+
+/// Binary mask of the pixels inside the thresholds (CV_8U, 255 inside).
+cv::Mat SegmentColor(const cv::Mat& bgr, const ColorThresholds& thresholds);
+
+/// Every connected component of the mask with at least min_area_px pixels, largest
+/// first, with its moments.
+std::vector<Blob> FindBlobs(const cv::Mat& mask, const BlobOptions& options);
+
+/// SegmentColor then FindBlobs.
+std::vector<Blob> DetectBlobs(const cv::Mat& bgr, const BlobOptions& options);
+
+/// Wraps an angle to (−π/2, π/2]: line angles are undirected.
+double WrapLineAngle(double angle);
+
+}  // namespace servobench
