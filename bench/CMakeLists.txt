@@ -1,5 +1,13 @@
 # the servobench command line
-add_library(servobench_bench render_command.cc)
+add_library(servobench_bench
+  figures_command.cc
+  render_command.cc
+  run_command.cc
+  run_record.cc
+  video.cc
+)
+target_compile_definitions(servobench_bench PRIVATE
+  SERVOBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SERVOBENCH_VERSION="${PROJECT_VERSION}")
 add_library(servobench::bench ALIAS servobench_bench)
 target_include_directories(servobench_bench PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(servobench_bench

@@ -7,7 +7,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "bench/figures_command.h"
 #include "bench/render_command.h"
+#include "bench/run_command.h"
 #include "harness/errors.h"
 #include "harness/scenes.h"
 
@@ -40,6 +42,32 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--multisamples", render.multisamples, "MSAA samples (default 0)");
   render_cmd->add_option("--out", render.out_dir, "output folder")->required();
 
+  servobench::RunCommandOptions run;
+  CLI::App* run_cmd = app.add_subcommand("run", "Run one servoing episode and write its record (JSON)");
+  run_cmd->add_option("--scenario", run.scenario, "pliers (default)");
+  run_cmd->add_option("--controller", run.controller, "blob2d|blob3d")->required();
+  run_cmd->add_option("--gain", run.gain, "scalar gain λ per control cycle (paper: 0.1 for 2D)");
+  run_cmd->add_option("--gains", run.gains,
+                      "diagonal gains g1,...,g6 per cycle (paper 3D: 0.025 x3, 0.0025 x3)");
+  run_cmd->add_option("--calibration", run.calibration, "coarse (default) | exact");
+  run_cmd->add_option("--seed", run.seed, "seed of calibration noise and sampled start (default 1)");
+  run_cmd->add_option("--interaction", run.interaction,
+                      "interaction matrix at current (default) | desired | mean features");
+  run_cmd->add_flag("--sampled-start", run.sampled_start, "draw the start pose from --seed");
+  run_cmd->add_option("--start-rotation", run.start_rotation_deg, "start rotation in deg (default 45)");
+  run_cmd->add_option("--timeout", run.timeout_s, "simulated seconds before giving up (default 180)");
+  run_cmd->add_option("--width", run.width, "image width (default 320)");
+  run_cmd->add_option("--height", run.height, "image height (default 240)");
+  run_cmd->add_option("--video", run.video, "record both views with features drawn (.avi)");
+  run_cmd->add_option("--out", run.out, "the run record (JSON)")->required();
+
+  std::vector<std::string> figure_runs;
+  std::string figures_out;
+  CLI::App* figures_cmd = app.add_subcommand(
+      "figures", "Draw the panels of Cervera et al.'s Fig. 6/7 from run records (PNG)");
+  figures_cmd->add_option("runs", figure_runs, "run records (JSON)")->required();
+  figures_cmd->add_option("--out", figures_out, "output folder")->required();
+
   CLI::App* scenes_cmd =
       app.add_subcommand("scenes", "List every scene and its stereo rigs, one 'scene rig' a line");
 
@@ -56,6 +84,8 @@ int main(int argc, char** argv) {
 
   try {
     if (render_cmd->parsed()) servobench::RunRenderCommand(render);
+    if (run_cmd->parsed()) servobench::RunRunCommand(run);
+    if (figures_cmd->parsed()) return servobench::RunFiguresCommand(figure_runs, figures_out);
     if (scenes_cmd->parsed()) {
       for (const auto& scene : servobench::Scenes()) {
         for (const auto& rig : scene.rigs) std::printf("%s %s\n", scene.name.c_str(), rig.name.c_str());
@@ -63,6 +93,9 @@ int main(int argc, char** argv) {
     }
     return 0;
   } catch (const servobench::UsageError& e) {
+    std::fprintf(stderr, "servobench: %s\n", e.what());
+    return kExitUsage;
+  } catch (const std::invalid_argument& e) {   // configuration validated by the libraries
     std::fprintf(stderr, "servobench: %s\n", e.what());
     return kExitUsage;
   } catch (const servobench::EnvironmentError& e) {

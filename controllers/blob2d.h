@@ -14,13 +14,20 @@
 
 namespace servobench {
 
-/// The 3×6 interaction matrix of (u, v, θ) for the camera's own twist (v, ω) in its frame,
-/// with p_C a point of the blob's 3D axis (its depth feeds the point rows) and d_C the
-/// axis direction, both in the camera frame.
+/// The 3×6 interaction matrix of (u, v, θ) for the camera's own twist (v, ω) in its frame.
+/// p_C: the blob's 3D point (stereo) in this camera's frame, whose depth feeds the point
+/// rows; m_C: the other camera's interpretation-plane normal, in this camera's frame. As
+/// in the paper (eqs. 7–12), the θ row takes the blob's 3D axis as the line where this
+/// camera's own plane (from f) meets the other camera's plane laid through p_C.
 Eigen::Matrix<double, 3, 6> OrientedBlobInteraction(const BlobImageFeature& f,
                                                     const PinholeIntrinsics& k,
                                                     const Eigen::Vector3d& p_C,
-                                                    const Eigen::Vector3d& d_C);
+                                                    const Eigen::Vector3d& m_C);
+
+/// (u, v, θ) of every blob in the left camera, then of every blob in the right (eq. 21).
+Eigen::VectorXd StackImageFeatures(const StereoBlobObservation& o);
+/// s − s* of stacked image features, θ differences wrapped to (−π/2, π/2].
+Eigen::VectorXd ImageFeatureError(const Eigen::VectorXd& s, const Eigen::VectorXd& s_star);
 
 class Blob2dController : public Controller {
  public:

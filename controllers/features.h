@@ -36,6 +36,8 @@ struct StereoBlob {
   BlobImageFeature image[2];   // kLeft, kRight
   Eigen::Vector3d p_E = Eigen::Vector3d::Zero();   // the blob's 3D point (stereo), in E
   Eigen::Vector3d d_E = Eigen::Vector3d::UnitY();  // unit direction of its 3D axis, in E
+  // each camera's interpretation plane of the blob's axis: unit normal in its own frame
+  Eigen::Vector3d n_C[2] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitX()};
 };
 
 struct StereoBlobObservation {

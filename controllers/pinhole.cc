@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <Eigen/Geometry>
+
 namespace servobench {
 
 PinholeIntrinsics PinholeIntrinsics::FromFovy(double fovy_deg, int width, int height) {
@@ -37,6 +39,14 @@ Eigen::Vector2d PinholeIntrinsics::Normalize(const Eigen::Vector2d& uv) const {
 Eigen::Vector3d PinholeIntrinsics::Backproject(const Eigen::Vector2d& uv, double z) const {
   const Eigen::Vector2d xy = Normalize(uv);
   return {xy.x() * z, xy.y() * z, z};
+}
+
+Eigen::Vector3d PinholeIntrinsics::InterpretationPlaneNormal(const Eigen::Vector2d& uv,
+                                                             double theta) const {
+  const Eigen::Vector2d xy = Normalize(uv);
+  // the image line's direction, taken from pixels to normalised coordinates
+  const Eigen::Vector3d direction(-std::sin(theta) / fu, std::cos(theta) / fv, 0);
+  return Eigen::Vector3d(xy.x(), xy.y(), 1).cross(direction).normalized();
 }
 
 Eigen::Matrix3d PinholeIntrinsics::K() const {

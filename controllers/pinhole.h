@@ -31,6 +31,11 @@ struct PinholeIntrinsics {
   /// The point at depth z along the ray through pixel uv, in the camera frame.
   Eigen::Vector3d Backproject(const Eigen::Vector2d& uv, double z) const;
 
+  /// The unit normal, in the camera frame, of the interpretation plane of an image line:
+  /// the plane through the optical centre and the line through pixel uv with line angle
+  /// θ (direction (−sin θ, cos θ) in pixels). Cervera et al.'s eq. 6, Fu ≠ Fv allowed.
+  Eigen::Vector3d InterpretationPlaneNormal(const Eigen::Vector2d& uv, double theta) const;
+
   /// The 3×3 camera matrix K.
   Eigen::Matrix3d K() const;
 };

@@ -1,6 +1,9 @@
 # the only library that talks to MuJoCo and EGL
 add_library(servobench_harness
   arm.cc
+  blob_observation.cc
+  calibration.cc
+  episode.cc
   camera.cc
   head.cc
   renderer.cc

@@ -157,4 +157,25 @@ ArmCommand Arm::CommandTwist(const Vector6d& V_E, double hold_s) {
 
 void Arm::Stop() { CommandJointVelocities(Eigen::VectorXd::Zero(dof())); }
 
+bool Arm::SolveInverseKinematics(const Eigen::Isometry3d& X_WE_target,
+                                 const Eigen::VectorXd& q_seed, Eigen::VectorXd* q) {
+  Eigen::VectorXd qi = q_seed;
+  world_.SetJointPositions(config_.joints, qi);
+  for (int iteration = 0; iteration < 200; ++iteration) {
+    const Vector6d error = SE3Log(ToolPose().inverse() * X_WE_target);
+    if (error.norm() < 1e-9) {
+      *q = qi;
+      return ((qi - lower_).array() > 0).all() && ((upper_ - qi).array() > 0).all();
+    }
+    const Eigen::MatrixXd J = ToolJacobian();
+    // damped steps, clipped to 0.2 rad, keep the iteration safe far from the solution
+    Eigen::VectorXd step = J.transpose() * (J * J.transpose() + 1e-8 * Matrix6d::Identity()).ldlt().solve(error);
+    if (step.cwiseAbs().maxCoeff() > 0.2) step *= 0.2 / step.cwiseAbs().maxCoeff();
+    qi += step;
+    world_.SetJointPositions(config_.joints, qi);
+  }
+  *q = qi;
+  return false;
+}
+
 }  // namespace servobench

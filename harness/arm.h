@@ -69,6 +69,12 @@ class Arm {
   /// Commands zero velocity.
   void Stop();
 
+  /// Joint positions that put the tool at X_WE_target: Gauss-Newton steps on the body-
+  /// frame pose error with the tool Jacobian, from q_seed. Leaves the world at the result
+  /// (velocities zero). False when it does not reach 1e-9 within the joint ranges.
+  bool SolveInverseKinematics(const Eigen::Isometry3d& X_WE_target, const Eigen::VectorXd& q_seed,
+                              Eigen::VectorXd* q);
+
  private:
   World& world_;
   ArmConfig config_;

@@ -41,6 +41,11 @@ std::string OneLine(std::string s) {
 
 }  // namespace
 
+std::string MujocoVersion() {
+  const int v = mj_version();
+  return std::to_string(v / 100) + "." + std::to_string(v / 10 % 10) + "." + std::to_string(v % 10);
+}
+
 std::unique_ptr<World> World::Load(const std::string& mjcf_path) {
   InstallHandlersOnce();
   if (!std::ifstream(mjcf_path).good()) {

@@ -14,6 +14,9 @@ struct mjData_;
 
 namespace servobench {
 
+/// MuJoCo's version as "2.2.2".
+std::string MujocoVersion();
+
 class World {
  public:
   /// Loads an MJCF file. Throws EnvironmentError naming the file and carrying MuJoCo's

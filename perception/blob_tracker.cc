@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/LU>
+
 namespace servobench {
 
 std::vector<Blob> CanonicalOrder(std::vector<Blob> blobs) {

@@ -9,14 +9,6 @@ double DepthFromDisparity(double baseline_m, double fu, double u_left, double u_
   return baseline_m * fu / (u_left - u_right);
 }
 
-Eigen::Vector3d InterpretationPlaneNormal(const PinholeIntrinsics& k, const Eigen::Vector2d& uv,
-                                          double theta) {
-  const Eigen::Vector2d xy = k.Normalize(uv);
-  // the image line's direction, taken from pixels to normalised coordinates
-  const Eigen::Vector3d direction(-std::sin(theta) / k.fu, std::cos(theta) / k.fv, 0);
-  return Eigen::Vector3d(xy.x(), xy.y(), 1).cross(direction).normalized();
-}
-
 Eigen::Vector3d TriangulateMidpoint(const PinholeIntrinsics& ka, const PinholeIntrinsics& kb,
                                     const Eigen::Isometry3d& X_AB, const Eigen::Vector2d& uv_a,
                                     const Eigen::Vector2d& uv_b) {

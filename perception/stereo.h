@@ -12,11 +12,7 @@ namespace servobench {
 /// Depth of a point seen by a parallel rig (eq. 5): Z = b Fu / (uL − uR).
 double DepthFromDisparity(double baseline_m, double fu, double u_left, double u_right);
 
-/// The unit normal, in the camera frame, of the interpretation plane of an image line:
-/// the plane through the optical centre and the line through pixel uv with line angle θ
-/// (direction (−sin θ, cos θ) in pixels). Eq. 6, with Fu ≠ Fv allowed.
-Eigen::Vector3d InterpretationPlaneNormal(const PinholeIntrinsics& k, const Eigen::Vector2d& uv,
-                                          double theta);
+// Interpretation planes of image lines (eq. 6): PinholeIntrinsics::InterpretationPlaneNormal.
 
 /// The point closest to both viewing rays (their common perpendicular's midpoint), in
 /// frame A, for pixels uv_a of camera A and uv_b of camera B with B at pose X_AB.

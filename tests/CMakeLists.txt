@@ -23,17 +23,18 @@ servobench_test(controllers_test
   controllers/spatial_test.cc)
 
 set(SERVOBENCH_TEST_LIBS servobench::perception)
-servobench_test(perception_test perception/stereo_test.cc)
+servobench_test(perception_test perception/blobs_test.cc perception/stereo_test.cc)
 
 set(SERVOBENCH_TEST_LIBS servobench::harness mujoco::mujoco)
 servobench_test(harness_test
   harness/model_test.cc
+  harness/pliers_perception_test.cc
   harness/camera_projection_test.cc
   harness/arm_test.cc
   harness/head_test.cc
   harness/renderer_test.cc)
 
 set(SERVOBENCH_TEST_LIBS servobench::harness nlohmann_json::nlohmann_json)
-servobench_test(bench_test bench/render_cli_test.cc)
+servobench_test(bench_test bench/render_cli_test.cc bench/run_cli_test.cc)
 target_compile_definitions(bench_test PRIVATE SERVOBENCH_EXECUTABLE="$<TARGET_FILE:servobench>")
 add_dependencies(bench_test servobench)

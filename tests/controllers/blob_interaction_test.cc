@@ -42,6 +42,7 @@ StereoBlobObservation Observe(const std::vector<Segment>& segments, const Eigen:
       const Eigen::Vector2d uv2 = k.Project(X_CW * (s.p_W + 1e-3 * s.d_W));
       const Eigen::Vector2d dir = uv2 - uv;   // = (−sin θ, cos θ) up to scale and sign
       blob.image[c] = {uv.x(), uv.y(), WrapHalfTurn(std::atan2(-dir.x(), dir.y()))};
+      blob.n_C[c] = k.InterpretationPlaneNormal(uv, blob.image[c].theta);
     }
     o.blobs.push_back(blob);
   }
@@ -171,8 +172,9 @@ TEST(Blob2dTest, ParallelRigReducesToThePapersEquation11) {
              lambda * std::cos(R_f.theta), lambda * std::sin(R_f.theta), -lambda * rhoR,
              -rhoR * std::cos(R_f.theta), -rhoR * std::sin(R_f.theta), -1;
     const Eigen::Isometry3d X_RE = cal.camera[kRight].X_EC.inverse();
+    // the rig is parallel: L's plane normal reads the same in R's frame
     const Eigen::Matrix<double, 3, 6> ours =
-        OrientedBlobInteraction(R_f, k, X_RE * blob.p_E, X_RE.linear() * blob.d_E);
+        OrientedBlobInteraction(R_f, k, X_RE * blob.p_E, blob.n_C[kLeft]);
     EXPECT_MATRIX_NEAR(ours, paper, 1e-7 * std::max(1.0, paper.cwiseAbs().maxCoeff()));
   }
 }

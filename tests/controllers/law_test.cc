@@ -45,6 +45,7 @@ StereoBlobObservation Observe(const std::vector<Segment>& segments, const Eigen:
       const Eigen::Vector2d uv = k.Project(X_CW * s.p_W);
       const Eigen::Vector2d dir = k.Project(X_CW * (s.p_W + 1e-3 * s.d_W)) - uv;
       blob.image[c] = {uv.x(), uv.y(), WrapHalfTurn(std::atan2(-dir.x(), dir.y()))};
+      blob.n_C[c] = k.InterpretationPlaneNormal(uv, blob.image[c].theta);
     }
     o.blobs.push_back(blob);
   }

@@ -50,7 +50,7 @@ TEST(StereoTest, InterpretationPlanesContainTheLineAndMeetAlongIt) {
   auto plane = [&](const Eigen::Isometry3d& X_CL) {
     const Eigen::Vector2d a = k.Project(X_CL * p_L), b = k.Project(X_CL * (p_L + 0.01 * d_L));
     const Eigen::Vector2d dir = b - a;
-    return InterpretationPlaneNormal(k, a, std::atan2(-dir.x(), dir.y()));
+    return k.InterpretationPlaneNormal(a, std::atan2(-dir.x(), dir.y()));
   };
   const Eigen::Vector3d n_L = plane(Eigen::Isometry3d::Identity());
   const Eigen::Vector3d n_R = plane(X_LR.inverse());

@@ -1,0 +1,162 @@
+#!/usr/bin/python3
+"""servobench figures: the panels of Cervera et al.'s Fig. 6 (2D) and Fig. 7 (3D) from run
+records (schema servobench.run/1), one PNG per run, plus a comparison when given several.
+
+  /usr/bin/python3 bench/figures.py --out DIR RUN.json [RUN.json ...]
+
+Panels per run: image feature errors (pixels; line angles in degrees), the controller's own
+feature errors for 3D runs, linear and angular velocities, the image trajectories of both
+cameras in one plot, and the end-effector's 3D trajectory. Uses Debian's python3-matplotlib.
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+try:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ImportError:
+    sys.exit("servobench figures: matplotlib is missing (apt-get install python3-matplotlib)")
+
+
+def load(path):
+    try:
+        with open(path) as f:
+            run = json.load(f)
+    except (OSError, ValueError) as e:
+        sys.exit(f"servobench figures: cannot read run record '{path}': {e}")
+    if run.get("schema") != "servobench.run/1" or "trace" not in run:
+        sys.exit(f"servobench figures: '{path}' is not a servobench.run/1 record with a trace")
+    if not run["trace"]:
+        sys.exit(f"servobench figures: '{path}' has an empty trace")
+    return run
+
+
+def columns(trace, key):
+    return list(zip(*[c[key] for c in trace]))
+
+
+def title_of(run):
+    c = run["config"]["controller"]
+    gains = c["gains"]
+    gain = f"λ = {gains[0]:g}" if len(set(gains)) == 1 else "Λ = diag(" + ", ".join(f"{g:g}" for g in gains) + ")"
+    m = run["metrics"]
+    return (f"{c['name']}, {gain}, calibration {run['config']['calibration']['preset']}: "
+            f"{m['reason']} after {m['iterations']} cycles")
+
+
+def image_trajectories(ax, run):
+    trace = run["trace"]
+    features = columns(trace, "image_features")
+    desired = run["desired"]["image_features"]
+    n = len(desired) // 3
+    blobs = n // 2
+    for j in range(n):
+        camera = "L" if j < blobs else "R"
+        u, v = features[3 * j], features[3 * j + 1]
+        ax.plot(u, v, "-", lw=1, color=f"C{j}", label=f"blob {j % blobs + 1} {camera}")
+        ax.plot(u[0], v[0], "o", ms=4, color=f"C{j}")
+        ax.plot(desired[3 * j], desired[3 * j + 1], "x", ms=6, color="k")
+    k = run["calibration"]["true"]["left"]
+    ax.set_xlim(0, 2 * k["u0"] + 1)
+    ax.set_ylim(2 * k["v0"] + 1, 0)
+    ax.set_aspect("equal")
+    ax.set_xlabel("u (px)")
+    ax.set_ylabel("v (px)")
+    ax.set_title("image trajectories, both cameras (o start, x goal)")
+    ax.legend(fontsize=6, loc="best")
+
+
+def run_figure(run, path):
+    trace = run["trace"]
+    k = [c["k"] for c in trace]
+    is3d = run["config"]["controller"]["name"] == "blob3d"
+    rows = 4 if is3d else 3
+    fig = plt.figure(figsize=(11, 3.2 * rows))
+    fig.suptitle(title_of(run), fontsize=10)
+    e = columns(trace, "image_error")
+    n = len(e) // 3
+    panel = 1
+    if is3d:
+        own = columns(trace, "error")
+        ax = fig.add_subplot(rows, 2, panel); panel += 1
+        for j in range(0, len(own), 6):
+            for a in range(3):
+                ax.plot(k, [1e3 * x for x in own[j + a]], lw=1)
+        ax.set_title("3D point errors (mm)"); ax.set_xlabel("iteration")
+        ax = fig.add_subplot(rows, 2, panel); panel += 1
+        for j in range(0, len(own), 6):
+            for a in range(3, 6):
+                ax.plot(k, own[j + a], lw=1)
+        ax.set_title("3D line direction errors"); ax.set_xlabel("iteration")
+    ax = fig.add_subplot(rows, 2, panel); panel += 1
+    for j in range(n):
+        ax.plot(k, e[3 * j], lw=1)
+        ax.plot(k, e[3 * j + 1], lw=1)
+    ax.set_title("pixel errors (px)"); ax.set_xlabel("iteration")
+    ax = fig.add_subplot(rows, 2, panel); panel += 1
+    for j in range(n):
+        ax.plot(k, [math.degrees(x) for x in e[3 * j + 2]], lw=1)
+    ax.set_title("line orientation errors (deg)"); ax.set_xlabel("iteration")
+    twist = columns(trace, "twist_E")
+    ax = fig.add_subplot(rows, 2, panel); panel += 1
+    for a, name in enumerate("xyz"):
+        ax.plot(k, twist[a], lw=1, label=f"v{name}")
+    ax.set_title("linear velocity (m/s, end-effector frame)"); ax.set_xlabel("iteration")
+    ax.legend(fontsize=7)
+    ax = fig.add_subplot(rows, 2, panel); panel += 1
+    for a, name in enumerate("xyz"):
+        ax.plot(k, twist[3 + a], lw=1, label=f"ω{name}")
+    ax.set_title("angular velocity (rad/s, end-effector frame)"); ax.set_xlabel("iteration")
+    ax.legend(fontsize=7)
+    ax = fig.add_subplot(rows, 2, panel); panel += 1
+    image_trajectories(ax, run)
+    ax = fig.add_subplot(rows, 2, panel, projection="3d")
+    p = columns(trace, "p_WE")
+    ax.plot(p[0], p[1], p[2], lw=1)
+    ax.scatter([p[0][0]], [p[1][0]], [p[2][0]], marker="o", s=12)
+    ax.scatter([p[0][-1]], [p[1][-1]], [p[2][-1]], marker="x", s=20, color="k")
+    ax.set_title("end-effector trajectory (m, world)")
+    ax.set_xlabel("x"); ax.set_ylabel("y"); ax.set_zlabel("z")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def comparison_figure(runs, names, path):
+    fig, axes = plt.subplots(1, len(runs), figsize=(5 * len(runs), 4.4), squeeze=False)
+    for ax, run, name in zip(axes[0], runs, names):
+        image_trajectories(ax, run)
+        m = run["metrics"]
+        ax.set_title(f"{run['config']['controller']['name']} ({name})\n"
+                     f"straightness {m['image_straightness']:.2f}, "
+                     f"max deviation {m['image_max_deviation']:.2f}, {m['iterations']} cycles",
+                     fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", required=True)
+    parser.add_argument("runs", nargs="+")
+    args = parser.parse_args()
+    runs = [load(p) for p in args.runs]
+    os.makedirs(args.out, exist_ok=True)
+    names = [os.path.splitext(os.path.basename(p))[0] for p in args.runs]
+    for run, name in zip(runs, names):
+        out = os.path.join(args.out, name + ".png")
+        run_figure(run, out)
+        print(f"wrote {out}")
+    if len(runs) > 1:
+        out = os.path.join(args.out, "comparison.png")
+        comparison_figure(runs, names, out)
+        print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,32 @@
+#pragma once
+// `servobench run`: one episode, its record written as JSON (and optionally a video).
+
+#include <string>
+
+#include "harness/episode.h"
+
+namespace servobench {
+
+struct RunCommandOptions {
+  std::string scenario = "pliers";
+  std::string controller;
+  double gain = 0;              // > 0: every diagonal entry of Λ
+  std::string gains;            // "g1,...,g6"
+  std::string calibration = "coarse";
+  uint64_t seed = 1;
+  std::string interaction = "current";
+  bool sampled_start = false;
+  double start_rotation_deg = 45;
+  double timeout_s = 180;
+  int width = 320, height = 240;
+  std::string video;
+  std::string out;
+};
+
+/// Turns the command line into an episode configuration; throws UsageError.
+EpisodeConfig EpisodeConfigFromOptions(const RunCommandOptions& options);
+
+/// Runs and writes the record; prints a one-line summary on stdout.
+void RunRunCommand(const RunCommandOptions& options);
+
+}  // namespace servobench

@@ -1,0 +1,31 @@
+#pragma once
+// JSON for run records (schema "servobench.run/1", documented in the README): the
+// episode's configuration, run metadata, metrics and per-cycle trace.
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "harness/episode.h"
+
+namespace servobench {
+
+class Renderer;
+
+nlohmann::json EpisodeConfigToJson(const EpisodeConfig& config);
+nlohmann::json MetricsToJson(const EpisodeMetrics& metrics);
+nlohmann::json TraceToJson(const std::vector<CycleRecord>& trace);
+nlohmann::json CalibrationToJson(const StereoCalibration& calibration);
+
+/// Git commit of the source tree (with "-dirty" when it has uncommitted changes), the
+/// versions, the GL renderer and the machine.
+nlohmann::json RunMetadata(const Renderer& renderer);
+
+/// The whole record of one run.
+nlohmann::json RunRecordJson(const EpisodeConfig& config, const EpisodeRecord& record,
+                             const Renderer& renderer, bool with_trace = true);
+
+/// Writes text to path through a temporary file and a rename: all or nothing.
+void WriteFileAtomically(const std::string& path, const std::string& text);
+
+}  // namespace servobench

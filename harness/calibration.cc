@@ -1,0 +1,132 @@
+#include "harness/calibration.h"
+
+#include <cmath>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+#include "harness/camera.h"
+#include "harness/scenes.h"
+#include "harness/world.h"
+
+namespace servobench {
+
+void CalibrationNoise::Validate() const {
+  auto check = [](const char* name, double v, double max) {
+    if (!(v >= 0 && v <= max)) {
+      throw std::invalid_argument(std::string("calibration noise ") + name + " = " +
+                                  std::to_string(v) + " is out of range [0, " +
+                                  std::to_string(max) + "]");
+    }
+  };
+  check("focal_rel", focal_rel, 0.5);
+  check("principal_px", principal_px, 100);
+  check("baseline_rel", baseline_rel, 0.5);
+  check("rotation_deg", rotation_deg, 30);
+  check("translation_mm", translation_mm, 100);
+  check("rig_rotation_deg", rig_rotation_deg, 30);
+  check("rig_translation_mm", rig_translation_mm, 100);
+}
+
+bool CalibrationNoise::IsZero() const {
+  return focal_rel == 0 && principal_px == 0 && baseline_rel == 0 && rotation_deg == 0 &&
+         translation_mm == 0 && rig_rotation_deg == 0 && rig_translation_mm == 0;
+}
+
+CalibrationNoise CalibrationPreset(const std::string& name) {
+  if (name == "exact") return {};
+  if (name == "coarse") return {0.02, 2.0, 0.02, 0.3, 1.0, 1.5, 3.0};
+  throw std::invalid_argument("unknown calibration preset '" + name + "' (known: exact, coarse)");
+}
+
+std::vector<std::string> CalibrationPresetNames() { return {"exact", "coarse"}; }
+
+CalibrationNoise ParseCalibrationNoise(const std::string& spec) {
+  CalibrationNoise noise;
+  std::stringstream in(spec);
+  std::string item;
+  bool first = true;
+  while (std::getline(in, item, ',')) {
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos) {
+      if (!first) throw std::invalid_argument("calibration '" + spec + "': a preset may only come first");
+      noise = CalibrationPreset(item);
+    } else {
+      const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
+      double* field = key == "focal_rel"            ? &noise.focal_rel
+                      : key == "principal_px"       ? &noise.principal_px
+                      : key == "baseline_rel"       ? &noise.baseline_rel
+                      : key == "rotation_deg"       ? &noise.rotation_deg
+                      : key == "translation_mm"     ? &noise.translation_mm
+                      : key == "rig_rotation_deg"   ? &noise.rig_rotation_deg
+                      : key == "rig_translation_mm" ? &noise.rig_translation_mm
+                                                    : nullptr;
+      if (!field) {
+        throw std::invalid_argument("calibration: unknown field '" + key +
+                                    "' (known: focal_rel, principal_px, baseline_rel, "
+                                    "rotation_deg, translation_mm, rig_rotation_deg, "
+                                    "rig_translation_mm)");
+      }
+      size_t used = 0;
+      try {
+        *field = std::stod(value, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != value.size()) {
+        throw std::invalid_argument("calibration: '" + value + "' for " + key + " is not a number");
+      }
+    }
+    first = false;
+  }
+  noise.Validate();
+  return noise;
+}
+
+StereoCalibration TrueCalibration(const World& world, const RigInfo& rig,
+                                  const std::string& end_effector_site, int width, int height) {
+  const Eigen::Isometry3d X_WE = world.SitePose(world.SiteId(end_effector_site));
+  StereoCalibration cal;
+  const std::string names[2] = {rig.left_camera, rig.right_camera};
+  for (int c = 0; c < 2; ++c) {
+    const CameraModel camera = ReadCamera(world, names[c], width, height);
+    cal.camera[c].intrinsics = camera.intrinsics;
+    cal.camera[c].X_EC = X_WE.inverse() * camera.X_WC;
+  }
+  return cal;
+}
+
+StereoCalibration PerturbCalibration(const StereoCalibration& truth, const CalibrationNoise& noise,
+                                     uint64_t seed) {
+  noise.Validate();
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n(0, 1);
+  auto random_rotation = [&](double sigma_deg) {
+    const Eigen::Vector3d axis(n(rng), n(rng), n(rng));
+    const double angle = sigma_deg * M_PI / 180 * n(rng);
+    return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+  };
+  StereoCalibration cal = truth;
+  const double baseline_scale = 1 + noise.baseline_rel * n(rng);
+  // the rig on the hand: X_EC ← X_E'E · X_EC for one error X_E'E shared by both cameras
+  Eigen::Isometry3d rig_error = Eigen::Isometry3d::Identity();
+  rig_error.linear() = random_rotation(noise.rig_rotation_deg);
+  rig_error.translation() = 1e-3 * noise.rig_translation_mm * Eigen::Vector3d(n(rng), n(rng), n(rng));
+  for (int c = 0; c < 2; ++c) {
+    PinholeIntrinsics& k = cal.camera[c].intrinsics;
+    // the lens's focal length is the nominal unknown; square pixels are a data-sheet fact
+    const double focal_scale = 1 + noise.focal_rel * n(rng);
+    k.fu *= focal_scale;
+    k.fv *= focal_scale;
+    k.u0 += noise.principal_px * n(rng);
+    k.v0 += noise.principal_px * n(rng);
+    Eigen::Isometry3d& X_EC = cal.camera[c].X_EC;
+    X_EC.linear() = random_rotation(noise.rotation_deg) * X_EC.linear();
+    X_EC.translation() *= baseline_scale;
+    X_EC.translation() += 1e-3 * noise.translation_mm * Eigen::Vector3d(n(rng), n(rng), n(rng));
+    X_EC = rig_error * X_EC;
+  }
+  return cal;
+}
+
+}  // namespace servobench

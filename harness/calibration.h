@@ -1,0 +1,53 @@
+#pragma once
+// True and believed calibration. The true parameters come from the model; the believed
+// ones, which perception and control use, are the true ones perturbed by seeded noise.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "controllers/features.h"
+
+namespace servobench {
+
+class World;
+struct RigInfo;
+
+/// Standard deviations of the calibration errors (zero-mean Gaussian). A real rig's
+/// errors have two parts: how the whole rig sits on the hand (one rotation and offset
+/// for both cameras: hand-eye) and how each camera sits in the rig (which also skews the
+/// stereo geometry); the baseline scales both cameras' offsets from E together.
+struct CalibrationNoise {
+  double focal_rel = 0;         // focal length, relative (0.05 = 5%), per camera (Fu = Fv)
+  double principal_px = 0;      // u0, v0
+  double baseline_rel = 0;      // the distance between the optical centres
+  double rotation_deg = 0;      // each camera in the rig, about a random axis
+  double translation_mm = 0;    // each camera in the rig, per axis
+  double rig_rotation_deg = 0;  // the whole rig on the hand, about a random axis
+  double rig_translation_mm = 0;// the whole rig on the hand, per axis
+
+  void Validate() const;        // throws std::invalid_argument naming the field
+  bool IsZero() const;
+};
+
+/// Named presets: "exact" (no error) and "coarse" (nominal values only, as in Cervera et
+/// al.: no calibration done, every parameter read off data sheets and drawings:
+/// focal 2%, principal point 2 px, baseline 2%, each camera 0.3° and 1 mm in the rig,
+/// the rig 1.5° and 3 mm on the hand).
+CalibrationNoise CalibrationPreset(const std::string& name);   // throws std::invalid_argument
+std::vector<std::string> CalibrationPresetNames();
+
+/// A preset name, or "name=value,..." with the fields of CalibrationNoise, optionally
+/// starting from a preset: "coarse,rig_rotation_deg=0". Throws std::invalid_argument.
+CalibrationNoise ParseCalibrationNoise(const std::string& spec);
+
+/// The rig's true calibration in the world's current state: intrinsics from fovy and
+/// the image size, X_EC from the camera and end-effector site poses.
+StereoCalibration TrueCalibration(const World& world, const RigInfo& rig,
+                                  const std::string& end_effector_site, int width, int height);
+
+/// The believed calibration: truth perturbed by noise drawn from seed.
+StereoCalibration PerturbCalibration(const StereoCalibration& truth, const CalibrationNoise& noise,
+                                     uint64_t seed);
+
+}  // namespace servobench

@@ -1,0 +1,84 @@
+// `servobench run` and `servobench figures` end to end.
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code;
+  std::string stderr_text, stdout_text;
+};
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+Result RunServobench(const std::string& args) {
+  const std::string stem = ::testing::TempDir() + "/run_" +
+                           ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const std::string command = std::string(SERVOBENCH_EXECUTABLE) + " " + args + " 2>" + stem +
+                              ".err >" + stem + ".out";
+  const int status = std::system(command.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(stem + ".err"), Slurp(stem + ".out")};
+}
+
+TEST(RunCliTest, WritesARecordWithMetadataMetricsTraceAndAVideo) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "run_ok";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const Result r = RunServobench("run --scenario pliers --controller blob2d --gain 0.1 "
+                                 "--calibration exact --start-rotation 10 --timeout 1 --out " +
+                                 (dir / "run.json").string() + " --video " + (dir / "run.avi").string());
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  EXPECT_NE(r.stdout_text.find("pliers blob2d"), std::string::npos);
+  std::ifstream in(dir / "run.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["schema"], "servobench.run/1");
+  EXPECT_EQ(j["config"]["controller"]["name"], "blob2d");
+  EXPECT_EQ(j["config"]["calibration"]["preset"], "exact");
+  EXPECT_FALSE(j["metadata"]["git_commit"].get<std::string>().empty());
+  EXPECT_FALSE(j["metadata"]["gl"]["renderer"].get<std::string>().empty());
+  EXPECT_TRUE(j["metrics"].contains("final_position_error_mm"));
+  EXPECT_GT(j["trace"].size(), 10u);
+  EXPECT_EQ(j["trace"][0]["image_features"].size(), 12u);
+  EXPECT_GT(fs::file_size(dir / "run.avi"), 1000u);
+
+  // figures from that record
+  const std::string figures = "figures " + (dir / "run.json").string() + " --out " + (dir / "figs").string();
+  const Result f = RunServobench(figures);
+  ASSERT_EQ(f.exit_code, 0) << f.stderr_text;
+  EXPECT_GT(fs::file_size(dir / "figs" / "run.png"), 10000u);
+}
+
+TEST(RunCliTest, BadInputIsAUsageErrorAndWritesNothing) {
+  const fs::path out = fs::path(::testing::TempDir()) / "run_bad.json";
+  fs::remove(out);
+  for (const std::string args : {"--controller pid", "--controller blob2d --gain 5",
+                                 "--controller blob2d --gains 0.1,0.1", "--controller blob2d --calibration sloppy",
+                                 "--controller blob2d --interaction median", "--controller blob2d --video x.mp4"}) {
+    const Result r = RunServobench("run " + args + " --timeout 1 --out " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.stderr_text;
+    EXPECT_EQ(std::count(r.stderr_text.begin(), r.stderr_text.end(), '\n'), 1) << r.stderr_text;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  }
+}
+
+TEST(RunCliTest, FiguresRefuseWhatIsNotARunRecord) {
+  const fs::path bad = fs::path(::testing::TempDir()) / "not_a_run.json";
+  std::ofstream(bad) << "{\"hello\": 1}";
+  const Result r = RunServobench("figures " + bad.string() + " --out " + ::testing::TempDir() + "/figs_bad");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.stderr_text.find("not a servobench.run/1 record"), std::string::npos) << r.stderr_text;
+}
+
+}  // namespace
