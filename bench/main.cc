@@ -53,8 +53,16 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--seed", run.seed, "seed of calibration noise and sampled start (default 1)");
   run_cmd->add_option("--interaction", run.interaction,
                       "interaction matrix at current (default) | desired | mean features");
+  run_cmd->add_option("--angle-unit", run.angle_unit,
+                      "unit of blob2d's line-angle features: deg (default) | rad");
   run_cmd->add_flag("--sampled-start", run.sampled_start, "draw the start pose from --seed");
   run_cmd->add_option("--start-rotation", run.start_rotation_deg, "start rotation in deg (default 45)");
+  run_cmd->add_option("--start-axis", run.start_axis,
+                      "rotation axis X Y Z in the target frame (z: the goal's optical axis)")
+      ->expected(3);
+  run_cmd->add_option("--start-offset", run.start_offset, "offset X Y Z (m) in E after the rotation")
+      ->expected(3);
+  run_cmd->add_option("--rate", run.rate_hz, "control rate in Hz, rounded to whole 2 ms steps (default 30)");
   run_cmd->add_option("--timeout", run.timeout_s, "simulated seconds before giving up (default 180)");
   run_cmd->add_option("--width", run.width, "image width (default 320)");
   run_cmd->add_option("--height", run.height, "image height (default 240)");

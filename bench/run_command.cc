@@ -36,12 +36,22 @@ EpisodeConfig EpisodeConfigFromOptions(const RunCommandOptions& o) {
     for (int i = 0; i < 6; ++i) c.controller.gains[i] = g[i];
   }
   c.controller.interaction = ParseInteractionAt(o.interaction);
+  c.controller.angle_unit = o.angle_unit;
   c.calibration = o.calibration;
   c.calibration_noise = ParseCalibrationNoise(o.calibration);
   c.seed = o.seed;
   c.start.sampled = o.sampled_start;
   c.start.rotation_deg = o.start_rotation_deg;
+  if (!o.start_axis.empty()) {
+    if (o.start_axis.size() != 3) throw UsageError("--start-axis needs 3 numbers");
+    c.start.axis_T = Eigen::Vector3d(o.start_axis[0], o.start_axis[1], o.start_axis[2]);
+  }
+  if (!o.start_offset.empty()) {
+    if (o.start_offset.size() != 3) throw UsageError("--start-offset needs 3 numbers");
+    c.start.offset_E = Eigen::Vector3d(o.start_offset[0], o.start_offset[1], o.start_offset[2]);
+  }
   c.timeout_s = o.timeout_s;
+  c.control_rate_hz = o.rate_hz;
   c.width = o.width;
   c.height = o.height;
   return c;

@@ -2,6 +2,7 @@
 // `servobench run`: one episode, its record written as JSON (and optionally a video).
 
 #include <string>
+#include <vector>
 
 #include "harness/episode.h"
 
@@ -15,9 +16,13 @@ struct RunCommandOptions {
   std::string calibration = "coarse";
   uint64_t seed = 1;
   std::string interaction = "current";
+  std::string angle_unit = "deg";
   bool sampled_start = false;
   double start_rotation_deg = 45;
+  std::vector<double> start_axis;    // rotation axis in the target frame (default 0 0 1)
+  std::vector<double> start_offset;  // end-effector offset after the rotation (m, in E)
   double timeout_s = 180;
+  double rate_hz = 30;
   int width = 320, height = 240;
   std::string video;
   std::string out;

@@ -58,8 +58,13 @@ Eigen::VectorXd ImageFeatureError(const Eigen::VectorXd& s, const Eigen::VectorX
   return e;
 }
 
+Blob2dController::Blob2dController(const ControllerConfig& config)
+    : Controller(config), angle_scale_(config.angle_unit == "deg" ? 180 / M_PI : 1.0) {}
+
 Eigen::VectorXd Blob2dController::Features(const StereoBlobObservation& o) const {
-  return StackImageFeatures(o);
+  Eigen::VectorXd s = StackImageFeatures(o);
+  for (int i = 2; i < s.size(); i += 3) s[i] *= angle_scale_;
+  return s;
 }
 
 Eigen::MatrixXd Blob2dController::InteractionMatrix(const StereoBlobObservation& o,
@@ -77,6 +82,7 @@ Eigen::MatrixXd Blob2dController::InteractionMatrix(const StereoBlobObservation&
       L.block<3, 6>(3 * (c * n + i), 0) =
           OrientedBlobInteraction(blob.image[c], camera.intrinsics, X_CE * blob.p_E,
                                   R_CO * blob.n_C[other]) * M;
+      L.row(3 * (c * n + i) + 2) *= angle_scale_;
     }
   }
   return L;
@@ -84,7 +90,9 @@ Eigen::MatrixXd Blob2dController::InteractionMatrix(const StereoBlobObservation&
 
 Eigen::VectorXd Blob2dController::Error(const Eigen::VectorXd& s,
                                         const Eigen::VectorXd& s_star) const {
-  return ImageFeatureError(s, s_star);
+  Eigen::VectorXd e = s - s_star;
+  for (int i = 2; i < e.size(); i += 3) e[i] = WrapUndirectedAngle(e[i] / angle_scale_) * angle_scale_;
+  return e;
 }
 
 }  // namespace servobench

@@ -31,13 +31,16 @@ Eigen::VectorXd ImageFeatureError(const Eigen::VectorXd& s, const Eigen::VectorX
 
 class Blob2dController : public Controller {
  public:
-  using Controller::Controller;
+  explicit Blob2dController(const ControllerConfig& config);
   /// s = (u, v, θ) of every blob in the left camera, then of every blob in the right
-  /// (eq. 21).
+  /// (eq. 21), θ in the configured angle unit.
   Eigen::VectorXd Features(const StereoBlobObservation& o) const override;
   Eigen::MatrixXd InteractionMatrix(const StereoBlobObservation& o,
                                     const StereoCalibration& calibration) const override;
   Eigen::VectorXd Error(const Eigen::VectorXd& s, const Eigen::VectorXd& s_star) const override;
+
+ private:
+  double angle_scale_;   // θ feature units per radian
 };
 
 }  // namespace servobench

@@ -33,6 +33,9 @@ void ControllerConfig::Validate() const {
                                   " is out of range (0, 2) (gains are per control cycle)");
     }
   }
+  if (angle_unit != "deg" && angle_unit != "rad") {
+    throw std::invalid_argument("unknown angle unit '" + angle_unit + "' (known: deg, rad)");
+  }
   if (!(control_period_s > 0 && control_period_s <= 1)) {
     throw std::invalid_argument("control period " + std::to_string(control_period_s) +
                                 " s is out of range (0, 1]");

@@ -23,6 +23,11 @@ struct ControllerConfig {
   Vector6d gains = Vector6d::Constant(0.1);          // diagonal of Λ, per cycle, in (0, 2)
   InteractionAt interaction = InteractionAt::kCurrent;
   double control_period_s = 1.0 / 30;
+  // the unit of line-angle features (blob2d): "deg" or "rad". It sets how the law's least
+  // squares weighs an angle error against pixel errors. The paper's vision boards gave
+  // orientations in degrees (±1°), and only degrees reproduce its 2D results: with
+  // radians the rotation seen through the line angles alone counts ~57x less.
+  std::string angle_unit = "deg";
 
   void Validate() const;   // throws std::invalid_argument naming the bad field
 };

@@ -107,7 +107,10 @@ class InteractionTest : public ::testing::TestWithParam<const char*> {};
 TEST_P(InteractionTest, EqualsFiniteDifferencesOnRandomScenesAndRigs) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> verge(0.0, 0.3), focal(250, 600);
-  const std::unique_ptr<Controller> controller = Controllers().Create(Config(GetParam()));
+  for (const char* unit : {"deg", "rad"}) {
+  ControllerConfig config = Config(GetParam());
+  config.angle_unit = unit;
+  const std::unique_ptr<Controller> controller = Controllers().Create(config);
   for (int trial = 0; trial < 25; ++trial) {
     const double fu = focal(rng);
     const StereoCalibration cal = trial % 2 == 0
@@ -120,8 +123,9 @@ TEST_P(InteractionTest, EqualsFiniteDifferencesOnRandomScenesAndRigs) {
     const Eigen::MatrixXd L = controller->InteractionMatrix(Observe(in_world, X_WE, cal), cal);
     const Eigen::MatrixXd J = FiniteDifferenceJacobian(*controller, in_world, X_WE, cal);
     const double scale = std::max(1.0, J.cwiseAbs().maxCoeff());
-    EXPECT_LE((L - J).cwiseAbs().maxCoeff(), 1e-5 * scale) << "trial " << trial << "\nL\n"
+    EXPECT_LE((L - J).cwiseAbs().maxCoeff(), 1e-5 * scale) << unit << " trial " << trial << "\nL\n"
                                                             << L << "\nfinite differences\n" << J;
+  }
   }
 }
 
