@@ -1,9 +1,13 @@
 # the servobench command line
 add_library(servobench_bench
+  compare.cc
   figures_command.cc
   render_command.cc
   run_command.cc
   run_record.cc
+  summary.cc
+  sweep.cc
+  sweep_spec.cc
   video.cc
 )
 target_compile_definitions(servobench_bench PRIVATE

@@ -1,8 +1,11 @@
 #!/usr/bin/python3
 """servobench figures: the panels of Cervera et al.'s Fig. 6 (2D) and Fig. 7 (3D) from run
-records (schema servobench.run/1), one PNG per run, plus a comparison when given several.
+records (schema servobench.run/1), one PNG per run, plus a comparison when given several;
+and, from a sweep's summary.json (servobench.summary/1), success rate and iterations to
+converge against gain for each controller, one line per calibration-noise level.
 
   /usr/bin/python3 bench/figures.py --out DIR RUN.json [RUN.json ...]
+  /usr/bin/python3 bench/figures.py --out DIR SWEEP/summary.json
 
 Panels per run: image feature errors (pixels; line angles in degrees), the controller's own
 feature errors for 3D runs, linear and angular velocities, the image trajectories of both
@@ -22,12 +25,16 @@ except ImportError:
     sys.exit("servobench figures: matplotlib is missing (apt-get install python3-matplotlib)")
 
 
-def load(path):
+def load_json(path):
     try:
         with open(path) as f:
-            run = json.load(f)
+            return json.load(f)
     except (OSError, ValueError) as e:
-        sys.exit(f"servobench figures: cannot read run record '{path}': {e}")
+        sys.exit(f"servobench figures: cannot read '{path}': {e}")
+
+
+def load(path):
+    run = load_json(path)
     if run.get("schema") != "servobench.run/1" or "trace" not in run:
         sys.exit(f"servobench figures: '{path}' is not a servobench.run/1 record with a trace")
     if not run["trace"]:
@@ -140,13 +147,57 @@ def comparison_figure(runs, names, path):
     plt.close(fig)
 
 
+def sweep_figures(summary, out_dir):
+    groups = summary["groups"]
+    controllers = list(dict.fromkeys(g["controller"] for g in groups))
+    calibrations = list(dict.fromkeys(g["calibration"] for g in groups))
+    written = []
+    for field, label, name in (("success_rate", "success rate", "success_rate.png"),
+                               ("iterations", "median iterations to converge (IQR)", "convergence.png")):
+        fig, axes = plt.subplots(1, len(controllers), figsize=(5.5 * len(controllers), 4), squeeze=False)
+        for ax, controller in zip(axes[0], controllers):
+            for c, calibration in enumerate(calibrations):
+                rows = sorted((g for g in groups if g["controller"] == controller and g["calibration"] == calibration),
+                              key=lambda g: g["gain"])
+                if not rows:
+                    continue
+                x = [g["gain"] for g in rows]
+                if field == "success_rate":
+                    ax.plot(x, [g["success_rate"] for g in rows], "o-", color=f"C{c}", label=calibration)
+                else:
+                    med = [g["iterations"]["median"] for g in rows]
+                    keep = [i for i, m in enumerate(med) if m is not None]
+                    ax.errorbar([x[i] for i in keep], [med[i] for i in keep],
+                                yerr=[[med[i] - rows[i]["iterations"]["q1"] for i in keep],
+                                      [rows[i]["iterations"]["q3"] - med[i] for i in keep]],
+                                fmt="o-", color=f"C{c}", capsize=3, label=calibration)
+            ax.set_xscale("log")
+            ax.set_xlabel("gain per cycle" + (" (translation entry of Λ)" if controller == "blob3d" else ""))
+            ax.set_ylabel(label)
+            if field == "success_rate":
+                ax.set_ylim(-0.05, 1.05)
+            ax.set_title(controller)
+            ax.legend(fontsize=8, title="calibration")
+        fig.suptitle(f"sweep {summary['metadata'].get('spec_name', '')}: {label} against gain and noise", fontsize=10)
+        fig.tight_layout()
+        path = os.path.join(out_dir, name)
+        fig.savefig(path, dpi=90)
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True)
     parser.add_argument("runs", nargs="+")
     args = parser.parse_args()
-    runs = [load(p) for p in args.runs]
     os.makedirs(args.out, exist_ok=True)
+    if len(args.runs) == 1 and load_json(args.runs[0]).get("schema") == "servobench.summary/1":
+        for path in sweep_figures(load_json(args.runs[0]), args.out):
+            print(f"wrote {path}")
+        return
+    runs = [load(p) for p in args.runs]
     names = [os.path.splitext(os.path.basename(p))[0] for p in args.runs]
     for run, name in zip(runs, names):
         out = os.path.join(args.out, name + ".png")

@@ -7,9 +7,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include "bench/compare.h"
 #include "bench/figures_command.h"
 #include "bench/render_command.h"
 #include "bench/run_command.h"
+#include "bench/sweep.h"
+#include "bench/sweep_spec.h"
 #include "harness/errors.h"
 #include "harness/scenes.h"
 
@@ -76,6 +79,31 @@ int main(int argc, char** argv) {
   figures_cmd->add_option("runs", figure_runs, "run records (JSON)")->required();
   figures_cmd->add_option("--out", figures_out, "output folder")->required();
 
+  servobench::SweepOptions sweep;
+  std::string shard;
+  CLI::App* sweep_cmd = app.add_subcommand(
+      "sweep", "Run every episode of a sweep spec (default: the embedded Cervera 2D vs 3D spec)");
+  sweep_cmd->add_option("spec", sweep.spec, "sweep spec (JSON, format 1)");
+  sweep_cmd->add_option("--out", sweep.out_dir, "output folder")->required();
+  sweep_cmd->add_option("-j,--jobs", sweep.jobs, "worker processes (default: the number of cores)");
+  sweep_cmd->add_option("--shard", shard, "i/N: run the episodes whose index % N == i");
+  sweep_cmd->add_flag("--force", sweep.force, "recompute episodes that already have a record");
+  sweep_cmd->add_flag("--quiet", sweep.quiet, "no progress lines");
+
+  std::string summary_dir;
+  CLI::App* summary_cmd = app.add_subcommand("summary", "Rebuild DIR/summary.json from its records");
+  summary_cmd->add_option("dir", summary_dir, "sweep output folder")->required();
+
+  std::string compare_base, compare_new, compare_tolerances;
+  CLI::App* compare_cmd = app.add_subcommand(
+      "compare", "Compare two sweep summaries; exit 1 on a regression beyond tolerance");
+  compare_cmd->add_option("base", compare_base, "baseline summary.json")->required();
+  compare_cmd->add_option("new", compare_new, "new summary.json")->required();
+  compare_cmd->add_option("--tolerances", compare_tolerances, "JSON: {metric: {abs, rel}}");
+
+  CLI::App* print_spec_cmd =
+      app.add_subcommand("default-spec", "Print the embedded default sweep spec");
+
   CLI::App* scenes_cmd =
       app.add_subcommand("scenes", "List every scene and its stereo rigs, one 'scene rig' a line");
 
@@ -94,6 +122,18 @@ int main(int argc, char** argv) {
     if (render_cmd->parsed()) servobench::RunRenderCommand(render);
     if (run_cmd->parsed()) servobench::RunRunCommand(run);
     if (figures_cmd->parsed()) return servobench::RunFiguresCommand(figure_runs, figures_out);
+    if (sweep_cmd->parsed()) {
+      if (!shard.empty()) servobench::ParseShard(shard, &sweep.shard_index, &sweep.shard_count);
+      servobench::RunSweep(sweep);
+    }
+    if (summary_cmd->parsed()) {
+      servobench::RebuildSummary(summary_dir);
+      std::printf("wrote %s/summary.json\n", summary_dir.c_str());
+    }
+    if (compare_cmd->parsed()) {
+      return servobench::RunCompareCommand(compare_base, compare_new, compare_tolerances);
+    }
+    if (print_spec_cmd->parsed()) std::printf("%s\n", servobench::DefaultSweepSpec());
     if (scenes_cmd->parsed()) {
       for (const auto& scene : servobench::Scenes()) {
         for (const auto& rig : scene.rigs) std::printf("%s %s\n", scene.name.c_str(), rig.name.c_str());

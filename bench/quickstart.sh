@@ -43,7 +43,11 @@ cmake --build "$build" -j "$jobs"
 servobench="$build/bench/servobench"
 case "$mode" in
   benchmark)
-    # until the benchmark runner lands: every scene's stereo views, with depth
+    # the default sweep (Cervera et al.'s 2D vs 3D across gains and calibration noise),
+    # its figures, and every scene's stereo views
+    "$servobench" sweep --out "$root/results/default"
+    "$servobench" figures "$root/results/default/summary.json" --out "$root/results/default/figures"
+    echo "quickstart: wrote $root/results/default/summary.json and figures/"
     out="$root/results/renders"
     "$servobench" scenes | while read -r scene rig; do
       "$servobench" render --scene "$scene" --rig "$rig" --width 640 --height 480 --depth \

@@ -41,6 +41,7 @@ EpisodeConfig EpisodeConfigFromOptions(const RunCommandOptions& o) {
   c.calibration_noise = ParseCalibrationNoise(o.calibration);
   c.seed = o.seed;
   c.start.sampled = o.sampled_start;
+  c.start.seed = o.seed;
   c.start.rotation_deg = o.start_rotation_deg;
   if (!o.start_axis.empty()) {
     if (o.start_axis.size() != 3) throw UsageError("--start-axis needs 3 numbers");

@@ -72,6 +72,7 @@ nlohmann::json EpisodeConfigToJson(const EpisodeConfig& c) {
         {"axis_T", Vector(c.start.axis_T)},
         {"offset_E", Vector(c.start.offset_E)},
         {"sampled", c.start.sampled},
+        {"seed", c.start.seed},
         {"rotation_spread_deg", c.start.rotation_spread_deg},
         {"axis_tilt", c.start.axis_tilt},
         {"offset_spread_m", c.start.offset_spread_m}}},
@@ -114,6 +115,11 @@ nlohmann::json MetricsToJson(const EpisodeMetrics& m) {
       {"peak_angular_velocity_radps", m.peak_angular_velocity_radps},
       {"min_rank", m.min_rank},
       {"max_condition", Finite(m.max_condition)},
+  };
+}
+
+nlohmann::json TimingsToJson(const EpisodeMetrics& m) {
+  return {
       {"mean_cycle_ms",
        {{"render", m.mean_times.render_ms},
         {"perception", m.mean_times.perception_ms},
@@ -199,6 +205,7 @@ nlohmann::json RunRecordJson(const EpisodeConfig& config, const EpisodeRecord& r
       {"config", EpisodeConfigToJson(config)},
       {"metadata", RunMetadata(renderer)},
       {"metrics", MetricsToJson(record.metrics)},
+      {"timings", TimingsToJson(record.metrics)},
       {"desired", {{"image_features", Vector(record.desired_image_features)},
                    {"features", Vector(record.desired_features)}}},
       {"calibration", {{"true", CalibrationToJson(record.true_calibration)},

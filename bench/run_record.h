@@ -13,7 +13,10 @@ namespace servobench {
 class Renderer;
 
 nlohmann::json EpisodeConfigToJson(const EpisodeConfig& config);
+/// The episode's outcome: the same for the same configuration, on any worker.
 nlohmann::json MetricsToJson(const EpisodeMetrics& metrics);
+/// How long it took (differs run to run).
+nlohmann::json TimingsToJson(const EpisodeMetrics& metrics);
 nlohmann::json TraceToJson(const std::vector<CycleRecord>& trace);
 nlohmann::json CalibrationToJson(const StereoCalibration& calibration);
 

@@ -52,8 +52,7 @@ Eigen::Isometry3d StartPose(const EpisodeConfig& config, const Eigen::Isometry3d
   Eigen::Vector3d axis = s.axis_T, offset = s.offset_E;
   if (s.sampled) {
     // a stream of its own, so the start does not move when the calibration noise changes
-    std::seed_seq seq{static_cast<uint32_t>(config.seed), static_cast<uint32_t>(config.seed >> 32),
-                      0x5747u};
+    std::seed_seq seq{static_cast<uint32_t>(s.seed), static_cast<uint32_t>(s.seed >> 32), 0x5747u};
     std::mt19937_64 rng(seq);
     std::uniform_real_distribution<double> spread(-1, 1);
     std::normal_distribution<double> tilt(0, s.axis_tilt);

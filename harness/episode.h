@@ -28,6 +28,7 @@ struct StartPoseConfig {
   // sampled: angle uniform in rotation_deg ± rotation_spread_deg with a random sign, axis
   // (N(0, axis_tilt), N(0, axis_tilt), 1), offset uniform in ±offset_spread_m per axis
   bool sampled = false;
+  uint64_t seed = 1;                            // of the sampled start
   double rotation_spread_deg = 5;
   double axis_tilt = 0.25;
   double offset_spread_m = 0.03;
@@ -41,7 +42,7 @@ struct EpisodeConfig {
                                                // its control_period_s is set by the episode
   std::string calibration = "coarse";          // the preset the noise came from (or "custom")
   CalibrationNoise calibration_noise = CalibrationPreset("coarse");
-  uint64_t seed = 1;                           // calibration noise and sampled start
+  uint64_t seed = 1;                           // calibration noise
   StartPoseConfig start;
   double goal_distance_m = 0.30;               // end effector to target centre at the goal
   double control_rate_hz = 30;                 // rounded to whole physics steps

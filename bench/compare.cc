@@ -1,0 +1,132 @@
+#include "bench/compare.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "harness/errors.h"
+
+namespace servobench {
+namespace {
+
+using nlohmann::json;
+
+struct Tolerance {
+  const char* metric;       // summary field
+  bool higher_is_better;
+  double abs, rel;          // a change worse than max(abs, rel · |base|) is a regression
+};
+
+// success rate in its own unit (a fraction), errors in theirs
+std::vector<Tolerance> DefaultTolerances() {
+  return {{"success_rate", true, 0.10, 0},
+          {"iterations", false, 2, 0.10},
+          {"final_feature_error_px", false, 0.2, 0},
+          {"final_feature_error_deg", false, 0.2, 0},
+          {"final_position_error_mm", false, 1.0, 0.2},
+          {"final_rotation_error_deg", false, 0.2, 0.2},
+          {"path_length_m", false, 0.01, 0.2},
+          {"image_straightness", true, 0.05, 0}};
+}
+
+json Load(const std::string& path, const char* what) {
+  std::ifstream in(path);
+  if (!in) throw EnvironmentError(std::string("cannot read ") + what + " '" + path + "'");
+  try {
+    return json::parse(in);
+  } catch (const std::exception&) {
+    throw UsageError(std::string(what) + " '" + path + "' is not valid JSON");
+  }
+}
+
+// the value compared: success rate itself, medians of the others
+const json* Value(const json& group, const char* metric) {
+  if (!group.contains(metric)) return nullptr;
+  const json& v = group[metric];
+  if (v.is_number()) return &v;
+  if (v.is_object() && v.contains("median") && v["median"].is_number()) return &v["median"];
+  return nullptr;
+}
+
+std::string Show(const json* v) {
+  if (!v) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.4g", v->get<double>());
+  return buf;
+}
+
+}  // namespace
+
+int RunCompareCommand(const std::string& base_path, const std::string& new_path,
+                      const std::string& tolerances_path) {
+  const json base = Load(base_path, "summary"), now = Load(new_path, "summary");
+  for (const json* s : {&base, &now}) {
+    if (!s->contains("schema") || (*s)["schema"] != "servobench.summary/1") {
+      throw UsageError("'" + std::string(s == &base ? base_path : new_path) +
+                       "' is not a servobench.summary/1 file");
+    }
+  }
+  std::vector<Tolerance> tolerances = DefaultTolerances();
+  if (!tolerances_path.empty()) {
+    const json t = Load(tolerances_path, "tolerances");
+    if (!t.is_object()) throw UsageError("tolerances: expected an object of metric: {abs, rel}");
+    for (auto it = t.begin(); it != t.end(); ++it) {
+      Tolerance* match = nullptr;
+      for (Tolerance& d : tolerances) match = it.key() == d.metric ? &d : match;
+      if (!match) throw UsageError("tolerances: unknown metric '" + it.key() + "'");
+      if (!it.value().is_object()) throw UsageError("tolerances: " + it.key() + ": expected {abs, rel}");
+      for (auto f = it.value().begin(); f != it.value().end(); ++f) {
+        if ((f.key() != "abs" && f.key() != "rel") || !f.value().is_number() || f.value().get<double>() < 0) {
+          throw UsageError("tolerances: " + it.key() + "." + f.key() + ": expected abs or rel >= 0");
+        }
+        (f.key() == "abs" ? match->abs : match->rel) = f.value().get<double>();
+      }
+    }
+  }
+  std::map<std::string, const json*> new_groups;
+  for (const json& g : now["groups"]) new_groups[g["key"].get<std::string>()] = &g;
+
+  int regressions = 0;
+  std::printf("%-62s %-26s %10s %10s %10s  %s\n", "group", "metric", "base", "new", "delta", "");
+  for (const json& b : base["groups"]) {
+    const std::string key = b["key"].get<std::string>();
+    const auto it = new_groups.find(key);
+    if (it == new_groups.end()) {
+      std::printf("%-62s %-26s %10s %10s %10s  REGRESSION (group missing)\n", key.c_str(), "-", "-", "-", "-");
+      ++regressions;
+      continue;
+    }
+    for (const Tolerance& t : tolerances) {
+      const json* bv = Value(b, t.metric);
+      const json* nv = Value(*it->second, t.metric);
+      std::string flag = "ok";
+      std::string delta = "-";
+      if (bv && !nv) {
+        flag = "REGRESSION (no value)";
+      } else if (bv && nv) {
+        const double d = nv->get<double>() - bv->get<double>();
+        char buf[32];
+        std::snprintf(buf, sizeof(buf), "%+.4g", d);
+        delta = buf;
+        const double allowed = std::max(t.abs, t.rel * std::abs(bv->get<double>()));
+        const double worse = t.higher_is_better ? -d : d;
+        if (worse > allowed + 1e-12) flag = "REGRESSION";
+      }
+      if (flag != "ok") ++regressions;
+      std::printf("%-62s %-26s %10s %10s %10s  %s\n", key.c_str(), t.metric, Show(bv).c_str(),
+                  Show(nv).c_str(), delta.c_str(), flag.c_str());
+    }
+  }
+  for (const auto& [key, g] : new_groups) {
+    bool in_base = false;
+    for (const json& b : base["groups"]) in_base |= b["key"] == key;
+    if (!in_base) std::printf("%-62s (new group, not compared)\n", key.c_str());
+  }
+  std::printf("compare: %d regression%s\n", regressions, regressions == 1 ? "" : "s");
+  return regressions ? 1 : 0;
+}
+
+}  // namespace servobench

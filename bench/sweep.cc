@@ -1,0 +1,302 @@
+#include "bench/sweep.h"
+
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include "bench/run_record.h"
+#include "bench/summary.h"
+#include "bench/sweep_spec.h"
+#include "harness/errors.h"
+#include "harness/renderer.h"
+
+namespace servobench {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+fs::path RecordPath(const fs::path& dir, const SweepEpisode& e) {
+  return dir / "episodes" / (e.id + ".json");
+}
+
+// a record is there and whole: it parses and carries its metrics
+bool RecordComplete(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) return false;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    return j.contains("metrics") && j["metrics"].contains("reason");
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* record,
+                                 const Renderer* renderer, const std::string& failure) {
+  nlohmann::json j = {{"schema", "servobench.episode/1"},
+                      {"id", e.id},
+                      {"index", e.index},
+                      {"config", EpisodeConfigToJson(e.config)}};
+  if (record) {
+    j["metrics"] = MetricsToJson(record->metrics);
+    j["timings"] = TimingsToJson(record->metrics);
+    j["metadata"] = RunMetadata(*renderer);
+  } else {
+    // the episode could not run at all: still a record, with its reason
+    j["metrics"] = {{"converged", false}, {"reason", "crashed"}, {"reason_detail", failure}};
+  }
+  return j;
+}
+
+// the worker: reads episode indices from fd_in, writes "done <index>\n" to fd_out
+[[noreturn]] void Worker(const SweepSpec& spec, const fs::path& dir, int fd_in, int fd_out) {
+  int code = 0;
+  try {
+    RenderOptions render_options;
+    render_options.width = spec.width;
+    render_options.height = spec.height;
+    Renderer renderer(render_options);
+    const char* crash_id = std::getenv("SERVOBENCH_TEST_CRASH_EPISODE");   // fault injection for tests
+    FILE* in = fdopen(fd_in, "r");
+    int index;
+    while (std::fscanf(in, "%d", &index) == 1) {
+      const SweepEpisode& e = spec.episodes[index];
+      if (crash_id && e.id == crash_id) std::abort();
+      nlohmann::json j;
+      try {
+        const EpisodeRecord record = RunEpisode(e.config, renderer);
+        j = EpisodeRecordJson(e, &record, &renderer, "");
+      } catch (const std::exception& ex) {
+        j = EpisodeRecordJson(e, nullptr, nullptr, std::string("error: ") + ex.what());
+      }
+      WriteFileAtomically(RecordPath(dir, e).string(), j.dump(1) + "\n");
+      const std::string line = "done " + std::to_string(index) + "\n";
+      if (write(fd_out, line.data(), line.size()) < 0) break;
+    }
+  } catch (const std::exception& ex) {
+    std::fprintf(stderr, "servobench sweep worker: %s\n", ex.what());
+    code = 3;
+  }
+  _exit(code);
+}
+
+struct WorkerProcess {
+  pid_t pid = -1;
+  int to_worker = -1, from_worker = -1;
+  int in_flight = -1;   // episode index being run, -1 when idle
+  std::string buffer;
+};
+
+WorkerProcess Spawn(const SweepSpec& spec, const fs::path& dir) {
+  int down[2], up[2];
+  if (pipe(down) != 0 || pipe(up) != 0) throw EnvironmentError("sweep: pipe failed");
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) throw EnvironmentError("sweep: fork failed");
+  if (pid == 0) {
+    close(down[1]);
+    close(up[0]);
+    Worker(spec, dir, down[0], up[1]);
+  }
+  close(down[0]);
+  close(up[1]);
+  WorkerProcess w;
+  w.pid = pid;
+  w.to_worker = down[1];
+  w.from_worker = up[0];
+  return w;
+}
+
+class Progress {
+ public:
+  Progress(int total, bool quiet) : total_(total), quiet_(quiet), tty_(isatty(2)), start_(Clock::now()) {}
+  void Update(int done, bool final = false) {
+    if (quiet_) return;
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+    if (!final && !tty_ && elapsed - last_print_ < 5.0) return;
+    last_print_ = elapsed;
+    const double rate = elapsed > 0 ? done / elapsed : 0;
+    const double eta = rate > 0 ? (total_ - done) / rate : 0;
+    std::fprintf(stderr, "%ssweep: %d/%d episodes, %.2f/s, ETA %.0f s%s", tty_ ? "\r" : "", done,
+                 total_, rate, eta, tty_ && !final ? "" : "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  int total_;
+  bool quiet_, tty_;
+  Clock::time_point start_;
+  double last_print_ = -1e9;
+};
+
+}  // namespace
+
+std::string CodeVersion() { return std::string("servobench ") + SERVOBENCH_VERSION; }
+
+void ParseShard(const std::string& text, int* index, int* count) {
+  const size_t slash = text.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument(text);
+    size_t a = 0, b = 0;
+    *index = std::stoi(text.substr(0, slash), &a);
+    *count = std::stoi(text.substr(slash + 1), &b);
+    if (a != slash || b != text.size() - slash - 1) throw std::invalid_argument(text);
+  } catch (const std::exception&) {
+    throw UsageError("--shard '" + text + "' is not i/N");
+  }
+  if (*count < 1 || *index < 0 || *index >= *count) {
+    throw UsageError("--shard " + text + ": need 0 <= i < N");
+  }
+}
+
+void RunSweep(const SweepOptions& options) {
+  if (options.out_dir.empty()) throw UsageError("--out is required");
+  if (options.jobs < 0 || options.jobs > 256) throw UsageError("-j must be in 1..256");
+  // everything is validated before anything is written
+  const SweepSpec spec =
+      options.spec.empty()
+          ? ParseSweepSpec(nlohmann::json::parse(DefaultSweepSpec()), CodeVersion())
+          : LoadSweepSpec(options.spec, CodeVersion());
+  const fs::path dir(options.out_dir);
+  std::error_code ec;
+  fs::create_directories(dir / "episodes", ec);
+  if (ec) throw EnvironmentError("cannot create '" + (dir / "episodes").string() + "': " + ec.message());
+  // leftovers of a killed run: temporary files that never got their rename
+  for (const auto& entry : fs::directory_iterator(dir / "episodes")) {
+    if (entry.path().filename().string().rfind(".tmp-", 0) == 0) fs::remove(entry.path(), ec);
+  }
+  WriteFileAtomically((dir / "spec.json").string(), spec.source.dump(2) + "\n");
+
+  std::vector<int> todo;
+  int in_shard = 0;
+  for (const SweepEpisode& e : spec.episodes) {
+    if (e.index % options.shard_count != options.shard_index) continue;
+    ++in_shard;
+    if (!options.force && RecordComplete(RecordPath(dir, e))) continue;
+    todo.push_back(e.index);
+  }
+  const auto wall_start = Clock::now();
+  Progress progress(in_shard, options.quiet);
+  int done = in_shard - static_cast<int>(todo.size());
+  progress.Update(done);
+
+  const int jobs = std::max(1, std::min<int>(options.jobs > 0 ? options.jobs
+                                                              : std::max(1u, std::thread::hardware_concurrency()),
+                                             static_cast<int>(todo.size())));
+  signal(SIGPIPE, SIG_IGN);
+  std::vector<WorkerProcess> workers;
+  size_t next = 0;
+  auto dispatch = [&](WorkerProcess& w) {
+    if (next >= todo.size()) {
+      close(w.to_worker);   // no more work: the worker sees EOF and exits
+      w.to_worker = -1;
+      return;
+    }
+    w.in_flight = todo[next++];
+    const std::string line = std::to_string(w.in_flight) + "\n";
+    if (write(w.to_worker, line.data(), line.size()) < 0) { /* noticed at EOF */ }
+  };
+  if (!todo.empty()) {
+    for (int i = 0; i < jobs; ++i) workers.push_back(Spawn(spec, dir));
+    for (WorkerProcess& w : workers) dispatch(w);
+  }
+  int crashed_startup = 0;
+  while (!workers.empty()) {
+    std::vector<pollfd> fds;
+    for (const WorkerProcess& w : workers) fds.push_back({w.from_worker, POLLIN, 0});
+    if (poll(fds.data(), fds.size(), -1) < 0) continue;
+    for (size_t i = 0; i < workers.size(); ++i) {
+      if (!(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+      WorkerProcess& w = workers[i];
+      char buf[256];
+      const ssize_t n = read(w.from_worker, buf, sizeof(buf));
+      if (n > 0) {
+        w.buffer.append(buf, n);
+        size_t eol;
+        while ((eol = w.buffer.find('\n')) != std::string::npos) {
+          w.buffer.erase(0, eol + 1);
+          w.in_flight = -1;
+          ++done;
+          progress.Update(done);
+          dispatch(w);
+        }
+        continue;
+      }
+      // the worker is gone
+      close(w.from_worker);
+      if (w.to_worker >= 0) close(w.to_worker);
+      int status = 0;
+      waitpid(w.pid, &status, 0);
+      const int lost = w.in_flight;
+      workers.erase(workers.begin() + i);
+      if (lost >= 0) {
+        const SweepEpisode& e = spec.episodes[lost];
+        const std::string why = WIFSIGNALED(status) ? "worker killed by signal " + std::to_string(WTERMSIG(status))
+                                                    : "worker exited with status " + std::to_string(WEXITSTATUS(status));
+        WriteFileAtomically(RecordPath(dir, e).string(),
+                            EpisodeRecordJson(e, nullptr, nullptr, why).dump(1) + "\n");
+        ++done;
+        progress.Update(done);
+        if (WIFEXITED(status) && WEXITSTATUS(status) == 3 && ++crashed_startup > 3) {
+          throw EnvironmentError("sweep: workers cannot start (see the message above)");
+        }
+        if (next < todo.size()) {   // a fresh worker takes over the rest
+          workers.push_back(Spawn(spec, dir));
+          dispatch(workers.back());
+        }
+      }
+      break;   // fds no longer matches workers
+    }
+  }
+  progress.Update(done, true);
+  nlohmann::json summary = RebuildSummary(dir.string());
+  summary["metadata"]["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  summary["metadata"]["shard"] = std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);
+  WriteFileAtomically((dir / "summary.json").string(), summary.dump(2) + "\n");
+}
+
+nlohmann::json RebuildSummary(const std::string& dir_text) {
+  const fs::path dir(dir_text);
+  std::ifstream spec_in(dir / "spec.json");
+  if (!spec_in) throw EnvironmentError("no sweep spec at '" + (dir / "spec.json").string() + "'");
+  nlohmann::json spec;
+  try {
+    spec = nlohmann::json::parse(spec_in);
+  } catch (const std::exception&) {
+    throw EnvironmentError("'" + (dir / "spec.json").string() + "' is not valid JSON");
+  }
+  std::vector<nlohmann::json> records;
+  if (fs::is_directory(dir / "episodes")) {
+    std::vector<fs::path> paths;
+    for (const auto& entry : fs::directory_iterator(dir / "episodes")) {
+      const std::string name = entry.path().filename().string();
+      if (name.rfind(".tmp-", 0) != 0 && entry.path().extension() == ".json") paths.push_back(entry.path());
+    }
+    std::sort(paths.begin(), paths.end());
+    for (const fs::path& p : paths) {
+      std::ifstream in(p);
+      try {
+        records.push_back(nlohmann::json::parse(in));
+      } catch (const std::exception&) {
+        throw EnvironmentError("corrupt episode record '" + p.string() + "'");
+      }
+    }
+  }
+  const SweepSpec parsed = ParseSweepSpec(spec, CodeVersion());
+  nlohmann::json summary = Summarize(parsed, records);
+  WriteFileAtomically((dir / "summary.json").string(), summary.dump(2) + "\n");
+  return summary;
+}
+
+}  // namespace servobench

@@ -1,0 +1,36 @@
+#pragma once
+// `servobench sweep`: every episode of a spec, in N worker processes (each with its own
+// renderer), one record file per episode named by the hash of its resolved configuration,
+// written through a temporary file and a rename. Records that exist are skipped, so a
+// killed sweep resumes; --force recomputes. `--shard i/N` runs a deterministic slice.
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace servobench {
+
+struct SweepOptions {
+  std::string spec;          // path; empty: the embedded default spec
+  std::string out_dir;
+  int jobs = 0;              // worker processes; 0: the number of cores
+  int shard_index = 0;       // --shard i/N: episodes with index % N == i
+  int shard_count = 1;
+  bool force = false;
+  bool quiet = false;        // no progress lines
+};
+
+/// Parses "i/N" (0 ≤ i < N); throws UsageError.
+void ParseShard(const std::string& text, int* index, int* count);
+
+/// Runs the sweep and writes DIR/spec.json, DIR/episodes/<id>.json and DIR/summary.json.
+void RunSweep(const SweepOptions& options);
+
+/// Rebuilds DIR/summary.json from DIR/spec.json and the records under DIR/episodes
+/// (also after merging the folders of several shards). Returns the summary.
+nlohmann::json RebuildSummary(const std::string& dir);
+
+/// The code version that enters every episode's identity.
+std::string CodeVersion();
+
+}  // namespace servobench

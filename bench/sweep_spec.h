@@ -1,0 +1,41 @@
+#pragma once
+// Sweep specs (format 1, documented in the README): scenario, controllers with their
+// parameters and gains, calibration noise levels, start poses, seeds and episode limits,
+// expanded as a Cartesian product into fully resolved episode configurations.
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "harness/episode.h"
+
+namespace servobench {
+
+struct SweepEpisode {
+  int index = 0;             // position in the expansion (controller, gain, calibration, start, seed)
+  EpisodeConfig config;
+  std::string id;            // hash of the resolved configuration and the code version
+};
+
+struct SweepSpec {
+  nlohmann::json source;     // the spec as given
+  std::string name;
+  std::vector<SweepEpisode> episodes;
+  int width = 320, height = 240;
+};
+
+/// Parses and validates a spec, then expands it. Throws UsageError naming the JSON path
+/// of the first problem ("$.controllers[1].gains[0]: ...").
+SweepSpec ParseSweepSpec(const nlohmann::json& spec, const std::string& code_version);
+/// Reads a spec file; an unreadable file is an EnvironmentError, malformed JSON a UsageError.
+SweepSpec LoadSweepSpec(const std::string& path, const std::string& code_version);
+
+/// The embedded default spec: Cervera et al.'s 2D vs 3D comparison across gains and
+/// calibration noise levels.
+const char* DefaultSweepSpec();
+
+/// A stable 64-bit FNV-1a hash, as 16 hex digits.
+std::string StableHash(const std::string& text);
+
+}  // namespace servobench

@@ -1,0 +1,203 @@
+// `servobench sweep`, `summary` and `compare` end to end: determinism across worker counts
+// and shards, resuming after SIGKILL, a crashing worker, refused specs, and regressions.
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr const char* kSpec = R"({
+  "format": 1, "name": "test",
+  "controllers": [{"name": "blob2d", "gains": [0.2, 0.3]}],
+  "calibration": ["exact", {"preset": "coarse", "name": "coarse"}],
+  "start": {"poses": [{"rotation_deg": 20}, {"rotation_deg": 10, "axis": [0, 0, 1]}]},
+  "repetitions": 1,
+  "episode": {"timeout_s": 3}
+})";
+
+fs::path Scratch(const std::string& name) {
+  const fs::path p = fs::path(::testing::TempDir()) / ("sweep_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+fs::path WriteSpec(const fs::path& dir, const std::string& text) {
+  const fs::path p = dir / "spec_in.json";
+  std::ofstream(p) << text;
+  return p;
+}
+
+struct Result {
+  int exit_code;
+  std::string err, out;
+};
+
+Result Servobench(const std::string& args, const std::string& env = "") {
+  const std::string stem = ::testing::TempDir() + "/sweep_" +
+                           ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const int status = std::system((env + " " + SERVOBENCH_EXECUTABLE + " " + args + " 2>" + stem +
+                                  ".err >" + stem + ".out").c_str());
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(stem + ".err"), slurp(stem + ".out")};
+}
+
+// id → the deterministic part of each record (configuration and metrics)
+std::map<std::string, json> Records(const fs::path& dir) {
+  std::map<std::string, json> out;
+  for (const auto& e : fs::directory_iterator(dir / "episodes")) {
+    EXPECT_NE(e.path().filename().string().rfind(".tmp-", 0), 0u) << "left over: " << e.path();
+    std::ifstream in(e.path());
+    const json j = json::parse(in);   // throws on a corrupt file
+    out[j["id"].get<std::string>()] = {{"config", j["config"]}, {"metrics", j["metrics"]}};
+  }
+  return out;
+}
+
+TEST(SweepTest, SameRecordsWithOneOrTwoWorkersAndShardsUnionToTheWhole) {
+  const fs::path dir = Scratch("determinism");
+  const fs::path spec = WriteSpec(dir, kSpec);
+  ASSERT_EQ(Servobench("sweep " + spec.string() + " --out " + (dir / "j1").string() + " -j 1").exit_code, 0);
+  ASSERT_EQ(Servobench("sweep " + spec.string() + " --out " + (dir / "j2").string() + " -j 2").exit_code, 0);
+  const auto j1 = Records(dir / "j1"), j2 = Records(dir / "j2");
+  EXPECT_EQ(j1.size(), 8u);
+  EXPECT_EQ(j1, j2);
+
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_EQ(Servobench("sweep " + spec.string() + " --out " + (dir / "shards").string() + " --shard " +
+                         std::to_string(i) + "/3 -j 1").exit_code, 0);
+  }
+  EXPECT_EQ(Records(dir / "shards"), j1);
+  ASSERT_EQ(Servobench("summary " + (dir / "shards").string()).exit_code, 0);
+  std::ifstream a(dir / "shards" / "summary.json"), b(dir / "j1" / "summary.json");
+  EXPECT_EQ(json::parse(a)["groups"], json::parse(b)["groups"]);
+}
+
+TEST(SweepTest, ASweepKilledMidRunResumesWithEveryEpisodeRecordedOnce) {
+  const fs::path dir = Scratch("kill");
+  const fs::path spec = WriteSpec(dir, kSpec);
+  const fs::path out = dir / "out";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    setpgid(0, 0);   // its own process group: the kill takes the workers too
+    execl(SERVOBENCH_EXECUTABLE, SERVOBENCH_EXECUTABLE, "sweep", spec.c_str(), "--out", out.c_str(),
+          "-j", "2", "--quiet", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  setpgid(pid, pid);
+  // wait for the first records, then SIGKILL the whole sweep mid-run
+  for (int i = 0; i < 600; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    int n = 0;
+    if (fs::exists(out / "episodes")) {
+      for (const auto& e : fs::directory_iterator(out / "episodes")) n += e.path().extension() == ".json";
+    }
+    if (n >= 2) break;
+  }
+  kill(-pid, SIGKILL);
+  int status;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the sweep finished before it could be killed";
+  const size_t before = Records(out).size();
+  EXPECT_LT(before, 8u);
+
+  const Result again = Servobench("sweep " + spec.string() + " --out " + out.string() + " -j 2");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  const auto records = Records(out);
+  EXPECT_EQ(records.size(), 8u);
+  for (const auto& [id, r] : records) EXPECT_NE(r["metrics"]["reason"], "crashed") << id;
+}
+
+TEST(SweepTest, ACrashingWorkerCostsOneEpisodeNotTheSweep) {
+  const fs::path dir = Scratch("crash");
+  const fs::path spec = WriteSpec(dir, kSpec);
+  ASSERT_EQ(Servobench("sweep " + spec.string() + " --out " + (dir / "a").string() + " -j 1").exit_code, 0);
+  const std::string victim = Records(dir / "a").begin()->first;
+  const Result r = Servobench("sweep " + spec.string() + " --out " + (dir / "b").string() + " -j 2",
+                              "SERVOBENCH_TEST_CRASH_EPISODE=" + victim);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto records = Records(dir / "b");
+  EXPECT_EQ(records.size(), 8u);
+  for (const auto& [id, rec] : records) {
+    EXPECT_EQ(rec["metrics"]["reason"] == "crashed", id == victim) << id;
+  }
+  EXPECT_NE(records.at(victim)["metrics"]["reason_detail"].get<std::string>().find("signal"), std::string::npos);
+}
+
+TEST(SweepTest, BadSpecsAreRefusedWithTheirJsonPathAndNothingIsWritten) {
+  const fs::path dir = Scratch("bad");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {R"({"format": 1, "controlers": []})", "$.controlers: unknown key"},
+      {R"({"format": 1, "controllers": [{"name": "blob2d", "gains": "fast"}]})", "$.controllers[0].gains"},
+      {R"({"format": 1, "controllers": [{"name": "blob2d", "gains": [0.1]}], "calibration": []})", "$.calibration: empty list"},
+      {R"({"format": 1, "controllers": [{"name": "blob2d", "gains": [0.1]}], "episode": {"timeout_s": -1}})", "$.episode.timeout_s"},
+      {R"({"format": 1, "controllers": [{"name": "blob9d", "gains": [0.1]}]})", "unknown controller 'blob9d'"},
+      {R"({"format": 1, "controllers": [{"name": "blob2d", "gains": [3]}]})", "$.controllers[0].gains[0]"},
+      {R"({"format": 1, "controllers": [{"name": "blob2d", "gains": [0.1]}], "seeds": [1, "two"]})", "$.seeds[1]"},
+      {R"({"format": 2, "controllers": []})", "$.format"},
+      {R"({"format": 1, "controllers": [)", "not valid JSON"},
+  };
+  for (const auto& [text, message] : cases) {
+    const fs::path spec = WriteSpec(dir, text);
+    const fs::path out = dir / "out";
+    const Result r = Servobench("sweep " + spec.string() + " --out " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << text;
+    EXPECT_NE(r.err.find(message), std::string::npos) << text << " → " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << text;
+  }
+  EXPECT_EQ(Servobench("sweep /nonexistent/spec.json --out " + (dir / "out").string()).exit_code, 3);
+}
+
+TEST(SweepTest, CompareFlagsAnInjectedRegressionAndPassesTheBaselineItself) {
+  const fs::path dir = Scratch("compare");
+  const fs::path spec = WriteSpec(dir, kSpec);
+  ASSERT_EQ(Servobench("sweep " + spec.string() + " --out " + (dir / "s").string()).exit_code, 0);
+  const fs::path base = dir / "s" / "summary.json";
+  EXPECT_EQ(Servobench("compare " + base.string() + " " + base.string()).exit_code, 0);
+
+  std::ifstream in(base);
+  json worse = json::parse(in);
+  worse["groups"][0]["success_rate"] = worse["groups"][0]["success_rate"].get<double>() - 0.5;
+  worse["groups"][1]["final_position_error_mm"]["median"] = 50.0;
+  std::ofstream(dir / "worse.json") << worse.dump();
+  const Result r = Servobench("compare " + base.string() + " " + (dir / "worse.json").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("compare: 2 regressions"), std::string::npos) << r.out;
+
+  // a looser tolerance forgives the pose error, not the success rate
+  std::ofstream(dir / "tol.json") << R"({"final_position_error_mm": {"abs": 100}})";
+  const Result t = Servobench("compare " + base.string() + " " + (dir / "worse.json").string() +
+                              " --tolerances " + (dir / "tol.json").string());
+  EXPECT_EQ(t.exit_code, 1);
+  EXPECT_NE(t.out.find("compare: 1 regression"), std::string::npos) << t.out;
+  std::ofstream(dir / "badtol.json") << R"({"speed": {"abs": 1}})";
+  EXPECT_EQ(Servobench("compare " + base.string() + " " + base.string() + " --tolerances " +
+                       (dir / "badtol.json").string()).exit_code, 2);
+}
+
+TEST(SweepTest, TheDefaultSpecPrintsAsJson) {
+  const Result r = Servobench("default-spec");
+  ASSERT_EQ(r.exit_code, 0);
+  EXPECT_NO_THROW(json::parse(r.out));
+}
+
+}  // namespace
