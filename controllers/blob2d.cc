@@ -4,13 +4,6 @@
 
 namespace servobench {
 
-static double WrapUndirectedAngle(double a) {
-  a = std::fmod(a, M_PI);
-  if (a <= -M_PI / 2) a += M_PI;
-  if (a > M_PI / 2) a -= M_PI;
-  return a;
-}
-
 Eigen::Matrix<double, 3, 6> OrientedBlobInteraction(const BlobImageFeature& f,
                                                     const PinholeIntrinsics& k,
                                                     const Eigen::Vector3d& p_C,
@@ -54,7 +47,7 @@ Eigen::VectorXd StackImageFeatures(const StereoBlobObservation& o) {
 
 Eigen::VectorXd ImageFeatureError(const Eigen::VectorXd& s, const Eigen::VectorXd& s_star) {
   Eigen::VectorXd e = s - s_star;
-  for (int i = 2; i < e.size(); i += 3) e[i] = WrapUndirectedAngle(e[i]);
+  for (int i = 2; i < e.size(); i += 3) e[i] = WrapLineAngle(e[i]);
   return e;
 }
 
@@ -91,7 +84,7 @@ Eigen::MatrixXd Blob2dController::InteractionMatrix(const StereoBlobObservation&
 Eigen::VectorXd Blob2dController::Error(const Eigen::VectorXd& s,
                                         const Eigen::VectorXd& s_star) const {
   Eigen::VectorXd e = s - s_star;
-  for (int i = 2; i < e.size(); i += 3) e[i] = WrapUndirectedAngle(e[i] / angle_scale_) * angle_scale_;
+  for (int i = 2; i < e.size(); i += 3) e[i] = WrapLineAngle(e[i] / angle_scale_) * angle_scale_;
   return e;
 }
 

@@ -4,6 +4,13 @@
 
 namespace servobench {
 
+double WrapLineAngle(double angle) {
+  double a = std::fmod(angle, M_PI);
+  if (a <= -M_PI / 2) a += M_PI;
+  if (a > M_PI / 2) a -= M_PI;
+  return a;
+}
+
 Eigen::Matrix3d Skew(const Eigen::Vector3d& a) {
   Eigen::Matrix3d S;
   S << 0, -a.z(), a.y(),

@@ -11,6 +11,9 @@ namespace servobench {
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
+/// Wraps an angle to (−π/2, π/2]: line angles are undirected.
+double WrapLineAngle(double angle);
+
 /// The cross-product matrix: Skew(a) * b == a.cross(b).
 Eigen::Matrix3d Skew(const Eigen::Vector3d& a);
 

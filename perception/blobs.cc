@@ -27,13 +27,6 @@ void ColorThresholds::Validate() const {
   }
 }
 
-double WrapLineAngle(double angle) {
-  double a = std::fmod(angle, M_PI);
-  if (a <= -M_PI / 2) a += M_PI;
-  if (a > M_PI / 2) a -= M_PI;
-  return a;
-}
-
 cv::Mat SegmentColor(const cv::Mat& bgr, const ColorThresholds& t) {
   cv::Mat hsv, mask;
   cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);

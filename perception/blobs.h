@@ -8,6 +8,8 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "controllers/spatial.h"   // WrapLineAngle
+
 namespace servobench {
 
 /// An HSV box in OpenCV's ranges (H in [0, 180), S and V in [0, 255]); a hue range with
@@ -50,8 +52,5 @@ std::vector<Blob> FindBlobs(const cv::Mat& mask, const BlobOptions& options);
 
 /// SegmentColor then FindBlobs.
 std::vector<Blob> DetectBlobs(const cv::Mat& bgr, const BlobOptions& options);
-
-/// Wraps an angle to (−π/2, π/2]: line angles are undirected.
-double WrapLineAngle(double angle);
 
 }  // namespace servobench

@@ -7,21 +7,14 @@
 
 #include "controllers/blob2d.h"
 #include "controllers/registry.h"
+#include "tests/controllers/ideal_stereo.h"
 #include "tests/test_util.h"
 
 namespace servobench {
 namespace {
 
-struct Segment {
-  Eigen::Vector3d p_W, d_W;
-};
-
-double WrapHalfTurn(double a) {
-  a = std::fmod(a, M_PI);
-  if (a <= -M_PI / 2) a += M_PI;
-  if (a > M_PI / 2) a -= M_PI;
-  return a;
-}
+using testing::Observe;
+using testing::Segment;
 
 StereoCalibration Rig() {
   StereoCalibration cal;
@@ -32,25 +25,6 @@ StereoCalibration Rig() {
   return cal;
 }
 
-StereoBlobObservation Observe(const std::vector<Segment>& segments, const Eigen::Isometry3d& X_WE,
-                              const StereoCalibration& cal) {
-  StereoBlobObservation o;
-  for (const Segment& s : segments) {
-    StereoBlob blob;
-    blob.p_E = X_WE.inverse() * s.p_W;
-    blob.d_E = X_WE.linear().transpose() * s.d_W;
-    for (int c = 0; c < 2; ++c) {
-      const Eigen::Isometry3d X_CW = (X_WE * cal.camera[c].X_EC).inverse();
-      const PinholeIntrinsics& k = cal.camera[c].intrinsics;
-      const Eigen::Vector2d uv = k.Project(X_CW * s.p_W);
-      const Eigen::Vector2d dir = k.Project(X_CW * (s.p_W + 1e-3 * s.d_W)) - uv;
-      blob.image[c] = {uv.x(), uv.y(), WrapHalfTurn(std::atan2(-dir.x(), dir.y()))};
-      blob.n_C[c] = k.InterpretationPlaneNormal(uv, blob.image[c].theta);
-    }
-    o.blobs.push_back(blob);
-  }
-  return o;
-}
 
 // two handles of a pliers-like target 0.3 m in front of the goal pose
 const std::vector<Segment> kTarget = {

@@ -34,13 +34,6 @@ Handle ReadHandle(const World& world, const char* name) {
   return {p + R.col(2) * m->geom_size[3 * g + 2], R.col(0)};
 }
 
-double WrapHalfTurn(double a) {
-  a = std::fmod(a, M_PI);
-  if (a <= -M_PI / 2) a += M_PI;
-  if (a > M_PI / 2) a -= M_PI;
-  return a;
-}
-
 class PliersPerceptionTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -67,11 +60,11 @@ TEST_F(PliersPerceptionTest, BlobsMatchTheProjectedHandlesAndAreLabelledAlikeInB
       const Eigen::Vector2d uv = camera.ProjectWorld(handles_[h].top_W);
       const Eigen::Vector2d tip = camera.ProjectWorld(handles_[h].top_W + 0.01 * handles_[h].axis_W);
       const Eigen::Vector2d dir = tip - uv;
-      const double theta = WrapHalfTurn(std::atan2(-dir.x(), dir.y()));
+      const double theta = WrapLineAngle(std::atan2(-dir.x(), dir.y()));
       const int i = (blobs[0].centroid - uv).norm() < (blobs[1].centroid - uv).norm() ? 0 : 1;
       if (h == 0) label_of_a[c] = i;
       EXPECT_LT((blobs[i].centroid - uv).norm(), 1.0) << name << " handle " << h;
-      EXPECT_LT(std::abs(WrapHalfTurn(blobs[i].theta - theta)) * 180 / M_PI, 1.0) << name << " handle " << h;
+      EXPECT_LT(std::abs(WrapLineAngle(blobs[i].theta - theta)) * 180 / M_PI, 1.0) << name << " handle " << h;
       EXPECT_TRUE(blobs[i].axis_reliable);
     }
   }
