@@ -19,6 +19,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 find_package(CLI11 CONFIG REQUIRED)
+find_package(benchmark REQUIRED)
 
 # where the executable and the tests find models/ unless SERVOBENCH_MODELS is set
 set(SERVOBENCH_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")

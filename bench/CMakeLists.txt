@@ -2,6 +2,7 @@
 add_library(servobench_bench
   compare.cc
   figures_command.cc
+  microbenchmarks.cc
   render_command.cc
   run_command.cc
   run_record.cc
@@ -15,7 +16,8 @@ target_compile_definitions(servobench_bench PRIVATE
 add_library(servobench::bench ALIAS servobench_bench)
 target_include_directories(servobench_bench PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(servobench_bench
-  PUBLIC servobench::harness nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+  PUBLIC servobench::harness nlohmann_json::nlohmann_json ${OpenCV_LIBS}
+  PRIVATE benchmark::benchmark)
 
 add_executable(servobench main.cc)
 target_link_libraries(servobench PRIVATE servobench::bench CLI11::CLI11)

@@ -9,6 +9,7 @@
 
 #include "bench/compare.h"
 #include "bench/figures_command.h"
+#include "bench/microbenchmarks.h"
 #include "bench/render_command.h"
 #include "bench/run_command.h"
 #include "bench/sweep.h"
@@ -101,6 +102,10 @@ int main(int argc, char** argv) {
   compare_cmd->add_option("new", compare_new, "new summary.json")->required();
   compare_cmd->add_option("--tolerances", compare_tolerances, "JSON: {metric: {abs, rel}}");
 
+  CLI::App* bench_cmd = app.add_subcommand(
+      "bench", "Time the stages of a control cycle (Google Benchmark; its flags follow)");
+  bench_cmd->allow_extras();
+
   CLI::App* print_spec_cmd =
       app.add_subcommand("default-spec", "Print the embedded default sweep spec");
 
@@ -132,6 +137,13 @@ int main(int argc, char** argv) {
     }
     if (compare_cmd->parsed()) {
       return servobench::RunCompareCommand(compare_base, compare_new, compare_tolerances);
+    }
+    if (bench_cmd->parsed()) {
+      std::vector<std::string> extras = bench_cmd->remaining();
+      std::vector<char*> args = {argv[0]};
+      for (std::string& e : extras) args.push_back(e.data());
+      int n = static_cast<int>(args.size());
+      return servobench::RunMicrobenchmarks(n, args.data());
     }
     if (print_spec_cmd->parsed()) std::printf("%s\n", servobench::DefaultSweepSpec());
     if (scenes_cmd->parsed()) {

@@ -73,6 +73,13 @@ TEST(RunCliTest, BadInputIsAUsageErrorAndWritesNothing) {
   }
 }
 
+TEST(RunCliTest, StageBenchmarksRun) {
+  const Result r = RunServobench("bench '--benchmark_filter=ControlLaw|PhysicsStep' --benchmark_min_time=0.01");
+  EXPECT_EQ(r.exit_code, 0) << r.stderr_text;
+  EXPECT_NE(r.stdout_text.find("BM_ControlLaw/2"), std::string::npos) << r.stdout_text;
+  EXPECT_EQ(RunServobench("bench --benchmark_no_such_flag").exit_code, 2);
+}
+
 TEST(RunCliTest, FiguresRefuseWhatIsNotARunRecord) {
   const fs::path bad = fs::path(::testing::TempDir()) / "not_a_run.json";
   std::ofstream(bad) << "{\"hello\": 1}";

@@ -1,0 +1,105 @@
+// `servobench bench`: Google Benchmark timings of the stages of a control cycle, on the
+// machine at hand (llvmpipe where there is no GPU). Arguments after `bench` go to Google
+// Benchmark (--benchmark_filter=Render, --benchmark_format=json, ...).
+
+#include "bench/microbenchmarks.h"
+
+#include <memory>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "controllers/registry.h"
+#include "harness/blob_observation.h"
+#include "harness/calibration.h"
+#include "harness/renderer.h"
+#include "harness/scenes.h"
+#include "harness/world.h"
+#include "perception/blob_tracker.h"
+
+namespace servobench {
+namespace {
+
+// one renderer per process, at the size the benchmark asks for (remade between sizes)
+std::unique_ptr<Renderer>& TheRenderer() {
+  static std::unique_ptr<Renderer> renderer;
+  return renderer;
+}
+Renderer& RendererOfSize(int w, int h) {
+  std::unique_ptr<Renderer>& r = TheRenderer();
+  if (!r || r->options().width != w || r->options().height != h) {
+    r.reset();
+    RenderOptions o;
+    o.width = w;
+    o.height = h;
+    r = std::make_unique<Renderer>(o);
+  }
+  return *r;
+}
+
+std::unique_ptr<World> Pliers() {
+  std::unique_ptr<World> world = World::Load(ModelPath(FindScene("pliers")));
+  world->ResetToKeyframe("home");
+  return world;
+}
+
+void BM_RenderView(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = w * 3 / 4;
+  Renderer& renderer = RendererOfSize(w, h);
+  std::unique_ptr<World> world = Pliers();
+  const int camera = world->CameraId("eye_in_hand_left");
+  const bool depth = state.range(1) != 0;
+  // llvmpipe compiles its shaders on the first frames: keep that out of the timing
+  for (int i = 0; i < 20; ++i) renderer.Render(*world, camera, depth);
+  for (auto _ : state) benchmark::DoNotOptimize(renderer.Render(*world, camera, depth).bgr.data);
+  state.SetLabel(renderer.gl_renderer() + (depth ? ", with depth" : ""));
+}
+BENCHMARK(BM_RenderView)->Args({320, 0})->Args({320, 1})->Args({640, 0})->Unit(benchmark::kMillisecond);
+
+void BM_DetectBlobs(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = w * 3 / 4;
+  std::unique_ptr<World> world = Pliers();
+  const cv::Mat image = RendererOfSize(w, h).Render(*world, world->CameraId("eye_in_hand_left")).bgr;
+  const BlobOptions options;
+  for (auto _ : state) benchmark::DoNotOptimize(DetectBlobs(image, options));
+}
+BENCHMARK(BM_DetectBlobs)->Arg(320)->Arg(640)->Unit(benchmark::kMicrosecond);
+
+void BM_ControlLaw(benchmark::State& state) {
+  std::unique_ptr<World> world = Pliers();
+  Renderer& renderer = RendererOfSize(320, 240);
+  const RigInfo& rig = FindRig(FindScene("pliers"), "eye_in_hand");
+  const std::vector<Blob> l = CanonicalOrder(DetectBlobs(renderer.Render(*world, world->CameraId(rig.left_camera)).bgr, {}));
+  const std::vector<Blob> r = CanonicalOrder(DetectBlobs(renderer.Render(*world, world->CameraId(rig.right_camera)).bgr, {}));
+  const StereoCalibration cal = TrueCalibration(*world, rig, "eye_in_hand_E", 320, 240);
+  ControllerConfig config;
+  config.name = state.range(0) == 2 ? "blob2d" : "blob3d";
+  const std::unique_ptr<Controller> controller = Controllers().Create(config);
+  for (auto _ : state) {
+    const StereoBlobObservation o = MakeStereoBlobObservation(l, r, cal);
+    benchmark::DoNotOptimize(controller->Compute(o, o, cal).twist_E);
+  }
+  state.SetLabel(config.name + ", stereo estimates included");
+}
+BENCHMARK(BM_ControlLaw)->Arg(2)->Arg(3)->Unit(benchmark::kMicrosecond);
+
+void BM_PhysicsStep(benchmark::State& state) {
+  std::unique_ptr<World> world = World::Load(ModelPath(FindScene(state.range(0) ? "peg_in_hole" : "pliers")));
+  world->ResetToKeyframe("home");
+  for (auto _ : state) world->Step(1);
+  state.SetLabel(state.range(0) ? "peg_in_hole" : "pliers");
+}
+BENCHMARK(BM_PhysicsStep)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+int RunMicrobenchmarks(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  TheRenderer().reset();
+  return 0;
+}
+
+}  // namespace servobench
