@@ -133,6 +133,25 @@ TEST(ArmTest, NeverCrossesAJointLimit) {
   EXPECT_TRUE(guard_was_needed) << "the test never reached a joint limit";
 }
 
+// with no twist asked for, the null-space term alone moves the joints towards the middle
+// of their ranges while the tool stays where it is
+TEST(ArmTest, NullSpaceMotionAvoidsJointLimitsWithoutMovingTheTool) {
+  std::unique_ptr<World> world = PliersWorld();
+  Arm arm(*world, EyeInHand());
+  const Eigen::VectorXd q0 = (Eigen::VectorXd(7) << 0.3, 0.5, 1.2, 1.3, -0.6, 1.0, 0.2).finished();
+  world->SetJointPositions(arm.config().joints, q0);
+  const ArmCommand command = arm.JointVelocitiesForTwist(Vector6d::Zero(), 0.01);
+  EXPECT_GT(command.qdot.norm(), 1e-3);
+  EXPECT_LT((arm.ToolJacobian() * command.qdot).norm(), 1e-9);
+  // the distance to the middle of the ranges, H(q), decreases along the motion
+  auto H = [&](const Eigen::VectorXd& q) {
+    const Eigen::VectorXd mid = 0.5 * (arm.lower_limits() + arm.upper_limits());
+    const Eigen::VectorXd range = arm.upper_limits() - arm.lower_limits();
+    return ((q - mid).array() / range.array()).square().sum();
+  };
+  EXPECT_LT(H(q0 + 0.01 * command.qdot), H(q0));
+}
+
 TEST(ArmTest, RejectsAMismatchedActuator) {
   std::unique_ptr<World> world = PliersWorld();
   ArmConfig config = EyeInHand();
