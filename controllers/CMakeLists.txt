@@ -5,6 +5,7 @@ add_library(servobench_controllers
   blob3d.cc
   controller.cc
   pinhole.cc
+  projection_servo.cc
   register.cc
   registry.cc
   spatial.cc

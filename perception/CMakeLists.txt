@@ -3,6 +3,7 @@
 add_library(servobench_perception
   blob_tracker.cc
   blobs.cc
+  dlt.cc
   stereo.cc
 )
 add_library(servobench::perception ALIAS servobench_perception)

@@ -20,10 +20,11 @@ servobench_test(controllers_test
   controllers/blob_interaction_test.cc
   controllers/law_test.cc
   controllers/pinhole_test.cc
+  controllers/projection_servo_test.cc
   controllers/spatial_test.cc)
 
 set(SERVOBENCH_TEST_LIBS servobench::perception)
-servobench_test(perception_test perception/blobs_test.cc perception/stereo_test.cc)
+servobench_test(perception_test perception/blobs_test.cc perception/dlt_test.cc perception/stereo_test.cc)
 
 set(SERVOBENCH_TEST_LIBS servobench::harness mujoco::mujoco)
 servobench_test(harness_test
