@@ -170,14 +170,26 @@ nlohmann::json CalibrationToJson(const StereoCalibration& cal) {
   return out;
 }
 
+namespace {
+
+// asked of git once per process: sweeps write many records
+const std::string& GitCommit() {
+  static const std::string commit = [] {
+    const std::string source = SERVOBENCH_SOURCE_DIR;
+    std::string c = Command("git -C '" + source + "' rev-parse HEAD 2>/dev/null");
+    if (c.empty()) return std::string("unknown");
+    if (!Command("git -C '" + source + "' status --porcelain --untracked-files=no 2>/dev/null").empty()) {
+      c += "-dirty";
+    }
+    return c;
+  }();
+  return commit;
+}
+
+}  // namespace
+
 nlohmann::json RunMetadata(const Renderer& renderer) {
-  const std::string source = SERVOBENCH_SOURCE_DIR;
-  std::string commit = Command("git -C '" + source + "' rev-parse HEAD 2>/dev/null");
-  if (commit.empty()) {
-    commit = "unknown";
-  } else if (!Command("git -C '" + source + "' status --porcelain --untracked-files=no 2>/dev/null").empty()) {
-    commit += "-dirty";
-  }
+  const std::string& commit = GitCommit();
   char host[256] = "";
   gethostname(host, sizeof(host) - 1);
   char started[32];

@@ -59,14 +59,26 @@ nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* rec
   return j;
 }
 
-// the worker: reads episode indices from fd_in, writes "done <index>\n" to fd_out
+// the worker: says "ready\n" once its renderer works (or "error <why>\n" and exits), then
+// reads episode indices from fd_in and writes "done <index>\n" to fd_out for each
 [[noreturn]] void Worker(const SweepSpec& spec, const fs::path& dir, int fd_in, int fd_out) {
-  int code = 0;
+  auto say = [&](const std::string& line) { return write(fd_out, line.data(), line.size()) >= 0; };
+  std::unique_ptr<Renderer> renderer_holder;
   try {
     RenderOptions render_options;
     render_options.width = spec.width;
     render_options.height = spec.height;
-    Renderer renderer(render_options);
+    renderer_holder = std::make_unique<Renderer>(render_options);
+  } catch (const std::exception& ex) {
+    std::string why = ex.what();
+    for (char& c : why) c = c == '\n' ? ' ' : c;
+    say("error " + why + "\n");
+    _exit(3);
+  }
+  Renderer& renderer = *renderer_holder;
+  say("ready\n");
+  int code = 0;
+  try {
     const char* crash_id = std::getenv("SERVOBENCH_TEST_CRASH_EPISODE");   // fault injection for tests
     FILE* in = fdopen(fd_in, "r");
     int index;
@@ -81,8 +93,7 @@ nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* rec
         j = EpisodeRecordJson(e, nullptr, nullptr, std::string("error: ") + ex.what());
       }
       WriteFileAtomically(RecordPath(dir, e).string(), j.dump(1) + "\n");
-      const std::string line = "done " + std::to_string(index) + "\n";
-      if (write(fd_out, line.data(), line.size()) < 0) break;
+      if (!say("done " + std::to_string(index) + "\n")) break;
     }
   } catch (const std::exception& ex) {
     std::fprintf(stderr, "servobench sweep worker: %s\n", ex.what());
@@ -95,6 +106,7 @@ struct WorkerProcess {
   pid_t pid = -1;
   int to_worker = -1, from_worker = -1;
   int in_flight = -1;   // episode index being run, -1 when idle
+  bool ready = false;   // its renderer works
   std::string buffer;
 };
 
@@ -169,6 +181,7 @@ void RunSweep(const SweepOptions& options) {
           ? ParseSweepSpec(nlohmann::json::parse(DefaultSweepSpec()), CodeVersion())
           : LoadSweepSpec(options.spec, CodeVersion());
   const fs::path dir(options.out_dir);
+  const bool created = !fs::exists(dir);
   std::error_code ec;
   fs::create_directories(dir / "episodes", ec);
   if (ec) throw EnvironmentError("cannot create '" + (dir / "episodes").string() + "': " + ec.message());
@@ -207,57 +220,76 @@ void RunSweep(const SweepOptions& options) {
     const std::string line = std::to_string(w.in_flight) + "\n";
     if (write(w.to_worker, line.data(), line.size()) < 0) { /* noticed at EOF */ }
   };
-  if (!todo.empty()) {
-    for (int i = 0; i < jobs; ++i) workers.push_back(Spawn(spec, dir));
-    for (WorkerProcess& w : workers) dispatch(w);
-  }
-  int crashed_startup = 0;
-  while (!workers.empty()) {
-    std::vector<pollfd> fds;
-    for (const WorkerProcess& w : workers) fds.push_back({w.from_worker, POLLIN, 0});
-    if (poll(fds.data(), fds.size(), -1) < 0) continue;
-    for (size_t i = 0; i < workers.size(); ++i) {
-      if (!(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
-      WorkerProcess& w = workers[i];
-      char buf[256];
-      const ssize_t n = read(w.from_worker, buf, sizeof(buf));
-      if (n > 0) {
-        w.buffer.append(buf, n);
-        size_t eol;
-        while ((eol = w.buffer.find('\n')) != std::string::npos) {
-          w.buffer.erase(0, eol + 1);
-          w.in_flight = -1;
+  try {
+    if (!todo.empty()) {
+      for (int i = 0; i < jobs; ++i) workers.push_back(Spawn(spec, dir));
+      for (WorkerProcess& w : workers) dispatch(w);
+    }
+    while (!workers.empty()) {
+      std::vector<pollfd> fds;
+      for (const WorkerProcess& w : workers) fds.push_back({w.from_worker, POLLIN, 0});
+      if (poll(fds.data(), fds.size(), -1) < 0) continue;
+      for (size_t i = 0; i < workers.size(); ++i) {
+        if (!(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+        WorkerProcess& w = workers[i];
+        char buf[256];
+        const ssize_t n = read(w.from_worker, buf, sizeof(buf));
+        if (n > 0) {
+          w.buffer.append(buf, n);
+          size_t eol;
+          while ((eol = w.buffer.find('\n')) != std::string::npos) {
+            const std::string line = w.buffer.substr(0, eol);
+            w.buffer.erase(0, eol + 1);
+            if (line == "ready") {
+              w.ready = true;
+              continue;
+            }
+            if (line.rfind("error ", 0) == 0) {
+              // the environment, not the episode: stop the sweep, record nothing
+              for (WorkerProcess& other : workers) kill(other.pid, SIGKILL);
+              for (WorkerProcess& other : workers) waitpid(other.pid, nullptr, 0);
+              throw EnvironmentError("sweep worker: " + line.substr(6));
+            }
+            w.in_flight = -1;
+            ++done;
+            progress.Update(done);
+            dispatch(w);
+          }
+          continue;
+        }
+        // the worker is gone
+        close(w.from_worker);
+        if (w.to_worker >= 0) close(w.to_worker);
+        int status = 0;
+        waitpid(w.pid, &status, 0);
+        const int lost = w.in_flight;
+        const bool was_ready = w.ready;
+        workers.erase(workers.begin() + i);
+        if (!was_ready) {
+          for (WorkerProcess& other : workers) kill(other.pid, SIGKILL);
+          for (WorkerProcess& other : workers) waitpid(other.pid, nullptr, 0);
+          throw EnvironmentError("sweep: a worker died before its renderer was ready");
+        }
+        if (lost >= 0) {
+          const SweepEpisode& e = spec.episodes[lost];
+          const std::string why = WIFSIGNALED(status) ? "worker killed by signal " + std::to_string(WTERMSIG(status))
+                                                      : "worker exited with status " + std::to_string(WEXITSTATUS(status));
+          WriteFileAtomically(RecordPath(dir, e).string(),
+                              EpisodeRecordJson(e, nullptr, nullptr, why).dump(1) + "\n");
           ++done;
           progress.Update(done);
-          dispatch(w);
+          if (next < todo.size()) {   // a fresh worker takes over the rest
+            workers.push_back(Spawn(spec, dir));
+            dispatch(workers.back());
+          }
         }
-        continue;
+        break;   // fds no longer matches workers
       }
-      // the worker is gone
-      close(w.from_worker);
-      if (w.to_worker >= 0) close(w.to_worker);
-      int status = 0;
-      waitpid(w.pid, &status, 0);
-      const int lost = w.in_flight;
-      workers.erase(workers.begin() + i);
-      if (lost >= 0) {
-        const SweepEpisode& e = spec.episodes[lost];
-        const std::string why = WIFSIGNALED(status) ? "worker killed by signal " + std::to_string(WTERMSIG(status))
-                                                    : "worker exited with status " + std::to_string(WEXITSTATUS(status));
-        WriteFileAtomically(RecordPath(dir, e).string(),
-                            EpisodeRecordJson(e, nullptr, nullptr, why).dump(1) + "\n");
-        ++done;
-        progress.Update(done);
-        if (WIFEXITED(status) && WEXITSTATUS(status) == 3 && ++crashed_startup > 3) {
-          throw EnvironmentError("sweep: workers cannot start (see the message above)");
-        }
-        if (next < todo.size()) {   // a fresh worker takes over the rest
-          workers.push_back(Spawn(spec, dir));
-          dispatch(workers.back());
-        }
-      }
-      break;   // fds no longer matches workers
     }
+  } catch (const EnvironmentError&) {
+    // nothing ran: leave no folder behind that the user did not have
+    if (created && done == 0) fs::remove_all(dir, ec);
+    throw;
   }
   progress.Update(done, true);
   nlohmann::json summary = RebuildSummary(dir.string());

@@ -194,6 +194,18 @@ TEST(SweepTest, CompareFlagsAnInjectedRegressionAndPassesTheBaselineItself) {
                        (dir / "badtol.json").string()).exit_code, 2);
 }
 
+TEST(SweepTest, NoEglEndsTheSweepWithOneLineAndNoRecords) {
+  const fs::path dir = Scratch("noegl");
+  const fs::path spec = WriteSpec(dir, kSpec);
+  const Result r = Servobench("sweep " + spec.string() + " --out " + (dir / "out").string() + " --quiet",
+                              "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json "
+                              "__EGL_VENDOR_LIBRARY_DIRS=/nonexistent");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("EGL"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
 TEST(SweepTest, TheDefaultSpecPrintsAsJson) {
   const Result r = Servobench("default-spec");
   ASSERT_EQ(r.exit_code, 0);
