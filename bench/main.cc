@@ -70,6 +70,8 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--timeout", run.timeout_s, "simulated seconds before giving up (default 180)");
   run_cmd->add_option("--width", run.width, "image width (default 320)");
   run_cmd->add_option("--height", run.height, "image height (default 240)");
+  run_cmd->add_option("--perception", run.perception,
+                      "rendered (default): EGL images and blob perception | ideal: projected geometry");
   run_cmd->add_option("--video", run.video, "record both views with features drawn (.avi)");
   run_cmd->add_option("--out", run.out, "the run record (JSON)")->required();
 

@@ -53,6 +53,7 @@ EpisodeConfig EpisodeConfigFromOptions(const RunCommandOptions& o) {
   }
   c.timeout_s = o.timeout_s;
   c.control_rate_hz = o.rate_hz;
+  c.perception = o.perception;
   c.width = o.width;
   c.height = o.height;
   return c;
@@ -62,6 +63,10 @@ void RunRunCommand(const RunCommandOptions& options) {
   if (options.out.empty()) throw UsageError("--out is required");
   EpisodeConfig config = EpisodeConfigFromOptions(options);
   config.Validate();
+  if (config.perception == "ideal" && !options.video.empty()) {
+    throw UsageError("--video needs rendered perception (there are no images with --perception ideal)");
+  }
+  // the renderer is made even for ideal perception: the record names the GL renderer
   RenderOptions render_options;
   render_options.width = config.width;
   render_options.height = config.height;

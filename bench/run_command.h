@@ -24,6 +24,7 @@ struct RunCommandOptions {
   double timeout_s = 180;
   double rate_hz = 30;
   int width = 320, height = 240;
+  std::string perception = "rendered";
   std::string video;
   std::string out;
 };

@@ -86,6 +86,7 @@ nlohmann::json EpisodeConfigToJson(const EpisodeConfig& c) {
       {"joint_limit_cycles", c.joint_limit_cycles},
       {"width", c.width},
       {"height", c.height},
+      {"perception", c.perception},
       {"blobs",
        {{"hue", {t.hue_min, t.hue_max}},
         {"saturation", {t.saturation_min, t.saturation_max}},

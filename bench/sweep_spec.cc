@@ -247,7 +247,7 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
     const json& e = j["episode"];
     OnlyKeys(e, "$.episode", {"timeout_s", "control_rate_hz", "width", "height", "converged_px",
                               "converged_deg", "converged_cycles", "goal_distance_m",
-                              "diverged_factor", "joint_limit_cycles"});
+                              "diverged_factor", "joint_limit_cycles", "perception"});
     if (e.contains("timeout_s")) base.timeout_s = Number(e["timeout_s"], "$.episode.timeout_s", 0.01, 3600);
     if (e.contains("control_rate_hz")) base.control_rate_hz = Number(e["control_rate_hz"], "$.episode.control_rate_hz", 1, 500);
     if (e.contains("width")) base.width = Integer(e["width"], "$.episode.width", 32, 4096);
@@ -257,6 +257,12 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
     if (e.contains("converged_cycles")) base.converged_cycles = Integer(e["converged_cycles"], "$.episode.converged_cycles", 1, 1000);
     if (e.contains("goal_distance_m")) base.goal_distance_m = Number(e["goal_distance_m"], "$.episode.goal_distance_m", 0.15, 0.8);
     if (e.contains("diverged_factor")) base.diverged_factor = Number(e["diverged_factor"], "$.episode.diverged_factor", 1.01, 1000);
+    if (e.contains("perception")) {
+      base.perception = String(e["perception"], "$.episode.perception");
+      if (base.perception != "rendered" && base.perception != "ideal") {
+        Fail("$.episode.perception", "expected 'rendered' or 'ideal'");
+      }
+    }
     if (e.contains("joint_limit_cycles")) base.joint_limit_cycles = Integer(e["joint_limit_cycles"], "$.episode.joint_limit_cycles", 1, 100000);
   }
   spec.width = base.width;

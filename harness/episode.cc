@@ -12,6 +12,7 @@
 #include "controllers/registry.h"
 #include "harness/arm.h"
 #include "harness/blob_observation.h"
+#include "harness/camera.h"
 #include "harness/renderer.h"
 #include "harness/scenes.h"
 #include "harness/world.h"
@@ -44,6 +45,37 @@ Eigen::Isometry3d PliersTargetFrame(const World& world) {
   X_WT.linear() << y.cross(z), y, z;
   X_WT.translation() = 0.5 * (pa + pb);
   return X_WT;
+}
+
+// ideal perception: what a perfect blob detector would report for each handle, from the
+// true camera and the handle's geometry (centre of the top face, long axis)
+std::vector<Blob> IdealBlobs(const World& world, const CameraModel& camera) {
+  const mjModel* m = world.model();
+  std::vector<Blob> blobs;
+  for (const char* name : {"pliers_handle_a", "pliers_handle_b"}) {
+    const int g = mj_name2id(m, mjOBJ_GEOM, name);
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(world.data()->geom_xmat + 9 * g);
+    const Eigen::Map<const Eigen::Vector3d> p(world.data()->geom_xpos + 3 * g);
+    const double* size = m->geom_size + 3 * g;
+    const Eigen::Vector3d top = p + R.col(2) * size[2];
+    const Eigen::Vector3d end_a = top + R.col(0) * size[0], end_b = top - R.col(0) * size[0];
+    Blob b;
+    if (camera.ToCamera(end_a).z() <= 0 || camera.ToCamera(end_b).z() <= 0) continue;   // behind
+    b.centroid = camera.ProjectWorld(top);
+    const Eigen::Vector2d a = camera.ProjectWorld(end_a), e = camera.ProjectWorld(end_b);
+    const Eigen::Vector2d d = a - e;
+    b.axis_angle = WrapLineAngle(std::atan2(d.y(), d.x()));
+    b.theta = WrapLineAngle(b.axis_angle - M_PI / 2);
+    b.area_px = d.norm() * 2 * size[1] * camera.intrinsics.fv / camera.ToCamera(top).z();
+    b.elongation = size[0] / size[1];
+    b.axis_reliable = true;
+    const int w = camera.intrinsics.width, h = camera.intrinsics.height;
+    for (const Eigen::Vector2d& q : {a, e}) {
+      if (q.x() < 0 || q.y() < 0 || q.x() > w - 1 || q.y() > h - 1) b.touches_border = true;
+    }
+    blobs.push_back(b);
+  }
+  return blobs;
 }
 
 Eigen::Isometry3d StartPose(const EpisodeConfig& config, const Eigen::Isometry3d& X_WT) {
@@ -158,6 +190,8 @@ void EpisodeConfig::Validate() const {
           "image size " + std::to_string(width) + "x" + std::to_string(height) +
               " is out of range (32..4096)");
   Require(max_blob_jump_px > 0, "max_blob_jump_px must be positive");
+  Require(perception == "rendered" || perception == "ideal",
+          "unknown perception '" + perception + "' (known: rendered, ideal)");
 }
 
 std::vector<std::string> ScenarioNames() { return {"pliers"}; }
@@ -167,12 +201,15 @@ double ControlPeriod(const EpisodeConfig& config) {
   return std::max(1.0, std::round(1.0 / (config.control_rate_hz * kTimestep))) * kTimestep;
 }
 
-EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer& renderer, const FrameSink& sink) {
+EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer* renderer, const FrameSink& sink) {
   config.Validate();
   const auto wall_start = Clock::now();
-  if (renderer.options().width != config.width || renderer.options().height != config.height) {
-    throw std::invalid_argument("renderer is " + std::to_string(renderer.options().width) + "x" +
-                                std::to_string(renderer.options().height) +
+  const bool rendered = config.perception == "rendered";
+  if (rendered && !renderer) throw std::invalid_argument("rendered perception needs a renderer");
+  if (rendered && (renderer->options().width != config.width ||
+                   renderer->options().height != config.height)) {
+    throw std::invalid_argument("renderer is " + std::to_string(renderer->options().width) + "x" +
+                                std::to_string(renderer->options().height) +
                                 " but the episode asks for " + std::to_string(config.width) +
                                 "x" + std::to_string(config.height));
   }
@@ -188,6 +225,17 @@ EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer& renderer, const 
   arm_config.tool_site = "eye_in_hand_E";
   Arm arm(*world, arm_config);
   const int cameras[2] = {world->CameraId(rig.left_camera), world->CameraId(rig.right_camera)};
+  // one camera's blobs in the world's current state (and the view, when rendered)
+  auto perceive = [&](int c, cv::Mat* view, double* render_ms) {
+    if (!rendered) {
+      return IdealBlobs(*world, ReadCamera(*world, c == kLeft ? rig.left_camera : rig.right_camera,
+                                           config.width, config.height));
+    }
+    const auto t0 = Clock::now();
+    *view = renderer->Render(*world, cameras[c]).bgr;
+    *render_ms += MsSince(t0);
+    return DetectBlobs(*view, config.blobs);
+  };
 
   EpisodeRecord record;
   EpisodeMetrics& metrics = record.metrics;
@@ -215,8 +263,8 @@ EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer& renderer, const 
   std::vector<Blob> desired[2];
   cv::Mat goal_views[2];
   for (int c = 0; c < 2; ++c) {
-    goal_views[c] = renderer.Render(*world, cameras[c]).bgr;
-    desired[c] = CanonicalOrder(DetectBlobs(goal_views[c], config.blobs));
+    double unused_ms = 0;
+    desired[c] = CanonicalOrder(perceive(c, &goal_views[c], &unused_ms));
     if (desired[c].size() != 2) {
       return finish("features_lost", std::string(c == kLeft ? "left" : "right") + " camera sees " +
                                          std::to_string(desired[c].size()) +
@@ -261,14 +309,12 @@ EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer& renderer, const 
 
     auto t0 = Clock::now();
     cv::Mat views[2];
-    for (int c = 0; c < 2; ++c) views[c] = renderer.Render(*world, cameras[c]).bgr;
-    cycle.times.render_ms = MsSince(t0);
-
-    t0 = Clock::now();
+    std::vector<Blob> seen[2];
+    for (int c = 0; c < 2; ++c) seen[c] = perceive(c, &views[c], &cycle.times.render_ms);
     TrackResult tracked[2];
-    for (int c = 0; c < 2; ++c) tracked[c] = trackers[c].Update(DetectBlobs(views[c], config.blobs));
-    cycle.times.perception_ms = MsSince(t0);
-    if (sink) {
+    for (int c = 0; c < 2; ++c) tracked[c] = trackers[c].Update(seen[c]);
+    cycle.times.perception_ms = MsSince(t0) - cycle.times.render_ms;
+    if (sink && rendered) {
       sink({&views[0], &views[1], {&tracked[0].blobs, &tracked[1].blobs},
             {&desired[0], &desired[1]}, k});
     }

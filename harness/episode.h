@@ -55,6 +55,10 @@ struct EpisodeConfig {
   int width = 320, height = 240;
   BlobOptions blobs;
   double max_blob_jump_px = 40;
+  // "rendered": images through EGL and blob perception on them. "ideal": no rendering;
+  // each handle's blob is the projection of its top face's centre and axis through the
+  // true cameras: fast, and the ground truth against which perception can be judged
+  std::string perception = "rendered";
 
   void Validate() const;   // throws std::invalid_argument naming the field
 };
@@ -124,9 +128,14 @@ double ControlPeriod(const EpisodeConfig& config);
 
 /// Runs one episode. Throws std::invalid_argument for a bad configuration and
 /// EnvironmentError for a missing model; every failure of the episode itself ends it
-/// with a reason instead.
-EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer& renderer,
+/// with a reason instead. renderer may be null with ideal perception; the sink sees
+/// frames only with rendered perception.
+EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer* renderer,
                          const FrameSink& sink = {});
+inline EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer& renderer,
+                                const FrameSink& sink = {}) {
+  return RunEpisode(config, &renderer, sink);
+}
 
 /// The scenarios RunEpisode knows.
 std::vector<std::string> ScenarioNames();

@@ -28,11 +28,13 @@ servobench_test(perception_test perception/blobs_test.cc perception/dlt_test.cc 
 
 set(SERVOBENCH_TEST_LIBS servobench::harness mujoco::mujoco)
 servobench_test(harness_test
+  harness/arm_test.cc
+  harness/calibration_test.cc
+  harness/camera_projection_test.cc
+  harness/episode_test.cc
+  harness/head_test.cc
   harness/model_test.cc
   harness/pliers_perception_test.cc
-  harness/camera_projection_test.cc
-  harness/arm_test.cc
-  harness/head_test.cc
   harness/renderer_test.cc)
 
 set(SERVOBENCH_TEST_LIBS servobench::harness nlohmann_json::nlohmann_json)

@@ -77,6 +77,31 @@ TEST(EpisodeTest, TimeoutIsRecorded) {
   EXPECT_GE(r.metrics.sim_time_s, 0.1);
 }
 
+// ideal perception needs no renderer, converges like the rendered loop, and its goal
+// features are the ground truth that rendered perception must match
+TEST(EpisodeTest, IdealPerceptionIsTheGroundTruthOfRenderedPerception) {
+  EpisodeConfig c = Short("blob2d");
+  c.perception = "ideal";
+  const EpisodeRecord ideal = RunEpisode(c, nullptr);
+  EXPECT_EQ(ideal.metrics.reason, "converged") << ideal.metrics.reason_detail;
+  EXPECT_LT(ideal.metrics.final_position_error_mm, 5.0);
+  c.perception = "rendered";
+  c.timeout_s = 0.05;   // only the goal images are needed
+  const EpisodeRecord rendered = RunEpisode(c, testing::SharedRenderer());
+  const Eigen::VectorXd e = rendered.desired_image_features - ideal.desired_image_features;
+  for (int i = 0; i < e.size(); ++i) {
+    if (i % 3 == 2) {
+      EXPECT_LT(std::abs(e[i]) * 180 / M_PI, 1.0) << i;
+    } else {
+      EXPECT_LT(std::abs(e[i]), 1.0) << i;
+    }
+  }
+  c.perception = "psychic";
+  EXPECT_THROW(RunEpisode(c, nullptr), std::invalid_argument);
+  c.perception = "rendered";
+  EXPECT_THROW(RunEpisode(c, nullptr), std::invalid_argument);
+}
+
 TEST(EpisodeTest, BadConfigurationsAreRefusedBeforeRunning) {
   EpisodeConfig c = Short("blob2d");
   c.scenario = "kitchen";
