@@ -4,6 +4,7 @@ add_library(servobench_perception
   blob_tracker.cc
   blobs.cc
   dlt.cc
+  shape_ar.cc
   stereo.cc
 )
 add_library(servobench::perception ALIAS servobench_perception)

@@ -24,7 +24,8 @@ servobench_test(controllers_test
   controllers/spatial_test.cc)
 
 set(SERVOBENCH_TEST_LIBS servobench::perception)
-servobench_test(perception_test perception/blobs_test.cc perception/dlt_test.cc perception/stereo_test.cc)
+servobench_test(perception_test perception/blobs_test.cc perception/dlt_test.cc
+  perception/shape_ar_test.cc perception/stereo_test.cc)
 
 set(SERVOBENCH_TEST_LIBS servobench::harness mujoco::mujoco)
 servobench_test(harness_test
