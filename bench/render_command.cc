@@ -6,6 +6,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "bench/run_record.h"
 #include "harness/camera.h"
 #include "harness/errors.h"
 #include "harness/renderer.h"
@@ -60,16 +61,8 @@ class AtomicWriter {
     Commit(tmp, name);
   }
   void Text(const std::string& name, const std::string& text) {
-    const fs::path tmp = dir_ / (".tmp-" + name);
-    FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) throw EnvironmentError("cannot write '" + tmp.string() + "'");
-    const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-    if (std::fclose(f) != 0 || !ok) {
-      std::error_code ignored;
-      fs::remove(tmp, ignored);
-      throw EnvironmentError("cannot write '" + tmp.string() + "'");
-    }
-    Commit(tmp, name);
+    WriteFileAtomically((dir_ / name).string(), text);
+    written_.push_back(dir_ / name);
   }
   void Done() { committed_ = true; }
 
