@@ -40,6 +40,12 @@ cv::Mat DrawStereoFrame(const FrameView& frame) {
     for (size_t i = 0; i < frame.blobs[c]->size(); ++i) {
       DrawBlob(half, (*frame.blobs[c])[i], cv::Scalar(80, 255, 80), false, static_cast<int>(i));
     }
+    for (const Eigen::Vector2d& g : frame.goals[c]) {
+      cv::drawMarker(half, cv::Point2d(g.x(), g.y()), cv::Scalar(60, 60, 255), cv::MARKER_CROSS, 11, 1);
+    }
+    for (const Eigen::Vector2d& p : frame.points[c]) {
+      cv::circle(half, cv::Point2d(p.x(), p.y()), 4, cv::Scalar(80, 255, 80), 1, cv::LINE_AA);
+    }
   }
   cv::putText(out, "k = " + std::to_string(frame.k), cv::Point(4, 12), cv::FONT_HERSHEY_SIMPLEX,
               0.4, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);

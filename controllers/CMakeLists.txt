@@ -9,6 +9,7 @@ add_library(servobench_controllers
   register.cc
   registry.cc
   spatial.cc
+  tcp_servo.cc
 )
 add_library(servobench::controllers ALIAS servobench_controllers)
 target_include_directories(servobench_controllers PUBLIC ${PROJECT_SOURCE_DIR})

@@ -3,6 +3,7 @@
 #include "controllers/blob2d.h"
 #include "controllers/blob3d.h"
 #include "controllers/registry.h"
+#include "controllers/tcp_servo.h"
 
 namespace servobench {
 namespace {
@@ -21,10 +22,32 @@ ControllerRegistry Build() {
   return r;
 }
 
+template <typename T>
+TcpServoFactory MakeTcp() {
+  return [](const TcpServoConfig& config) { return std::make_unique<T>(config); };
+}
+
+TcpServoRegistry BuildTcp() {
+  TcpServoRegistry r;
+  r.Register({"projection_jacobian",
+              "Pauli et al.: J from the projection matrices at the current TCP, eqs. 6–9",
+              MakeTcp<ProjectionJacobianLaw>()});
+  r.Register({"initial_jacobian", "baseline: the first cycle's J, kept constant",
+              MakeTcp<InitialJacobianLaw>()});
+  r.Register({"broyden", "baseline: uncalibrated, Broyden rank-one updates of the first J",
+              MakeTcp<BroydenLaw>()});
+  return r;
+}
+
 }  // namespace
 
 const ControllerRegistry& Controllers() {
   static const ControllerRegistry registry = Build();
+  return registry;
+}
+
+const TcpServoRegistry& TcpServoLaws() {
+  static const TcpServoRegistry registry = BuildTcp();
   return registry;
 }
 

@@ -4,6 +4,8 @@ add_library(servobench_harness
   blob_observation.cc
   calibration.cc
   episode.cc
+  head_calibration.cc
+  head_tasks.cc
   camera.cc
   head.cc
   renderer.cc

@@ -13,6 +13,7 @@
 #include "harness/arm.h"
 #include "harness/blob_observation.h"
 #include "harness/camera.h"
+#include "harness/head_tasks.h"
 #include "harness/renderer.h"
 #include "harness/scenes.h"
 #include "harness/world.h"
@@ -170,9 +171,51 @@ void StartPoseConfig::Validate() const {
           "start offset_spread_m is out of range [0, 0.1]");
 }
 
+void HeadTaskConfig::Validate() const {
+  servo.Validate();
+  if (!TcpServoLaws().Has(servo.name)) {
+    throw std::invalid_argument("unknown TCP servo law '" + servo.name + "' (known: " +
+                                TcpServoLaws().Names() + ")");
+  }
+  Require(head.zoom >= StereoHead::kMinZoom && head.zoom <= StereoHead::kMaxZoom,
+          "head zoom " + std::to_string(head.zoom) + " is out of range [0.5, 4]");
+  calibration.Validate();
+  Require(axis_near_x_m > axis_far_x_m + 0.05 && axis_near_x_m <= 1.2 && axis_far_x_m >= 0.3,
+          "the optical-axis planes need 1.2 >= axis_near_x_m > axis_far_x_m + 0.05 >= 0.35 m");
+  Require(axis_start_offset_m.allFinite() && axis_start_offset_m.norm() <= 0.2,
+          "axis_start_offset_m must be finite and at most 0.2 m");
+  Require(axis_camera == "left" || axis_camera == "right" || axis_camera == "both",
+          "unknown axis_camera '" + axis_camera + "' (known: left, right, both)");
+  Require(peg == "cylinder" || peg == "cuboid", "unknown peg '" + peg + "' (known: cylinder, cuboid)");
+  Require(hole.empty() || hole == "circle" || hole == "square" || hole == "rectangle" || hole == "cross",
+          "unknown hole '" + hole + "' (known: circle, square, rectangle, cross, or empty to inspect)");
+  Require(approach_height_m >= 0.01 && approach_height_m <= 0.2,
+          "approach_height_m " + std::to_string(approach_height_m) + " is out of range [0.01, 0.2]");
+  Require(insert_depth_m >= 0.002 && insert_depth_m <= 0.025,
+          "insert_depth_m " + std::to_string(insert_depth_m) + " is out of range [0.002, 0.025]");
+  Require(insert_start_offset_m.allFinite() && insert_start_offset_m.norm() <= 0.3 &&
+              insert_start_offset_m.z() >= approach_height_m,
+          "insert_start_offset_m must be finite, at most 0.3 m, and start at least "
+          "approach_height_m above the board");
+  Require(max_cycles_per_phase >= 1 && max_cycles_per_phase <= 100000,
+          "max_cycles_per_phase is out of range [1, 100000]");
+}
+
 void EpisodeConfig::Validate() const {
-  Require(scenario == "pliers", "unknown scenario '" + scenario + "' (known: pliers)");
-  controller.Validate();
+  bool known = false;
+  std::string names;
+  for (const std::string& s : ScenarioNames()) {
+    known |= s == scenario;
+    names += (names.empty() ? "" : ", ") + s;
+  }
+  Require(known, "unknown scenario '" + scenario + "' (known: " + names + ")");
+  if (IsHeadScenario(scenario)) {
+    head_task.Validate();
+    Require(perception == "rendered", "scenario " + scenario +
+                                          " needs rendered perception (ideal exists for pliers only)");
+  } else {
+    controller.Validate();
+  }
   calibration_noise.Validate();
   blobs.color.Validate();
   start.Validate();
@@ -194,7 +237,9 @@ void EpisodeConfig::Validate() const {
           "unknown perception '" + perception + "' (known: rendered, ideal)");
 }
 
-std::vector<std::string> ScenarioNames() { return {"pliers"}; }
+std::vector<std::string> ScenarioNames() {
+  return {"pliers", "optical_axis", "inspection", "peg_in_hole"};
+}
 
 double ControlPeriod(const EpisodeConfig& config) {
   constexpr double kTimestep = 0.002;   // every scene's <option timestep>
@@ -213,6 +258,7 @@ EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer* renderer, const 
                                 " but the episode asks for " + std::to_string(config.width) +
                                 "x" + std::to_string(config.height));
   }
+  if (IsHeadScenario(config.scenario)) return RunHeadTaskEpisode(config, *renderer, sink);
   // the law's Δt is the control period actually run (whole physics steps)
   ControllerConfig controller_config = config.controller;
   controller_config.control_period_s = ControlPeriod(config);
@@ -316,7 +362,7 @@ EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer* renderer, const 
     cycle.times.perception_ms = MsSince(t0) - cycle.times.render_ms;
     if (sink && rendered) {
       sink({&views[0], &views[1], {&tracked[0].blobs, &tracked[1].blobs},
-            {&desired[0], &desired[1]}, k});
+            {&desired[0], &desired[1]}, k, {}, {}});
     }
     for (int c = 0; c < 2; ++c) {
       if (tracked[c].status != TrackStatus::kOk) {

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -12,7 +13,10 @@
 #include <opencv2/core.hpp>
 
 #include "controllers/controller.h"
+#include "controllers/tcp_servo.h"
 #include "harness/calibration.h"
+#include "harness/head.h"
+#include "harness/head_calibration.h"
 #include "perception/blobs.h"
 
 namespace servobench {
@@ -36,8 +40,35 @@ struct StartPoseConfig {
   void Validate() const;   // throws std::invalid_argument naming the field
 };
 
+/// The scenarios of Pauli et al. (optical_axis, inspection, peg_in_hole): the arm with the
+/// gripper under the external head, moved by TCP increments.
+struct HeadTaskConfig {
+  TcpServoConfig servo;                        // the law (registry name), s, η
+  HeadState head{0, 0.684, 0.085, 0.085, 1};   // the keyframe's: fixating the board
+  HeadCalibrationConfig calibration;           // the hand-tip grid for the projection matrices
+  // optical axis: the planes X = X1 (near the head) and X = X2 the tip is servoed in, and
+  // where in each plane it starts, relative to where M says the axis crosses it (Y, Z)
+  double axis_near_x_m = 0.90, axis_far_x_m = 0.68;
+  Eigen::Vector2d axis_start_offset_m{0.04, -0.03};
+  // which camera's axis: "left", "right" or "both"
+  std::string axis_camera = "both";
+  // the peg ("cylinder" or "cuboid") and its hole; an empty hole lets inspection choose
+  std::string peg = "cylinder";
+  std::string hole;
+  // insertion: how high above the board the peg is aligned before it descends, how deep
+  // it must go (its bottom below the board's top face), and where the hand starts
+  // relative to the hole (sampled around this with the start seed when start.sampled)
+  double approach_height_m = 0.04;
+  double insert_depth_m = 0.015;
+  Eigen::Vector3d insert_start_offset_m{0.05, -0.06, 0.12};
+  int max_cycles_per_phase = 200;
+
+  void Validate() const;   // throws std::invalid_argument naming the field
+};
+
 struct EpisodeConfig {
   std::string scenario = "pliers";
+  HeadTaskConfig head_task;                    // used by the head scenarios only
   ControllerConfig controller;                 // name, gains (per cycle), interaction;
                                                // its control_period_s is set by the episode
   std::string calibration = "coarse";          // the preset the noise came from (or "custom")
@@ -70,10 +101,12 @@ struct StageTimes {
 struct CycleRecord {
   int k = 0;
   double t_s = 0;
+  std::string phase;                // head scenarios: which servo of the task (empty: pliers)
   Eigen::VectorXd image_features;   // (u, v, θ) per camera and blob, as blob2d orders them
   Eigen::VectorXd image_error;      // their error against the goal images (θ wrapped)
   Eigen::VectorXd error;            // the controller's own error s − s*
-  Vector6d twist_E;                 // commanded (v, ω)
+  Vector6d twist_E = Vector6d::Zero();   // commanded (v, ω)
+  Eigen::VectorXd tcp_step;         // head scenarios: the law's increment C
   Eigen::Vector3d p_WE;             // end-effector position
   Eigen::Vector3d r_WE;             // end-effector orientation (rotation vector)
   int rank = 0;
@@ -86,6 +119,7 @@ struct CycleRecord {
 struct EpisodeMetrics {
   bool converged = false;
   std::string reason;               // converged | timeout | features_lost | joint_limit | diverged | unreachable
+                                    // | calibration_failed (head scenarios)
   std::string reason_detail;
   int iterations = 0;
   double sim_time_s = 0;
@@ -103,6 +137,10 @@ struct EpisodeMetrics {
   double max_condition = 0;
   StageTimes mean_times;                // per cycle
   double wall_time_s = 0;
+  // what only some scenarios measure (the head scenarios' axis angles, chosen hole,
+  // insertion depth, contact forces …), by name
+  std::map<std::string, double> task;
+  std::map<std::string, std::string> task_labels;
 };
 
 struct EpisodeRecord {
@@ -111,6 +149,9 @@ struct EpisodeRecord {
   Eigen::VectorXd desired_image_features;
   Eigen::VectorXd desired_features;     // s* of the controller
   StereoCalibration true_calibration, believed_calibration;
+  // head scenarios: each head camera's projection matrix as estimated and as true
+  bool has_head_projection = false;
+  Matrix34d head_projection[2], true_head_projection[2];
 };
 
 /// What a video recorder is shown each cycle: both views with current and desired blobs.
@@ -120,6 +161,8 @@ struct FrameView {
   const std::vector<Blob>* blobs[2];   // current, labelled (may be empty)
   const std::vector<Blob>* desired[2];
   int k;
+  // head scenarios: measured points and their goals per camera (drawn as circles, crosses)
+  std::vector<Eigen::Vector2d> points[2], goals[2];
 };
 using FrameSink = std::function<void(const FrameView&)>;
 

@@ -6,6 +6,7 @@ add_library(servobench_perception
   dlt.cc
   shape_ar.cc
   stereo.cc
+  hand_tip.cc
 )
 add_library(servobench::perception ALIAS servobench_perception)
 target_include_directories(servobench_perception PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})

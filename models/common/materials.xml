@@ -9,6 +9,8 @@
     <material name="lens" rgba="0.05 0.05 0.08 1"/>
     <!-- saturated orange: the hue band the pliers segmentation looks for -->
     <material name="pliers_orange" rgba="1.0 0.42 0.0 1" specular="0.1"/>
+    <!-- saturated red finger tips: the hand-tip marker the head's detector looks for -->
+    <material name="finger_tip" rgba="0.9 0.05 0.05 1" specular="0"/>
     <material name="steel" rgba="0.30 0.30 0.32 1" specular="0.3"/>
     <material name="table" rgba="0.45 0.38 0.30 1" specular="0"/>
     <material name="board" rgba="0.80 0.78 0.72 1" specular="0"/>

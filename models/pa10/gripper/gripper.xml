@@ -1,7 +1,7 @@
 <!-- Parallel-jaw gripper, mounted on the flange (z = approach direction, fingers open
      along y). One actuated linear finger joint, gripper_finger (±0.03 m about the nominal
      half-opening; positive opens); the opposite finger mirrors it through a joint
-     equality (declared by the including top-level model, equality_gripper.xml). -->
+     equality (gripper_actuators.xml, which the top-level model includes). -->
 <mujoco>
   <body name="gripper_palm">
     <inertial pos="0 0 0.025" mass="0.6" diaginertia="0.0006 0.0004 0.0005"/>
@@ -15,6 +15,8 @@
       <joint name="gripper_finger" type="slide" axis="0 1 0" range="-0.03 0.03" damping="5"
              armature="0.01"/>
       <geom class="visual" type="box" size="0.01 0.005 0.03" material="steel"/>
+      <geom name="finger_left_tip" class="visual" type="box" size="0.0102 0.0052 0.0061"
+            pos="0 0 0.0241" material="finger_tip"/>
       <geom class="collision" type="box" size="0.01 0.005 0.03" friction="1.5 0.01 0.001"/>
     </body>
     <body name="finger_right" pos="0 -0.035 0.07">
@@ -22,6 +24,8 @@
       <joint name="gripper_finger_mirror" type="slide" axis="0 -1 0" range="-0.03 0.03"
              damping="5" armature="0.01"/>
       <geom class="visual" type="box" size="0.01 0.005 0.03" material="steel"/>
+      <geom name="finger_right_tip" class="visual" type="box" size="0.0102 0.0052 0.0061"
+            pos="0 0 0.0241" material="finger_tip"/>
       <geom class="collision" type="box" size="0.01 0.005 0.03" friction="1.5 0.01 0.001"/>
     </body>
     <!-- tool centre point: midway between the finger tips -->

@@ -42,6 +42,15 @@
   <include file="../../pa10/gripper/gripper_actuators.xml"/>
   <include file="../../rigs/stereo_head_actuators.xml"/>
 
+  <!-- Grasps: off until an episode closes the fingers on a peg; the harness then sets the
+       weld's relative pose to the one the peg has in the hand at that moment. A weld rather
+       than friction alone so that the peg does not slip in the fingers under insertion
+       contact; the fingers still squeeze it. -->
+  <equality>
+    <weld name="grasp_peg_cylinder" body1="gripper_palm" body2="peg_cylinder" active="false"/>
+    <weld name="grasp_peg_cuboid" body1="gripper_palm" body2="peg_cuboid" active="false"/>
+  </equality>
+
   <keyframe>
     <!-- qpos: arm (7), fingers (2), head pan tilt verge_l verge_r (4), pegs (7 + 7).
          Head tilted 0.684 rad and verged 0.085 rad a side to fixate the board centre. -->

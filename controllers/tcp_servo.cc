@@ -1,0 +1,101 @@
+#include "controllers/tcp_servo.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/SVD>
+
+#include "controllers/projection_servo.h"
+
+namespace servobench {
+
+void TcpServoConfig::Validate() const {
+  if (!(servo_factor > 0 && servo_factor <= 2)) {
+    throw std::invalid_argument("servo_factor " + std::to_string(servo_factor) +
+                                " is out of range (0, 2]");
+  }
+  if (!(eta_px >= 0 && eta_px <= 50)) {
+    throw std::invalid_argument("eta_px " + std::to_string(eta_px) + " is out of range [0, 50]");
+  }
+  if (!(max_step_m > 0 && max_step_m <= 0.2)) {
+    throw std::invalid_argument("max_step_m " + std::to_string(max_step_m) +
+                                " is out of range (0, 0.2]");
+  }
+  if (!(max_step_rad > 0 && max_step_rad <= 0.5)) {
+    throw std::invalid_argument("max_step_rad " + std::to_string(max_step_rad) +
+                                " is out of range (0, 0.5]");
+  }
+}
+
+TcpServoLaw::TcpServoLaw(const TcpServoConfig& config) : config_(config) { config_.Validate(); }
+
+TcpServoStep TcpServoLaw::Step(const Eigen::VectorXd& Q, const Eigen::VectorXd& Q_star,
+                               const Eigen::VectorXd& Sv, const Eigen::MatrixXd& J_model,
+                               const std::vector<bool>& rotational) {
+  if (J_model.cols() != Sv.size() || J_model.rows() != Q.size()) {
+    throw std::invalid_argument("TCP servo: J is " + std::to_string(J_model.rows()) + "x" +
+                                std::to_string(J_model.cols()) + " for " + std::to_string(Q.size()) +
+                                " measurements and " + std::to_string(Sv.size()) + " controls");
+  }
+  TcpServoStep step;
+  step.J = Jacobian(Q, Sv, J_model);
+  step.error = Q_star - Q;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(step.J);
+  const Eigen::VectorXd& sigma = svd.singularValues();
+  step.condition = sigma[sigma.size() - 1] > 0 ? sigma[0] / sigma[sigma.size() - 1] : INFINITY;
+  step.within_eta = step.error.norm() <= config_.eta_px;
+  step.C = ProjectionServoStep(step.J, Q_star, Q, config_.servo_factor, config_.eta_px);
+  for (int i = 0; i < step.C.size(); ++i) {
+    const bool rot = i < static_cast<int>(rotational.size()) && rotational[i];
+    const double limit = rot ? config_.max_step_rad : config_.max_step_m;
+    step.C[i] = std::max(-limit, std::min(limit, step.C[i]));
+  }
+  return step;
+}
+
+Eigen::MatrixXd InitialJacobianLaw::Jacobian(const Eigen::VectorXd&, const Eigen::VectorXd&,
+                                             const Eigen::MatrixXd& J_model) {
+  if (J0_.size() == 0) J0_ = J_model;
+  return J0_;
+}
+
+Eigen::MatrixXd BroydenLaw::Jacobian(const Eigen::VectorXd& Q, const Eigen::VectorXd& Sv,
+                                     const Eigen::MatrixXd& J_model) {
+  if (J_.size() == 0) {
+    J_ = J_model;
+  } else {
+    const Eigen::VectorXd dS = Sv - last_Sv_, dQ = Q - last_Q_;
+    // skip updates from motions too small to tell from measurement noise
+    if (dS.norm() > 1e-4) J_ += (dQ - J_ * dS) * dS.transpose() / dS.squaredNorm();
+  }
+  last_Q_ = Q;
+  last_Sv_ = Sv;
+  return J_;
+}
+
+void TcpServoRegistry::Register(TcpServoEntry entry) {
+  if (Has(entry.name)) throw std::logic_error("TCP servo law '" + entry.name + "' registered twice");
+  entries_.push_back(std::move(entry));
+}
+
+bool TcpServoRegistry::Has(const std::string& name) const {
+  for (const TcpServoEntry& e : entries_) {
+    if (e.name == name) return true;
+  }
+  return false;
+}
+
+std::unique_ptr<TcpServoLaw> TcpServoRegistry::Create(const TcpServoConfig& config) const {
+  for (const TcpServoEntry& e : entries_) {
+    if (e.name == config.name) return e.make(config);
+  }
+  throw std::invalid_argument("unknown TCP servo law '" + config.name + "' (known: " + Names() + ")");
+}
+
+std::string TcpServoRegistry::Names() const {
+  std::string names;
+  for (const TcpServoEntry& e : entries_) names += (names.empty() ? "" : ", ") + e.name;
+  return names;
+}
+
+}  // namespace servobench

@@ -1,0 +1,120 @@
+#pragma once
+// Measurement-based laws that move the tool centre point by increments (Pauli et al.,
+// eqs. 1–3 and 7): Sv(t+1) = Sv(t) + C(t), C(t) = s J†(Q* − Q(t)) while ‖Q* − Q(t)‖ > η.
+// The task (optical axis, insertion) says what Q and Sv are and supplies, every cycle,
+// the Jacobian its projection matrices give at the current state (eq. 6, 8); a law decides
+// which Jacobian it uses. Registered by name in register.cc, like the twist controllers.
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace servobench {
+
+struct TcpServoConfig {
+  std::string name = "projection_jacobian";   // registry name
+  double servo_factor = 0.5;                  // s, in (0, 2]
+  double eta_px = 0.5;                        // η: no step while ‖Q* − Q‖ ≤ η (pixels)
+  double max_step_m = 0.02;                   // each translation component of C is clipped
+  double max_step_rad = 0.05;                 // each rotation component of C is clipped
+
+  void Validate() const;   // throws std::invalid_argument naming the bad field
+};
+
+struct TcpServoStep {
+  Eigen::VectorXd C;        // the increment of Sv (zero once within η)
+  Eigen::VectorXd error;    // Q* − Q
+  Eigen::MatrixXd J;        // the Jacobian the law used
+  double condition = 0;     // of J
+  bool within_eta = false;
+};
+
+class TcpServoLaw {
+ public:
+  explicit TcpServoLaw(const TcpServoConfig& config);
+  virtual ~TcpServoLaw() = default;
+
+  /// One cycle. J_model: ∂Q/∂Sv from the projection matrices at the current Sv (m × n,
+  /// m ≥ n); rotational components of Sv are those flagged in rotational (may be empty).
+  /// Throws std::domain_error when the Jacobian used is rank deficient.
+  TcpServoStep Step(const Eigen::VectorXd& Q, const Eigen::VectorXd& Q_star,
+                    const Eigen::VectorXd& Sv, const Eigen::MatrixXd& J_model,
+                    const std::vector<bool>& rotational = {});
+  const TcpServoConfig& config() const { return config_; }
+
+ protected:
+  /// The Jacobian this law uses this cycle.
+  virtual Eigen::MatrixXd Jacobian(const Eigen::VectorXd& Q, const Eigen::VectorXd& Sv,
+                                   const Eigen::MatrixXd& J_model) = 0;
+
+ private:
+  TcpServoConfig config_;
+};
+
+/// The paper's law: J from the projection matrices at the current state, every cycle.
+class ProjectionJacobianLaw : public TcpServoLaw {
+ public:
+  using TcpServoLaw::TcpServoLaw;
+
+ protected:
+  Eigen::MatrixXd Jacobian(const Eigen::VectorXd&, const Eigen::VectorXd&,
+                           const Eigen::MatrixXd& J_model) override { return J_model; }
+};
+
+/// Baseline: the Jacobian of the first cycle, kept (a constant image Jacobian).
+class InitialJacobianLaw : public TcpServoLaw {
+ public:
+  using TcpServoLaw::TcpServoLaw;
+
+ protected:
+  Eigen::MatrixXd Jacobian(const Eigen::VectorXd&, const Eigen::VectorXd&,
+                           const Eigen::MatrixXd& J_model) override;
+
+ private:
+  Eigen::MatrixXd J0_;
+};
+
+/// Baseline, uncalibrated servoing (Jägersand; Hosoda and Asada): the first cycle's model
+/// Jacobian, then Broyden's rank-one updates from the measured ΔQ and the executed ΔSv
+/// only; the projection matrices are never consulted again.
+class BroydenLaw : public TcpServoLaw {
+ public:
+  using TcpServoLaw::TcpServoLaw;
+
+ protected:
+  Eigen::MatrixXd Jacobian(const Eigen::VectorXd& Q, const Eigen::VectorXd& Sv,
+                           const Eigen::MatrixXd& J_model) override;
+
+ private:
+  Eigen::MatrixXd J_;
+  Eigen::VectorXd last_Q_, last_Sv_;
+};
+
+using TcpServoFactory = std::function<std::unique_ptr<TcpServoLaw>(const TcpServoConfig&)>;
+
+struct TcpServoEntry {
+  std::string name;
+  std::string description;
+  TcpServoFactory make;
+};
+
+class TcpServoRegistry {
+ public:
+  void Register(TcpServoEntry entry);   // throws std::logic_error on a duplicate name
+  /// Throws std::invalid_argument listing the known names.
+  std::unique_ptr<TcpServoLaw> Create(const TcpServoConfig& config) const;
+  bool Has(const std::string& name) const;
+  const std::vector<TcpServoEntry>& entries() const { return entries_; }
+  std::string Names() const;
+
+ private:
+  std::vector<TcpServoEntry> entries_;
+};
+
+/// Every TCP-increment law of the project (register.cc).
+const TcpServoRegistry& TcpServoLaws();
+
+}  // namespace servobench
