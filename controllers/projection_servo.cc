@@ -32,6 +32,21 @@ Eigen::Matrix<double, 4, 3> StereoProjectionJacobian(const Matrix34d& M1, const 
   return J;
 }
 
+Eigen::Vector3d TriangulateWithMatrices(const Matrix34d& M1, const Matrix34d& M2,
+                                        const Eigen::Vector2d& p1, const Eigen::Vector2d& p2) {
+  Eigen::Matrix4d A;
+  A.row(0) = p1.x() * M1.row(2) - M1.row(0);
+  A.row(1) = p1.y() * M1.row(2) - M1.row(1);
+  A.row(2) = p2.x() * M2.row(2) - M2.row(0);
+  A.row(3) = p2.y() * M2.row(2) - M2.row(1);
+  // rows scaled to unit norm so that neither camera dominates by its matrix's scale
+  for (int i = 0; i < 4; ++i) A.row(i).normalize();
+  const Eigen::JacobiSVD<Eigen::Matrix4d> svd(A, Eigen::ComputeFullV);
+  const Eigen::Vector4d X = svd.matrixV().col(3);
+  if (std::abs(X[3]) < 1e-12) throw std::domain_error("triangulation: the point is at infinity");
+  return X.head<3>() / X[3];
+}
+
 Eigen::VectorXd ProjectionServoStep(const Eigen::MatrixXd& J, const Eigen::VectorXd& Q_star,
                                     const Eigen::VectorXd& Q, double s, double eta) {
   if (J.rows() != Q.size() || Q.size() != Q_star.size() || J.rows() < J.cols()) {

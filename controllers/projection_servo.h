@@ -22,6 +22,12 @@ Eigen::Matrix<double, 2, 3> ProjectionJacobian(const Matrix34d& M, const Eigen::
 Eigen::Matrix<double, 4, 3> StereoProjectionJacobian(const Matrix34d& M1, const Matrix34d& M2,
                                                      const Eigen::Vector3d& P);
 
+/// The 3D point whose images through M1 and M2 are nearest p1 and p2 in the algebraic
+/// sense (linear triangulation: the null vector of the four rows p_x m3 − m1, p_y m3 − m2).
+/// Throws std::domain_error for a point at infinity.
+Eigen::Vector3d TriangulateWithMatrices(const Matrix34d& M1, const Matrix34d& M2,
+                                        const Eigen::Vector2d& p1, const Eigen::Vector2d& p2);
+
 /// One step of the law (eq. 7): C = s J† (Q* − Q) if ‖Q* − Q‖ > η, else 0, with the
 /// pseudo-inverse J† = (JᵀJ)⁻¹ Jᵀ (eq. 9) of a tall J of full column rank. Throws
 /// std::domain_error when J has lower rank, std::invalid_argument for mismatched sizes.

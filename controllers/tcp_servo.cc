@@ -43,8 +43,13 @@ TcpServoStep TcpServoLaw::Step(const Eigen::VectorXd& Q, const Eigen::VectorXd& 
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(step.J);
   const Eigen::VectorXd& sigma = svd.singularValues();
   step.condition = sigma[sigma.size() - 1] > 0 ? sigma[0] / sigma[sigma.size() - 1] : INFINITY;
-  step.within_eta = step.error.norm() <= config_.eta_px;
-  step.C = ProjectionServoStep(step.J, Q_star, Q, config_.servo_factor, config_.eta_px);
+  // J† (Q* − Q), eq. 9; η applies to the part of the error a motion can remove, J J† e:
+  // with more measurements than controls the rest (the two tangent points are not quite
+  // one scene point, say) stays whatever the hand does and must not keep the servo going
+  const Eigen::VectorXd full = ProjectionServoStep(step.J, Q_star, Q, 1.0, 0.0);
+  step.residual = (step.error - step.J * full).norm();
+  step.within_eta = (step.J * full).norm() <= config_.eta_px;
+  step.C = step.within_eta ? Eigen::VectorXd::Zero(full.size()) : Eigen::VectorXd(config_.servo_factor * full);
   for (int i = 0; i < step.C.size(); ++i) {
     const bool rot = i < static_cast<int>(rotational.size()) && rotational[i];
     const double limit = rot ? config_.max_step_rad : config_.max_step_m;

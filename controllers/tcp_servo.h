@@ -1,6 +1,10 @@
 #pragma once
 // Measurement-based laws that move the tool centre point by increments (Pauli et al.,
-// eqs. 1–3 and 7): Sv(t+1) = Sv(t) + C(t), C(t) = s J†(Q* − Q(t)) while ‖Q* − Q(t)‖ > η.
+// eqs. 1–3 and 7): Sv(t+1) = Sv(t) + C(t), C(t) = s J†(Q* − Q(t)) while the error is above
+// η. With as many measurements as controls that is the paper's ‖Q* − Q‖ > η; with more
+// (the 4×3 stereo case) η is applied to J J†(Q* − Q), the part of the error a motion can
+// remove, since measured points that are not exactly one scene point leave a residual
+// no motion reaches (and the paper's test would then never stop the servo).
 // The task (optical axis, insertion) says what Q and Sv are and supplies, every cycle,
 // the Jacobian its projection matrices give at the current state (eq. 6, 8); a law decides
 // which Jacobian it uses. Registered by name in register.cc, like the twist controllers.
@@ -29,7 +33,8 @@ struct TcpServoStep {
   Eigen::VectorXd error;    // Q* − Q
   Eigen::MatrixXd J;        // the Jacobian the law used
   double condition = 0;     // of J
-  bool within_eta = false;
+  double residual = 0;      // ‖(I − J J†)(Q* − Q)‖: the error no increment can remove
+  bool within_eta = false;  // ‖J J† (Q* − Q)‖ ≤ η
 };
 
 class TcpServoLaw {

@@ -7,6 +7,8 @@ add_library(servobench_perception
   shape_ar.cc
   stereo.cc
   hand_tip.cc
+  half_ellipse.cc
+  board.cc
 )
 add_library(servobench::perception ALIAS servobench_perception)
 target_include_directories(servobench_perception PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})

@@ -35,6 +35,7 @@ servobench_test(harness_test
   harness/episode_test.cc
   harness/head_test.cc
   harness/model_test.cc
+  harness/peg_perception_test.cc
   harness/pliers_perception_test.cc
   harness/renderer_test.cc)
 

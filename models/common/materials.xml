@@ -15,7 +15,8 @@
     <material name="table" rgba="0.45 0.38 0.30 1" specular="0"/>
     <material name="board" rgba="0.80 0.78 0.72 1" specular="0"/>
     <material name="hole_floor" rgba="0.05 0.05 0.05 1" specular="0"/>
-    <material name="peg_cylinder" rgba="0.25 0.55 0.85 1"/>
+    <!-- the pegs: hues of their own (the arm is blue, the fingers red, the board grey) -->
+    <material name="peg_cylinder" rgba="0.20 0.70 0.30 1"/>
     <material name="peg_cuboid" rgba="0.85 0.75 0.20 1"/>
   </asset>
 </mujoco>
