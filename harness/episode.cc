@@ -191,12 +191,16 @@ void HeadTaskConfig::Validate() const {
           "unknown hole '" + hole + "' (known: circle, square, rectangle, cross, or empty to inspect)");
   Require(approach_height_m >= 0.01 && approach_height_m <= 0.2,
           "approach_height_m " + std::to_string(approach_height_m) + " is out of range [0.01, 0.2]");
+  Require(align_height_m >= 0 && align_height_m < approach_height_m,
+          "align_height_m must be in [0, approach_height_m)");
   Require(insert_depth_m >= 0.002 && insert_depth_m <= 0.025,
           "insert_depth_m " + std::to_string(insert_depth_m) + " is out of range [0.002, 0.025]");
   Require(insert_start_offset_m.allFinite() && insert_start_offset_m.norm() <= 0.3 &&
               insert_start_offset_m.z() >= approach_height_m,
           "insert_start_offset_m must be finite, at most 0.3 m, and start at least "
           "approach_height_m above the board");
+  Require(std::abs(insert_start_yaw_deg) <= 30,
+          "insert_start_yaw_deg " + std::to_string(insert_start_yaw_deg) + " is out of range [-30, 30]");
   Require(max_cycles_per_phase >= 1 && max_cycles_per_phase <= 100000,
           "max_cycles_per_phase is out of range [1, 100000]");
 }

@@ -59,8 +59,12 @@ struct HeadTaskConfig {
   // it must go (its bottom below the board's top face), and where the hand starts
   // relative to the hole (sampled around this with the start seed when start.sampled)
   double approach_height_m = 0.04;
+  // then aligned hovering this high (at 0 the peg's bottom would touch the board wherever
+  // it is off, and friction would hold a cuboid against turning)
+  double align_height_m = 0.003;
   double insert_depth_m = 0.015;
   Eigen::Vector3d insert_start_offset_m{0.05, -0.06, 0.12};
+  double insert_start_yaw_deg = 10;            // cuboid: the hand's turn about the vertical
   int max_cycles_per_phase = 200;
 
   void Validate() const;   // throws std::invalid_argument naming the field

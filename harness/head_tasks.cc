@@ -22,6 +22,7 @@
 #include "perception/board.h"
 #include "perception/half_ellipse.h"
 #include "perception/hand_tip.h"
+#include "perception/lines.h"
 
 namespace servobench {
 namespace {
@@ -567,6 +568,7 @@ void Insert(HeadTask& t, const PegInfo& peg, const std::string& hole) {
   const double board_top = world.SitePose(world.SiteId("hole_" + hole)).translation().z();
   const int bottom_site = world.SiteId(peg.body + "_bottom");
   const Eigen::Vector3d start = t.arm().ToolPose().translation();
+  const Eigen::Matrix3d R_hold = t.arm().ToolPose().linear();   // as aligned
   const double step_m = 0.002;   // per cycle
   const double travel = task.insert_depth_m + 0.004;   // a little past: the fit is loose
   const int cycles = static_cast<int>(std::ceil(travel / step_m));
@@ -574,7 +576,7 @@ void Insert(HeadTask& t, const PegInfo& peg, const std::string& hole) {
   int k = 0;
   for (; k < cycles; ++k) {
     const double depth = std::min(travel, (k + 1) * step_m);
-    t.Move(start - Eigen::Vector3d(0, 0, depth), t.R_down());
+    t.Move(start - Eigen::Vector3d(0, 0, depth), R_hold);
     const double force = PegContactForce(world, peg);
     peak_force = std::max(peak_force, force);
     if (!world.Warnings().empty()) throw TaskFailure{"diverged", "insert: MuJoCo warning: " + world.Warnings().front()};
@@ -602,6 +604,12 @@ void Insert(HeadTask& t, const PegInfo& peg, const std::string& hole) {
   t.Metric("insert_depth_mm", 1e3 * depth_reached);
   t.Metric("lateral_misalignment_mm", lateral_mm);
   t.Metric("angular_misalignment_deg", tilt_deg);
+  // the turn about the vertical against the board's axes, modulo the shape's symmetry
+  const Eigen::Vector3d x_axis = X_WPeg.linear().col(0);
+  double yaw_deg = std::atan2(x_axis.y(), x_axis.x()) * 180 / M_PI;
+  const double period = peg.name == "cuboid" ? 180 : 360;
+  yaw_deg = std::remainder(yaw_deg, period);
+  if (peg.name == "cuboid") t.Metric("yaw_misalignment_deg", std::abs(yaw_deg));
   t.Label("peg_in_hole", nearest_distance < 0.02 ? nearest : "none");
   const bool deep = depth_reached >= task.insert_depth_m - 0.001;
   t.Metric("inserted", deep && nearest == hole ? 1 : 0);
@@ -643,7 +651,7 @@ HoleGoal MeasureHole(HeadTask& t, const std::string& hole) {
                                              std::to_string(HoleNames().size()) + " expected"};
     }
     goal.normal[c] = DownwardNormal(board.bottom_direction);
-    goal.rim[c] = MeasureLowerHalfEllipse(HoleMask(board.holes[goal.index], view.size()),
+    goal.rim[c] = MeasureLowerHalfEllipse(HoleMask(board, goal.index),
                                           Gray(view), goal.normal[c]);
     if (!goal.rim[c].found) {
       throw TaskFailure{"features_lost", side + " camera, " + hole + " hole rim: " + goal.rim[c].detail};
@@ -736,8 +744,9 @@ void RunCylinderInsertion(HeadTask& t, const std::string& hole) {
       const Eigen::Vector2d expected = ProjectWithMatrix(*M[c], bottom_point());
       const cv::Mat mask = PegMask(views[c], peg, expected, &detail);
       if (mask.empty()) throw TaskFailure{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
-      // the peg's face is the rim's shape, scaled: fit that, not a free ellipse
-      last_peg[c] = MeasureLowerHalfEllipse(mask, Gray(views[c]), goal.normal[c], {}, goal.outline[c]);
+      // the peg's face is the rim's shape, scaled: fit that, not a free ellipse; its edge
+      // is sharpest in saturation (the peg is coloured, the board and table are not)
+      last_peg[c] = MeasureLowerHalfEllipse(mask, Saturation(views[c]), goal.normal[c], {}, goal.outline[c]);
       if (!last_peg[c].found) {
         throw TaskFailure{"features_lost", phase + ", " + kSideNames[c] + " camera, peg bottom: " +
                                                last_peg[c].detail};
@@ -780,8 +789,204 @@ void RunCylinderInsertion(HeadTask& t, const std::string& hole) {
         });
   };
   t.Metric("cycles_approach", servo_to("approach", task.approach_height_m));
-  t.Metric("cycles_align", servo_to("align", 0));
+  t.Metric("cycles_align", servo_to("align", task.align_height_m));
   JudgeAlignment(t, peg, hole, goal, last_peg);
+  Insert(t, peg, hole);
+}
+
+// ---------------------------------------------------------------------------------------
+// §7: inserting the cuboid
+
+struct RectangleGoal {
+  Eigen::Vector2d corners[2][4];  // per image: near left, near right, far left, far right
+};
+
+// the hand's turn about the vertical, from its pose (the tool points down)
+double HandYaw(const Eigen::Matrix3d& R_WE, const Eigen::Matrix3d& R_down) {
+  return RotationLog(R_WE * R_down.transpose()).z();
+}
+
+Eigen::Matrix3d RotZ(double rad) { return Eigen::AngleAxisd(rad, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+
+RectangleGoal MeasureRectangleHole(HeadTask& t, const std::string& hole) {
+  const int index = static_cast<int>(std::find(HoleNames().begin(), HoleNames().end(), hole) -
+                                     HoleNames().begin());
+  ParkHand(t);
+  StageTimes unused;
+  RectangleGoal goal;
+  for (int c = 0; c < 2; ++c) {
+    const cv::Mat view = t.Render(c, &unused);
+    const BoardView board = FindBoard(view);
+    const std::string side = kSideNames[c];
+    if (!board.found) throw TaskFailure{"features_lost", side + " camera: " + board.detail};
+    if (board.holes.size() != HoleNames().size()) {
+      throw TaskFailure{"features_lost", side + " camera sees " + std::to_string(board.holes.size()) +
+                                             " holes in the board, " +
+                                             std::to_string(HoleNames().size()) + " expected"};
+    }
+    const cv::Mat mask = HoleMask(board, index);
+    const Quadrilateral q = FindMaskQuadrilateral(mask, Gray(view));
+    if (!q.found) throw TaskFailure{"features_lost", side + " camera, " + hole + " hole: " + q.detail};
+    for (int i = 0; i < 4; ++i) goal.corners[c][i] = q.corners[i];
+  }
+  return goal;
+}
+
+double WrapDeg180(double deg) { return std::remainder(deg, 180.0); }
+
+void RunCuboidInsertion(HeadTask& t, const std::string& hole) {
+  const HeadTaskConfig& task = t.task();
+  const PegInfo& peg = FindPeg("cuboid");
+  World& world = t.world();
+  const RectangleGoal goal = MeasureRectangleHole(t, hole);
+  const Matrix34d* M[2] = {&t.calibration().cameras[0].M, &t.calibration().cameras[1].M};
+
+  const Eigen::Isometry3d X_WH = world.SitePose(world.SiteId("hole_" + hole));
+  Eigen::Vector3d offset = task.insert_start_offset_m;
+  double yaw = task.insert_start_yaw_deg * M_PI / 180;
+  if (t.config().start.sampled) {
+    const double s = t.config().start.offset_spread_m;
+    offset += Eigen::Vector3d(s * t.StartNoise(), s * t.StartNoise(), 0.5 * s * t.StartNoise());
+    yaw += 0.5 * yaw * t.StartNoise();
+  }
+  t.PlaceTcp(X_WH.translation() + offset + Eigen::Vector3d(0, 0, kGraspDepth), RotZ(yaw) * t.R_down());
+  GraspPeg(t, peg);
+  world.Step(25);
+
+  // per image: the hole rim's centre (the mean of its corners) and near edge
+  Eigen::Vector2d hole_centre[2], hole_near[2][2];
+  for (int c = 0; c < 2; ++c) {
+    hole_centre[c] = Eigen::Vector2d::Zero();
+    for (int i = 0; i < 4; ++i) hole_centre[c] += goal.corners[c][i] / 4;
+    hole_near[c][0] = goal.corners[c][0];
+    hole_near[c][1] = goal.corners[c][1];
+  }
+
+  // this cycle's peg edge corners, 3D, relative to the TCP (for the model Jacobian)
+  Eigen::Vector3d corner_from_tcp[2];
+  auto measure_edges = [&](const std::string& phase, StageTimes* times, BottomEdge edges[2]) {
+    for (int c = 0; c < 2; ++c) {
+      const cv::Mat view = t.Render(c, times);
+      std::string detail;
+      const Eigen::Vector2d expected =
+          ProjectWithMatrix(*M[c], t.arm().ToolPose().translation() - Eigen::Vector3d(0, 0, kGraspDepth));
+      const cv::Mat mask = PegMask(view, peg, expected, &detail);
+      if (mask.empty()) throw TaskFailure{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
+      edges[c] = FindMaskBottomEdge(mask, Gray(view));
+      if (!edges[c].found) {
+        throw TaskFailure{"features_lost", phase + ", " + kSideNames[c] + " camera, peg bottom edge: " +
+                                               edges[c].detail};
+      }
+    }
+    const Eigen::Vector3d tcp = t.arm().ToolPose().translation();
+    for (int i = 0; i < 2; ++i) {
+      corner_from_tcp[i] =
+          TriangulateWithMatrices(*M[0], *M[1], edges[0].corners[i], edges[1].corners[i]) - tcp;
+    }
+  };
+  // image midpoint and angle (deg) of the 3D segment a–b in camera c
+  auto project_edge = [&](int c, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Vector3d* out) {
+    const Eigen::Vector2d pa = ProjectWithMatrix(*M[c], a), pb = ProjectWithMatrix(*M[c], b);
+    const Eigen::Vector2d d = pb - pa;
+    double angle = std::atan2(d.y(), d.x()) * 180 / M_PI;
+    *out << 0.5 * (pa + pb), WrapDeg180(angle);
+  };
+  auto servo_to = [&](const std::string& phase, double height, Measurement* last = nullptr) {
+    return t.Servo(
+        phase,
+        [&, last](StageTimes* times) {
+          BottomEdge edges[2];
+          measure_edges(phase, times, edges);
+          // the goal for the peg's near bottom edge: the hole's near edge scaled about the
+          // rim's centre by the ratio of the edges' lengths (the peg's face is taken as the
+          // hole's shape scaled, as for the cylinder, so it sits centred), lifted by height
+          // through both projection matrices
+          Eigen::Vector2d goal_ends[2][2];
+          for (int c = 0; c < 2; ++c) {
+            const double ratio = std::max(0.5, std::min(1.0, (edges[c].corners[1] - edges[c].corners[0]).norm() /
+                                                                 (hole_near[c][1] - hole_near[c][0]).norm()));
+            for (int i = 0; i < 2; ++i) goal_ends[c][i] = hole_centre[c] + ratio * (hole_near[c][i] - hole_centre[c]);
+          }
+          if (height > 0) {
+            for (int i = 0; i < 2; ++i) {
+              const Eigen::Vector3d P = TriangulateWithMatrices(*M[0], *M[1], goal_ends[0][i], goal_ends[1][i]) +
+                                        Eigen::Vector3d(0, 0, height);
+              for (int c = 0; c < 2; ++c) goal_ends[c][i] = ProjectWithMatrix(*M[c], P);
+            }
+          }
+          Measurement m;
+          m.Q.resize(6);
+          m.Q_star.resize(6);
+          for (int c = 0; c < 2; ++c) {
+            const Eigen::Vector2d d = goal_ends[c][1] - goal_ends[c][0];
+            const double goal_angle = WrapDeg180(std::atan2(d.y(), d.x()) * 180 / M_PI);
+            m.Q.segment<3>(3 * c) << edges[c].midpoint, edges[c].angle_deg;
+            m.Q_star.segment<2>(3 * c) = 0.5 * (goal_ends[c][0] + goal_ends[c][1]);
+            // the angle's error, wrapped: the goal expressed next to the measurement
+            m.Q_star[3 * c + 2] = edges[c].angle_deg + WrapDeg180(goal_angle - edges[c].angle_deg);
+            m.points[c] = {edges[c].corners[0], edges[c].corners[1]};
+            m.goals[c] = {m.Q_star.segment<2>(3 * c)};
+          }
+          if (last) *last = m;
+          return m;
+        },
+        [&] {
+          const Eigen::Isometry3d X = t.arm().ToolPose();
+          Eigen::Vector4d Sv;
+          Sv << X.translation(), HandYaw(X.linear(), t.R_down());
+          return Eigen::VectorXd(Sv);
+        },
+        [&](const Eigen::VectorXd& Sv) {
+          // the measurement model from M: the peg's edge corners carried by the hand
+          auto model = [&](const Eigen::Vector4d& s) {
+            const Eigen::Matrix3d R = RotZ(s[3] - Sv[3]);
+            const Eigen::Vector3d a = s.head<3>() + R * corner_from_tcp[0];
+            const Eigen::Vector3d b = s.head<3>() + R * corner_from_tcp[1];
+            Eigen::Matrix<double, 6, 1> h;
+            for (int c = 0; c < 2; ++c) {
+              Eigen::Vector3d e;
+              project_edge(c, a, b, &e);
+              h.segment<3>(3 * c) = e;
+            }
+            return h;
+          };
+          Eigen::MatrixXd J(6, 4);
+          const double step[4] = {1e-3, 1e-3, 1e-3, 1e-3};
+          for (int j = 0; j < 4; ++j) {
+            Eigen::Vector4d plus = Sv.head<4>(), minus = Sv.head<4>();
+            plus[j] += step[j];
+            minus[j] -= step[j];
+            Eigen::Matrix<double, 6, 1> d = model(plus) - model(minus);
+            for (int c = 0; c < 2; ++c) d[3 * c + 2] = WrapDeg180(d[3 * c + 2]);
+            J.col(j) = d / (2 * step[j]);
+          }
+          return J;
+        },
+        [&](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
+          return t.Move(Sv.head<3>() + C.head<3>(), RotZ(C[3]) * t.arm().ToolPose().linear());
+        },
+        {false, false, false, true});
+  };
+  t.Metric("cycles_approach", servo_to("approach", task.approach_height_m));
+  Measurement last;
+  t.Metric("cycles_align", servo_to("align", task.align_height_m, &last));
+  // the truth after alignment: where the peg is, and how far perception was from the
+  // projections of its true near bottom edge and of that edge centred over the hole
+  const Eigen::Vector3d bottom = world.SitePose(world.SiteId(peg.body + "_bottom")).translation();
+  t.Metric("aligned_lateral_mm", 1e3 * (bottom - X_WH.translation()).head<2>().norm());
+  t.Metric("aligned_height_mm", 1e3 * (bottom.z() - X_WH.translation().z()));
+  const Eigen::Isometry3d X_WPeg = world.BodyPose(world.BodyId(peg.body));
+  // the near one of the two 30 mm bottom edges (the peg may sit turned by 180°)
+  Eigen::Vector3d edge_mid = X_WPeg * Eigen::Vector3d(0.01, 0, -0.03);
+  const Eigen::Vector3d other = X_WPeg * Eigen::Vector3d(-0.01, 0, -0.03);
+  if (other.x() > edge_mid.x()) edge_mid = other;
+  const Eigen::Vector3d centred = X_WH.translation() + Eigen::Vector3d(0.01, 0, task.align_height_m);
+  for (int c = 0; c < 2; ++c) {
+    const CameraModel camera = t.TrueCamera(c);
+    const std::string side = kSideNames[c];
+    t.Metric("peg_edge_error_px_" + side, (last.Q.segment<2>(3 * c) - camera.ProjectWorld(edge_mid)).norm());
+    t.Metric("goal_error_px_" + side, (last.Q_star.segment<2>(3 * c) - camera.ProjectWorld(centred)).norm());
+  }
   Insert(t, peg, hole);
 }
 
@@ -794,7 +999,7 @@ void RunPegInHole(HeadTask& t) {
   if (task.peg == "cylinder") {
     RunCylinderInsertion(t, hole);
   } else {
-    throw std::invalid_argument("cuboid insertion: not yet");
+    RunCuboidInsertion(t, hole);
   }
 }
 

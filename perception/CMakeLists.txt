@@ -8,6 +8,7 @@ add_library(servobench_perception
   stereo.cc
   hand_tip.cc
   half_ellipse.cc
+  lines.cc
   board.cc
 )
 add_library(servobench::perception ALIAS servobench_perception)

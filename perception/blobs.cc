@@ -44,6 +44,13 @@ cv::Mat SegmentColor(const cv::Mat& bgr, const ColorThresholds& t) {
   return mask;
 }
 
+cv::Mat Saturation(const cv::Mat& bgr) {
+  cv::Mat hsv, channels[3];
+  cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
+  cv::split(hsv, channels);
+  return channels[1];
+}
+
 std::vector<Blob> FindBlobs(const cv::Mat& mask, const BlobOptions& options) {
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);

@@ -50,6 +50,10 @@ cv::Mat SegmentColor(const cv::Mat& bgr, const ColorThresholds& thresholds);
 /// first, with its moments.
 std::vector<Blob> FindBlobs(const cv::Mat& mask, const BlobOptions& options);
 
+/// The HSV saturation channel (CV_8U): where a colour-segmented region's edge is sharpest
+/// (a coloured peg against the grey board or brown table; gray levels may hardly differ).
+cv::Mat Saturation(const cv::Mat& bgr);
+
 /// SegmentColor then FindBlobs.
 std::vector<Blob> DetectBlobs(const cv::Mat& bgr, const BlobOptions& options);
 

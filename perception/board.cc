@@ -73,10 +73,11 @@ BoardView FindBoard(const cv::Mat& bgr, const BoardOptions& o) {
   return view;
 }
 
-cv::Mat HoleMask(const BoardHole& hole, const cv::Size& size) {
-  cv::Mat mask = cv::Mat::zeros(size, CV_8U);
-  cv::drawContours(mask, std::vector<std::vector<cv::Point>>{hole.contour}, 0, cv::Scalar(255), cv::FILLED);
-  return mask;
+cv::Mat HoleMask(const BoardView& board, int i) {
+  cv::Mat mask = cv::Mat::zeros(board.mask.size(), CV_8U);
+  cv::drawContours(mask, std::vector<std::vector<cv::Point>>{board.holes.at(i).contour}, 0,
+                   cv::Scalar(255), cv::FILLED);
+  return mask & ~board.mask;
 }
 
 }  // namespace servobench

@@ -38,7 +38,8 @@ struct BoardView {
 /// Finds the largest bright, unsaturated region and what it encloses.
 BoardView FindBoard(const cv::Mat& bgr, const BoardOptions& options = {});
 
-/// The filled region of a hole (CV_8U 255), the image's size.
-cv::Mat HoleMask(const BoardHole& hole, const cv::Size& size);
+/// The pixels of hole i (CV_8U 255): inside its contour and not the board's. (The contour
+/// OpenCV traces around a hole runs through the board's pixels next to it.)
+cv::Mat HoleMask(const BoardView& board, int i);
 
 }  // namespace servobench

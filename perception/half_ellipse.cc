@@ -85,43 +85,59 @@ Eigen::Vector2d DownwardNormal(const Eigen::Vector2d& d) {
   return n.y() < 0 ? Eigen::Vector2d(-n) : n;
 }
 
-std::vector<Eigen::Vector2d> LowerBoundaryPoints(const cv::Mat& mask, const cv::Mat& gray,
-                                                 const cv::Rect& roi_in) {
+std::vector<Eigen::Vector2d> BoundaryPoints(const cv::Mat& mask, const cv::Mat& gray,
+                                            const cv::Rect& roi_in, BoundarySide side) {
   const cv::Rect roi = roi_in & cv::Rect(0, 0, mask.cols, mask.rows);
   std::vector<Eigen::Vector2d> points;
-  for (int u = roi.x; u < roi.x + roi.width; ++u) {
-    int lowest = -1;
-    for (int v = roi.y + roi.height - 1; v >= roi.y; --v) {
-      if (mask.at<uint8_t>(v, u)) {
-        lowest = v;
+  const bool columns = side == BoundarySide::kBottom || side == BoundarySide::kTop;
+  const int lines = columns ? roi.width : roi.height;
+  const int span = columns ? roi.height : roi.width;
+  // pixel (along the scan s, across it l) and the scan's direction (outwards: +1 or -1)
+  const int outward = side == BoundarySide::kLeft || side == BoundarySide::kTop ? -1 : 1;
+  auto at = [&](const cv::Mat& image, int l, int s) {
+    return columns ? image.at<uint8_t>(s, l) : image.at<uint8_t>(l, s);
+  };
+  const int limit = columns ? gray.rows : gray.cols;
+  for (int i = 0; i < lines; ++i) {
+    const int l = (columns ? roi.x : roi.y) + i;
+    const int first = columns ? roi.y : roi.x;
+    int edge = -1;   // the outermost mask pixel along the scan
+    for (int j = 0; j < span; ++j) {
+      const int s = outward > 0 ? first + span - 1 - j : first + j;
+      if (at(mask, l, s)) {
+        edge = s;
         break;
       }
     }
-    if (lowest < 0) continue;
-    // the boundary lies between pixel rows lowest and lowest + 1; put it on the gradient
-    // maximum (central differences at the half-pixel positions around it)
-    double best = -1, where = lowest + 0.5;
+    if (edge < 0) continue;
+    // the edge lies between edge and edge + outward; put it on the gradient maximum
+    // (differences at the half-pixel positions around it, scanning in +s)
     double g[5];
-    for (int i = 0; i < 5; ++i) {
-      const int v = lowest - 2 + i;
-      g[i] = (v >= 0 && v + 1 < gray.rows)
-                 ? std::abs(double(gray.at<uint8_t>(v + 1, u)) - double(gray.at<uint8_t>(v, u)))
-                 : 0;
+    for (int k = 0; k < 5; ++k) {
+      const int s = edge - 2 + k;
+      g[k] = (s >= 0 && s + 1 < limit) ? std::abs(double(at(gray, l, s + 1)) - double(at(gray, l, s))) : 0;
     }
-    int k = 2;
-    for (int i = 1; i < 4; ++i) {
-      if (g[i] > best) {
-        best = g[i];
-        k = i;
-      }
+    // g[k] is the difference between s = edge − 2 + k and s + 1: the boundary candidates
+    // are g[2] (outward +1) or g[1] (outward −1); search the three around the candidate
+    const int centre = outward > 0 ? 2 : 1;
+    int best = centre;
+    for (int k = centre - 1; k <= centre + 1; ++k) {
+      if (g[k] > g[best]) best = k;
     }
-    const double denom = g[k - 1] - 2 * g[k] + g[k + 1];
-    const double offset = denom < 0 ? 0.5 * (g[k - 1] - g[k + 1]) / denom : 0;
-    where = lowest - 2 + k + 0.5 + std::max(-0.5, std::min(0.5, offset));
-    if (best <= 0) where = lowest + 0.5;
-    points.emplace_back(u, where);
+    double where = edge - 2 + centre + 0.5;
+    if (g[best] > 0 && best >= 1 && best <= 3) {
+      const double denom = g[best - 1] - 2 * g[best] + g[best + 1];
+      const double offset = denom < 0 ? 0.5 * (g[best - 1] - g[best + 1]) / denom : 0;
+      where = edge - 2 + best + 0.5 + std::max(-0.5, std::min(0.5, offset));
+    }
+    points.push_back(columns ? Eigen::Vector2d(l, where) : Eigen::Vector2d(where, l));
   }
   return points;
+}
+
+std::vector<Eigen::Vector2d> LowerBoundaryPoints(const cv::Mat& mask, const cv::Mat& gray,
+                                                 const cv::Rect& roi) {
+  return BoundaryPoints(mask, gray, roi, BoundarySide::kBottom);
 }
 
 HalfEllipseFit FitHalfEllipse(const std::vector<Eigen::Vector2d>& points_in,

@@ -51,9 +51,17 @@ struct HalfEllipseFit {
   double rms_px = 0;           // of the voters after refinement
 };
 
-/// The lowest pixel per column of the mask inside roi, moved to the maximum of the
-/// vertical gray-level gradient magnitude within ±2 px (sub-pixel, by a parabola). The
-/// mask's lower boundary: for a convex region seen from above, its lower half outline.
+enum class BoundarySide { kBottom, kTop, kLeft, kRight };
+
+/// The outermost mask pixel towards side, per column (bottom, top) or per row (left, right)
+/// inside roi, moved to the maximum of the gray-level gradient magnitude along the scan
+/// within ±2 px (sub-pixel, by a parabola; with antialiased edges that is where the edge
+/// lies between pixels).
+std::vector<Eigen::Vector2d> BoundaryPoints(const cv::Mat& mask, const cv::Mat& gray,
+                                            const cv::Rect& roi, BoundarySide side);
+
+/// BoundaryPoints towards the bottom: for a convex region seen from above, its lower half
+/// outline.
 std::vector<Eigen::Vector2d> LowerBoundaryPoints(const cv::Mat& mask, const cv::Mat& gray,
                                                  const cv::Rect& roi);
 

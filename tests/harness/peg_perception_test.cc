@@ -1,6 +1,7 @@
-// Half ellipses and tangent points on rendered head images (Pauli et al., §6), judged
-// against the projection of the true 3D circles: the round hole's rim and the standing
-// cylinder's bottom edge in the home keyframe.
+// Half ellipses, tangent points and straight edges on rendered head images (Pauli et al.,
+// §6, §7), judged against the projections of the true 3D geometry: the round hole's rim,
+// the standing cylinder's bottom edge, the rectangular hole's corners and the standing
+// cuboid's bottom edge in the home keyframe.
 
 #include <cmath>
 
@@ -15,6 +16,7 @@
 #include "perception/blobs.h"
 #include "perception/board.h"
 #include "perception/half_ellipse.h"
+#include "perception/lines.h"
 #include "tests/harness/shared_renderer.h"
 
 namespace servobench {
@@ -36,7 +38,8 @@ Views RenderHome(double zoom) {
   StereoHead head(*v.world);
   head.SetZoom(zoom);
   v.world->Forward();
-  Renderer& renderer = testing::SharedRenderer({kWidth, kHeight});
+  // antialiased, as the head scenarios render: sub-pixel edges need it
+  Renderer& renderer = testing::SharedRenderer({kWidth, kHeight, false, 4});
   const char* names[2] = {"head_left", "head_right"};
   for (int c = 0; c < 2; ++c) {
     v.bgr[c] = renderer.Render(*v.world, v.world->CameraId(names[c])).bgr;
@@ -99,7 +102,7 @@ TEST_P(PegPerception, RimTangentPointsMatchTheProjectedRim) {
     const Eigen::Vector2d n = DownwardNormal(board.bottom_direction);
     cv::Mat gray;
     cv::cvtColor(v.bgr[c], gray, cv::COLOR_BGR2GRAY);
-    const LowerHalfEllipse m = MeasureLowerHalfEllipse(HoleMask(board.holes[0], gray.size()), gray, n);
+    const LowerHalfEllipse m = MeasureLowerHalfEllipse(HoleMask(board, 0), gray, n);
     ASSERT_TRUE(m.found) << m.detail;
     index[c] = TangentIndex(rim, v.camera[c], n);
     const Eigen::Vector2d truth = v.camera[c].ProjectWorld(rim[index[c]]);
@@ -127,14 +130,64 @@ TEST_P(PegPerception, CylinderBottomTangentPointMatchesTheProjectedEdge) {
     ASSERT_TRUE(board.found) << board.detail;
     const Eigen::Vector2d n = DownwardNormal(board.bottom_direction);
     const cv::Mat paint = SegmentColor(v.bgr[c], ColorThresholds{55, 78, 100, 255, 40, 255});
-    cv::Mat gray;
-    cv::cvtColor(v.bgr[c], gray, cv::COLOR_BGR2GRAY);
-    const LowerHalfEllipse m = MeasureLowerHalfEllipse(paint, gray, n);
+
+    const cv::Mat sat = Saturation(v.bgr[c]);
+    const LowerHalfEllipse m = MeasureLowerHalfEllipse(paint, sat, n);
     ASSERT_TRUE(m.found) << m.detail;
     const Eigen::Vector2d truth = v.camera[c].ProjectWorld(bottom[TangentIndex(bottom, v.camera[c], n)]);
     std::printf("zoom %.1f camera %d: peg tangent point off by %.2f px\n", GetParam(), c,
                 (m.tangent - truth).norm());
     EXPECT_LT((m.tangent - truth).norm(), 0.6) << "camera " << c;
+  }
+}
+
+TEST_P(PegPerception, RectangleHoleCornersMatchTheProjectedRim) {
+  const Views v = RenderHome(GetParam());
+  const Eigen::Vector3d centre = v.world->SitePose(v.world->SiteId("hole_rectangle")).translation();
+  // near (+x, towards the head) left and right as the head sees them, then far
+  const Eigen::Vector3d corners[4] = {centre + Eigen::Vector3d(0.012, -0.017, 0),
+                                      centre + Eigen::Vector3d(0.012, 0.017, 0),
+                                      centre + Eigen::Vector3d(-0.012, -0.017, 0),
+                                      centre + Eigen::Vector3d(-0.012, 0.017, 0)};
+  for (int c = 0; c < 2; ++c) {
+    const BoardView board = FindBoard(v.bgr[c]);
+    ASSERT_TRUE(board.found) << board.detail;
+    cv::Mat gray;
+    cv::cvtColor(v.bgr[c], gray, cv::COLOR_BGR2GRAY);
+    const Quadrilateral q = FindMaskQuadrilateral(HoleMask(board, 2), gray);
+    ASSERT_TRUE(q.found) << q.detail;
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (int i = 0; i < 4; ++i) mean += q.corners[i] / 4;
+    // the corners' mean is the projected centre (to first order: the rectangle is small)
+    EXPECT_LT((mean - v.camera[c].ProjectWorld(centre)).norm(), 0.5) << "camera " << c;
+    for (int i = 0; i < 4; ++i) {
+      const double error = (q.corners[i] - v.camera[c].ProjectWorld(corners[i])).norm();
+      const Eigen::Vector2d dv = q.corners[i] - v.camera[c].ProjectWorld(corners[i]);
+      std::printf("zoom %.1f camera %d corner %d off by %.2f px (%.2f, %.2f)\n", GetParam(), c, i, error, dv.x(), dv.y());
+      EXPECT_LT(error, 1.0) << "camera " << c << " corner " << i;
+    }
+  }
+}
+
+TEST_P(PegPerception, CuboidBottomEdgeMatchesTheProjectedEdge) {
+  const Views v = RenderHome(GetParam());
+  const Eigen::Vector3d body = v.world->BodyPose(v.world->BodyId("peg_cuboid")).translation();
+  const Eigen::Vector3d left = body + Eigen::Vector3d(0.01, -0.015, -0.03);
+  const Eigen::Vector3d right = body + Eigen::Vector3d(0.01, 0.015, -0.03);
+  for (int c = 0; c < 2; ++c) {
+    const cv::Mat paint = SegmentColor(v.bgr[c], ColorThresholds{18, 34, 100, 255, 40, 255});
+
+    cv::Mat gray;
+    cv::cvtColor(v.bgr[c], gray, cv::COLOR_BGR2GRAY);
+    const BottomEdge e = FindMaskBottomEdge(paint, gray);
+    ASSERT_TRUE(e.found) << e.detail;
+    const Eigen::Vector2d l = v.camera[c].ProjectWorld(left), r = v.camera[c].ProjectWorld(right);
+    const Eigen::Vector2d d = r - l;
+    const double angle = std::atan2(d.y(), d.x()) * 180 / M_PI;
+    std::printf("zoom %.1f camera %d: cuboid edge midpoint off by %.2f px, angle by %.2f deg\n",
+                GetParam(), c, (e.midpoint - 0.5 * (l + r)).norm(), e.angle_deg - angle);
+    EXPECT_LT((e.midpoint - 0.5 * (l + r)).norm(), 0.8);
+    EXPECT_LT(std::abs(e.angle_deg - angle), 1.5);
   }
 }
 
