@@ -201,6 +201,13 @@ void HeadTaskConfig::Validate() const {
           "approach_height_m above the board");
   Require(std::abs(insert_start_yaw_deg) <= 30,
           "insert_start_yaw_deg " + std::to_string(insert_start_yaw_deg) + " is out of range [-30, 30]");
+  Require(inspection_camera == "left" || inspection_camera == "right",
+          "unknown inspection_camera '" + inspection_camera + "' (known: left, right)");
+  Require(inspection_start_distance_m >= 0.3 && inspection_start_distance_m <= 1.2,
+          "inspection_start_distance_m is out of range [0.3, 1.2]");
+  Require(inspection_finger_width > 0.02 && inspection_finger_width < 0.5,
+          "inspection_finger_width (of the image width) is out of range (0.02, 0.5)");
+  Require(std::abs(inspection_start_roll_deg) <= 45, "inspection_start_roll_deg is out of range [-45, 45]");
   Require(max_cycles_per_phase >= 1 && max_cycles_per_phase <= 100000,
           "max_cycles_per_phase is out of range [1, 100000]");
 }

@@ -65,6 +65,13 @@ struct HeadTaskConfig {
   double insert_depth_m = 0.015;
   Eigen::Vector3d insert_start_offset_m{0.05, -0.06, 0.12};
   double insert_start_yaw_deg = 10;            // cuboid: the hand's turn about the vertical
+  // inspection: the camera whose axis the peg is carried along, where on the axis it starts
+  // (distance from the camera), the finger width (fraction of the image width) the approach
+  // servoes to, and the hand's roll about the axis at the start
+  std::string inspection_camera = "left";
+  double inspection_start_distance_m = 0.70;
+  double inspection_finger_width = 0.10;
+  double inspection_start_roll_deg = 15;
   int max_cycles_per_phase = 200;
 
   void Validate() const;   // throws std::invalid_argument naming the field

@@ -45,10 +45,13 @@
   <!-- Grasps: off until an episode closes the fingers on a peg; the harness then sets the
        weld's relative pose to the one the peg has in the hand at that moment. A weld rather
        than friction alone so that the peg does not slip in the fingers under insertion
-       contact; the fingers still squeeze it. -->
+       contact; the fingers still squeeze it. Stiff (solref 4 ms, twice the time step): at
+       MuJoCo's default 20 ms a peg held level sagged ~6 degrees. -->
   <equality>
-    <weld name="grasp_peg_cylinder" body1="gripper_palm" body2="peg_cylinder" active="false"/>
-    <weld name="grasp_peg_cuboid" body1="gripper_palm" body2="peg_cuboid" active="false"/>
+    <weld name="grasp_peg_cylinder" body1="gripper_palm" body2="peg_cylinder" active="false"
+          solref="0.004 1"/>
+    <weld name="grasp_peg_cuboid" body1="gripper_palm" body2="peg_cuboid" active="false"
+          solref="0.004 1"/>
   </equality>
 
   <keyframe>
