@@ -48,8 +48,11 @@ int main(int argc, char** argv) {
 
   servobench::RunCommandOptions run;
   CLI::App* run_cmd = app.add_subcommand("run", "Run one servoing episode and write its record (JSON)");
-  run_cmd->add_option("--scenario", run.scenario, "pliers (default)");
-  run_cmd->add_option("--controller", run.controller, "blob2d|blob3d")->required();
+  run_cmd->add_option("--scenario", run.scenario,
+                      "pliers (default) | optical_axis | inspection | peg_in_hole");
+  run_cmd->add_option("--controller", run.controller,
+                      "pliers: blob2d|blob3d (required); head scenarios: projection_jacobian "
+                      "(default) | initial_jacobian | broyden");
   run_cmd->add_option("--gain", run.gain, "scalar gain λ per control cycle (paper: 0.1 for 2D)");
   run_cmd->add_option("--gains", run.gains,
                       "diagonal gains g1,...,g6 per cycle (paper 3D: 0.025 x3, 0.0025 x3)");
@@ -67,9 +70,20 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--start-offset", run.start_offset, "offset X Y Z (m) in E after the rotation")
       ->expected(3);
   run_cmd->add_option("--rate", run.rate_hz, "control rate in Hz, rounded to whole 2 ms steps (default 30)");
-  run_cmd->add_option("--timeout", run.timeout_s, "simulated seconds before giving up (default 180)");
-  run_cmd->add_option("--width", run.width, "image width (default 320)");
-  run_cmd->add_option("--height", run.height, "image height (default 240)");
+  run_cmd->add_option("--timeout", run.timeout_s,
+                      "simulated seconds before giving up (default: pliers 180, head scenarios 600)");
+  run_cmd->add_option("--width", run.width, "image width (default: pliers 320, head scenarios 1280)");
+  run_cmd->add_option("--height", run.height, "image height (default: pliers 240, head scenarios 960)");
+  run_cmd->add_option("--multisamples", run.multisamples,
+                      "MSAA samples (default: pliers 0, head scenarios 4)");
+  run_cmd->add_option("--servo-factor", run.servo_factor, "head scenarios: the law's s (default 0.5)");
+  run_cmd->add_option("--eta", run.eta_px, "head scenarios: the law's stop threshold η in px (default 0.5)");
+  run_cmd->add_option("--peg", run.peg, "inspection, peg_in_hole: cylinder (default) | cuboid");
+  run_cmd->add_option("--hole", run.hole,
+                      "peg_in_hole: circle|square|rectangle|cross (default: inspection chooses)");
+  run_cmd->add_option("--head", run.head, "head scenarios: pan tilt verge (rad) zoom "
+                                          "(default 0 0.684 0.085 1)")
+      ->expected(4);
   run_cmd->add_option("--perception", run.perception,
                       "rendered (default): EGL images and blob perception | ideal: projected geometry");
   run_cmd->add_option("--video", run.video, "record both views with features drawn (.avi)");

@@ -7,13 +7,44 @@
 #include "bench/run_record.h"
 #include "bench/video.h"
 #include "harness/errors.h"
+#include "harness/head_tasks.h"
 #include "harness/renderer.h"
 
 namespace servobench {
 
 EpisodeConfig EpisodeConfigFromOptions(const RunCommandOptions& o) {
   EpisodeConfig c;
-  c.scenario = o.scenario;
+  try {
+    c = ScenarioDefaults(o.scenario);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  if (o.width > 0 || o.height > 0) {
+    if (o.width <= 0 || o.height <= 0) throw UsageError("give --width and --height together");
+    c.width = o.width;
+    c.height = o.height;
+  }
+  if (o.multisamples >= 0) c.multisamples = o.multisamples;
+  if (o.timeout_s > 0) c.timeout_s = o.timeout_s;
+  if (IsHeadScenario(o.scenario)) {
+    HeadTaskConfig& h = c.head_task;
+    if (!o.controller.empty()) h.servo.name = o.controller;
+    if (o.servo_factor > 0) h.servo.servo_factor = o.servo_factor;
+    if (o.eta_px >= 0) h.servo.eta_px = o.eta_px;
+    h.peg = o.peg;
+    h.hole = o.hole;
+    if (!o.head.empty()) {
+      if (o.head.size() != 4) throw UsageError("--head needs 4 numbers: pan tilt verge zoom");
+      h.head = {o.head[0], o.head[1], o.head[2], o.head[2], o.head[3]};
+    }
+    c.seed = o.seed;
+    c.start.sampled = o.sampled_start;
+    c.start.seed = o.seed;
+    c.control_rate_hz = o.rate_hz;
+    c.perception = o.perception;
+    return c;
+  }
+  if (o.controller.empty()) throw UsageError("--controller is required for scenario " + o.scenario);
   c.controller.name = o.controller;
   if (o.gain != 0 && !o.gains.empty()) throw UsageError("give --gain or --gains, not both");
   if (o.gain != 0) c.controller.gains = Vector6d::Constant(o.gain);
@@ -51,11 +82,8 @@ EpisodeConfig EpisodeConfigFromOptions(const RunCommandOptions& o) {
     if (o.start_offset.size() != 3) throw UsageError("--start-offset needs 3 numbers");
     c.start.offset_E = Eigen::Vector3d(o.start_offset[0], o.start_offset[1], o.start_offset[2]);
   }
-  c.timeout_s = o.timeout_s;
   c.control_rate_hz = o.rate_hz;
   c.perception = o.perception;
-  c.width = o.width;
-  c.height = o.height;
   return c;
 }
 
@@ -70,6 +98,7 @@ void RunRunCommand(const RunCommandOptions& options) {
   RenderOptions render_options;
   render_options.width = config.width;
   render_options.height = config.height;
+  render_options.multisamples = config.multisamples;
   Renderer renderer(render_options);
 
   std::unique_ptr<VideoRecorder> video;
@@ -80,6 +109,17 @@ void RunRunCommand(const RunCommandOptions& options) {
   if (video) video->Finish();
 
   const EpisodeMetrics& m = record.metrics;
+  if (IsHeadScenario(config.scenario)) {
+    std::printf("%s %s: %s after %d cycles (%.2f s simulated, %.2f s wall): %s\n",
+                config.scenario.c_str(), config.head_task.servo.name.c_str(), m.reason.c_str(),
+                m.iterations, m.sim_time_s, m.wall_time_s, m.reason_detail.c_str());
+    for (const auto& [k, v] : m.task_labels) std::printf("  %s: %s\n", k.c_str(), v.c_str());
+    for (const char* k : {"axis_angle_deg", "axis_distance_mm", "lateral_misalignment_mm",
+                          "yaw_misalignment_deg", "insert_depth_mm", "insert_peak_force_n"}) {
+      if (m.task.count(k)) std::printf("  %s: %.3f\n", k, m.task.at(k));
+    }
+    return;
+  }
   std::printf("%s %s: %s after %d cycles (%.2f s simulated, %.2f s wall); image error %.2f px, "
               "%.2f deg; pose error %.1f mm, %.2f deg; straightness %.3f, deviation %.3f\n",
               config.scenario.c_str(), config.controller.name.c_str(), m.reason.c_str(),

@@ -21,9 +21,16 @@ struct RunCommandOptions {
   double start_rotation_deg = 45;
   std::vector<double> start_axis;    // rotation axis in the target frame (default 0 0 1)
   std::vector<double> start_offset;  // end-effector offset after the rotation (m, in E)
-  double timeout_s = 180;
+  double timeout_s = 0;          // 0: the scenario's default (pliers 180 s, head 600 s)
   double rate_hz = 30;
-  int width = 320, height = 240;
+  int width = 0, height = 0;     // 0: the scenario's default (pliers 320x240, head 1280x960)
+  int multisamples = -1;         // < 0: the scenario's default (pliers 0, head 4)
+  // the head scenarios (optical_axis, inspection, peg_in_hole)
+  double servo_factor = 0;       // 0: the law's default
+  double eta_px = -1;            // < 0: the law's default
+  std::string peg = "cylinder";
+  std::string hole;              // empty: inspection chooses (peg_in_hole)
+  std::vector<double> head;      // pan tilt verge zoom (rad, rad, rad, 1)
   std::string perception = "rendered";
   std::string video;
   std::string out;

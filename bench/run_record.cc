@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "harness/errors.h"
+#include "harness/head_tasks.h"
 #include "harness/renderer.h"
 #include "harness/world.h"
 
@@ -47,7 +48,71 @@ std::string CpuModel() {
 
 }  // namespace
 
+namespace {
+
+// the head scenarios' configuration (replaces the pliers' controller, calibration noise,
+// start pose and blob settings, which they do not use)
+nlohmann::json HeadTaskToJson(const EpisodeConfig& c) {
+  const HeadTaskConfig& h = c.head_task;
+  const HeadCalibrationConfig& k = h.calibration;
+  auto maybe = [](const Eigen::Vector3d& v) {
+    return v.allFinite() ? Vector(v) : nlohmann::json("task default");
+  };
+  return {
+      {"scenario", c.scenario},
+      {"controller",
+       {{"name", h.servo.name},
+        {"servo_factor", h.servo.servo_factor},
+        {"eta_px", h.servo.eta_px},
+        {"max_step_m", h.servo.max_step_m},
+        {"max_step_rad", h.servo.max_step_rad}}},
+      {"head",
+       {{"pan_rad", h.head.pan_rad},
+        {"tilt_rad", h.head.tilt_rad},
+        {"verge_left_rad", h.head.verge_left_rad},
+        {"verge_right_rad", h.head.verge_right_rad},
+        {"zoom", h.head.zoom}}},
+      {"head_calibration",
+       {{"centre_W", maybe(k.centre_W)},
+        {"half_extent_m", maybe(k.half_extent_m)},
+        {"points_per_axis", k.points_per_axis}}},
+      {"optical_axis",
+       {{"near_x_m", h.axis_near_x_m},
+        {"far_x_m", h.axis_far_x_m},
+        {"start_offset_m", Vector(h.axis_start_offset_m)},
+        {"camera", h.axis_camera}}},
+      {"peg", h.peg},
+      {"hole", h.hole.empty() ? nlohmann::json("inspected") : nlohmann::json(h.hole)},
+      {"insertion",
+       {{"approach_height_m", h.approach_height_m},
+        {"align_height_m", h.align_height_m},
+        {"insert_depth_m", h.insert_depth_m},
+        {"start_offset_m", Vector(h.insert_start_offset_m)},
+        {"start_yaw_deg", h.insert_start_yaw_deg}}},
+      {"inspection",
+       {{"camera", h.inspection_camera},
+        {"start_distance_m", h.inspection_start_distance_m},
+        {"finger_width", h.inspection_finger_width},
+        {"start_roll_deg", h.inspection_start_roll_deg}}},
+      {"max_cycles_per_phase", h.max_cycles_per_phase},
+      {"start", {{"sampled", c.start.sampled}, {"seed", c.start.seed},
+                 {"offset_spread_m", c.start.offset_spread_m}}},
+      {"control_rate_hz", c.control_rate_hz},
+      {"timeout_s", c.timeout_s},
+      {"converged_cycles", c.converged_cycles},
+      {"diverged_factor", c.diverged_factor},
+      {"joint_limit_cycles", c.joint_limit_cycles},
+      {"width", c.width},
+      {"height", c.height},
+      {"multisamples", c.multisamples},
+      {"perception", c.perception},
+  };
+}
+
+}  // namespace
+
 nlohmann::json EpisodeConfigToJson(const EpisodeConfig& c) {
+  if (IsHeadScenario(c.scenario)) return HeadTaskToJson(c);
   const CalibrationNoise& n = c.calibration_noise;
   const ColorThresholds& t = c.blobs.color;
   return {
@@ -86,6 +151,7 @@ nlohmann::json EpisodeConfigToJson(const EpisodeConfig& c) {
       {"joint_limit_cycles", c.joint_limit_cycles},
       {"width", c.width},
       {"height", c.height},
+      {"multisamples", c.multisamples},
       {"perception", c.perception},
       {"blobs",
        {{"hue", {t.hue_min, t.hue_max}},
@@ -98,7 +164,7 @@ nlohmann::json EpisodeConfigToJson(const EpisodeConfig& c) {
 }
 
 nlohmann::json MetricsToJson(const EpisodeMetrics& m) {
-  return {
+  nlohmann::json j = {
       {"converged", m.converged},
       {"reason", m.reason},
       {"reason_detail", m.reason_detail},
@@ -117,6 +183,13 @@ nlohmann::json MetricsToJson(const EpisodeMetrics& m) {
       {"min_rank", m.min_rank},
       {"max_condition", Finite(m.max_condition)},
   };
+  if (!m.task.empty() || !m.task_labels.empty()) {
+    nlohmann::json task = nlohmann::json::object();
+    for (const auto& [k, v] : m.task) task[k] = Finite(v);
+    for (const auto& [k, v] : m.task_labels) task[k] = v;
+    j["task"] = task;
+  }
+  return j;
 }
 
 nlohmann::json TimingsToJson(const EpisodeMetrics& m) {
@@ -133,7 +206,7 @@ nlohmann::json TimingsToJson(const EpisodeMetrics& m) {
 nlohmann::json TraceToJson(const std::vector<CycleRecord>& trace) {
   nlohmann::json rows = nlohmann::json::array();
   for (const CycleRecord& c : trace) {
-    rows.push_back({
+    nlohmann::json row = {
         {"k", c.k},
         {"t_s", c.t_s},
         {"image_features", Vector(c.image_features)},
@@ -151,7 +224,10 @@ nlohmann::json TraceToJson(const std::vector<CycleRecord>& trace) {
           {"perception", c.times.perception_ms},
           {"control", c.times.control_ms},
           {"physics", c.times.physics_ms}}},
-    });
+    };
+    if (!c.phase.empty()) row["phase"] = c.phase;
+    if (c.tcp_step.size()) row["tcp_step"] = Vector(c.tcp_step);
+    rows.push_back(row);
   }
   return rows;
 }
@@ -224,6 +300,19 @@ nlohmann::json RunRecordJson(const EpisodeConfig& config, const EpisodeRecord& r
       {"calibration", {{"true", CalibrationToJson(record.true_calibration)},
                        {"believed", CalibrationToJson(record.believed_calibration)}}},
   };
+  if (record.has_head_projection) {
+    // each head camera's projection matrix, as the DLT estimated it and as it is
+    auto matrix = [](const Matrix34d& M) {
+      nlohmann::json rows = nlohmann::json::array();
+      for (int r = 0; r < 3; ++r) rows.push_back({M(r, 0), M(r, 1), M(r, 2), M(r, 3)});
+      return rows;
+    };
+    j.erase("calibration");
+    for (int c = 0; c < 2; ++c) {
+      j["projection"][c == 0 ? "left" : "right"] = {{"estimated", matrix(record.head_projection[c])},
+                                                    {"true", matrix(record.true_head_projection[c])}};
+    }
+  }
   if (with_trace) j["trace"] = TraceToJson(record.trace);
   return j;
 }

@@ -1,11 +1,14 @@
 #include "bench/summary.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
 #include <thread>
-#include <unistd.h>
+
+#include "harness/head_tasks.h"
 
 namespace servobench {
 namespace {
@@ -43,6 +46,14 @@ constexpr const char* kStatistics[] = {
 }  // namespace
 
 std::string GroupKey(const EpisodeConfig& c) {
+  if (IsHeadScenario(c.scenario)) {
+    const HeadTaskConfig& h = c.head_task;
+    std::ostringstream key;
+    key << h.servo.name << "[s=" << h.servo.servo_factor << ",eta=" << h.servo.eta_px << "]"
+        << " peg=" << h.peg << " head=" << h.head.pan_rad << "," << h.head.tilt_rad << ","
+        << h.head.verge_left_rad << "," << h.head.zoom;
+    return key.str();
+  }
   // parameters other than the defaults make a controller variant of its own
   std::string name = c.controller.name;
   const ControllerConfig defaults;
@@ -65,6 +76,7 @@ json Summarize(const SweepSpec& spec, const std::vector<json>& records) {
     int episodes = 0, recorded = 0, converged = 0;
     std::map<std::string, int> reasons;
     std::map<std::string, std::vector<double>> values;
+    std::map<std::string, std::vector<double>> task;   // the scenario's own metrics
   };
   std::vector<std::string> order;
   std::map<std::string, Group> groups;
@@ -90,6 +102,11 @@ json Summarize(const SweepSpec& spec, const std::vector<json>& records) {
       for (const char* k : kStatistics) {
         if (m.contains(k) && m[k].is_number()) g.values[k].push_back(m[k].get<double>());
       }
+      if (m.contains("task")) {
+        for (const auto& [k, v] : m["task"].items()) {
+          if (v.is_number()) g.task[k].push_back(v.get<double>());
+        }
+      }
     }
   }
   json out_groups = json::array();
@@ -108,6 +125,18 @@ json Summarize(const SweepSpec& spec, const std::vector<json>& records) {
     for (const char* k : kStatistics) {
       const auto v = g.values.find(k);
       j[k] = Quartiles(v == g.values.end() ? std::vector<double>{} : v->second);
+    }
+    if (IsHeadScenario(g.config->scenario)) {
+      j["controller"] = g.config->head_task.servo.name;
+      j["servo_factor"] = g.config->head_task.servo.servo_factor;
+      j["peg"] = g.config->head_task.peg;
+      j["zoom"] = g.config->head_task.head.zoom;
+      j.erase("gains");
+      j.erase("gain");
+      j.erase("calibration");
+      json task = json::object();
+      for (const auto& [k, v] : g.task) task[k] = Quartiles(v);
+      j["task"] = task;
     }
     out_groups.push_back(j);
   }

@@ -68,6 +68,7 @@ nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* rec
     RenderOptions render_options;
     render_options.width = spec.width;
     render_options.height = spec.height;
+    render_options.multisamples = spec.multisamples;
     renderer_holder = std::make_unique<Renderer>(render_options);
   } catch (const std::exception& ex) {
     std::string why = ex.what();

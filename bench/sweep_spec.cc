@@ -9,6 +9,7 @@
 #include "bench/run_record.h"
 #include "controllers/registry.h"
 #include "harness/errors.h"
+#include "harness/head_tasks.h"
 
 namespace servobench {
 namespace {
@@ -214,11 +215,110 @@ std::string StableHash(const std::string& text) {
   return buf;
 }
 
+namespace {
+
+// The head scenarios' expansion: controllers (TCP laws with servo factors) x head
+// settings x pegs x start poses x seeds.
+void ExpandHeadSpec(const json& j, const EpisodeConfig& base, const std::vector<uint64_t>& seeds,
+                    const std::string& code_version, SweepSpec* spec) {
+  std::vector<HeadState> heads;
+  if (j.contains("head")) {
+    const json& list = NonEmptyArray(j["head"], "$.head");
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string p = "$.head[" + std::to_string(i) + "]";
+      OnlyKeys(list[i], p, {"pan", "tilt", "verge", "zoom"});
+      HeadState h = base.head_task.head;
+      if (list[i].contains("pan")) h.pan_rad = Number(list[i]["pan"], p + ".pan", -2.6, 2.6);
+      if (list[i].contains("tilt")) h.tilt_rad = Number(list[i]["tilt"], p + ".tilt", -1.0, 1.2);
+      if (list[i].contains("verge")) {
+        h.verge_left_rad = h.verge_right_rad = Number(list[i]["verge"], p + ".verge", -0.2, 0.6);
+      }
+      if (list[i].contains("zoom")) h.zoom = Number(list[i]["zoom"], p + ".zoom", 0.5, 4);
+      heads.push_back(h);
+    }
+  } else {
+    heads.push_back(base.head_task.head);
+  }
+  std::vector<std::string> pegs = {base.head_task.peg};
+  if (j.contains("pegs")) {
+    pegs.clear();
+    const json& list = NonEmptyArray(j["pegs"], "$.pegs");
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string name = String(list[i], "$.pegs[" + std::to_string(i) + "]");
+      if (name != "cylinder" && name != "cuboid") Fail("$.pegs[" + std::to_string(i) + "]", "unknown peg '" + name + "' (known: cylinder, cuboid)");
+      pegs.push_back(name);
+    }
+  }
+  const std::string hole = j.contains("hole") ? String(j["hole"], "$.hole") : "";
+  const std::vector<StartPoseConfig> starts =
+      j.contains("start") ? Starts(j["start"], "$.start", static_cast<int>(seeds.size()))
+                          : std::vector<StartPoseConfig>{StartPoseConfig()};
+  if (!j.contains("controllers")) Fail("$", "missing 'controllers'");
+  const json& controllers = NonEmptyArray(j["controllers"], "$.controllers");
+  for (size_t c = 0; c < controllers.size(); ++c) {
+    const std::string p = "$.controllers[" + std::to_string(c) + "]";
+    const json& cj = controllers[c];
+    OnlyKeys(cj, p, {"name", "servo_factor", "eta_px"});
+    if (!cj.contains("name")) Fail(p, "missing 'name'");
+    TcpServoConfig servo;
+    servo.name = String(cj["name"], p + ".name");
+    if (!TcpServoLaws().Has(servo.name)) {
+      Fail(p + ".name", "unknown TCP servo law '" + servo.name + "' (known: " + TcpServoLaws().Names() + ")");
+    }
+    if (cj.contains("eta_px")) servo.eta_px = Number(cj["eta_px"], p + ".eta_px", 0, 50);
+    // servo factors: a number, a list of numbers, or a range
+    std::vector<double> factors = {servo.servo_factor};
+    if (cj.contains("servo_factor")) {
+      const json& f = cj["servo_factor"];
+      const std::string fp = p + ".servo_factor";
+      if (f.is_number()) {
+        factors = {Number(f, fp, 1e-3, 2)};
+      } else if (f.is_array()) {
+        factors.clear();
+        NonEmptyArray(f, fp);
+        for (size_t i = 0; i < f.size(); ++i) factors.push_back(Number(f[i], fp + "[" + std::to_string(i) + "]", 1e-3, 2));
+      } else {
+        factors = Range(f, fp, 1e-3, 2);
+      }
+    }
+    for (double factor : factors) {
+      for (const HeadState& head : heads) {
+        for (const std::string& peg : pegs) {
+          for (const StartPoseConfig& start : starts) {
+            for (uint64_t seed : seeds) {
+              SweepEpisode e;
+              e.index = static_cast<int>(spec->episodes.size());
+              e.config = base;
+              e.config.head_task.servo = servo;
+              e.config.head_task.servo.servo_factor = factor;
+              e.config.head_task.head = head;
+              e.config.head_task.peg = peg;
+              e.config.head_task.hole = hole;
+              e.config.start = start;
+              e.config.seed = seed;
+              e.config.start.seed = start.sampled ? start.seed * 7919 + seed : seed;
+              try {
+                e.config.Validate();
+              } catch (const std::invalid_argument& ex) {
+                Fail(p, ex.what());
+              }
+              e.id = StableHash(EpisodeConfigToJson(e.config).dump() + "\n" + code_version);
+              spec->episodes.push_back(e);
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
 SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
   SweepSpec spec;
   spec.source = j;
   OnlyKeys(j, "$", {"format", "name", "scenario", "controllers", "calibration", "start", "seeds",
-                    "repetitions", "episode"});
+                    "repetitions", "episode", "head", "pegs", "hole"});
   if (!j.contains("format")) Fail("$", "missing 'format' (this is format 1)");
   if (Integer(j["format"], "$.format", 0, 1000) != 1) Fail("$.format", "unsupported format (this is format 1)");
   spec.name = j.contains("name") ? String(j["name"], "$.name") : "sweep";
@@ -240,14 +340,29 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
     for (int i = 1; i <= n; ++i) seeds.push_back(i);
   }
 
+  const bool head_scenario = IsHeadScenario(scenario);
+  if (head_scenario && j.contains("calibration")) {
+    Fail("$.calibration", "the head scenarios estimate their calibration (a DLT per camera); "
+                          "there is no noise to give");
+  }
+  if (!head_scenario) {
+    for (const char* key : {"head", "pegs", "hole"}) {
+      if (j.contains(key)) Fail(std::string("$.") + key, std::string("only the head scenarios take '") + key + "'");
+    }
+  }
+
   // episode limits shared by every episode
-  EpisodeConfig base;
-  base.scenario = scenario;
+  EpisodeConfig base = ScenarioDefaults(scenario);
   if (j.contains("episode")) {
     const json& e = j["episode"];
-    OnlyKeys(e, "$.episode", {"timeout_s", "control_rate_hz", "width", "height", "converged_px",
-                              "converged_deg", "converged_cycles", "goal_distance_m",
-                              "diverged_factor", "joint_limit_cycles", "perception"});
+    OnlyKeys(e, "$.episode", {"timeout_s", "control_rate_hz", "width", "height", "multisamples",
+                              "converged_px", "converged_deg", "converged_cycles", "goal_distance_m",
+                              "diverged_factor", "joint_limit_cycles", "perception",
+                              "max_cycles_per_phase"});
+    if (e.contains("multisamples")) base.multisamples = Integer(e["multisamples"], "$.episode.multisamples", 0, 16);
+    if (e.contains("max_cycles_per_phase")) {
+      base.head_task.max_cycles_per_phase = Integer(e["max_cycles_per_phase"], "$.episode.max_cycles_per_phase", 1, 100000);
+    }
     if (e.contains("timeout_s")) base.timeout_s = Number(e["timeout_s"], "$.episode.timeout_s", 0.01, 3600);
     if (e.contains("control_rate_hz")) base.control_rate_hz = Number(e["control_rate_hz"], "$.episode.control_rate_hz", 1, 500);
     if (e.contains("width")) base.width = Integer(e["width"], "$.episode.width", 32, 4096);
@@ -267,6 +382,11 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
   }
   spec.width = base.width;
   spec.height = base.height;
+  spec.multisamples = base.multisamples;
+  if (head_scenario) {
+    ExpandHeadSpec(j, base, seeds, code_version, &spec);
+    return spec;
+  }
 
   const std::vector<NamedNoise> calibrations =
       j.contains("calibration") ? Calibrations(j["calibration"], "$.calibration")

@@ -1,7 +1,8 @@
 #pragma once
 // Sweep specs (format 1, documented in the README): scenario, controllers with their
-// parameters and gains, calibration noise levels, start poses, seeds and episode limits,
-// expanded as a Cartesian product into fully resolved episode configurations.
+// parameters and gains, calibration noise levels (pliers) or head settings and pegs (head
+// scenarios), start poses, seeds and episode limits, expanded as a Cartesian product into
+// fully resolved episode configurations.
 
 #include <string>
 #include <vector>
@@ -22,7 +23,7 @@ struct SweepSpec {
   nlohmann::json source;     // the spec as given
   std::string name;
   std::vector<SweepEpisode> episodes;
-  int width = 320, height = 240;
+  int width = 320, height = 240, multisamples = 0;   // the workers' renderer
 };
 
 /// Parses and validates a spec, then expands it. Throws UsageError naming the JSON path

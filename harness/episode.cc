@@ -243,6 +243,8 @@ void EpisodeConfig::Validate() const {
   Require(width >= 32 && width <= 4096 && height >= 32 && height <= 4096,
           "image size " + std::to_string(width) + "x" + std::to_string(height) +
               " is out of range (32..4096)");
+  Require(multisamples >= 0 && multisamples <= 16,
+          "multisamples " + std::to_string(multisamples) + " is out of range [0, 16]");
   Require(max_blob_jump_px > 0, "max_blob_jump_px must be positive");
   Require(perception == "rendered" || perception == "ideal",
           "unknown perception '" + perception + "' (known: rendered, ideal)");
@@ -250,6 +252,19 @@ void EpisodeConfig::Validate() const {
 
 std::vector<std::string> ScenarioNames() {
   return {"pliers", "optical_axis", "inspection", "peg_in_hole"};
+}
+
+EpisodeConfig ScenarioDefaults(const std::string& scenario) {
+  EpisodeConfig c;
+  c.scenario = scenario;
+  if (IsHeadScenario(scenario)) {
+    c.width = 1280;
+    c.height = 960;
+    c.multisamples = 4;
+    c.timeout_s = 600;
+  }
+  c.Validate();
+  return c;
 }
 
 double ControlPeriod(const EpisodeConfig& config) {
@@ -263,11 +278,14 @@ EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer* renderer, const 
   const bool rendered = config.perception == "rendered";
   if (rendered && !renderer) throw std::invalid_argument("rendered perception needs a renderer");
   if (rendered && (renderer->options().width != config.width ||
-                   renderer->options().height != config.height)) {
+                   renderer->options().height != config.height ||
+                   renderer->options().multisamples != config.multisamples)) {
     throw std::invalid_argument("renderer is " + std::to_string(renderer->options().width) + "x" +
-                                std::to_string(renderer->options().height) +
-                                " but the episode asks for " + std::to_string(config.width) +
-                                "x" + std::to_string(config.height));
+                                std::to_string(renderer->options().height) + " with " +
+                                std::to_string(renderer->options().multisamples) +
+                                " samples but the episode asks for " + std::to_string(config.width) +
+                                "x" + std::to_string(config.height) + " with " +
+                                std::to_string(config.multisamples));
   }
   if (IsHeadScenario(config.scenario)) return RunHeadTaskEpisode(config, *renderer, sink);
   // the law's Δt is the control period actually run (whole physics steps)

@@ -95,6 +95,7 @@ struct EpisodeConfig {
   double diverged_factor = 3;                  // RMS pixel error above factor × initial
   int joint_limit_cycles = 15;                 // cycles pinned by the joint-range guard
   int width = 320, height = 240;
+  int multisamples = 0;                        // MSAA of the renderer (the head scenarios: 4)
   BlobOptions blobs;
   double max_blob_jump_px = 40;
   // "rendered": images through EGL and blob perception on them. "ideal": no rendering;
@@ -176,6 +177,13 @@ struct FrameView {
   std::vector<Eigen::Vector2d> points[2], goals[2];
 };
 using FrameSink = std::function<void(const FrameView&)>;
+
+/// An episode configuration with the scenario's defaults: the pliers' 320 x 240 crisp
+/// images; for the head scenarios 1280 x 960 with 4x MSAA (their servos need sub-pixel
+/// edges: stereo depth at 0.85 m with the head's 0.16 m baseline turns one pixel of
+/// disparity at 640 x 480 into ~5 mm) and 600 s of simulated time. Throws
+/// std::invalid_argument for an unknown scenario.
+EpisodeConfig ScenarioDefaults(const std::string& scenario);
 
 /// The control period actually run: the rate rounded to whole physics steps.
 double ControlPeriod(const EpisodeConfig& config);
