@@ -1,8 +1,11 @@
 #!/usr/bin/python3
 """servobench figures: the panels of Cervera et al.'s Fig. 6 (2D) and Fig. 7 (3D) from run
 records (schema servobench.run/1), one PNG per run, plus a comparison when given several;
-and, from a sweep's summary.json (servobench.summary/1), success rate and iterations to
-converge against gain for each controller, one line per calibration-noise level.
+for the head scenarios of Pauli et al. the course of the measurements towards their goals
+per servo phase (for optical_axis: the detected hand tip towards the image centre, the
+paper's Fig. 4); and, from a sweep's summary.json (servobench.summary/1), success rate and
+iterations to converge against gain for each controller, one line per calibration-noise
+level.
 
   /usr/bin/python3 bench/figures.py --out DIR RUN.json [RUN.json ...]
   /usr/bin/python3 bench/figures.py --out DIR SWEEP/summary.json
@@ -187,6 +190,94 @@ def sweep_figures(summary, out_dir):
     return written
 
 
+HEAD_SCENARIOS = ("optical_axis", "inspection", "peg_in_hole")
+
+
+def head_title(run):
+    c = run["config"]
+    m = run["metrics"]
+    extra = c.get("peg", "") if c["scenario"] != "optical_axis" else ""
+    return (f"{c['scenario']} {extra}, {c['controller']['name']} s = {c['controller']['servo_factor']:g}, "
+            f"zoom {c['head']['zoom']:g}: {m['reason']} after {m['iterations']} cycles")
+
+
+def head_figure(run, path):
+    """Per phase: the measured image points' course towards their goal (a line per
+    measured point, the goal as a cross); the last panel the error norm per cycle."""
+    trace = run["trace"]
+    phases = []
+    for c in trace:
+        if not phases or phases[-1][0] != c.get("phase", ""):
+            phases.append((c.get("phase", ""), []))
+        phases[-1][1].append(c)
+    width, height = run["config"]["width"], run["config"]["height"]
+    fig, axes = plt.subplots(1, len(phases) + 1, figsize=(4.2 * (len(phases) + 1), 4.2))
+    for ax, (name, rows) in zip(axes, phases):
+        q = columns(rows, "image_features")
+        err = columns(rows, "image_error")
+        goal = [qi[-1] - ei[-1] for qi, ei in zip(q, err)]
+        dims = len(q)
+        # (u, v) pairs, skipping angle components (cuboid: u, v, θ per camera)
+        step = 3 if dims == 6 else 2
+        if dims < 2:   # a scalar servo: finger width or tilt against the cycle
+            ax.plot(range(len(rows)), q[0], "o-", ms=3)
+            ax.axhline(goal[0], color="r", ls="--", label="goal")
+            ax.set_xlabel("cycle")
+            ax.set_ylabel("finger width (px)" if name == "approach" else "finger tilt (deg)")
+            ax.legend(fontsize=8)
+        else:
+            for i in range(0, dims - 1, step):
+                ax.plot(q[i], q[i + 1], "o-", ms=3, label=f"point {i // step}")
+                ax.plot([q[i][0]], [q[i + 1][0]], "ks", ms=5)
+                ax.plot([goal[i]], [goal[i + 1]], "r+", ms=14, mew=2)
+            if run["config"]["scenario"] == "optical_axis":
+                ax.set_xlim(0, width)
+                ax.set_ylim(height, 0)
+                ax.set_aspect("equal")
+            else:
+                ax.invert_yaxis()
+            ax.set_xlabel("u (px)")
+            ax.set_ylabel("v (px)")
+        ax.set_title(name, fontsize=10)
+        ax.grid(alpha=0.3)
+    ax = axes[-1]
+    ax.semilogy([c["k"] for c in trace], [max(1e-3, math.sqrt(sum(e * e for e in c["error"]))) for c in trace])
+    ax.set_xlabel("cycle")
+    ax.set_ylabel("‖Q* − Q‖")
+    ax.grid(alpha=0.3)
+    fig.suptitle(head_title(run), fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def axis_figure(run, path):
+    """Pauli et al.'s Fig. 4: the course of the detected hand tip towards the image centre,
+    for each plane, in the image."""
+    trace = run["trace"]
+    width, height = run["config"]["width"], run["config"]["height"]
+    fig, ax = plt.subplots(figsize=(7, 7 * height / width))
+    for name in dict.fromkeys(c["phase"] for c in trace):
+        rows = [c for c in trace if c["phase"] == name]
+        u, v = columns(rows, "image_features")
+        ax.plot(u, v, "o-", ms=3, label=f"{name.replace('_', ' ')} ({len(rows)} cycles)")
+    ax.plot([(width - 1) / 2], [(height - 1) / 2], "r+", ms=18, mew=2, label="image centre")
+    ax.set_xlim(0, width)
+    ax.set_ylim(height, 0)
+    ax.set_aspect("equal")
+    ax.set_xlabel("u (px)")
+    ax.set_ylabel("v (px)")
+    t = run["metrics"].get("task", {})
+    ax.set_title(f"Course of the detected hand tip towards the image centre\n"
+                 f"axis error: left {t.get('axis_angle_deg_left', float('nan')):.3f}°, "
+                 f"right {t.get('axis_angle_deg_right', float('nan')):.3f}°", fontsize=10)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True)
@@ -201,8 +292,17 @@ def main():
     names = [os.path.splitext(os.path.basename(p))[0] for p in args.runs]
     for run, name in zip(runs, names):
         out = os.path.join(args.out, name + ".png")
-        run_figure(run, out)
+        if run["config"].get("scenario") in HEAD_SCENARIOS:
+            head_figure(run, out)
+            if run["config"]["scenario"] == "optical_axis":
+                fig4 = os.path.join(args.out, name + "_fig4.png")
+                axis_figure(run, fig4)
+                print(f"wrote {fig4}")
+        else:
+            run_figure(run, out)
         print(f"wrote {out}")
+    pliers = [(r, n) for r, n in zip(runs, names) if r["config"].get("scenario") not in HEAD_SCENARIOS]
+    runs, names = [r for r, _ in pliers], [n for _, n in pliers]
     if len(runs) > 1:
         out = os.path.join(args.out, "comparison.png")
         comparison_figure(runs, names, out)

@@ -49,7 +49,7 @@ struct HeadTaskConfig {
   // optical axis: the planes X = X1 (near the head) and X = X2 the tip is servoed in, and
   // where in each plane it starts, relative to where M says the axis crosses it (Y, Z)
   double axis_near_x_m = 0.90, axis_far_x_m = 0.68;
-  Eigen::Vector2d axis_start_offset_m{0.04, -0.03};
+  Eigen::Vector2d axis_start_offset_m{0.10, -0.06};
   // which camera's axis: "left", "right" or "both"
   std::string axis_camera = "both";
   // the peg ("cylinder" or "cuboid") and its hole; an empty hole lets inspection choose

@@ -21,11 +21,12 @@ servobench_test(controllers_test
   controllers/law_test.cc
   controllers/pinhole_test.cc
   controllers/projection_servo_test.cc
-  controllers/spatial_test.cc)
+  controllers/spatial_test.cc
+  controllers/tcp_servo_test.cc)
 
 set(SERVOBENCH_TEST_LIBS servobench::perception)
 servobench_test(perception_test perception/blobs_test.cc perception/dlt_test.cc
-  perception/shape_ar_test.cc perception/stereo_test.cc)
+  perception/half_ellipse_test.cc perception/shape_ar_test.cc perception/stereo_test.cc)
 
 set(SERVOBENCH_TEST_LIBS servobench::harness mujoco::mujoco)
 servobench_test(harness_test
@@ -33,6 +34,7 @@ servobench_test(harness_test
   harness/calibration_test.cc
   harness/camera_projection_test.cc
   harness/episode_test.cc
+  harness/head_tasks_test.cc
   harness/head_test.cc
   harness/model_test.cc
   harness/peg_perception_test.cc

@@ -154,6 +154,13 @@ TEST(SweepTest, BadSpecsAreRefusedWithTheirJsonPathAndNothingIsWritten) {
       {R"({"format": 1, "controllers": [{"name": "blob2d", "gains": [0.1]}], "seeds": [1, "two"]})", "$.seeds[1]"},
       {R"({"format": 2, "controllers": []})", "$.format"},
       {R"({"format": 1, "controllers": [)", "not valid JSON"},
+      // the head scenarios
+      {R"({"format": 1, "scenario": "peg_in_hole", "controllers": [{"name": "projection_jacobian"}], "calibration": ["coarse"]})", "$.calibration: the head scenarios estimate"},
+      {R"({"format": 1, "scenario": "peg_in_hole", "controllers": [{"name": "newton"}]})", "$.controllers[0].name: unknown TCP servo law 'newton'"},
+      {R"({"format": 1, "scenario": "peg_in_hole", "controllers": [{"name": "broyden"}], "pegs": ["sphere"]})", "$.pegs[0]: unknown peg 'sphere'"},
+      {R"({"format": 1, "scenario": "optical_axis", "controllers": [{"name": "broyden", "servo_factor": [3]}]})", "$.controllers[0].servo_factor[0]"},
+      {R"({"format": 1, "scenario": "peg_in_hole", "controllers": [{"name": "broyden"}], "head": [{"zoom": 9}]})", "$.head[0].zoom"},
+      {R"({"format": 1, "controllers": [{"name": "blob2d", "gains": [0.1]}], "pegs": ["cuboid"]})", "$.pegs: only the head scenarios"},
   };
   for (const auto& [text, message] : cases) {
     const fs::path spec = WriteSpec(dir, text);

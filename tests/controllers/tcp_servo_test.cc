@@ -1,0 +1,130 @@
+// The TCP-increment laws (Pauli et al., eq. 7) in closed loop against synthetic cameras,
+// and the triangulation the head scenarios lift goals with, as round trips.
+
+#include "controllers/tcp_servo.h"
+
+#include <gtest/gtest.h>
+
+#include "controllers/pinhole.h"
+#include "controllers/projection_servo.h"
+#include "tests/test_util.h"
+
+namespace servobench {
+namespace {
+
+Matrix34d CameraMatrix(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d z = (target - eye).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d y = z.cross(x);
+  Eigen::Matrix3d R_WC;
+  R_WC << x, y, z;
+  Eigen::Matrix<double, 3, 4> Rt;
+  Rt << R_WC.transpose(), -R_WC.transpose() * eye;
+  return PinholeIntrinsics::FromFovy(40, 640, 480).K() * Rt;
+}
+
+// the head's two cameras, 0.16 m apart, looking at the board
+const Matrix34d kM1 = CameraMatrix({1.35, 0.08, 0.86}, {0.62, 0, 0.24});
+const Matrix34d kM2 = CameraMatrix({1.35, -0.08, 0.86}, {0.62, 0, 0.24});
+
+Eigen::VectorXd Stereo(const Eigen::Vector3d& P) {
+  Eigen::VectorXd Q(4);
+  Q << ProjectWithMatrix(kM1, P), ProjectWithMatrix(kM2, P);
+  return Q;
+}
+
+// runs a law until it stops (C = 0) or 200 cycles; returns the cycles
+int RunLaw(TcpServoLaw& law, const Eigen::VectorXd& Q_star, Eigen::Vector3d* P) {
+  for (int k = 0; k < 200; ++k) {
+    const TcpServoStep step = law.Step(Stereo(*P), Q_star, *P, StereoProjectionJacobian(kM1, kM2, *P));
+    if (step.within_eta) return k;
+    *P += step.C;
+  }
+  return 200;
+}
+
+TEST(TcpServoTest, EveryRegisteredLawBringsThePointToItsGoal) {
+  const Eigen::Vector3d goal(0.62, -0.15, 0.27);
+  for (const TcpServoEntry& entry : TcpServoLaws().entries()) {
+    TcpServoConfig config;
+    config.name = entry.name;
+    config.eta_px = 0.05;
+    const auto law = TcpServoLaws().Create(config);
+    Eigen::Vector3d P(0.55, -0.05, 0.40);
+    const int cycles = RunLaw(*law, Stereo(goal), &P);
+    EXPECT_LT(cycles, 200) << entry.name;
+    EXPECT_LT((P - goal).norm(), 1e-3) << entry.name << ": stopped at " << P.transpose();
+  }
+}
+
+TEST(TcpServoTest, TheJacobianBaselinesDifferFromThePapersLaw) {
+  // from far off, the kept first Jacobian and Broyden's estimate take other paths than the
+  // law that re-evaluates J at every step: the registry's entries are not one law thrice
+  const Eigen::Vector3d goal(0.62, 0.15, 0.26);
+  std::vector<Eigen::Vector3d> second_points;
+  for (const char* name : {"projection_jacobian", "initial_jacobian", "broyden"}) {
+    TcpServoConfig config;
+    config.name = name;
+    config.servo_factor = 0.3;
+    config.max_step_m = 0.2;
+    const auto law = TcpServoLaws().Create(config);
+    Eigen::Vector3d P(0.45, -0.20, 0.45);
+    for (int k = 0; k < 3; ++k) P += law->Step(Stereo(P), Stereo(goal), P, StereoProjectionJacobian(kM1, kM2, P)).C;
+    second_points.push_back(P);
+  }
+  EXPECT_GT((second_points[0] - second_points[1]).norm(), 1e-4);
+  EXPECT_GT((second_points[0] - second_points[2]).norm(), 1e-4);
+}
+
+TEST(TcpServoTest, EtaStopsOnTheReachableErrorAndReportsTheRest) {
+  TcpServoConfig config;
+  config.eta_px = 0.5;
+  ProjectionJacobianLaw law(config);
+  const Eigen::Vector3d P(0.62, 0, 0.3);
+  const Eigen::Matrix<double, 4, 3> J = StereoProjectionJacobian(kM1, kM2, P);
+  // an error orthogonal to J's range: no motion removes it; the law must stop
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(J.transpose());
+  const Eigen::Vector4d unreachable = lu.kernel().col(0).normalized() * 3.0;
+  TcpServoStep step = law.Step(Stereo(P), Stereo(P) + unreachable, P, J);
+  EXPECT_TRUE(step.within_eta);
+  EXPECT_TRUE(step.C.isZero());
+  EXPECT_NEAR(step.residual, 3.0, 1e-9);
+  // a reachable error of the same size moves the hand by s J† e
+  const Eigen::Vector4d reachable = J * Eigen::Vector3d(0.003, 0, 0);
+  step = law.Step(Stereo(P), Stereo(P) + reachable, P, J);
+  EXPECT_FALSE(step.within_eta);
+  EXPECT_MATRIX_NEAR(step.C, Eigen::Vector3d(0.0015, 0, 0), 1e-9);
+}
+
+TEST(TcpServoTest, StepsAreClippedPerComponentAndBadInputIsRefused) {
+  TcpServoConfig config;
+  config.max_step_m = 0.01;
+  ProjectionJacobianLaw law(config);
+  const Eigen::Vector3d P(0.62, 0, 0.3);
+  const Eigen::Matrix<double, 4, 3> J = StereoProjectionJacobian(kM1, kM2, P);
+  const TcpServoStep step = law.Step(Stereo(P), Stereo(P + Eigen::Vector3d(0.5, 0, 0)), P, J);
+  EXPECT_LE(step.C.cwiseAbs().maxCoeff(), 0.01 + 1e-12);
+  EXPECT_THROW(law.Step(Stereo(P), Stereo(P), Eigen::Vector2d(0, 0), J), std::invalid_argument);
+  TcpServoConfig bad;
+  bad.servo_factor = 3;
+  EXPECT_THROW(bad.Validate(), std::invalid_argument);
+  bad = {};
+  bad.name = "newton";
+  try {
+    TcpServoLaws().Create(bad);
+    FAIL() << "an unknown law was made";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("projection_jacobian, initial_jacobian, broyden"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TcpServoTest, TriangulationInvertsBothProjections) {
+  for (const Eigen::Vector3d& P : {Eigen::Vector3d(0.62, -0.15, 0.235), Eigen::Vector3d(0.5, 0.2, 0.45),
+                                   Eigen::Vector3d(0.9, 0.0, 0.6)}) {
+    const Eigen::Vector3d back = TriangulateWithMatrices(kM1, kM2, ProjectWithMatrix(kM1, P), ProjectWithMatrix(kM2, P));
+    EXPECT_LT((back - P).norm(), 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace servobench
