@@ -223,7 +223,7 @@ def head_figure(run, path):
             ax.plot(range(len(rows)), q[0], "o-", ms=3)
             ax.axhline(goal[0], color="r", ls="--", label="goal")
             ax.set_xlabel("cycle")
-            ax.set_ylabel("finger width (px)" if name == "approach" else "finger tilt (deg)")
+            ax.set_ylabel("finger width (px)" if name == "inspect_approach" else "finger tilt (deg)")
             ax.legend(fontsize=8)
         else:
             for i in range(0, dims - 1, step):

@@ -131,7 +131,8 @@ struct CycleRecord {
 struct EpisodeMetrics {
   bool converged = false;
   std::string reason;               // converged | timeout | features_lost | joint_limit | diverged | unreachable
-                                    // | calibration_failed (head scenarios)
+                                    // | calibration_failed | wrong_hole | insertion_failed
+                                    //   (head scenarios)
   std::string reason_detail;
   int iterations = 0;
   double sim_time_s = 0;

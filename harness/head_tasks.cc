@@ -11,7 +11,6 @@
 #include <stdexcept>
 
 #include <Eigen/LU>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "harness/arm.h"
@@ -637,6 +636,34 @@ void Insert(HeadTask& t, const PegInfo& peg, const std::string& hole) {
 // ---------------------------------------------------------------------------------------
 // §6: inserting the cylinder
 
+// The board in both cameras with the hand parked out of view, each with its four holes.
+struct BoardImages {
+  cv::Mat view[2];
+  BoardView board[2];
+};
+
+BoardImages SeeBoard(HeadTask& t) {
+  ParkHand(t);
+  StageTimes unused;
+  BoardImages b;
+  for (int c = 0; c < 2; ++c) {
+    b.view[c] = t.Render(c, &unused);
+    b.board[c] = FindBoard(b.view[c]);
+    const std::string side = kSideNames[c];
+    if (!b.board[c].found) throw TaskFailure{"features_lost", side + " camera: " + b.board[c].detail};
+    if (b.board[c].holes.size() != HoleNames().size()) {
+      throw TaskFailure{"features_lost", side + " camera sees " + std::to_string(b.board[c].holes.size()) +
+                                             " holes in the board, " +
+                                             std::to_string(HoleNames().size()) + " expected"};
+    }
+  }
+  return b;
+}
+
+int HoleIndex(const std::string& hole) {
+  return static_cast<int>(std::find(HoleNames().begin(), HoleNames().end(), hole) - HoleNames().begin());
+}
+
 struct HoleGoal {
   int index = -1;                       // in the board's holes, left to right
   Eigen::Vector2d normal[2];            // downward normal of each image's bottom boundary
@@ -647,20 +674,12 @@ struct HoleGoal {
 // Locates the board and the hole in a clean stereo pair (the hand parked away).
 HoleGoal MeasureHole(HeadTask& t, const std::string& hole) {
   HoleGoal goal;
-  const auto it = std::find(HoleNames().begin(), HoleNames().end(), hole);
-  goal.index = static_cast<int>(it - HoleNames().begin());
-  ParkHand(t);
-  StageTimes unused;
+  goal.index = HoleIndex(hole);
+  const BoardImages seen = SeeBoard(t);
   for (int c = 0; c < 2; ++c) {
-    const cv::Mat view = t.Render(c, &unused);
-    const BoardView board = FindBoard(view);
+    const cv::Mat& view = seen.view[c];
+    const BoardView& board = seen.board[c];
     const std::string side = kSideNames[c];
-    if (!board.found) throw TaskFailure{"features_lost", side + " camera: " + board.detail};
-    if (static_cast<int>(board.holes.size()) != static_cast<int>(HoleNames().size())) {
-      throw TaskFailure{"features_lost", side + " camera sees " + std::to_string(board.holes.size()) +
-                                             " holes in the board, " +
-                                             std::to_string(HoleNames().size()) + " expected"};
-    }
     goal.normal[c] = DownwardNormal(board.bottom_direction);
     goal.rim[c] = MeasureLowerHalfEllipse(HoleMask(board, goal.index),
                                           Gray(view), goal.normal[c]);
@@ -813,21 +832,13 @@ struct RectangleGoal {
 };
 
 RectangleGoal MeasureRectangleHole(HeadTask& t, const std::string& hole) {
-  const int index = static_cast<int>(std::find(HoleNames().begin(), HoleNames().end(), hole) -
-                                     HoleNames().begin());
-  ParkHand(t);
-  StageTimes unused;
+  const int index = HoleIndex(hole);
+  const BoardImages seen = SeeBoard(t);
   RectangleGoal goal;
   for (int c = 0; c < 2; ++c) {
-    const cv::Mat view = t.Render(c, &unused);
-    const BoardView board = FindBoard(view);
+    const cv::Mat& view = seen.view[c];
+    const BoardView& board = seen.board[c];
     const std::string side = kSideNames[c];
-    if (!board.found) throw TaskFailure{"features_lost", side + " camera: " + board.detail};
-    if (board.holes.size() != HoleNames().size()) {
-      throw TaskFailure{"features_lost", side + " camera sees " + std::to_string(board.holes.size()) +
-                                             " holes in the board, " +
-                                             std::to_string(HoleNames().size()) + " expected"};
-    }
     const cv::Mat mask = HoleMask(board, index);
     const Quadrilateral q = FindMaskQuadrilateral(mask, Gray(view));
     if (!q.found) throw TaskFailure{"features_lost", side + " camera, " + hole + " hole: " + q.detail};
@@ -1021,17 +1032,8 @@ cv::Mat Difference(const cv::Mat& a, const cv::Mat& b, int threshold = 30) {
 // centroids triangulated in both views), so the description sees the hole's true shape
 // rather than its foreshortened image.
 std::vector<ArShapeDescriptor> DescribeHoles(HeadTask& t, int c) {
-  ParkHand(t);
-  StageTimes unused;
-  BoardView boards[2];
-  for (int k = 0; k < 2; ++k) {
-    boards[k] = FindBoard(t.Render(k, &unused));
-    if (!boards[k].found) throw TaskFailure{"features_lost", std::string(kSideNames[k]) + " camera: " + boards[k].detail};
-    if (boards[k].holes.size() != HoleNames().size()) {
-      throw TaskFailure{"features_lost", std::string(kSideNames[k]) + " camera sees " +
-                                             std::to_string(boards[k].holes.size()) + " holes in the board"};
-    }
-  }
+  const BoardImages seen = SeeBoard(t);
+  const BoardView* boards = seen.board;
   const Matrix34d& M0 = t.calibration().cameras[0].M;
   const Matrix34d& M1 = t.calibration().cameras[1].M;
   double z = 0;
@@ -1061,8 +1063,6 @@ std::vector<ArShapeDescriptor> DescribeHoles(HeadTask& t, int c) {
 std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis, int c) {
   const HeadTaskConfig& task = t.task();
   World& world = t.world();
-  const CameraModel truth = t.TrueCamera(c);   // for nothing but the record's camera centre
-  (void)truth;
   // the axis as estimated: through p_near, towards the scene along direction
   const Eigen::Vector3d d = axis.direction;
   // where on it the camera is: the estimated line passes the camera near M's centre;
@@ -1099,10 +1099,10 @@ std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis
     last_tip = tip;
     return tip;
   };
-  t.Metric("cycles_approach", t.Servo(
-      "approach",
+  t.Metric("cycles_inspect_approach", t.Servo(
+      "inspect_approach",
       [&](StageTimes* times) {
-        const HandTip tip = measure_tip("approach", times);
+        const HandTip tip = measure_tip("inspect_approach", times);
         Measurement m{Eigen::VectorXd::Constant(1, tip.width_px), Eigen::VectorXd::Constant(1, width_goal), {}, {}};
         m.points[c] = {tip.markers[0], tip.markers[1]};
         return m;
@@ -1117,10 +1117,10 @@ std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis
       }));
   // turn about the axis until the line between the finger tips is level: J = 1 deg per deg
   double turned = 0;
-  t.Metric("cycles_turn", t.Servo(
-      "turn",
+  t.Metric("cycles_inspect_turn", t.Servo(
+      "inspect_turn",
       [&](StageTimes* times) {
-        const HandTip tip = measure_tip("turn", times);
+        const HandTip tip = measure_tip("inspect_turn", times);
         Measurement m{Eigen::VectorXd::Constant(1, tip.tilt_rad * 180 / M_PI), Eigen::VectorXd::Zero(1), {}, {}};
         m.points[c] = {tip.markers[0], tip.markers[1]};
         return m;
@@ -1147,7 +1147,6 @@ std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis
   // recorded in a phase of its own: here, by taking the peg out of the hand); background
   StageTimes unused;
   const cv::Mat object = t.Render(c, &unused).clone();
-  const Eigen::Isometry3d X_hand = t.arm().ToolPose();
   const int body = world.BodyId(peg.body);
   mjModel* m = world.mutable_model();
   mjData* dd = world.mutable_data();
@@ -1189,13 +1188,8 @@ std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis
   cv::morphologyEx(region, region, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U));
   cv::morphologyEx(region, region, cv::MORPH_CLOSE, cv::Mat::ones(3, 3, CV_8U));
   if (cv::countNonZero(region) < 50) throw TaskFailure{"features_lost", "inspection: no object left after removing the hand"};
-  if (std::getenv("SERVOBENCH_DEBUG_INSPECTION")) {
-    cv::imwrite("/tmp/inspection_region.png", region);
-    cv::imwrite("/tmp/inspection_object.png", object);
-  }
   const ArShapeDescriptor face = DescribeRegion(region);
   t.Metric("face_area_px", cv::countNonZero(region));
-  (void)X_hand;
 
   const std::vector<ArShapeDescriptor> holes = DescribeHoles(t, c);
   std::string chosen;

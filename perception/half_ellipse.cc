@@ -140,43 +140,29 @@ std::vector<Eigen::Vector2d> LowerBoundaryPoints(const cv::Mat& mask, const cv::
   return BoundaryPoints(mask, gray, roi, BoundarySide::kBottom);
 }
 
-HalfEllipseFit FitHalfEllipse(const std::vector<Eigen::Vector2d>& points_in,
-                              const HalfEllipseOptions& o) {
-  HalfEllipseFit fit;
-  const int n = static_cast<int>(points_in.size());
-  if (n < std::max(5, o.min_points)) {
-    fit.detail = std::to_string(n) + " boundary points, " + std::to_string(std::max(5, o.min_points)) +
-                 " needed";
-    return fit;
-  }
-  // centre and scale the points: conic fits are badly conditioned in raw pixels
-  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  for (const auto& p : points_in) mean += p;
-  mean /= n;
-  double scale = 0;
-  for (const auto& p : points_in) scale += (p - mean).norm();
-  scale = std::max(1e-9, scale / n);
-  std::vector<Eigen::Vector2d> points;
-  for (const auto& p : points_in) points.push_back((p - mean) / scale);
-  const double vote = o.vote_px / scale;
+namespace {
 
+// The randomized Hough transform both fits share: hypotheses solved from random samples
+// of sample_size points, each voted for by the points within vote of it, the winner
+// refined twice by least squares over its voters (the refined ellipse may gather a few
+// more). solve(indices, &ellipse) returns false for a degenerate sample.
+template <typename Solve>
+HalfEllipseFit RandomizedHough(const std::vector<Eigen::Vector2d>& points, int sample_size,
+                               double vote, const HalfEllipseOptions& o, Solve solve) {
+  HalfEllipseFit fit;
+  const int n = static_cast<int>(points.size());
   std::mt19937_64 rng(o.seed);
   std::uniform_int_distribution<int> pick(0, n - 1);
   Ellipse best;
   int best_votes = -1;
   for (int h = 0; h < o.hypotheses; ++h) {
-    std::vector<Eigen::Vector2d> sample;
-    std::vector<int> used;
-    while (static_cast<int>(sample.size()) < 5) {
+    std::vector<int> sample;
+    while (static_cast<int>(sample.size()) < sample_size) {
       const int i = pick(rng);
-      if (std::find(used.begin(), used.end(), i) != used.end()) continue;
-      used.push_back(i);
-      sample.push_back(points[i]);
+      if (std::find(sample.begin(), sample.end(), i) == sample.end()) sample.push_back(i);
     }
-    Conic c;
     Ellipse e;
-    if (!FitConic(sample, &c) || !ConicToEllipse(c, &e)) continue;
-    if (e.a > 20 || e.b < 1e-3) continue;   // far larger than the point set: a degenerate sample
+    if (!solve(sample, &e)) continue;
     int votes = 0;
     for (const auto& p : points) votes += e.Distance(p) < vote;
     if (votes > best_votes) {
@@ -188,33 +174,26 @@ HalfEllipseFit FitHalfEllipse(const std::vector<Eigen::Vector2d>& points_in,
     fit.detail = "no ellipse among the hypotheses";
     return fit;
   }
-  // refine over the voters (twice: the refined ellipse may gather a few more)
   for (int round = 0; round < 2; ++round) {
-    std::vector<Eigen::Vector2d> voters;
-    for (const auto& p : points) {
-      if (best.Distance(p) < vote) voters.push_back(p);
+    std::vector<int> voters;
+    for (int i = 0; i < n; ++i) {
+      if (best.Distance(points[i]) < vote) voters.push_back(i);
     }
-    Conic c;
     Ellipse refined;
-    if (voters.size() >= 5 && FitConic(voters, &c) && ConicToEllipse(c, &refined)) best = refined;
+    if (static_cast<int>(voters.size()) >= sample_size && solve(voters, &refined)) best = refined;
   }
-  int support = 0;
   double sq = 0;
   for (const auto& p : points) {
     const double d = best.Distance(p);
     if (d < vote) {
-      ++support;
+      ++fit.support;
       sq += d * d;
     }
   }
-  fit.ellipse.centre = mean + scale * best.centre;
-  fit.ellipse.a = scale * best.a;
-  fit.ellipse.b = scale * best.b;
-  fit.ellipse.angle = best.angle;
-  fit.support = support;
-  fit.rms_px = support ? scale * std::sqrt(sq / support) : 0;
-  if (support < o.min_support * n) {
-    fit.detail = "the best ellipse collects " + std::to_string(support) + " of " +
+  fit.ellipse = best;
+  fit.rms_px = fit.support ? std::sqrt(sq / fit.support) : 0;
+  if (fit.support < o.min_support * n) {
+    fit.detail = "the best ellipse collects " + std::to_string(fit.support) + " of " +
                  std::to_string(n) + " boundary points";
     return fit;
   }
@@ -222,13 +201,50 @@ HalfEllipseFit FitHalfEllipse(const std::vector<Eigen::Vector2d>& points_in,
   return fit;
 }
 
+std::string TooFew(int n, int needed) {
+  return std::to_string(n) + " boundary points, " + std::to_string(needed) + " needed";
+}
+
+}  // namespace
+
+HalfEllipseFit FitHalfEllipse(const std::vector<Eigen::Vector2d>& points_in,
+                              const HalfEllipseOptions& o) {
+  const int n = static_cast<int>(points_in.size());
+  if (n < std::max(5, o.min_points)) {
+    HalfEllipseFit fit;
+    fit.detail = TooFew(n, std::max(5, o.min_points));
+    return fit;
+  }
+  // centre and scale the points: conic fits are badly conditioned in raw pixels
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : points_in) mean += p;
+  mean /= n;
+  double scale = 0;
+  for (const auto& p : points_in) scale += (p - mean).norm();
+  scale = std::max(1e-9, scale / n);
+  std::vector<Eigen::Vector2d> points;
+  for (const auto& p : points_in) points.push_back((p - mean) / scale);
+  HalfEllipseFit fit = RandomizedHough(points, 5, o.vote_px / scale, o,
+                                       [&](const std::vector<int>& idx, Ellipse* e) {
+    std::vector<Eigen::Vector2d> sample;
+    for (int i : idx) sample.push_back(points[i]);
+    Conic c;
+    // far larger than the point set: a degenerate sample
+    return FitConic(sample, &c) && ConicToEllipse(c, e) && e->a <= 20 && e->b >= 1e-3;
+  });
+  fit.ellipse.centre = mean + scale * fit.ellipse.centre;
+  fit.ellipse.a *= scale;
+  fit.ellipse.b *= scale;
+  fit.rms_px *= scale;
+  return fit;
+}
+
 HalfEllipseFit FitScaledEllipse(const std::vector<Eigen::Vector2d>& points, const Ellipse& shape,
                                 const HalfEllipseOptions& o) {
-  HalfEllipseFit fit;
   const int n = static_cast<int>(points.size());
   if (n < std::max(3, o.min_points)) {
-    fit.detail = std::to_string(n) + " boundary points, " + std::to_string(std::max(3, o.min_points)) +
-                 " needed";
+    HalfEllipseFit fit;
+    fit.detail = TooFew(n, std::max(3, o.min_points));
     return fit;
   }
   if (!(shape.a > 0 && shape.b > 0)) throw std::invalid_argument("FitScaledEllipse: the shape has no size");
@@ -242,7 +258,7 @@ HalfEllipseFit FitScaledEllipse(const std::vector<Eigen::Vector2d>& points, cons
   for (const auto& p : points) mean += p;
   mean /= n;
   // pᵀS⁻¹p = 2 wᵀp − k with w = S⁻¹c, k = cᵀS⁻¹c − ρ²
-  auto solve = [&](const std::vector<int>& idx, Ellipse* e) {
+  return RandomizedHough(points, 3, o.vote_px, o, [&](const std::vector<int>& idx, Ellipse* e) {
     Eigen::MatrixXd A(idx.size(), 3);
     Eigen::VectorXd rhs(idx.size());
     for (size_t i = 0; i < idx.size(); ++i) {
@@ -260,55 +276,7 @@ HalfEllipseFit FitScaledEllipse(const std::vector<Eigen::Vector2d>& points, cons
     e->b = ratio * e->a;
     e->angle = shape.angle;
     return true;
-  };
-  std::mt19937_64 rng(o.seed);
-  std::uniform_int_distribution<int> pick(0, n - 1);
-  Ellipse best;
-  int best_votes = -1;
-  for (int h = 0; h < o.hypotheses; ++h) {
-    std::vector<int> idx;
-    while (idx.size() < 3) {
-      const int i = pick(rng);
-      if (std::find(idx.begin(), idx.end(), i) == idx.end()) idx.push_back(i);
-    }
-    Ellipse e;
-    if (!solve(idx, &e)) continue;
-    int votes = 0;
-    for (const auto& p : points) votes += e.Distance(p) < o.vote_px;
-    if (votes > best_votes) {
-      best_votes = votes;
-      best = e;
-    }
-  }
-  if (best_votes < 0) {
-    fit.detail = "no ellipse among the hypotheses";
-    return fit;
-  }
-  for (int round = 0; round < 2; ++round) {
-    std::vector<int> voters;
-    for (int i = 0; i < n; ++i) {
-      if (best.Distance(points[i]) < o.vote_px) voters.push_back(i);
-    }
-    Ellipse refined;
-    if (voters.size() >= 3 && solve(voters, &refined)) best = refined;
-  }
-  double sq = 0;
-  for (const auto& p : points) {
-    const double d = best.Distance(p);
-    if (d < o.vote_px) {
-      ++fit.support;
-      sq += d * d;
-    }
-  }
-  fit.ellipse = best;
-  fit.rms_px = fit.support ? std::sqrt(sq / fit.support) : 0;
-  if (fit.support < o.min_support * n) {
-    fit.detail = "the best ellipse collects " + std::to_string(fit.support) + " of " +
-                 std::to_string(n) + " boundary points";
-    return fit;
-  }
-  fit.found = true;
-  return fit;
+  });
 }
 
 LowerHalfEllipse MeasureLowerHalfEllipse(const cv::Mat& mask, const cv::Mat& gray,

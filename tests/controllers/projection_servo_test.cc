@@ -7,22 +7,13 @@
 #include <gtest/gtest.h>
 
 #include "controllers/pinhole.h"
+#include "tests/controllers/camera_matrix.h"
 #include "tests/test_util.h"
 
 namespace servobench {
 namespace {
 
-// M = K [R | t] of a camera at pose X_WC looking at the workspace
-Matrix34d CameraMatrix(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, double fovy_deg) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Matrix3d R_WC;
-  R_WC << x, y, z;
-  Eigen::Matrix<double, 3, 4> Rt;
-  Rt << R_WC.transpose(), -R_WC.transpose() * eye;
-  return PinholeIntrinsics::FromFovy(fovy_deg, 640, 480).K() * Rt;
-}
+using testing::CameraMatrix;
 
 TEST(ProjectionServoTest, JacobianEqualsFiniteDifferencesOfTheProjection) {
   std::mt19937 rng(3);

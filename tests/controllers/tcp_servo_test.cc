@@ -7,21 +7,13 @@
 
 #include "controllers/pinhole.h"
 #include "controllers/projection_servo.h"
+#include "tests/controllers/camera_matrix.h"
 #include "tests/test_util.h"
 
 namespace servobench {
 namespace {
 
-Matrix34d CameraMatrix(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Matrix3d R_WC;
-  R_WC << x, y, z;
-  Eigen::Matrix<double, 3, 4> Rt;
-  Rt << R_WC.transpose(), -R_WC.transpose() * eye;
-  return PinholeIntrinsics::FromFovy(40, 640, 480).K() * Rt;
-}
+using testing::CameraMatrix;
 
 // the head's two cameras, 0.16 m apart, looking at the board
 const Matrix34d kM1 = CameraMatrix({1.35, 0.08, 0.86}, {0.62, 0, 0.24});
