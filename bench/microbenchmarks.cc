@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <benchmark/benchmark.h>
+#include <opencv2/imgproc.hpp>
 
 #include "controllers/registry.h"
 #include "harness/blob_observation.h"
@@ -16,6 +17,9 @@
 #include "harness/scenes.h"
 #include "harness/world.h"
 #include "perception/blob_tracker.h"
+#include "perception/board.h"
+#include "perception/half_ellipse.h"
+#include "perception/lines.h"
 
 namespace servobench {
 namespace {
@@ -25,13 +29,15 @@ std::unique_ptr<Renderer>& TheRenderer() {
   static std::unique_ptr<Renderer> renderer;
   return renderer;
 }
-Renderer& RendererOfSize(int w, int h) {
+Renderer& RendererOfSize(int w, int h, int multisamples = 0) {
   std::unique_ptr<Renderer>& r = TheRenderer();
-  if (!r || r->options().width != w || r->options().height != h) {
+  if (!r || r->options().width != w || r->options().height != h ||
+      r->options().multisamples != multisamples) {
     r.reset();
     RenderOptions o;
     o.width = w;
     o.height = h;
+    o.multisamples = multisamples;
     r = std::make_unique<Renderer>(o);
   }
   return *r;
@@ -90,6 +96,48 @@ void BM_PhysicsStep(benchmark::State& state) {
   state.SetLabel(state.range(0) ? "peg_in_hole" : "pliers");
 }
 BENCHMARK(BM_PhysicsStep)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// the head scenarios' stages: a head view as they render it (1280x960, 4x MSAA), the
+// board with its holes, the round rim's lower half ellipse and the standing cuboid's
+// bottom edge
+std::unique_ptr<World> PegBoard() {
+  std::unique_ptr<World> world = World::Load(ModelPath(FindScene("peg_in_hole")));
+  world->ResetToKeyframe("home");
+  return world;
+}
+
+void BM_RenderHeadView(benchmark::State& state) {
+  Renderer& renderer = RendererOfSize(1280, 960, 4);
+  std::unique_ptr<World> world = PegBoard();
+  const int camera = world->CameraId("head_left");
+  for (int i = 0; i < 10; ++i) renderer.Render(*world, camera);
+  for (auto _ : state) benchmark::DoNotOptimize(renderer.Render(*world, camera).bgr.data);
+  state.SetLabel(renderer.gl_renderer() + ", 1280x960, 4x MSAA");
+}
+BENCHMARK(BM_RenderHeadView)->Unit(benchmark::kMillisecond);
+
+void BM_HeadPerception(benchmark::State& state) {
+  std::unique_ptr<World> world = PegBoard();
+  const cv::Mat image = RendererOfSize(1280, 960, 4).Render(*world, world->CameraId("head_left")).bgr;
+  cv::Mat gray;
+  cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  const BoardView board = FindBoard(image);
+  const int stage = static_cast<int>(state.range(0));
+  if (!board.found || board.holes.size() != 4) {
+    state.SkipWithError("no board with four holes in the head's view");
+    return;
+  }
+  const cv::Mat rim = HoleMask(board, 0);
+  const cv::Mat cuboid = SegmentColor(image, ColorThresholds{18, 34, 100, 255, 40, 255});
+  const Eigen::Vector2d normal = DownwardNormal(board.bottom_direction);
+  for (auto _ : state) {
+    if (stage == 0) benchmark::DoNotOptimize(FindBoard(image).holes.size());
+    if (stage == 1) benchmark::DoNotOptimize(MeasureLowerHalfEllipse(rim, gray, normal).tangent);
+    if (stage == 2) benchmark::DoNotOptimize(FindMaskBottomEdge(cuboid, gray).midpoint);
+  }
+  state.SetLabel(stage == 0 ? "board and holes" : stage == 1 ? "rim half ellipse + tangent point" : "cuboid bottom edge");
+}
+BENCHMARK(BM_HeadPerception)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

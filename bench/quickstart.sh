@@ -48,6 +48,9 @@ case "$mode" in
     "$servobench" sweep --out "$root/results/default"
     "$servobench" figures "$root/results/default/summary.json" --out "$root/results/default/figures"
     echo "quickstart: wrote $root/results/default/summary.json and figures/"
+    # Pauli et al.: inspection and insertion of both pegs, several starts and head settings
+    "$servobench" sweep "$root/results/specs/pauli_peg_in_hole.json" --out "$root/results/pauli"
+    echo "quickstart: wrote $root/results/pauli/summary.json"
     out="$root/results/renders"
     "$servobench" scenes | while read -r scene rig; do
       "$servobench" render --scene "$scene" --rig "$rig" --width 640 --height 480 --depth \
