@@ -29,7 +29,12 @@ std::vector<Tolerance> DefaultTolerances() {
           {"final_position_error_mm", false, 1.0, 0.2},
           {"final_rotation_error_deg", false, 0.2, 0.2},
           {"path_length_m", false, 0.01, 0.2},
-          {"image_straightness", true, 0.05, 0}};
+          {"image_straightness", true, 0.05, 0},
+          // the head scenarios' own (metrics.task): how well the axis and the peg end up
+          {"task.axis_angle_deg", false, 0.1, 0},
+          {"task.lateral_misalignment_mm", false, 0.5, 0},
+          {"task.yaw_misalignment_deg", false, 0.5, 0},
+          {"task.chose_right_hole", true, 0, 0}};
 }
 
 json Load(const std::string& path, const char* what) {
@@ -42,10 +47,19 @@ json Load(const std::string& path, const char* what) {
   }
 }
 
-// the value compared: success rate itself, medians of the others
+// the value compared: success rate itself, medians of the others ("task.NAME": of the
+// scenario's own metric NAME)
 const json* Value(const json& group, const char* metric) {
-  if (!group.contains(metric)) return nullptr;
-  const json& v = group[metric];
+  const std::string name = metric;
+  const json* holder = &group;
+  std::string key = name;
+  if (name.rfind("task.", 0) == 0) {
+    if (!group.contains("task")) return nullptr;
+    holder = &group["task"];
+    key = name.substr(5);
+  }
+  if (!holder->contains(key)) return nullptr;
+  const json& v = (*holder)[key];
   if (v.is_number()) return &v;
   if (v.is_object() && v.contains("median") && v["median"].is_number()) return &v["median"];
   return nullptr;
@@ -115,6 +129,7 @@ int RunCompareCommand(const std::string& base_path, const std::string& new_path,
         const double worse = t.higher_is_better ? -d : d;
         if (worse > allowed + 1e-12) flag = "REGRESSION";
       }
+      if (!bv && !nv) continue;   // a metric neither summary has (another scenario's)
       if (flag != "ok") ++regressions;
       std::printf("%-62s %-26s %10s %10s %10s  %s\n", key.c_str(), t.metric, Show(bv).c_str(),
                   Show(nv).c_str(), delta.c_str(), flag.c_str());

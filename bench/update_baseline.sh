@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
-# Re-records results/baseline/summary.json after a deliberate change of behaviour. Commit
-# the new summary with a message that says what changed and why.
+# Re-records results/baseline/summary.json and results/baseline_pauli/summary.json after a
+# deliberate change of behaviour. Commit the new summaries with a message that says what
+# changed and why.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 servobench=${BUILD_DIR:-$root/build}/bench/servobench
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-"$servobench" sweep "$root/results/baseline/spec.json" --out "$work" --force
-cp "$work/summary.json" "$root/results/baseline/summary.json"
-echo "wrote $root/results/baseline/summary.json"
+for baseline in baseline baseline_pauli; do
+  "$servobench" sweep "$root/results/$baseline/spec.json" --out "$work/$baseline" --force
+  cp "$work/$baseline/summary.json" "$root/results/$baseline/summary.json"
+  echo "wrote $root/results/$baseline/summary.json"
+done
