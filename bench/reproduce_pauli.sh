@@ -4,8 +4,10 @@
 # of each other scenario (inspection and insertion of both pegs, the hole chosen by
 # inspection), each drawn as the course of its measurements per servo phase; then the
 # sweep results/specs/pauli_peg_in_hole.json (both pegs, several start poses and head
-# settings) summarised in results/figures/pauli/peg_in_hole.md.
-# Run after a build: bash bench/reproduce_pauli.sh   (about 10 minutes on 2 cores)
+# settings) summarised in results/figures/pauli/peg_in_hole.md, and the sweep
+# results/specs/pauli_optical_axis.json (the three TCP laws at three servo factors from
+# sampled starts) in results/figures/pauli/optical_axis_laws.md.
+# Run after a build: bash bench/reproduce_pauli.sh   (about 12 minutes on 2 cores)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 servobench=${BUILD_DIR:-$root/build}/bench/servobench
@@ -49,5 +51,21 @@ for p, pan, tilt, zoom, seed, reason, hole, lat, yaw, depth, force, k, ms in sor
           f"{depth:.1f} | {force:.1f} | {k} | {ms:.0f} |")
 ok = sum(1 for r in rows if r[5] == "converged")
 print(f"\n{ok} of {len(rows)} episodes inserted their peg into the right hole.")
+PY
+"$servobench" sweep "$root/results/specs/pauli_optical_axis.json" --out "$runs/laws" --quiet
+/usr/bin/python3 - "$runs/laws/summary.json" > "$out/optical_axis_laws.md" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+print("# Optical axis: the three TCP laws at three servo factors\n")
+print("Made by `bash bench/reproduce_pauli.sh` (spec `results/specs/pauli_optical_axis.json`):")
+print("both cameras' axes from 3 sampled starts per law and factor; medians over converged episodes.\n")
+print("| law | s | converged | cycles (4 planes) | axis error left ° | axis error right ° | camera centre off the line mm |")
+print("| --- | --- | --- | --- | --- | --- | --- |")
+for g in s["groups"]:
+    t = g["task"]
+    med = lambda k: t[k]["median"] if k in t and t[k]["median"] is not None else float("nan")
+    print(f"| {g['controller']} | {g['servo_factor']:g} | {g['converged']}/{g['recorded']} | "
+          f"{g['iterations']['median'] if g['iterations']['median'] is not None else float('nan'):.0f} | "
+          f"{med('axis_angle_deg_left'):.3f} | {med('axis_angle_deg_right'):.3f} | {med('axis_distance_mm'):.2f} |")
 PY
 echo "wrote $out"

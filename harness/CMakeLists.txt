@@ -3,11 +3,14 @@ add_library(servobench_harness
   arm.cc
   blob_observation.cc
   calibration.cc
-  episode.cc
-  head_calibration.cc
-  head_tasks.cc
   camera.cc
+  episode.cc
   head.cc
+  head_calibration.cc
+  head_task_inspection.cc
+  head_task_optical_axis.cc
+  head_task_pegs.cc
+  head_tasks.cc
   renderer.cc
   scenes.cc
   world.cc

@@ -1,0 +1,229 @@
+// §5 of Pauli et al.: shape inspection. The grasped peg is carried onto a camera's
+// estimated axis, approached and turned by servoing the finger width and tilt, its face
+// segmented and described, and the nearest hole chosen.
+
+#include <opencv2/imgproc.hpp>
+
+#include "harness/head_task.h"
+#include "perception/hand_tip.h"
+#include "perception/shape_ar.h"
+
+namespace servobench::head_task {
+
+// ---------------------------------------------------------------------------------------
+// §5: shape inspection
+
+// The hand pointing along -axis (at the camera), fingers opening horizontally, turned
+// about the axis by roll.
+Eigen::Matrix3d FacingCamera(const Eigen::Vector3d& axis, double roll_rad) {
+  const Eigen::Vector3d z = -axis.normalized();
+  const Eigen::Vector3d y = Eigen::Vector3d::UnitZ().cross(z).normalized();
+  Eigen::Matrix3d R;
+  R << y.cross(z), y, z;
+  return Eigen::AngleAxisd(roll_rad, axis.normalized()).toRotationMatrix() * R;
+}
+
+// Pixels that differ from a reference image by more than threshold in any channel.
+cv::Mat Difference(const cv::Mat& a, const cv::Mat& b, int threshold = 30) {
+  cv::Mat diff, channels[3];
+  cv::absdiff(a, b, diff);
+  cv::split(diff, channels);
+  return (channels[0] > threshold) | (channels[1] > threshold) | (channels[2] > threshold);
+}
+
+// Every hole of the board seen by camera c (hand parked), described in the board's plane:
+// its outline mapped through the plane's homography from M (z of the board from the holes'
+// centroids triangulated in both views), so the description sees the hole's true shape
+// rather than its foreshortened image.
+std::vector<ArShapeDescriptor> DescribeHoles(HeadTask& t, int c) {
+  const BoardImages seen = SeeBoard(t);
+  const BoardView* boards = seen.board;
+  const Matrix34d& M0 = t.calibration().cameras[0].M;
+  const Matrix34d& M1 = t.calibration().cameras[1].M;
+  double z = 0;
+  for (size_t i = 0; i < HoleNames().size(); ++i) {
+    z += TriangulateWithMatrices(M0, M1, boards[0].holes[i].centroid, boards[1].holes[i].centroid).z();
+  }
+  z /= HoleNames().size();
+  const Matrix34d& M = t.calibration().cameras[c].M;
+  Eigen::Matrix3d H;   // plane (X, Y) at height z → pixels
+  H << M.col(0), M.col(1), z * M.col(2) + M.col(3);
+  const Eigen::Matrix3d H_inv = H.inverse();
+  std::vector<ArShapeDescriptor> descriptors;
+  for (const BoardHole& hole : boards[c].holes) {
+    std::vector<cv::Point> plane;   // in 0.1 mm
+    for (const cv::Point& p : hole.contour) {
+      const Eigen::Vector3d X = H_inv * Eigen::Vector3d(p.x, p.y, 1);
+      plane.emplace_back(static_cast<int>(std::lround(1e4 * X.x() / X.z())),
+                         static_cast<int>(std::lround(1e4 * X.y() / X.z())));
+    }
+    descriptors.push_back(DescribeContour(plane));
+  }
+  return descriptors;
+}
+
+// Carries the peg onto camera c's estimated axis, approaches and turns it by servoing the
+// finger width and tilt, segments its face and picks the hole whose descriptor is nearest.
+std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis, int c) {
+  const HeadTaskConfig& task = t.task();
+  World& world = t.world();
+  // the axis as estimated: through p_near, towards the scene along direction
+  const Eigen::Vector3d d = axis.direction;
+  // where on it the camera is: the estimated line passes the camera near M's centre;
+  // distances along the axis are taken from the near end point, the camera lies beyond it
+  const Eigen::Matrix<double, 4, 1> centre_h = [&] {
+    const Eigen::JacobiSVD<Eigen::Matrix<double, 3, 4>> svd(t.calibration().cameras[c].M, Eigen::ComputeFullV);
+    return Eigen::Matrix<double, 4, 1>(svd.matrixV().col(3));
+  }();
+  const Eigen::Vector3d camera_centre = centre_h.head<3>() / centre_h[3];
+  // the camera centre projected onto the estimated line
+  const Eigen::Vector3d origin = axis.p_near + d * d.dot(camera_centre - axis.p_near);
+  double roll = task.inspection_start_roll_deg * M_PI / 180;
+  double start = task.inspection_start_distance_m;
+  if (t.config().start.sampled) {
+    roll += 0.5 * roll * t.StartNoise();
+    start += 0.05 * t.StartNoise();
+  }
+  // the peg's bottom centre on the axis: kGraspDepth in front of the TCP along the tool's z
+  auto tcp_for = [&](double distance, const Eigen::Matrix3d& R) {
+    return Eigen::Vector3d(origin + distance * d - kGraspDepth * R.col(2));
+  };
+  Eigen::Matrix3d R = FacingCamera(d, roll);
+  t.PlaceTcp(tcp_for(start, R), R);
+  GraspPeg(t, peg);
+  world.Step(25);
+
+  // approach along the axis: finger width (px) against distance, J = 1 px per mm
+  const double width_goal = task.inspection_finger_width * t.width();
+  double distance = start;
+  HandTip last_tip;
+  auto measure_tip = [&](const std::string& phase, StageTimes* times) {
+    const HandTip tip = DetectHandTip(t.Render(c, times));
+    if (!tip.found) throw TaskFailure{"features_lost", phase + ": " + tip.detail};
+    last_tip = tip;
+    return tip;
+  };
+  t.Metric("cycles_inspect_approach", t.Servo(
+      "inspect_approach",
+      [&](StageTimes* times) {
+        const HandTip tip = measure_tip("inspect_approach", times);
+        Measurement m{Eigen::VectorXd::Constant(1, tip.width_px), Eigen::VectorXd::Constant(1, width_goal), {}, {}};
+        m.points[c] = {tip.markers[0], tip.markers[1]};
+        return m;
+      },
+      [&] { return Eigen::VectorXd::Constant(1, distance); },
+      [&](const Eigen::VectorXd&) { return Eigen::MatrixXd::Constant(1, 1, -1000.0); },   // nearer: wider
+      [&](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
+        // the commanded pose, not the measured one: holding whatever the arm reached would
+        // let its tracking errors add up (they turned the hand 6° off the axis)
+        distance = Sv[0] + C[0];
+        return t.Move(tcp_for(distance, R), R);
+      }));
+  // turn about the axis until the line between the finger tips is level: J = 1 deg per deg
+  double turned = 0;
+  t.Metric("cycles_inspect_turn", t.Servo(
+      "inspect_turn",
+      [&](StageTimes* times) {
+        const HandTip tip = measure_tip("inspect_turn", times);
+        Measurement m{Eigen::VectorXd::Constant(1, tip.tilt_rad * 180 / M_PI), Eigen::VectorXd::Zero(1), {}, {}};
+        m.points[c] = {tip.markers[0], tip.markers[1]};
+        return m;
+      },
+      [&] { return Eigen::VectorXd::Constant(1, turned); },
+      [&](const Eigen::VectorXd&) { return Eigen::MatrixXd::Constant(1, 1, 180 / M_PI); },
+      [&](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
+        // the image's tilt (v down) grows with a turn about the axis into the scene (+d)
+        turned = Sv[0] + C[0];
+        R = FacingCamera(d, roll + turned);
+        return t.Move(tcp_for(distance, R), R);
+      },
+      {true}));
+  t.Metric("inspection_distance_m", distance);
+  // how squarely the camera sees the peg's face: its axis against the true optical axis
+  t.Metric("peg_in_hand_tilt_deg", AngleBetweenLinesDeg(world.BodyPose(world.BodyId(peg.body)).linear().col(2),
+                                                        t.arm().ToolPose().linear().col(2)));
+  t.Metric("hand_axis_deg", AngleBetweenLinesDeg(t.arm().ToolPose().linear().col(2), d));
+  t.Metric("face_tilt_deg", AngleBetweenLinesDeg(world.BodyPose(world.BodyId(peg.body)).linear().col(2),
+                                                 t.TrueCamera(c).X_WC.linear().col(2)));
+  t.Metric("inspection_tilt_deg", last_tip.tilt_rad * 180 / M_PI);
+
+  // the three images: object in hand; the hand alone at the same pose (the finger template,
+  // recorded in a phase of its own: here, by taking the peg out of the hand); background
+  StageTimes unused;
+  const cv::Mat object = t.Render(c, &unused).clone();
+  const int body = world.BodyId(peg.body);
+  mjModel* m = world.mutable_model();
+  mjData* dd = world.mutable_data();
+  const int qadr = m->jnt_qposadr[m->body_jntadr[body]];
+  const int eq = mj_name2id(m, mjOBJ_EQUALITY, peg.weld.c_str());
+  m->eq_active[eq] = 0;
+  const Eigen::Vector3d away(-0.5, -0.8, 0.03);   // on the floor behind the arm, out of view
+  dd->qpos[qadr] = away.x();
+  dd->qpos[qadr + 1] = away.y();
+  dd->qpos[qadr + 2] = away.z();
+  dd->qpos[qadr + 3] = 1;
+  dd->qpos[qadr + 4] = dd->qpos[qadr + 5] = dd->qpos[qadr + 6] = 0;
+  world.Forward();
+  const cv::Mat hand = t.Render(c, &unused).clone();
+  ParkHand(t);
+  const cv::Mat background = t.Render(c, &unused).clone();
+
+  // object and hand against the background; minus what matches the hand's template
+  cv::Mat region = Difference(object, background);
+  const cv::Mat hand_region = Difference(hand, background);
+  // the template may sit a little off (a real hand does not return to a pose exactly):
+  // find it by normalised cross-correlation of the hand's gray patch around its region
+  const cv::Rect box = cv::boundingRect(hand_region);
+  cv::Mat shifted_hand = hand.clone();
+  if (box.area() > 0) {
+    const int margin = 8;
+    const cv::Rect search = cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin) &
+                            cv::Rect(0, 0, object.cols, object.rows);
+    cv::Mat score;
+    cv::matchTemplate(Gray(object)(search), Gray(hand)(box), score, cv::TM_CCORR_NORMED);
+    cv::Point best;
+    cv::minMaxLoc(score, nullptr, nullptr, nullptr, &best);
+    const cv::Point offset = search.tl() + best - box.tl();
+    const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, offset.x, 0, 1, offset.y);
+    cv::warpAffine(hand, shifted_hand, shift, hand.size(), cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+    t.Metric("template_offset_px", std::hypot(offset.x, offset.y));
+  }
+  region &= Difference(object, shifted_hand);
+  cv::morphologyEx(region, region, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U));
+  cv::morphologyEx(region, region, cv::MORPH_CLOSE, cv::Mat::ones(3, 3, CV_8U));
+  if (cv::countNonZero(region) < 50) throw TaskFailure{"features_lost", "inspection: no object left after removing the hand"};
+  const ArShapeDescriptor face = DescribeRegion(region);
+  t.Metric("face_area_px", cv::countNonZero(region));
+
+  const std::vector<ArShapeDescriptor> holes = DescribeHoles(t, c);
+  std::string chosen;
+  double best = 1e18;
+  for (size_t i = 0; i < holes.size(); ++i) {
+    const double distance_i = ShapeDistance(face, holes[i]);
+    t.Metric("shape_distance_" + HoleNames()[i], distance_i);
+    if (distance_i < best) {
+      best = distance_i;
+      chosen = HoleNames()[i];
+    }
+  }
+  t.Label("chosen_hole", chosen);
+  t.Label("true_hole", peg.hole);
+  t.Metric("chose_right_hole", chosen == peg.hole ? 1 : 0);
+  return chosen;
+}
+
+// The whole inspection phase: calibrate for the hand facing the head, estimate the axis
+// of the inspecting camera (§4), inspect (§5).
+std::string RunInspection(HeadTask& t) {
+  const HeadTaskConfig& task = t.task();
+  t.Calibrate(t.R_forward(),
+              Eigen::Vector3d(0.5 * (task.axis_near_x_m + task.axis_far_x_m), 0, 0.40),
+              Eigen::Vector3d(0.5 * (task.axis_near_x_m - task.axis_far_x_m) + 0.02, 0.12, 0.12));
+  const int c = task.inspection_camera == "left" ? 0 : 1;
+  const AxisEstimate axis = EstimateOpticalAxis(t, c);
+  const CameraModel truth = t.TrueCamera(c);
+  t.Metric("axis_angle_deg", AngleBetweenLinesDeg(axis.direction, truth.X_WC.linear().col(2)));
+  return InspectPeg(t, FindPeg(task.peg), axis, c);
+}
+
+}  // namespace servobench::head_task

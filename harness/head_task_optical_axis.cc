@@ -1,0 +1,114 @@
+// §4 of Pauli et al.: the optical axis of each head camera, from servoing the hand tip to
+// the image centre in two planes.
+
+#include <Eigen/LU>
+
+#include "harness/head_task.h"
+#include "perception/hand_tip.h"
+
+namespace servobench::head_task {
+
+// ---------------------------------------------------------------------------------------
+// §4: the optical axis
+
+
+// where M says the image point (u, v) is seen in the plane X = x: the two rows of
+// (m1 − u m3) · P = 0, (m2 − v m3) · P = 0 solved for Y, Z
+Eigen::Vector3d BackProjectToPlaneX(const Matrix34d& M, const Eigen::Vector2d& p, double x) {
+  const Eigen::RowVector4d a = M.row(0) - p.x() * M.row(2);
+  const Eigen::RowVector4d b = M.row(1) - p.y() * M.row(2);
+  Eigen::Matrix2d A;
+  A << a[1], a[2], b[1], b[2];
+  const Eigen::Vector2d rhs(-(a[0] * x + a[3]), -(b[0] * x + b[3]));
+  const Eigen::Vector2d yz = A.lu().solve(rhs);
+  return Eigen::Vector3d(x, yz.x(), yz.y());
+}
+
+Eigen::Vector2d ImageCentre(int width, int height) {
+  return Eigen::Vector2d((width - 1) / 2.0, (height - 1) / 2.0);
+}
+
+// Servoes the hand tip to camera c's image centre in X = x1, then X = x2 (2×2 Jacobian:
+// the Y and Z columns of eq. 6), and returns the two end points.
+AxisEstimate EstimateOpticalAxis(HeadTask& t, int c) {
+  const HeadTaskConfig& task = t.task();
+  const Matrix34d& M = t.calibration().cameras[c].M;
+  const Eigen::Vector2d centre = ImageCentre(t.width(), t.height());
+  AxisEstimate estimate;
+  const double planes[2] = {task.axis_near_x_m, task.axis_far_x_m};
+  for (int plane = 0; plane < 2; ++plane) {
+    const double x = planes[plane];
+    Eigen::Vector2d offset = task.axis_start_offset_m;
+    if (t.config().start.sampled) {
+      offset += t.config().start.offset_spread_m * Eigen::Vector2d(t.StartNoise(), t.StartNoise());
+    }
+    const Eigen::Vector3d tip_start =
+        BackProjectToPlaneX(M, centre, x) + Eigen::Vector3d(0, offset.x(), offset.y());
+    // the TCP sits a fixed offset from the tip point at this hand orientation
+    Eigen::Vector3d tcp_from_tip = t.arm().ToolPose().translation() - HandTipPoint(t.world());
+    t.PlaceTcp(tip_start + tcp_from_tip, t.R_forward());
+    tcp_from_tip = t.arm().ToolPose().translation() - HandTipPoint(t.world());
+
+    const std::string phase = std::string(kSideNames[c]) + (plane == 0 ? "_near" : "_far");
+    const int cycles = t.Servo(
+        phase,
+        [&](StageTimes* times) {
+          const HandTip tip = DetectHandTip(t.Render(c, times));
+          if (!tip.found) throw TaskFailure{"features_lost", phase + ": " + tip.detail};
+          if (tip.touches_border) throw TaskFailure{"features_lost", phase + ": the hand tip touches the image border"};
+          Measurement m{tip.tip, centre, {}, {}};
+          m.points[c].push_back(tip.tip);
+          m.goals[c].push_back(centre);
+          return m;
+        },
+        [&] { return Eigen::Vector2d(HandTipPoint(t.world()).tail<2>()); },
+        [&](const Eigen::VectorXd&) {
+          return Eigen::MatrixXd(ProjectionJacobian(M, HandTipPoint(t.world())).rightCols<2>());
+        },
+        [&](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
+          const Eigen::Vector3d tip_target(x, Sv[0] + C[0], Sv[1] + C[1]);
+          return t.Move(tip_target + tcp_from_tip, t.R_forward());
+        });
+    t.Metric("cycles_" + phase, cycles);
+    (plane == 0 ? estimate.p_near : estimate.p_far) = HandTipPoint(t.world());
+  }
+  estimate.direction = (estimate.p_far - estimate.p_near).normalized();
+  return estimate;
+}
+
+double AngleBetweenLinesDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const double c = std::min(1.0, std::abs(a.normalized().dot(b.normalized())));
+  return std::acos(c) * 180 / M_PI;
+}
+
+void RunOpticalAxis(HeadTask& t) {
+  const HeadTaskConfig& task = t.task();
+  // the hand as it will be servoed, over the slab between the two planes
+  t.Calibrate(t.R_forward(),
+              Eigen::Vector3d(0.5 * (task.axis_near_x_m + task.axis_far_x_m), 0, 0.40),
+              Eigen::Vector3d(0.5 * (task.axis_near_x_m - task.axis_far_x_m) + 0.02, 0.12, 0.12));
+  const std::string which = t.task().axis_camera;
+  double worst_angle = 0, worst_distance = 0;
+  for (int c = 0; c < 2; ++c) {
+    if (which != "both" && which != kSideNames[c]) continue;
+    const AxisEstimate e = EstimateOpticalAxis(t, c);
+    const CameraModel truth = t.TrueCamera(c);
+    const Eigen::Vector3d axis = truth.X_WC.linear().col(2);
+    const Eigen::Vector3d centre = truth.X_WC.translation();
+    const double angle = AngleBetweenLinesDeg(e.direction, axis);
+    const double distance_mm = 1e3 * (centre - e.p_near).cross(e.direction).norm();
+    // the axis M itself implies (its third row's normal), for comparison
+    const Matrix34d& M = t.calibration().cameras[c].M;
+    const double angle_from_M = AngleBetweenLinesDeg(M.block<1, 3>(2, 0).transpose(), axis);
+    const std::string side = kSideNames[c];
+    t.Metric("axis_angle_deg_" + side, angle);
+    t.Metric("axis_distance_mm_" + side, distance_mm);
+    t.Metric("axis_angle_from_M_deg_" + side, angle_from_M);
+    worst_angle = std::max(worst_angle, angle);
+    worst_distance = std::max(worst_distance, distance_mm);
+  }
+  t.Metric("axis_angle_deg", worst_angle);
+  t.Metric("axis_distance_mm", worst_distance);
+}
+
+}  // namespace servobench::head_task

@@ -1,0 +1,590 @@
+// §6 and §7 of Pauli et al.: the pegs and their grasp, the board and its holes seen by
+// the head, the cylinder's and the cuboid's alignment over their holes, and insertion.
+
+#include <Eigen/LU>
+#include <opencv2/imgproc.hpp>
+
+#include "harness/head_task.h"
+#include "perception/half_ellipse.h"
+#include "perception/lines.h"
+
+namespace servobench::head_task {
+
+// ---------------------------------------------------------------------------------------
+// Pegs, grasps and the board
+
+const PegInfo& FindPeg(const std::string& name) {
+  // green: RGB (0.2, 0.7, 0.3) has H = 66; yellow (0.85, 0.75, 0.2) has H = 26
+  static const PegInfo kCylinder{"cylinder", "peg_cylinder", "grasp_peg_cylinder",
+                                 {55, 78, 100, 255, 40, 255}, 0.015, 0.03, "circle"};
+  static const PegInfo kCuboid{"cuboid", "peg_cuboid", "grasp_peg_cuboid",
+                               {18, 34, 100, 255, 40, 255}, 0.015, 0.03, "rectangle"};
+  if (name == "cylinder") return kCylinder;
+  if (name == "cuboid") return kCuboid;
+  throw std::invalid_argument("unknown peg '" + name + "'");
+}
+
+// the board's holes from left to right in the head's images (the board's layout)
+const std::vector<std::string>& HoleNames() {
+  static const std::vector<std::string> kNames = {"circle", "square", "rectangle", "cross"};
+  return kNames;
+}
+
+
+// Puts the peg between the fingers, its bottom kGraspDepth below the TCP and its axis
+// along the tool's z, closes the fingers on it and switches its grasp weld on. The grasp
+// itself (reaching, closing) is not simulated: the episodes start with the peg in hand.
+void GraspPeg(HeadTask& t, const PegInfo& peg, double yaw_in_hand_rad) {
+  World& world = t.world();
+  mjModel* m = world.mutable_model();
+  mjData* d = world.mutable_data();
+  const Eigen::Isometry3d X_WE = t.arm().ToolPose();
+  // the peg upright when the tool points down, turned about its axis by yaw_in_hand
+  const Eigen::Matrix3d R_EP =
+      Eigen::Matrix3d(Eigen::Vector3d(1, -1, -1).asDiagonal()) *
+      Eigen::AngleAxisd(yaw_in_hand_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d p_EP(0, 0, kGraspDepth - peg.half_length);
+  const Eigen::Vector3d p_WP = X_WE * p_EP;
+  const Eigen::Quaterniond q_WP(X_WE.linear() * R_EP);
+  const int body = world.BodyId(peg.body);
+  const int qadr = m->jnt_qposadr[m->body_jntadr[body]];
+  const int vadr = m->jnt_dofadr[m->body_jntadr[body]];
+  d->qpos[qadr + 0] = p_WP.x();
+  d->qpos[qadr + 1] = p_WP.y();
+  d->qpos[qadr + 2] = p_WP.z();
+  d->qpos[qadr + 3] = q_WP.w();
+  d->qpos[qadr + 4] = q_WP.x();
+  d->qpos[qadr + 5] = q_WP.y();
+  d->qpos[qadr + 6] = q_WP.z();
+  for (int i = 0; i < 6; ++i) d->qvel[vadr + i] = 0;
+  // fingers 0.5 mm off the peg's faces: the weld holds it, the fingers frame it
+  const double finger = peg.grasp_half_width + 0.0005 - 0.03;
+  world.SetJointPositions({"gripper_finger", "gripper_finger_mirror"}, Eigen::Vector2d(finger, finger));
+  world.SetControl("gripper_finger", finger);
+  // the weld keeps the relative pose the peg has now: relpos, relquat of the peg in the palm
+  const int eq = mj_name2id(m, mjOBJ_EQUALITY, peg.weld.c_str());
+  if (eq < 0) throw std::invalid_argument("the scene has no equality " + peg.weld);
+  const Eigen::Isometry3d X_WPalm = world.BodyPose(world.BodyId("gripper_palm"));
+  const Eigen::Isometry3d X_PalmPeg = X_WPalm.inverse() * world.BodyPose(body);
+  const Eigen::Quaterniond q(X_PalmPeg.linear());
+  double* e = m->eq_data + mjNEQDATA * eq;   // 2.2.2 weld: anchor(3) relpos(3) relquat(4) torquescale
+  for (int i = 0; i < 3; ++i) e[i] = 0;
+  for (int i = 0; i < 3; ++i) e[3 + i] = X_PalmPeg.translation()[i];
+  e[6] = q.w();
+  e[7] = q.x();
+  e[8] = q.y();
+  e[9] = q.z();
+  m->eq_active[eq] = 1;
+  world.Forward();
+}
+
+// the hand where the head sees neither it nor its shadow on the board: behind the arm's
+// base, to the side
+void ParkHand(HeadTask& t) { t.PlaceTcp(Eigen::Vector3d(0.25, -0.45, 0.45), t.R_down()); }
+
+// The largest region of the peg's paint near where M says its bottom is.
+cv::Mat PegMask(const cv::Mat& bgr, const PegInfo& peg, const Eigen::Vector2d& expected,
+                std::string* detail) {
+  const cv::Mat paint = SegmentColor(bgr, peg.colour);
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(paint, labels, stats, centroids, 8, CV_32S);
+  int best = -1;
+  double best_distance = 1e18;
+  for (int i = 1; i < n; ++i) {
+    if (stats.at<int>(i, cv::CC_STAT_AREA) < 30) continue;
+    const Eigen::Vector2d c(centroids.at<double>(i, 0), centroids.at<double>(i, 1));
+    const double distance = (c - expected).norm();
+    if (distance < best_distance) {
+      best_distance = distance;
+      best = i;
+    }
+  }
+  if (best < 0) {
+    *detail = "no region of the " + peg.name + "'s colour";
+    return cv::Mat();
+  }
+  return labels == best;
+}
+
+cv::Mat Gray(const cv::Mat& bgr) {
+  cv::Mat gray;
+  cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+  return gray;
+}
+
+// The largest normal force between the peg and anything but the gripper, now (N).
+double PegContactForce(const World& world, const PegInfo& peg) {
+  const mjModel* m = world.model();
+  const mjData* d = world.data();
+  const int body = mj_name2id(m, mjOBJ_BODY, peg.body.c_str());
+  const int palm = mj_name2id(m, mjOBJ_BODY, "gripper_palm");
+  double worst = 0;
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    const int b1 = m->geom_bodyid[c.geom1], b2 = m->geom_bodyid[c.geom2];
+    if (b1 != body && b2 != body) continue;
+    const int other = b1 == body ? b2 : b1;
+    if (other == palm || m->body_parentid[other] == palm) continue;   // the fingers
+    mjtNum f[6];
+    mj_contactForce(m, d, i, f);
+    worst = std::max(worst, std::abs(f[0]));
+  }
+  return worst;
+}
+
+// the hand's turn about the vertical, from its pose (the tool points down)
+double HandYaw(const Eigen::Matrix3d& R_WE, const Eigen::Matrix3d& R_down) {
+  return RotationLog(R_WE * R_down.transpose()).z();
+}
+
+Eigen::Matrix3d RotZ(double rad) { return Eigen::AngleAxisd(rad, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+
+// Lowers the aligned peg straight down (manipulator frame) until its bottom is
+// insert_depth below the board's top face or it jams, and judges the result against the
+// scene's truth.
+void Insert(HeadTask& t, const PegInfo& peg, const std::string& hole) {
+  const HeadTaskConfig& task = t.task();
+  World& world = t.world();
+  const double board_top = world.SitePose(world.SiteId("hole_" + hole)).translation().z();
+  const int bottom_site = world.SiteId(peg.body + "_bottom");
+  const Eigen::Vector3d start = t.arm().ToolPose().translation();
+  // as aligned: the turn about the vertical kept, fingers straight down
+  const Eigen::Matrix3d R_hold =
+      RotZ(HandYaw(t.arm().ToolPose().linear(), t.R_down())) * t.R_down();
+  const double step_m = 0.002;   // per cycle
+  const double travel = task.insert_depth_m + 0.004;   // a little past: the fit is loose
+  const int cycles = static_cast<int>(std::ceil(travel / step_m));
+  double peak_force = 0;
+  int k = 0;
+  for (; k < cycles; ++k) {
+    const double depth = std::min(travel, (k + 1) * step_m);
+    t.Move(start - Eigen::Vector3d(0, 0, depth), R_hold);
+    const double force = PegContactForce(world, peg);
+    peak_force = std::max(peak_force, force);
+    if (!world.Warnings().empty()) throw TaskFailure{"diverged", "insert: MuJoCo warning: " + world.Warnings().front()};
+    // a peg that sits on the board's surface stops the hand: the servos push, it stays
+    if (force > 40) break;
+  }
+  t.Metric("cycles_insert", k);
+  t.Metric("insert_peak_force_n", peak_force);
+  const Eigen::Vector3d bottom = world.SitePose(bottom_site).translation();
+  const Eigen::Isometry3d X_WPeg = world.BodyPose(world.BodyId(peg.body));
+  // which hole the peg is in: the nearest hole centre
+  std::string nearest;
+  double nearest_distance = 1e9;
+  for (const std::string& h : HoleNames()) {
+    const double d = (world.SitePose(world.SiteId("hole_" + h)).translation() - bottom).head<2>().norm();
+    if (d < nearest_distance) {
+      nearest_distance = d;
+      nearest = h;
+    }
+  }
+  const Eigen::Vector3d hole_centre = world.SitePose(world.SiteId("hole_" + hole)).translation();
+  const double depth_reached = board_top - bottom.z();
+  const double lateral_mm = 1e3 * (X_WPeg.translation() - hole_centre).head<2>().norm();
+  const double tilt_deg = std::acos(std::min(1.0, X_WPeg.linear().col(2).z())) * 180 / M_PI;
+  t.Metric("insert_depth_mm", 1e3 * depth_reached);
+  t.Metric("lateral_misalignment_mm", lateral_mm);
+  t.Metric("angular_misalignment_deg", tilt_deg);
+  // the turn about the vertical against the board's axes, modulo the shape's symmetry
+  const Eigen::Vector3d x_axis = X_WPeg.linear().col(0);
+  double yaw_deg = std::atan2(x_axis.y(), x_axis.x()) * 180 / M_PI;
+  const double period = peg.name == "cuboid" ? 180 : 360;
+  yaw_deg = std::remainder(yaw_deg, period);
+  if (peg.name == "cuboid") t.Metric("yaw_misalignment_deg", std::abs(yaw_deg));
+  t.Label("peg_in_hole", nearest_distance < 0.02 ? nearest : "none");
+  const bool deep = depth_reached >= task.insert_depth_m - 0.001;
+  t.Metric("inserted", deep && nearest == hole ? 1 : 0);
+  if (!(deep && nearest == hole)) {
+    char detail[200];
+    std::snprintf(detail, sizeof(detail),
+                  "the peg's bottom is %.1f mm below the board's top (%.1f needed), %.1f mm off the "
+                  "%s hole's centre; peak contact force %.1f N",
+                  1e3 * depth_reached, 1e3 * task.insert_depth_m, lateral_mm, hole.c_str(), peak_force);
+    throw TaskFailure{"insertion_failed", detail};
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// §6: inserting the cylinder
+
+BoardImages SeeBoard(HeadTask& t) {
+  ParkHand(t);
+  StageTimes unused;
+  BoardImages b;
+  for (int c = 0; c < 2; ++c) {
+    b.view[c] = t.Render(c, &unused);
+    b.board[c] = FindBoard(b.view[c]);
+    const std::string side = kSideNames[c];
+    if (!b.board[c].found) throw TaskFailure{"features_lost", side + " camera: " + b.board[c].detail};
+    if (b.board[c].holes.size() != HoleNames().size()) {
+      throw TaskFailure{"features_lost", side + " camera sees " + std::to_string(b.board[c].holes.size()) +
+                                             " holes in the board, " +
+                                             std::to_string(HoleNames().size()) + " expected"};
+    }
+  }
+  return b;
+}
+
+int HoleIndex(const std::string& hole) {
+  return static_cast<int>(std::find(HoleNames().begin(), HoleNames().end(), hole) - HoleNames().begin());
+}
+
+struct HoleGoal {
+  int index = -1;                       // in the board's holes, left to right
+  Eigen::Vector2d normal[2];            // downward normal of each image's bottom boundary
+  LowerHalfEllipse rim[2];              // the hole rim's lower half ellipse per image
+  Ellipse outline[2];                   // the whole rim, fitted to the hole's full outline
+};
+
+// Locates the board and the hole in a clean stereo pair (the hand parked away).
+HoleGoal MeasureHole(HeadTask& t, const std::string& hole) {
+  HoleGoal goal;
+  goal.index = HoleIndex(hole);
+  const BoardImages seen = SeeBoard(t);
+  for (int c = 0; c < 2; ++c) {
+    const cv::Mat& view = seen.view[c];
+    const BoardView& board = seen.board[c];
+    const std::string side = kSideNames[c];
+    goal.normal[c] = DownwardNormal(board.bottom_direction);
+    goal.rim[c] = MeasureLowerHalfEllipse(HoleMask(board, goal.index),
+                                          Gray(view), goal.normal[c]);
+    if (!goal.rim[c].found) {
+      throw TaskFailure{"features_lost", side + " camera, " + hole + " hole rim: " + goal.rim[c].detail};
+    }
+    // with no peg in front, the hole's whole outline is its rim: a half ellipse leaves the
+    // centre uncertain (its other half is free), the whole one does not
+    std::vector<Eigen::Vector2d> outline;
+    for (const cv::Point& p : board.holes[goal.index].contour) outline.emplace_back(p.x, p.y);
+    const HalfEllipseFit full = FitHalfEllipse(outline);
+    if (!full.found) throw TaskFailure{"features_lost", side + " camera, " + hole + " hole outline: " + full.detail};
+    goal.outline[c] = full.ellipse;
+    t.Metric("hole_tangent_u_" + side, goal.rim[c].tangent.x());
+    t.Metric("hole_tangent_v_" + side, goal.rim[c].tangent.y());
+  }
+  return goal;
+}
+
+// The point the peg's tangent point must reach for a peg centred in the hole: the rim's
+// tangent point pulled towards the rim's centre by the ratio of the peg's radius to the
+// hole's (as seen: the scale of the peg's ellipse, fitted as the rim's scaled). With no
+// clearance it is the rim's tangent point itself, the paper's Q*; with 2 mm a side that
+// Q* would press the peg against the hole's near wall.
+Eigen::Vector2d CentredGoal(const HoleGoal& goal, int c, const LowerHalfEllipse& peg) {
+  const double ratio = std::max(0.5, std::min(1.0, peg.ellipse.a / goal.outline[c].a));
+  return goal.outline[c].centre + ratio * (goal.rim[c].tangent - goal.outline[c].centre);
+}
+
+// The truth after alignment, for the record: how far the peg's bottom is from the hole's
+// axis and above the board, and how far perception was from the projections of the true
+// circles (the peg's bottom edge now, and where its tangent point would be if the peg stood
+// centred on the hole: the goal the servo was after).
+void JudgeAlignment(HeadTask& t, const PegInfo& peg, const std::string& hole, const HoleGoal& goal,
+                    const LowerHalfEllipse measured[2]) {
+  World& world = t.world();
+  const Eigen::Vector3d bottom = world.SitePose(world.SiteId(peg.body + "_bottom")).translation();
+  const Eigen::Vector3d centre = world.SitePose(world.SiteId("hole_" + hole)).translation();
+  t.Metric("aligned_lateral_mm", 1e3 * (bottom - centre).head<2>().norm());
+  t.Metric("aligned_height_mm", 1e3 * (bottom.z() - centre.z()));
+  for (int c = 0; c < 2; ++c) {
+    const CameraModel camera = t.TrueCamera(c);
+    auto tangent = [&](const Eigen::Vector3d& p) {
+      Eigen::Vector2d best = Eigen::Vector2d::Zero();
+      double best_value = -1e18;
+      for (int i = 0; i < 720; ++i) {
+        const double a = M_PI * i / 360;
+        const Eigen::Vector2d q =
+            camera.ProjectWorld(p + peg.grasp_half_width * Eigen::Vector3d(std::cos(a), std::sin(a), 0));
+        if (goal.normal[c].dot(q) > best_value) {
+          best_value = goal.normal[c].dot(q);
+          best = q;
+        }
+      }
+      return best;
+    };
+    const std::string side = kSideNames[c];
+    t.Metric("peg_tangent_error_px_" + side, (measured[c].tangent - tangent(bottom)).norm());
+    t.Metric("goal_error_px_" + side, (CentredGoal(goal, c, measured[c]) - tangent(centre)).norm());
+  }
+}
+
+void RunCylinderInsertion(HeadTask& t, const std::string& hole) {
+  const HeadTaskConfig& task = t.task();
+  const PegInfo& peg = FindPeg("cylinder");
+  World& world = t.world();
+  const HoleGoal goal = MeasureHole(t, hole);
+  const Matrix34d* M[2] = {&t.calibration().cameras[0].M, &t.calibration().cameras[1].M};
+
+  // the start: the hand above the hole (the scene's truth places it; perception never
+  // sees that), the peg in hand
+  const Eigen::Isometry3d X_WH = world.SitePose(world.SiteId("hole_" + hole));
+  Eigen::Vector3d offset = task.insert_start_offset_m;
+  if (t.config().start.sampled) {
+    const double s = t.config().start.offset_spread_m;
+    offset += Eigen::Vector3d(s * t.StartNoise(), s * t.StartNoise(), 0.5 * s * t.StartNoise());
+  }
+  const Eigen::Vector3d p_start = X_WH.translation() + offset + Eigen::Vector3d(0, 0, kGraspDepth);
+  t.PlaceTcp(p_start, t.R_down());
+  GraspPeg(t, peg);
+  world.Step(25);   // let the weld and the fingers settle
+
+  // the peg's bottom point, from the TCP: what the Jacobian is evaluated at
+  const Eigen::Vector3d bottom_from_tcp(0, 0, -kGraspDepth);
+  auto bottom_point = [&] { return Eigen::Vector3d(t.arm().ToolPose().translation() + bottom_from_tcp); };
+
+  LowerHalfEllipse last_peg[2];
+  auto measure_peg = [&](const std::string& phase, StageTimes* times, cv::Mat views[2]) {
+    for (int c = 0; c < 2; ++c) views[c] = t.Render(c, times);
+    for (int c = 0; c < 2; ++c) {
+      std::string detail;
+      const Eigen::Vector2d expected = ProjectWithMatrix(*M[c], bottom_point());
+      const cv::Mat mask = PegMask(views[c], peg, expected, &detail);
+      if (mask.empty()) throw TaskFailure{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
+      // the peg's face is the rim's shape, scaled: fit that, not a free ellipse; its edge
+      // is sharpest in saturation (the peg is coloured, the board and table are not)
+      last_peg[c] = MeasureLowerHalfEllipse(mask, Saturation(views[c]), goal.normal[c], {}, goal.outline[c]);
+      if (!last_peg[c].found) {
+        throw TaskFailure{"features_lost", phase + ", " + kSideNames[c] + " camera, peg bottom: " +
+                                               last_peg[c].detail};
+      }
+    }
+  };
+  auto stacked = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    Eigen::VectorXd v(4);
+    v << a, b;
+    return v;
+  };
+  auto servo_to = [&](const std::string& phase, double height) {
+    return t.Servo(
+        phase,
+        [&](StageTimes* times) {
+          cv::Mat views[2];
+          measure_peg(phase, times, views);
+          Eigen::Vector2d q_star[2];
+          for (int c = 0; c < 2; ++c) q_star[c] = CentredGoal(goal, c, last_peg[c]);
+          if (height > 0) {
+            // the goal raised by height: its 3D point from both views, lifted, reprojected
+            const Eigen::Vector3d P = TriangulateWithMatrices(*M[0], *M[1], q_star[0], q_star[1]) +
+                                      Eigen::Vector3d(0, 0, height);
+            for (int c = 0; c < 2; ++c) q_star[c] = ProjectWithMatrix(*M[c], P);
+          }
+          Measurement m{stacked(last_peg[0].tangent, last_peg[1].tangent),
+                        stacked(q_star[0], q_star[1]), {}, {}};
+          for (int c = 0; c < 2; ++c) {
+            m.points[c].push_back(last_peg[c].tangent);
+            m.goals[c].push_back(q_star[c]);
+          }
+          return m;
+        },
+        [&] { return Eigen::VectorXd(t.arm().ToolPose().translation()); },
+        [&](const Eigen::VectorXd&) {
+          return Eigen::MatrixXd(StereoProjectionJacobian(*M[0], *M[1], bottom_point()));
+        },
+        [&](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
+          return t.Move(Sv.head<3>() + C.head<3>(), t.R_down());
+        });
+  };
+  t.Metric("cycles_approach", servo_to("approach", task.approach_height_m));
+  t.Metric("cycles_align", servo_to("align", task.align_height_m));
+  JudgeAlignment(t, peg, hole, goal, last_peg);
+  Insert(t, peg, hole);
+}
+
+// ---------------------------------------------------------------------------------------
+// §7: inserting the cuboid
+
+struct RectangleGoal {
+  Eigen::Vector2d corners[2][4];  // per image: near left, near right, far left, far right
+};
+
+RectangleGoal MeasureRectangleHole(HeadTask& t, const std::string& hole) {
+  const int index = HoleIndex(hole);
+  const BoardImages seen = SeeBoard(t);
+  RectangleGoal goal;
+  for (int c = 0; c < 2; ++c) {
+    const cv::Mat& view = seen.view[c];
+    const BoardView& board = seen.board[c];
+    const std::string side = kSideNames[c];
+    const cv::Mat mask = HoleMask(board, index);
+    const Quadrilateral q = FindMaskQuadrilateral(mask, Gray(view));
+    if (!q.found) throw TaskFailure{"features_lost", side + " camera, " + hole + " hole: " + q.detail};
+    for (int i = 0; i < 4; ++i) goal.corners[c][i] = q.corners[i];
+  }
+  return goal;
+}
+
+double WrapDeg180(double deg) { return std::remainder(deg, 180.0); }
+
+void RunCuboidInsertion(HeadTask& t, const std::string& hole) {
+  const HeadTaskConfig& task = t.task();
+  const PegInfo& peg = FindPeg("cuboid");
+  World& world = t.world();
+  const RectangleGoal goal = MeasureRectangleHole(t, hole);
+  const Matrix34d* M[2] = {&t.calibration().cameras[0].M, &t.calibration().cameras[1].M};
+
+  const Eigen::Isometry3d X_WH = world.SitePose(world.SiteId("hole_" + hole));
+  Eigen::Vector3d offset = task.insert_start_offset_m;
+  double yaw = task.insert_start_yaw_deg * M_PI / 180;
+  if (t.config().start.sampled) {
+    const double s = t.config().start.offset_spread_m;
+    offset += Eigen::Vector3d(s * t.StartNoise(), s * t.StartNoise(), 0.5 * s * t.StartNoise());
+    yaw += 0.5 * yaw * t.StartNoise();
+  }
+  t.PlaceTcp(X_WH.translation() + offset + Eigen::Vector3d(0, 0, kGraspDepth), RotZ(yaw) * t.R_down());
+  GraspPeg(t, peg);
+  world.Step(25);
+
+  // per image: the hole rim's centre (the mean of its corners) and near edge
+  Eigen::Vector2d hole_centre[2], hole_near[2][2];
+  for (int c = 0; c < 2; ++c) {
+    hole_centre[c] = Eigen::Vector2d::Zero();
+    for (int i = 0; i < 4; ++i) hole_centre[c] += goal.corners[c][i] / 4;
+    hole_near[c][0] = goal.corners[c][0];
+    hole_near[c][1] = goal.corners[c][1];
+  }
+
+  // this cycle's peg edge corners, 3D, relative to the TCP (for the model Jacobian)
+  Eigen::Vector3d corner_from_tcp[2];
+  auto measure_edges = [&](const std::string& phase, StageTimes* times, BottomEdge edges[2]) {
+    for (int c = 0; c < 2; ++c) {
+      const cv::Mat view = t.Render(c, times);
+      std::string detail;
+      const Eigen::Vector2d expected =
+          ProjectWithMatrix(*M[c], t.arm().ToolPose().translation() - Eigen::Vector3d(0, 0, kGraspDepth));
+      const cv::Mat mask = PegMask(view, peg, expected, &detail);
+      if (mask.empty()) throw TaskFailure{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
+      edges[c] = FindMaskBottomEdge(mask, Gray(view));
+      if (!edges[c].found) {
+        throw TaskFailure{"features_lost", phase + ", " + kSideNames[c] + " camera, peg bottom edge: " +
+                                               edges[c].detail};
+      }
+    }
+    const Eigen::Vector3d tcp = t.arm().ToolPose().translation();
+    for (int i = 0; i < 2; ++i) {
+      corner_from_tcp[i] =
+          TriangulateWithMatrices(*M[0], *M[1], edges[0].corners[i], edges[1].corners[i]) - tcp;
+    }
+  };
+  // image midpoint and angle (deg) of the 3D segment a–b in camera c
+  auto project_edge = [&](int c, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Vector3d* out) {
+    const Eigen::Vector2d pa = ProjectWithMatrix(*M[c], a), pb = ProjectWithMatrix(*M[c], b);
+    const Eigen::Vector2d d = pb - pa;
+    double angle = std::atan2(d.y(), d.x()) * 180 / M_PI;
+    *out << 0.5 * (pa + pb), WrapDeg180(angle);
+  };
+  auto servo_to = [&](const std::string& phase, double height, Measurement* last = nullptr) {
+    return t.Servo(
+        phase,
+        [&, last](StageTimes* times) {
+          BottomEdge edges[2];
+          measure_edges(phase, times, edges);
+          // the goal for the peg's near bottom edge: the hole's near edge scaled about the
+          // rim's centre by the ratio of the edges' lengths (the peg's face is taken as the
+          // hole's shape scaled, as for the cylinder, so it sits centred), lifted by height
+          // through both projection matrices
+          Eigen::Vector2d goal_ends[2][2];
+          for (int c = 0; c < 2; ++c) {
+            const double ratio = std::max(0.5, std::min(1.0, (edges[c].corners[1] - edges[c].corners[0]).norm() /
+                                                                 (hole_near[c][1] - hole_near[c][0]).norm()));
+            for (int i = 0; i < 2; ++i) goal_ends[c][i] = hole_centre[c] + ratio * (hole_near[c][i] - hole_centre[c]);
+          }
+          if (height > 0) {
+            for (int i = 0; i < 2; ++i) {
+              const Eigen::Vector3d P = TriangulateWithMatrices(*M[0], *M[1], goal_ends[0][i], goal_ends[1][i]) +
+                                        Eigen::Vector3d(0, 0, height);
+              for (int c = 0; c < 2; ++c) goal_ends[c][i] = ProjectWithMatrix(*M[c], P);
+            }
+          }
+          Measurement m;
+          m.Q.resize(6);
+          m.Q_star.resize(6);
+          for (int c = 0; c < 2; ++c) {
+            const Eigen::Vector2d d = goal_ends[c][1] - goal_ends[c][0];
+            const double goal_angle = WrapDeg180(std::atan2(d.y(), d.x()) * 180 / M_PI);
+            m.Q.segment<3>(3 * c) << edges[c].midpoint, edges[c].angle_deg;
+            m.Q_star.segment<2>(3 * c) = 0.5 * (goal_ends[c][0] + goal_ends[c][1]);
+            // the angle's error, wrapped: the goal expressed next to the measurement
+            m.Q_star[3 * c + 2] = edges[c].angle_deg + WrapDeg180(goal_angle - edges[c].angle_deg);
+            m.points[c] = {edges[c].corners[0], edges[c].corners[1]};
+            m.goals[c] = {m.Q_star.segment<2>(3 * c)};
+          }
+          if (last) *last = m;
+          return m;
+        },
+        [&] {
+          const Eigen::Isometry3d X = t.arm().ToolPose();
+          Eigen::Vector4d Sv;
+          Sv << X.translation(), HandYaw(X.linear(), t.R_down());
+          return Eigen::VectorXd(Sv);
+        },
+        [&](const Eigen::VectorXd& Sv) {
+          // the measurement model from M: the peg's edge corners carried by the hand
+          auto model = [&](const Eigen::Vector4d& s) {
+            const Eigen::Matrix3d R = RotZ(s[3] - Sv[3]);
+            const Eigen::Vector3d a = s.head<3>() + R * corner_from_tcp[0];
+            const Eigen::Vector3d b = s.head<3>() + R * corner_from_tcp[1];
+            Eigen::Matrix<double, 6, 1> h;
+            for (int c = 0; c < 2; ++c) {
+              Eigen::Vector3d e;
+              project_edge(c, a, b, &e);
+              h.segment<3>(3 * c) = e;
+            }
+            return h;
+          };
+          Eigen::MatrixXd J(6, 4);
+          const double step[4] = {1e-3, 1e-3, 1e-3, 1e-3};
+          for (int j = 0; j < 4; ++j) {
+            Eigen::Vector4d plus = Sv.head<4>(), minus = Sv.head<4>();
+            plus[j] += step[j];
+            minus[j] -= step[j];
+            Eigen::Matrix<double, 6, 1> d = model(plus) - model(minus);
+            for (int c = 0; c < 2; ++c) d[3 * c + 2] = WrapDeg180(d[3 * c + 2]);
+            J.col(j) = d / (2 * step[j]);
+          }
+          return J;
+        },
+        [&](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
+          // the commanded turn on the fingers-down pose: no tilt creeps in
+          return t.Move(Sv.head<3>() + C.head<3>(), RotZ(Sv[3] + C[3]) * t.R_down());
+        },
+        {false, false, false, true});
+  };
+  t.Metric("cycles_approach", servo_to("approach", task.approach_height_m));
+  Measurement last;
+  t.Metric("cycles_align", servo_to("align", task.align_height_m, &last));
+  // the truth after alignment: where the peg is, and how far perception was from the
+  // projections of its true near bottom edge and of that edge centred over the hole
+  const Eigen::Vector3d bottom = world.SitePose(world.SiteId(peg.body + "_bottom")).translation();
+  t.Metric("aligned_lateral_mm", 1e3 * (bottom - X_WH.translation()).head<2>().norm());
+  t.Metric("aligned_height_mm", 1e3 * (bottom.z() - X_WH.translation().z()));
+  const Eigen::Isometry3d X_WPeg = world.BodyPose(world.BodyId(peg.body));
+  // the near one of the two 30 mm bottom edges (the peg may sit turned by 180°)
+  Eigen::Vector3d edge_mid = X_WPeg * Eigen::Vector3d(0.01, 0, -0.03);
+  const Eigen::Vector3d other = X_WPeg * Eigen::Vector3d(-0.01, 0, -0.03);
+  if (other.x() > edge_mid.x()) edge_mid = other;
+  const Eigen::Vector3d centred = X_WH.translation() + Eigen::Vector3d(0.01, 0, task.align_height_m);
+  for (int c = 0; c < 2; ++c) {
+    const CameraModel camera = t.TrueCamera(c);
+    const std::string side = kSideNames[c];
+    t.Metric("peg_edge_error_px_" + side, (last.Q.segment<2>(3 * c) - camera.ProjectWorld(edge_mid)).norm());
+    t.Metric("goal_error_px_" + side, (last.Q_star.segment<2>(3 * c) - camera.ProjectWorld(centred)).norm());
+  }
+  Insert(t, peg, hole);
+}
+
+void RunPegInHole(HeadTask& t) {
+  const HeadTaskConfig& task = t.task();
+  // the hole: given, or chosen by inspecting the peg
+  const std::string hole = task.hole.empty() ? RunInspection(t) : task.hole;
+  t.Label("hole", hole);
+  // the hand as it will be servoed, fingers down, over the board
+  t.Calibrate(t.R_down(), Eigen::Vector3d(0.62, 0, 0.34), Eigen::Vector3d(0.07, 0.17, 0.07));
+  if (task.peg == "cylinder") {
+    RunCylinderInsertion(t, hole);
+  } else {
+    RunCuboidInsertion(t, hole);
+  }
+}
+
+
+}  // namespace servobench::head_task
