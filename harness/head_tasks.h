@@ -11,6 +11,7 @@
 //                 it in the contact simulation (§6, §7); inspection chooses the hole unless
 //                 one is given
 // RunEpisode (episode.h) dispatches here; the record is the same kind as the pliers'.
+// The scenarios live in head_task_*.cc around the shared head_task.h.
 
 #include "harness/episode.h"
 
