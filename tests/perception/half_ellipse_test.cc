@@ -88,10 +88,11 @@ TEST(LinesTest, TheDominantLineOfTwoEdgesIsTheLongerAndItsCornerTheirIntersectio
 }
 
 TEST(LinesTest, BoundaryPointsOfAnAntialiasedEdgeAreSubPixel) {
-  // a horizontal edge at v = 50.3 rendered with area coverage: rows above are the region
+  // a horizontal edge at v = 49.1 (pixel centres at integers) rendered with area
+  // coverage: the rows above it are the region
   cv::Mat gray(100, 40, CV_8U), mask(100, 40, CV_8U);
   for (int v = 0; v < 100; ++v) {
-    const double coverage = std::max(0.0, std::min(1.0, 50.3 - v));   // pixel [v, v+1)
+    const double coverage = std::max(0.0, std::min(1.0, 49.1 + 0.5 - v));   // of [v − ½, v + ½]
     for (int u = 0; u < 40; ++u) {
       gray.at<uint8_t>(v, u) = static_cast<uint8_t>(40 + 160 * (1 - coverage));
       mask.at<uint8_t>(v, u) = coverage >= 0.5 ? 255 : 0;
@@ -99,8 +100,8 @@ TEST(LinesTest, BoundaryPointsOfAnAntialiasedEdgeAreSubPixel) {
   }
   const std::vector<Eigen::Vector2d> points = BoundaryPoints(mask, gray, cv::Rect(0, 0, 40, 100), BoundarySide::kBottom);
   ASSERT_EQ(points.size(), 40u);
-  // pixel centres are at integers: the edge between coverage 1 and 0 lies at 50.3 − 0.5
-  for (const Eigen::Vector2d& p : points) EXPECT_NEAR(p.y(), 49.8, 0.3);
+  // whole-pixel boundaries would say 49.5 (the lowest region row's edge): 0.4 off
+  for (const Eigen::Vector2d& p : points) EXPECT_NEAR(p.y(), 49.1, 0.25);
 }
 
 }  // namespace
