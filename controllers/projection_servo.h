@@ -2,7 +2,8 @@
 // Projection-matrix servoing (Pauli, Schmidt and Sommer): the image point of a 3D point P
 // in the manipulator frame is p = (1/ξ) M (P, 1) with ξ = Mv3 · (P, 1) (eq. 5); its
 // Jacobian follows from M alone (eq. 6); stacked over the two cameras it drives the law
-// C = s J† (Q* − Q) while ‖Q* − Q‖ > η (eqs. 7–9). Issue 5 builds its scenarios on these.
+// C = s J† (Q* − Q) while ‖Q* − Q‖ > η (eqs. 7–9). The TCP laws (tcp_servo.h) and the head
+// scenarios (harness/head_task_*.cc) are built on these.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
