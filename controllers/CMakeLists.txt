@@ -7,7 +7,6 @@ add_library(servobench_controllers
   pinhole.cc
   projection_servo.cc
   register.cc
-  registry.cc
   spatial.cc
   tcp_servo.cc
 )

@@ -3,7 +3,6 @@
 #include "controllers/blob2d.h"
 #include "controllers/blob3d.h"
 #include "controllers/registry.h"
-#include "controllers/tcp_servo.h"
 
 namespace servobench {
 namespace {
@@ -14,7 +13,7 @@ ControllerFactory Make() {
 }
 
 ControllerRegistry Build() {
-  ControllerRegistry r;
+  ControllerRegistry r("controller");
   r.Register({"blob2d", "Cervera et al. 2D: (u, v, θ) per blob and camera, eq. 11–13",
               Make<Blob2dController>()});
   r.Register({"blob3d", "Cervera et al. 3D: stereo point and axis direction per blob, eq. 18",
@@ -28,7 +27,7 @@ TcpServoFactory MakeTcp() {
 }
 
 TcpServoRegistry BuildTcp() {
-  TcpServoRegistry r;
+  TcpServoRegistry r("TCP servo law");
   r.Register({"projection_jacobian",
               "Pauli et al.: J from the projection matrices at the current TCP, eqs. 6–9",
               MakeTcp<ProjectionJacobianLaw>()});

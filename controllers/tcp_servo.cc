@@ -78,29 +78,4 @@ Eigen::MatrixXd BroydenLaw::Jacobian(const Eigen::VectorXd& Q, const Eigen::Vect
   return J_;
 }
 
-void TcpServoRegistry::Register(TcpServoEntry entry) {
-  if (Has(entry.name)) throw std::logic_error("TCP servo law '" + entry.name + "' registered twice");
-  entries_.push_back(std::move(entry));
-}
-
-bool TcpServoRegistry::Has(const std::string& name) const {
-  for (const TcpServoEntry& e : entries_) {
-    if (e.name == name) return true;
-  }
-  return false;
-}
-
-std::unique_ptr<TcpServoLaw> TcpServoRegistry::Create(const TcpServoConfig& config) const {
-  for (const TcpServoEntry& e : entries_) {
-    if (e.name == config.name) return e.make(config);
-  }
-  throw std::invalid_argument("unknown TCP servo law '" + config.name + "' (known: " + Names() + ")");
-}
-
-std::string TcpServoRegistry::Names() const {
-  std::string names;
-  for (const TcpServoEntry& e : entries_) names += (names.empty() ? "" : ", ") + e.name;
-  return names;
-}
-
 }  // namespace servobench

@@ -7,9 +7,9 @@
 // no motion reaches (and the paper's test would then never stop the servo).
 // The task (optical axis, insertion) says what Q and Sv are and supplies, every cycle,
 // the Jacobian its projection matrices give at the current state (eq. 6, 8); a law decides
-// which Jacobian it uses. Registered by name in register.cc, like the twist controllers.
+// which Jacobian it uses. Registered by name in register.cc (registry.h), like the twist
+// controllers.
 
-#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -97,29 +97,5 @@ class BroydenLaw : public TcpServoLaw {
   Eigen::MatrixXd J_;
   Eigen::VectorXd last_Q_, last_Sv_;
 };
-
-using TcpServoFactory = std::function<std::unique_ptr<TcpServoLaw>(const TcpServoConfig&)>;
-
-struct TcpServoEntry {
-  std::string name;
-  std::string description;
-  TcpServoFactory make;
-};
-
-class TcpServoRegistry {
- public:
-  void Register(TcpServoEntry entry);   // throws std::logic_error on a duplicate name
-  /// Throws std::invalid_argument listing the known names.
-  std::unique_ptr<TcpServoLaw> Create(const TcpServoConfig& config) const;
-  bool Has(const std::string& name) const;
-  const std::vector<TcpServoEntry>& entries() const { return entries_; }
-  std::string Names() const;
-
- private:
-  std::vector<TcpServoEntry> entries_;
-};
-
-/// Every TCP-increment law of the project (register.cc).
-const TcpServoRegistry& TcpServoLaws();
 
 }  // namespace servobench

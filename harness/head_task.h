@@ -22,6 +22,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "controllers/registry.h"
 #include "controllers/tcp_servo.h"
 #include "harness/arm.h"
 #include "harness/camera.h"

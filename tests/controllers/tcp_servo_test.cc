@@ -7,6 +7,7 @@
 
 #include "controllers/pinhole.h"
 #include "controllers/projection_servo.h"
+#include "controllers/registry.h"
 #include "tests/controllers/camera_matrix.h"
 #include "tests/test_util.h"
 
