@@ -308,25 +308,34 @@ void JudgeAlignment(HeadTask& t, const PegInfo& peg, const std::string& hole, co
   }
 }
 
-void RunCylinderInsertion(HeadTask& t, const std::string& hole) {
-  const HeadTaskConfig& task = t.task();
-  const PegInfo& peg = FindPeg("cylinder");
+// The start of an insertion: the hand above the hole (the scene's truth places it;
+// perception never sees that), turned by yaw_deg about the vertical, the peg in hand;
+// sampled starts draw the offset (and a turn other than 0) from the start seed. Returns
+// the hole's pose.
+Eigen::Isometry3d StartAboveHole(HeadTask& t, const PegInfo& peg, const std::string& hole,
+                                 double yaw_deg) {
   World& world = t.world();
-  const HoleGoal goal = MeasureHole(t, hole);
-  const Matrix34d* M[2] = {&t.calibration().cameras[0].M, &t.calibration().cameras[1].M};
-
-  // the start: the hand above the hole (the scene's truth places it; perception never
-  // sees that), the peg in hand
   const Eigen::Isometry3d X_WH = world.SitePose(world.SiteId("hole_" + hole));
-  Eigen::Vector3d offset = task.insert_start_offset_m;
+  Eigen::Vector3d offset = t.task().insert_start_offset_m;
+  double yaw = yaw_deg * M_PI / 180;
   if (t.config().start.sampled) {
     const double s = t.config().start.offset_spread_m;
     offset += Eigen::Vector3d(s * t.StartNoise(), s * t.StartNoise(), 0.5 * s * t.StartNoise());
+    if (yaw != 0) yaw += 0.5 * yaw * t.StartNoise();
   }
-  const Eigen::Vector3d p_start = X_WH.translation() + offset + Eigen::Vector3d(0, 0, kGraspDepth);
-  t.PlaceTcp(p_start, t.R_down());
+  t.PlaceTcp(X_WH.translation() + offset + Eigen::Vector3d(0, 0, kGraspDepth), RotZ(yaw) * t.R_down());
   GraspPeg(t, peg);
   world.Step(25);   // let the weld and the fingers settle
+  return X_WH;
+}
+
+void RunCylinderInsertion(HeadTask& t, const std::string& hole) {
+  const HeadTaskConfig& task = t.task();
+  const PegInfo& peg = FindPeg("cylinder");
+  const HoleGoal goal = MeasureHole(t, hole);
+  const Matrix34d* M[2] = {&t.calibration().cameras[0].M, &t.calibration().cameras[1].M};
+
+  StartAboveHole(t, peg, hole, 0);
 
   // the peg's bottom point, from the TCP: what the Jacobian is evaluated at
   const Eigen::Vector3d bottom_from_tcp(0, 0, -kGraspDepth);
@@ -422,17 +431,7 @@ void RunCuboidInsertion(HeadTask& t, const std::string& hole) {
   const RectangleGoal goal = MeasureRectangleHole(t, hole);
   const Matrix34d* M[2] = {&t.calibration().cameras[0].M, &t.calibration().cameras[1].M};
 
-  const Eigen::Isometry3d X_WH = world.SitePose(world.SiteId("hole_" + hole));
-  Eigen::Vector3d offset = task.insert_start_offset_m;
-  double yaw = task.insert_start_yaw_deg * M_PI / 180;
-  if (t.config().start.sampled) {
-    const double s = t.config().start.offset_spread_m;
-    offset += Eigen::Vector3d(s * t.StartNoise(), s * t.StartNoise(), 0.5 * s * t.StartNoise());
-    yaw += 0.5 * yaw * t.StartNoise();
-  }
-  t.PlaceTcp(X_WH.translation() + offset + Eigen::Vector3d(0, 0, kGraspDepth), RotZ(yaw) * t.R_down());
-  GraspPeg(t, peg);
-  world.Step(25);
+  const Eigen::Isometry3d X_WH = StartAboveHole(t, peg, hole, task.insert_start_yaw_deg);
 
   // per image: the hole rim's centre (the mean of its corners) and near edge
   Eigen::Vector2d hole_centre[2], hole_near[2][2];
