@@ -45,8 +45,9 @@
   <!-- Grasps: off until an episode closes the fingers on a peg; the harness then sets the
        weld's relative pose to the one the peg has in the hand at that moment. A weld rather
        than friction alone so that the peg does not slip in the fingers under insertion
-       contact; the fingers still squeeze it. Stiff (solref 4 ms, twice the time step): at
-       MuJoCo's default 20 ms a peg held level sagged ~6 degrees. -->
+       contact; the fingers still squeeze it. Stiff (solref 4 ms, twice the time step): a peg
+       held level stays within 0.001 degrees of its grasp (0.002 at MuJoCo's default
+       20 ms; either is far below what the cameras can see). -->
   <equality>
     <weld name="grasp_peg_cylinder" body1="gripper_palm" body2="peg_cylinder" active="false"
           solref="0.004 1"/>
