@@ -26,6 +26,8 @@ set(SERVOBENCH_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
 
 add_compile_options(-Wall -Wextra)
 
+add_subdirectory(geometry)
+add_subdirectory(config)
 add_subdirectory(controllers)
 add_subdirectory(perception)
 add_subdirectory(harness)

@@ -9,7 +9,7 @@
 #include <Eigen/Core>
 
 #include "controllers/features.h"
-#include "controllers/spatial.h"
+#include "geometry/spatial.h"
 
 namespace servobench {
 

@@ -7,24 +7,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "controllers/pinhole.h"
+#include "geometry/calibration.h"
 
 namespace servobench {
-
-enum Camera { kLeft = 0, kRight = 1 };
-
-struct CameraCalibration {
-  PinholeIntrinsics intrinsics;
-  Eigen::Isometry3d X_EC = Eigen::Isometry3d::Identity();   // camera C in end-effector E
-};
-
-struct StereoCalibration {
-  CameraCalibration camera[2];   // kLeft, kRight
-  /// The distance between the optical centres.
-  double baseline() const {
-    return (camera[kLeft].X_EC.translation() - camera[kRight].X_EC.translation()).norm();
-  }
-};
 
 /// (u, v, θ): centroid in pixels and line angle of the blob's major axis (rad, in
 /// (−π/2, π/2], direction (−sin θ, cos θ) in pixels; θ = 0 is vertical).

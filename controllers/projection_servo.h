@@ -1,33 +1,14 @@
 #pragma once
-// Projection-matrix servoing (Pauli, Schmidt and Sommer): the image point of a 3D point P
-// in the manipulator frame is p = (1/ξ) M (P, 1) with ξ = Mv3 · (P, 1) (eq. 5); its
-// Jacobian follows from M alone (eq. 6); stacked over the two cameras it drives the law
+// Projection-matrix servoing (Pauli, Schmidt and Sommer): the stacked Jacobian of the
+// projection matrices (geometry/projection.h, eqs. 5, 6, 8) drives the law
 // C = s J† (Q* − Q) while ‖Q* − Q‖ > η (eqs. 7–9). The TCP laws (tcp_servo.h) and the head
 // scenarios (harness/head_task_*.cc) are built on these.
 
 #include <Eigen/Core>
-#include <Eigen/Geometry>
+
+#include "geometry/projection.h"
 
 namespace servobench {
-
-using Matrix34d = Eigen::Matrix<double, 3, 4>;
-
-/// p = (1/ξ) M (P, 1), ξ = Mv3 · (P, 1). Throws std::domain_error when ξ ≤ 0 (the point is
-/// behind the camera).
-Eigen::Vector2d ProjectWithMatrix(const Matrix34d& M, const Eigen::Vector3d& P);
-
-/// ∂p/∂P (2×3): ∂p_i/∂P_j = (m_ij ξ − m_3j (Mv_i · P̃)) / ξ² (eq. 6).
-Eigen::Matrix<double, 2, 3> ProjectionJacobian(const Matrix34d& M, const Eigen::Vector3d& P);
-
-/// The stereo Jacobian J = [J1; J2] (4×3) of both cameras' image points (eq. 8).
-Eigen::Matrix<double, 4, 3> StereoProjectionJacobian(const Matrix34d& M1, const Matrix34d& M2,
-                                                     const Eigen::Vector3d& P);
-
-/// The 3D point whose images through M1 and M2 are nearest p1 and p2 in the algebraic
-/// sense (linear triangulation: the null vector of the four rows p_x m3 − m1, p_y m3 − m2).
-/// Throws std::domain_error for a point at infinity.
-Eigen::Vector3d TriangulateWithMatrices(const Matrix34d& M1, const Matrix34d& M2,
-                                        const Eigen::Vector2d& p1, const Eigen::Vector2d& p2);
 
 /// One step of the law (eq. 7): C = s J† (Q* − Q) if ‖Q* − Q‖ > η, else 0, with the
 /// pseudo-inverse J† = (JᵀJ)⁻¹ Jᵀ (eq. 9) of a tall J of full column rank. Throws

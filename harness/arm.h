@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "controllers/spatial.h"
+#include "geometry/spatial.h"
 
 namespace servobench {
 

@@ -8,7 +8,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "controllers/pinhole.h"
+#include "geometry/pinhole.h"
 
 namespace servobench {
 

@@ -12,7 +12,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "controllers/projection_servo.h"
+#include "geometry/projection.h"
 #include "perception/hand_tip.h"
 
 namespace servobench {

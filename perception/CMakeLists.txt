@@ -1,5 +1,4 @@
-# image -> features: OpenCV and Eigen (and the Eigen-only camera model of controllers/),
-# no MuJoCo
+# image -> features: OpenCV and geometry/, no MuJoCo and nothing of controllers/
 add_library(servobench_perception
   blob_tracker.cc
   blobs.cc
@@ -14,4 +13,4 @@ add_library(servobench_perception
 add_library(servobench::perception ALIAS servobench_perception)
 target_include_directories(servobench_perception PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(servobench_perception
-  PUBLIC servobench::controllers Eigen3::Eigen ${OpenCV_LIBS})
+  PUBLIC servobench::geometry Eigen3::Eigen ${OpenCV_LIBS})

@@ -8,7 +8,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "controllers/spatial.h"   // WrapLineAngle
+#include "geometry/spatial.h"   // WrapLineAngle
 
 namespace servobench {
 

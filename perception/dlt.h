@@ -8,7 +8,7 @@
 
 #include <Eigen/Core>
 
-#include "controllers/projection_servo.h"
+#include "geometry/projection.h"
 
 namespace servobench {
 

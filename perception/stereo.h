@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "controllers/pinhole.h"
+#include "geometry/pinhole.h"
 
 namespace servobench {
 

@@ -15,13 +15,14 @@ function(servobench_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
+set(SERVOBENCH_TEST_LIBS servobench::geometry)
+servobench_test(geometry_test geometry/pinhole_test.cc geometry/spatial_test.cc)
+
 set(SERVOBENCH_TEST_LIBS servobench::controllers)
 servobench_test(controllers_test
   controllers/blob_interaction_test.cc
   controllers/law_test.cc
-  controllers/pinhole_test.cc
   controllers/projection_servo_test.cc
-  controllers/spatial_test.cc
   controllers/tcp_servo_test.cc)
 
 set(SERVOBENCH_TEST_LIBS servobench::perception)

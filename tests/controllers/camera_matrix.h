@@ -4,7 +4,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "controllers/pinhole.h"
+#include "geometry/pinhole.h"
 #include "controllers/projection_servo.h"
 
 namespace servobench::testing {

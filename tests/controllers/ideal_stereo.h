@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "controllers/features.h"
-#include "controllers/spatial.h"
+#include "geometry/spatial.h"
 
 namespace servobench::testing {
 

@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "controllers/pinhole.h"
+#include "geometry/pinhole.h"
 #include "tests/controllers/camera_matrix.h"
 #include "tests/test_util.h"
 

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "controllers/pinhole.h"
+#include "geometry/pinhole.h"
 #include "controllers/projection_servo.h"
 #include "controllers/registry.h"
 #include "tests/controllers/camera_matrix.h"

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "controllers/spatial.h"
+#include "geometry/spatial.h"
 #include "tests/test_util.h"
 
 namespace servobench {

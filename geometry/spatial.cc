@@ -1,4 +1,4 @@
-#include "controllers/spatial.h"
+#include "geometry/spatial.h"
 
 #include <cmath>
 

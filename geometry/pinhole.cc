@@ -1,4 +1,4 @@
-#include "controllers/pinhole.h"
+#include "geometry/pinhole.h"
 
 #include <cmath>
 #include <stdexcept>

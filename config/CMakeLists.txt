@@ -1,0 +1,6 @@
+# the bottom layer beside geometry/: configuration descriptions, their JSON, the one
+# registry template and the one configuration exception
+add_library(servobench_config json_archive.cc)
+add_library(servobench::config ALIAS servobench_config)
+target_include_directories(servobench_config PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(servobench_config PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)

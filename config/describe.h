@@ -1,0 +1,31 @@
+#pragma once
+// One description per configuration struct, in the manner of Drake's Serialize with
+// DRAKE_NVP: each struct lists its fields once, by name, in
+//
+//   template <typename Visitor>
+//   void Describe(Visitor& v) {
+//     v("rotation_deg", rotation_deg);
+//     v("axis_T", axis_T);
+//   }
+//
+// and that list drives everything that names a field: record JSON, sweep specs (with
+// JSON-path errors and the allowed keys), command-line overrides (--param a.b=value) and
+// the parameters that tell one controller variant from another in summaries
+// (json_archive.h). Ranges are not part of it: they live only in the struct's
+// Validate(), which throws ConfigError.
+//
+// Field types a description may use: bool, int, uint64_t, double, std::string,
+// Eigen column vectors of doubles (Vector2d, Vector3d, Vector6d), and structs that have a
+// Describe of their own (written as nested objects).
+
+namespace servobench {
+
+/// Calls config.Validate() when the struct has one (the readers validate after reading).
+template <typename T>
+auto ValidateIfAny(const T& config, int) -> decltype(config.Validate(), void()) {
+  config.Validate();
+}
+template <typename T>
+void ValidateIfAny(const T&, long) {}
+
+}  // namespace servobench

@@ -1,0 +1,192 @@
+#pragma once
+// Configuration structs (describe.h) to and from JSON. Reading checks every value's
+// type, refuses keys the description does not list (naming the known ones) and then
+// runs Validate(); every error is a ConfigError whose message starts with the JSON path
+// ("$.start.rotation_deg: expected a number, got string").
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <set>
+#include <string>
+#include <type_traits>
+#include <utility>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "config/config_error.h"
+#include "config/describe.h"
+
+namespace servobench {
+
+using Json = nlohmann::json;
+
+namespace config_detail {
+
+template <typename T, typename = void>
+struct IsDescribed : std::false_type {};
+struct ProbeVisitor {
+  template <typename F>
+  void operator()(const char*, F&) {}
+};
+template <typename T>
+struct IsDescribed<T, std::void_t<decltype(std::declval<T&>().Describe(std::declval<ProbeVisitor&>()))>>
+    : std::true_type {};
+
+template <typename T>
+struct IsEigenVector : std::false_type {};
+template <int N>
+struct IsEigenVector<Eigen::Matrix<double, N, 1>> : std::true_type {};
+
+[[noreturn]] inline void Fail(const std::string& path, const std::string& what) {
+  throw ConfigError(path + ": " + what);
+}
+
+// JSON has no infinity or NaN: non-finite numbers are written as null
+inline Json Number(double x) { return std::isfinite(x) ? Json(x) : Json(); }
+
+}  // namespace config_detail
+
+template <typename T>
+Json ToJson(const T& value);
+
+namespace config_detail {
+
+class Writer {
+ public:
+  template <typename F>
+  void operator()(const char* name, F& field) {
+    json_[name] = ToJson(field);
+  }
+  Json json_ = Json::object();
+};
+
+}  // namespace config_detail
+
+/// The JSON of a value: a described struct becomes an object of its fields in the order
+/// its description lists them.
+template <typename T>
+Json ToJson(const T& value) {
+  using namespace config_detail;
+  if constexpr (IsDescribed<T>::value) {
+    T copy = value;   // Describe is one non-const list for reading and writing
+    Writer w;
+    copy.Describe(w);
+    return w.json_;
+  } else if constexpr (IsEigenVector<T>::value) {
+    Json a = Json::array();
+    for (int i = 0; i < value.size(); ++i) a.push_back(Number(value[i]));
+    return a;
+  } else if constexpr (std::is_same_v<T, double>) {
+    return Number(value);
+  } else {
+    return Json(value);
+  }
+}
+
+template <typename T>
+void FromJson(const Json& j, const std::string& path, T* value);
+
+namespace config_detail {
+
+class Reader {
+ public:
+  Reader(const Json& j, std::string path) : json_(j), path_(std::move(path)) {}
+  template <typename F>
+  void operator()(const char* name, F& field) {
+    known_.insert(name);
+    if (json_.contains(name)) FromJson(json_[name], path_ + "." + name, &field);
+  }
+  void RefuseUnknownKeys() const {
+    for (auto it = json_.begin(); it != json_.end(); ++it) {
+      if (known_.count(it.key())) continue;
+      std::string list;
+      for (const std::string& k : known_) list += (list.empty() ? "" : ", ") + k;
+      Fail(path_ + "." + it.key(), "unknown key (known here: " + list + ")");
+    }
+  }
+
+ private:
+  const Json& json_;
+  std::string path_;
+  std::set<std::string> known_;
+};
+
+inline double ReadNumber(const Json& j, const std::string& path) {
+  if (j.is_null()) return std::numeric_limits<double>::quiet_NaN();   // as written for NaN
+  if (!j.is_number()) Fail(path, std::string("expected a number, got ") + j.type_name());
+  return j.get<double>();
+}
+
+}  // namespace config_detail
+
+/// Reads j into *value, which holds the defaults for keys j does not give. A described
+/// struct is validated after reading; ConfigError from Validate() gets the struct's path.
+template <typename T>
+void FromJson(const Json& j, const std::string& path, T* value) {
+  using namespace config_detail;
+  if constexpr (IsDescribed<T>::value) {
+    if (!j.is_object()) Fail(path, std::string("expected an object, got ") + j.type_name());
+    Reader r(j, path);
+    value->Describe(r);
+    r.RefuseUnknownKeys();
+    try {
+      ValidateIfAny(*value, 0);
+    } catch (const ConfigError& e) {
+      // a nested struct's message already starts with its path
+      const std::string what = e.what();
+      if (what.rfind("$", 0) == 0) throw;
+      Fail(path, what);
+    }
+  } else if constexpr (IsEigenVector<T>::value) {
+    if (!j.is_array() || static_cast<int>(j.size()) != value->size()) {
+      Fail(path, "expected a list of " + std::to_string(value->size()) + " numbers");
+    }
+    for (int i = 0; i < value->size(); ++i) {
+      (*value)[i] = ReadNumber(j[i], path + "[" + std::to_string(i) + "]");
+    }
+  } else if constexpr (std::is_same_v<T, double>) {
+    *value = ReadNumber(j, path);
+  } else if constexpr (std::is_same_v<T, bool>) {
+    if (!j.is_boolean()) Fail(path, std::string("expected true or false, got ") + j.type_name());
+    *value = j.get<bool>();
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    if (!j.is_string()) Fail(path, std::string("expected a string, got ") + j.type_name());
+    *value = j.get<std::string>();
+  } else if constexpr (std::is_same_v<T, uint64_t>) {
+    if (!j.is_number_unsigned()) Fail(path, std::string("expected a whole number >= 0, got ") + j.dump());
+    *value = j.get<uint64_t>();
+  } else if constexpr (std::is_same_v<T, int>) {
+    if (!j.is_number_integer()) Fail(path, std::string("expected an integer, got ") + j.dump());
+    const int64_t v = j.get<int64_t>();
+    if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) {
+      Fail(path, j.dump() + " is out of range for an integer");
+    }
+    *value = static_cast<int>(v);
+  } else {
+    static_assert(sizeof(T) == 0, "no JSON reading for this field type");
+  }
+}
+
+/// A described struct from JSON, starting from its defaults.
+template <typename T>
+T ConfigFromJson(const Json& j, const std::string& path = "$") {
+  T value;
+  FromJson(j, path, &value);
+  return value;
+}
+
+/// Sets the value at a dotted path ("start.rotation_deg") of a JSON object from text:
+/// JSON if it parses as JSON ("30", "[1,2,3]", "true"), else a string ("rad"). Throws
+/// ConfigError for a path through a non-object.
+void SetJsonPath(Json* root, const std::string& dotted_path, const std::string& text);
+
+/// The members of `params` that differ from `defaults`, as "name=value" joined by ",".
+std::string DifferingFields(const Json& params, const Json& defaults,
+                            const std::set<std::string>& skip = {});
+
+/// A number as a short label ("0.1", "0.025"): six significant digits.
+std::string FormatNumber(double x);
+
+}  // namespace servobench

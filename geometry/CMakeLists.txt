@@ -1,0 +1,6 @@
+# the bottom layer: the pinhole model, SE(3), projection matrices and triangulation,
+# calibration types; Eigen only
+add_library(servobench_geometry pinhole.cc projection.cc spatial.cc)
+add_library(servobench::geometry ALIAS servobench_geometry)
+target_include_directories(servobench_geometry PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(servobench_geometry PUBLIC Eigen3::Eigen)
