@@ -78,9 +78,12 @@ int RunCompareCommand(const std::string& base_path, const std::string& new_path,
                       const std::string& tolerances_path) {
   const json base = Load(base_path, "summary"), now = Load(new_path, "summary");
   for (const json* s : {&base, &now}) {
-    if (!s->contains("schema") || (*s)["schema"] != "servobench.summary/1") {
+    // /1 listed every statistic, with 0 where a scenario measured nothing; /2 lists what
+    // was measured: either side's missing metric is simply not compared
+    if (!s->contains("schema") ||
+        ((*s)["schema"] != "servobench.summary/1" && (*s)["schema"] != "servobench.summary/2")) {
       throw UsageError("'" + std::string(s == &base ? base_path : new_path) +
-                       "' is not a servobench.summary/1 file");
+                       "' is not a servobench.summary/1 or /2 file");
     }
   }
   std::vector<Tolerance> tolerances = DefaultTolerances();
@@ -118,9 +121,14 @@ int RunCompareCommand(const std::string& base_path, const std::string& new_path,
       const json* nv = Value(*it->second, t.metric);
       std::string flag = "ok";
       std::string delta = "-";
-      if (bv && !nv) {
-        flag = "REGRESSION (no value)";
-      } else if (bv && nv) {
+      if (!bv || !nv) {
+        // measured on one side only: nothing to compare
+        if (bv || nv) {
+          std::printf("%-62s %-26s %10s %10s %10s  %s\n", key.c_str(), t.metric, Show(bv).c_str(),
+                      Show(nv).c_str(), "-", bv ? "(not measured by new)" : "(not measured by base)");
+        }
+        continue;
+      } else {
         const double d = nv->get<double>() - bv->get<double>();
         char buf[32];
         std::snprintf(buf, sizeof(buf), "%+.4g", d);
@@ -129,7 +137,6 @@ int RunCompareCommand(const std::string& base_path, const std::string& new_path,
         const double worse = t.higher_is_better ? -d : d;
         if (worse > allowed + 1e-12) flag = "REGRESSION";
       }
-      if (!bv && !nv) continue;   // a metric neither summary has (another scenario's)
       if (flag != "ok") ++regressions;
       std::printf("%-62s %-26s %10s %10s %10s  %s\n", key.c_str(), t.metric, Show(bv).c_str(),
                   Show(nv).c_str(), delta.c_str(), flag.c_str());

@@ -1,9 +1,9 @@
 #!/usr/bin/python3
 """servobench figures: the panels of Cervera et al.'s Fig. 6 (2D) and Fig. 7 (3D) from run
-records (schema servobench.run/1), one PNG per run, plus a comparison when given several;
+records (schema servobench.run/2), one PNG per run, plus a comparison when given several;
 for the head scenarios of Pauli et al. the course of the measurements towards their goals
 per servo phase (for optical_axis: the detected hand tip towards the image centre, the
-paper's Fig. 4); and, from a sweep's summary.json (servobench.summary/1), success rate and
+paper's Fig. 4); and, from a sweep's summary.json (servobench.summary/2), success rate and
 iterations to converge against gain for each controller, one line per calibration-noise
 level.
 
@@ -38,8 +38,8 @@ def load_json(path):
 
 def load(path):
     run = load_json(path)
-    if run.get("schema") != "servobench.run/1" or "trace" not in run:
-        sys.exit(f"servobench figures: '{path}' is not a servobench.run/1 record with a trace")
+    if run.get("schema") != "servobench.run/2" or "trace" not in run:
+        sys.exit(f"servobench figures: '{path}' is not a servobench.run/2 record with a trace")
     if not run["trace"]:
         sys.exit(f"servobench figures: '{path}' has an empty trace")
     return run
@@ -54,7 +54,7 @@ def title_of(run):
     gains = c["gains"]
     gain = f"λ = {gains[0]:g}" if len(set(gains)) == 1 else "Λ = diag(" + ", ".join(f"{g:g}" for g in gains) + ")"
     m = run["metrics"]
-    return (f"{c['name']}, {gain}, calibration {run['config']['calibration']['preset']}: "
+    return (f"{c['name']}, {gain}, calibration {run['config']['scenario_params']['calibration']}: "
             f"{m['reason']} after {m['iterations']} cycles")
 
 
@@ -109,7 +109,7 @@ def run_figure(run, path):
     ax.set_title("pixel errors (px)"); ax.set_xlabel("iteration")
     ax = fig.add_subplot(rows, 2, panel); panel += 1
     for j in range(n):
-        ax.plot(k, [math.degrees(x) for x in e[3 * j + 2]], lw=1)
+        ax.plot(k, e[3 * j + 2], lw=1)   # the trace keeps line angles in degrees
     ax.set_title("line orientation errors (deg)"); ax.set_xlabel("iteration")
     twist = columns(trace, "twist_E")
     ax = fig.add_subplot(rows, 2, panel); panel += 1
@@ -153,6 +153,9 @@ def comparison_figure(runs, names, path):
 def sweep_figures(summary, out_dir):
     groups = summary["groups"]
     controllers = list(dict.fromkeys(g["controller"] for g in groups))
+    for g in groups:   # the law's first gain and the scenario's calibration name
+        g["gain"] = g["parameters"]["gains"][0]
+        g["calibration"] = g["settings"].get("calibration", "")
     calibrations = list(dict.fromkeys(g["calibration"] for g in groups))
     written = []
     for field, label, name in (("success_rate", "success rate", "success_rate.png"),
@@ -195,10 +198,11 @@ HEAD_SCENARIOS = ("optical_axis", "inspection", "peg_in_hole")
 
 def head_title(run):
     c = run["config"]
+    p = c["scenario_params"]
     m = run["metrics"]
-    extra = c.get("peg", "") if c["scenario"] != "optical_axis" else ""
+    extra = p.get("peg", "") if c["scenario"] != "optical_axis" else ""
     return (f"{c['scenario']} {extra}, {c['controller']['name']} s = {c['controller']['servo_factor']:g}, "
-            f"zoom {c['head']['zoom']:g}: {m['reason']} after {m['iterations']} cycles")
+            f"zoom {p['head']['zoom']:g}: {m['reason']} after {m['iterations']} cycles")
 
 
 def head_figure(run, path):
@@ -210,7 +214,7 @@ def head_figure(run, path):
         if not phases or phases[-1][0] != c.get("phase", ""):
             phases.append((c.get("phase", ""), []))
         phases[-1][1].append(c)
-    width, height = run["config"]["width"], run["config"]["height"]
+    width, height = run["config"]["episode"]["width"], run["config"]["episode"]["height"]
     fig, axes = plt.subplots(1, len(phases) + 1, figsize=(4.2 * (len(phases) + 1), 4.2))
     for ax, (name, rows) in zip(axes, phases):
         q = columns(rows, "image_features")
@@ -255,7 +259,7 @@ def axis_figure(run, path):
     """Pauli et al.'s Fig. 4: the course of the detected hand tip towards the image centre,
     for each plane, in the image."""
     trace = run["trace"]
-    width, height = run["config"]["width"], run["config"]["height"]
+    width, height = run["config"]["episode"]["width"], run["config"]["episode"]["height"]
     fig, ax = plt.subplots(figsize=(7, 7 * height / width))
     for name in dict.fromkeys(c["phase"] for c in trace):
         rows = [c for c in trace if c["phase"] == name]
@@ -284,7 +288,7 @@ def main():
     parser.add_argument("runs", nargs="+")
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
-    if len(args.runs) == 1 and load_json(args.runs[0]).get("schema") == "servobench.summary/1":
+    if len(args.runs) == 1 and load_json(args.runs[0]).get("schema") == "servobench.summary/2":
         for path in sweep_figures(load_json(args.runs[0]), args.out):
             print(f"wrote {path}")
         return

@@ -1,5 +1,6 @@
 // servobench: the command line. Exceptions become one line on stderr and an exit code:
-// 2 for usage errors, 3 for environment errors (missing model, no EGL, unwritable output).
+// 2 for usage errors (bad spec, unknown name, out-of-range value), 3 for environment
+// errors (missing model, no EGL, unwritable output), 4 for anything else (a bug).
 
 #include <cstdio>
 #include <exception>
@@ -21,6 +22,7 @@ namespace {
 
 constexpr int kExitUsage = 2;
 constexpr int kExitEnvironment = 3;
+constexpr int kExitInternal = 4;
 
 std::string SceneNames() {
   std::string s;
@@ -48,21 +50,28 @@ int main(int argc, char** argv) {
 
   servobench::RunCommandOptions run;
   CLI::App* run_cmd = app.add_subcommand("run", "Run one servoing episode and write its record (JSON)");
+  run_cmd->add_option("--from", run.from,
+                      "replay the configuration of a run or sweep-episode record (flags below override it)");
   run_cmd->add_option("--scenario", run.scenario,
                       "pliers (default) | optical_axis | inspection | peg_in_hole");
   run_cmd->add_option("--controller", run.controller,
                       "pliers: blob2d|blob3d (required); head scenarios: projection_jacobian "
                       "(default) | initial_jacobian | broyden");
+  run_cmd->add_option("--param", run.params,
+                      "PATH=VALUE: set any field of the configuration, e.g. controller.angle_unit=rad, "
+                      "scenario_params.start.rotation_deg=30, episode.timeout_s=20 (repeatable)");
   run_cmd->add_option("--gain", run.gain, "scalar gain λ per control cycle (paper: 0.1 for 2D)");
   run_cmd->add_option("--gains", run.gains,
                       "diagonal gains g1,...,g6 per cycle (paper 3D: 0.025 x3, 0.0025 x3)");
-  run_cmd->add_option("--calibration", run.calibration, "coarse (default) | exact");
-  run_cmd->add_option("--seed", run.seed, "seed of calibration noise and sampled start (default 1)");
+  run_cmd->add_option("--calibration", run.calibration, "coarse (default) | exact | PRESET,FIELD=VALUE,...");
+  run_cmd->add_option("--seed", run.seed, "seed of the calibration noise (default 1)");
+  run_cmd->add_option("--start-seed", run.start_seed,
+                      "seed of a sampled start (implies --sampled-start; default: --seed)");
   run_cmd->add_option("--interaction", run.interaction,
                       "interaction matrix at current (default) | desired | mean features");
   run_cmd->add_option("--angle-unit", run.angle_unit,
                       "unit of blob2d's line-angle features: deg (default) | rad");
-  run_cmd->add_flag("--sampled-start", run.sampled_start, "draw the start pose from --seed");
+  run_cmd->add_flag("--sampled-start", run.sampled_start, "draw the start pose from --start-seed");
   run_cmd->add_option("--start-rotation", run.start_rotation_deg, "start rotation in deg (default 45)");
   run_cmd->add_option("--start-axis", run.start_axis,
                       "rotation axis X Y Z in the target frame (z: the goal's optical axis)")
@@ -171,11 +180,15 @@ int main(int argc, char** argv) {
   } catch (const servobench::UsageError& e) {
     std::fprintf(stderr, "servobench: %s\n", e.what());
     return kExitUsage;
-  } catch (const std::invalid_argument& e) {   // configuration validated by the libraries
+  } catch (const std::invalid_argument& e) {   // ConfigError: configuration validated by the libraries
     std::fprintf(stderr, "servobench: %s\n", e.what());
     return kExitUsage;
   } catch (const servobench::EnvironmentError& e) {
     std::fprintf(stderr, "servobench: %s\n", e.what());
     return kExitEnvironment;
+  } catch (const std::exception& e) {
+    // a bug, still one line and an exit code rather than an abort
+    std::fprintf(stderr, "servobench: internal error: %s\n", e.what());
+    return kExitInternal;
   }
 }

@@ -78,14 +78,14 @@ void BM_ControlLaw(benchmark::State& state) {
   const std::vector<Blob> l = CanonicalOrder(DetectBlobs(renderer.Render(*world, world->CameraId(rig.left_camera)).bgr, {}));
   const std::vector<Blob> r = CanonicalOrder(DetectBlobs(renderer.Render(*world, world->CameraId(rig.right_camera)).bgr, {}));
   const StereoCalibration cal = TrueCalibration(*world, rig, "eye_in_hand_E", 320, 240);
-  ControllerConfig config;
-  config.name = state.range(0) == 2 ? "blob2d" : "blob3d";
-  const std::unique_ptr<Controller> controller = Controllers().Create(config);
+  const std::string name = state.range(0) == 2 ? "blob2d" : "blob3d";
+  const auto& law = Controllers().Find(name);
+  const std::unique_ptr<Controller> controller = law.make(law.defaults, 1.0 / 30);
   for (auto _ : state) {
     const StereoBlobObservation o = MakeStereoBlobObservation(l, r, cal);
     benchmark::DoNotOptimize(controller->Compute(o, o, cal).twist_E);
   }
-  state.SetLabel(config.name + ", stereo estimates included");
+  state.SetLabel(name + ", stereo estimates included");
 }
 BENCHMARK(BM_ControlLaw)->Arg(2)->Arg(3)->Unit(benchmark::kMicrosecond);
 

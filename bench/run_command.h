@@ -1,6 +1,10 @@
 #pragma once
 // `servobench run`: one episode, its record written as JSON (and optionally a video).
+// The episode comes from the scenario's and the law's defaults, a record's configuration
+// (--from), the convenience flags, and --param overrides of any described field, in that
+// order.
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -9,34 +13,37 @@
 namespace servobench {
 
 struct RunCommandOptions {
-  std::string scenario = "pliers";
+  std::string from;              // a record (run or sweep episode) whose configuration to replay
+  std::string scenario;          // empty: pliers (or the record's)
   std::string controller;
-  double gain = 0;              // > 0: every diagonal entry of Λ
-  std::string gains;            // "g1,...,g6"
-  std::string calibration = "coarse";
-  uint64_t seed = 1;
-  std::string interaction = "current";
-  std::string angle_unit = "deg";
+  double gain = 0;               // > 0: every diagonal entry of Λ
+  std::string gains;             // "g1,...,g6"
+  std::string calibration;       // pliers: a preset or "preset,field=value,…"
+  int64_t seed = -1;             // < 0: not given (calibration noise)
+  int64_t start_seed = -1;       // < 0: --seed (the sampled start's own stream)
+  std::string interaction;
+  std::string angle_unit;
   bool sampled_start = false;
-  double start_rotation_deg = 45;
-  std::vector<double> start_axis;    // rotation axis in the target frame (default 0 0 1)
+  double start_rotation_deg = NAN;
+  std::vector<double> start_axis;    // rotation axis in the target frame
   std::vector<double> start_offset;  // end-effector offset after the rotation (m, in E)
   double timeout_s = 0;          // 0: the scenario's default (pliers 180 s, head 600 s)
-  double rate_hz = 30;
+  double rate_hz = 0;            // 0: the default 30 Hz
   int width = 0, height = 0;     // 0: the scenario's default (pliers 320x240, head 1280x960)
   int multisamples = -1;         // < 0: the scenario's default (pliers 0, head 4)
   // the head scenarios (optical_axis, inspection, peg_in_hole)
   double servo_factor = 0;       // 0: the law's default
   double eta_px = -1;            // < 0: the law's default
-  std::string peg = "cylinder";
+  std::string peg;
   std::string hole;              // empty: inspection chooses (peg_in_hole)
   std::vector<double> head;      // pan tilt verge zoom (rad, rad, rad, 1)
-  std::string perception = "rendered";
+  std::string perception;
+  std::vector<std::string> params;   // "path=value" over the configuration's JSON
   std::string video;
   std::string out;
 };
 
-/// Turns the command line into an episode configuration; throws UsageError.
+/// Turns the command line into an episode configuration; throws UsageError or ConfigError.
 EpisodeConfig EpisodeConfigFromOptions(const RunCommandOptions& options);
 
 /// Runs and writes the record; prints a one-line summary on stdout.

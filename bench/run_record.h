@@ -1,6 +1,7 @@
 #pragma once
-// JSON for run records (schema "servobench.run/1", documented in the README): the
-// episode's configuration, run metadata, metrics and per-cycle trace.
+// JSON for run records (schema "servobench.run/2", documented in the README): the
+// episode's configuration (EpisodeConfigToJson), run metadata, metrics, what the scenario
+// recorded of its own and the per-cycle trace.
 
 #include <string>
 
@@ -12,13 +13,11 @@ namespace servobench {
 
 class Renderer;
 
-nlohmann::json EpisodeConfigToJson(const EpisodeConfig& config);
 /// The episode's outcome: the same for the same configuration, on any worker.
 nlohmann::json MetricsToJson(const EpisodeMetrics& metrics);
 /// How long it took (differs run to run).
 nlohmann::json TimingsToJson(const EpisodeMetrics& metrics);
 nlohmann::json TraceToJson(const std::vector<CycleRecord>& trace);
-nlohmann::json CalibrationToJson(const StereoCalibration& calibration);
 
 /// Git commit of the source tree (with "-dirty" when it has uncommitted changes), the
 /// versions, the GL renderer and the machine.

@@ -8,7 +8,6 @@
 #include <sstream>
 #include <thread>
 
-#include "harness/head_tasks.h"
 
 namespace servobench {
 namespace {
@@ -28,43 +27,12 @@ json Quartiles(std::vector<double> v) {
   return {{"median", at(0.5)}, {"q1", at(0.25)}, {"q3", at(0.75)}, {"n", v.size()}};
 }
 
-std::string FormatGains(const Vector6d& g) {
-  std::ostringstream s;
-  if ((g.array() == g[0]).all()) {
-    s << g[0];
-  } else {
-    for (int i = 0; i < 6; ++i) s << (i ? "," : "") << g[i];
-  }
-  return s.str();
-}
-
 constexpr const char* kStatistics[] = {
     "iterations", "sim_time_s", "final_feature_error_px", "final_feature_error_deg",
     "final_position_error_mm", "final_rotation_error_deg", "path_length_m",
     "image_straightness", "image_max_deviation"};
 
 }  // namespace
-
-std::string GroupKey(const EpisodeConfig& c) {
-  if (IsHeadScenario(c.scenario)) {
-    const HeadTaskConfig& h = c.head_task;
-    std::ostringstream key;
-    key << h.servo.name << "[s=" << h.servo.servo_factor << ",eta=" << h.servo.eta_px << "]"
-        << " peg=" << h.peg << " head=" << h.head.pan_rad << "," << h.head.tilt_rad << ","
-        << h.head.verge_left_rad << "," << h.head.zoom;
-    return key.str();
-  }
-  // parameters other than the defaults make a controller variant of its own
-  std::string name = c.controller.name;
-  const ControllerConfig defaults;
-  if (c.controller.interaction != defaults.interaction) {
-    name += std::string("[interaction=") + InteractionAtName(c.controller.interaction) + "]";
-  }
-  if (c.controller.name == "blob2d" && c.controller.angle_unit != defaults.angle_unit) {
-    name += "[angle_unit=" + c.controller.angle_unit + "]";
-  }
-  return name + " gains=" + FormatGains(c.controller.gains) + " calibration=" + c.calibration;
-}
 
 json Summarize(const SweepSpec& spec, const std::vector<json>& records) {
   std::map<std::string, const json*> by_id;
@@ -99,6 +67,7 @@ json Summarize(const SweepSpec& spec, const std::vector<json>& records) {
     ++g.reasons[reason];
     if (m.value("converged", false)) {
       ++g.converged;
+      // only what the episode measured: a metric it does not report is absent, not 0
       for (const char* k : kStatistics) {
         if (m.contains(k) && m[k].is_number()) g.values[k].push_back(m[k].get<double>());
       }
@@ -112,11 +81,15 @@ json Summarize(const SweepSpec& spec, const std::vector<json>& records) {
   json out_groups = json::array();
   for (const std::string& key : order) {
     const Group& g = groups[key];
+    // what the group shares: the law and its parameters, the scenario's settings but the
+    // start (which its episodes draw)
+    json settings = g.config->scenario_params;
+    settings.erase("start");
     json j = {{"key", key},
-              {"controller", key.substr(0, key.find(' '))},
-              {"gains", std::vector<double>(g.config->controller.gains.data(), g.config->controller.gains.data() + 6)},
-              {"gain", g.config->controller.gains[0]},
-              {"calibration", g.config->calibration},
+              {"scenario", g.config->scenario},
+              {"controller", g.config->controller.name},
+              {"parameters", g.config->controller.params},
+              {"settings", settings},
               {"episodes", g.episodes},
               {"recorded", g.recorded},
               {"converged", g.converged},
@@ -124,16 +97,9 @@ json Summarize(const SweepSpec& spec, const std::vector<json>& records) {
               {"reasons", g.reasons}};
     for (const char* k : kStatistics) {
       const auto v = g.values.find(k);
-      j[k] = Quartiles(v == g.values.end() ? std::vector<double>{} : v->second);
+      if (v != g.values.end()) j[k] = Quartiles(v->second);
     }
-    if (IsHeadScenario(g.config->scenario)) {
-      j["controller"] = g.config->head_task.servo.name;
-      j["servo_factor"] = g.config->head_task.servo.servo_factor;
-      j["peg"] = g.config->head_task.peg;
-      j["zoom"] = g.config->head_task.head.zoom;
-      j.erase("gains");
-      j.erase("gain");
-      j.erase("calibration");
+    if (!g.task.empty()) {
       json task = json::object();
       for (const auto& [k, v] : g.task) task[k] = Quartiles(v);
       j["task"] = task;
@@ -153,7 +119,7 @@ json Summarize(const SweepSpec& spec, const std::vector<json>& records) {
       if (metadata.contains(k)) meta[k] = metadata[k];
     }
   }
-  return {{"schema", "servobench.summary/1"}, {"metadata", meta}, {"groups", out_groups}};
+  return {{"schema", "servobench.summary/2"}, {"metadata", meta}, {"groups", out_groups}};
 }
 
 }  // namespace servobench

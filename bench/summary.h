@@ -1,7 +1,7 @@
 #pragma once
-// summary.json of a sweep: per (controller, gains, calibration) group the success rate and
-// the median and quartiles of iterations to converge, final feature and pose errors, path
-// length and image-trajectory straightness (over converged episodes), with metadata.
+// summary.json of a sweep (servobench.summary/2): per group (GroupKey: the law with its
+// parameters and what the scenario groups by) the success rate and, over converged
+// episodes, the median and quartiles of every metric they measured, with metadata.
 
 #include <vector>
 
@@ -14,8 +14,5 @@ namespace servobench {
 /// Records that are not episodes of this spec (another spec, another code version) are
 /// left out; episodes without a record are counted as missing.
 nlohmann::json Summarize(const SweepSpec& spec, const std::vector<nlohmann::json>& records);
-
-/// The group key of an episode: "blob2d gains=0.1 calibration=coarse".
-std::string GroupKey(const EpisodeConfig& config);
 
 }  // namespace servobench

@@ -44,7 +44,7 @@ bool RecordComplete(const fs::path& path) {
 
 nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* record,
                                  const Renderer* renderer, const std::string& failure) {
-  nlohmann::json j = {{"schema", "servobench.episode/1"},
+  nlohmann::json j = {{"schema", "servobench.episode/2"},
                       {"id", e.id},
                       {"index", e.index},
                       {"config", EpisodeConfigToJson(e.config)}};
@@ -52,6 +52,8 @@ nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* rec
     j["metrics"] = MetricsToJson(record->metrics);
     j["timings"] = TimingsToJson(record->metrics);
     j["metadata"] = RunMetadata(*renderer);
+    // the start as drawn, the calibrations, the desired features: what replays check
+    for (auto it = record->details.begin(); it != record->details.end(); ++it) j[it.key()] = it.value();
   } else {
     // the episode could not run at all: still a record, with its reason
     j["metrics"] = {{"converged", false}, {"reason", "crashed"}, {"reason_detail", failure}};

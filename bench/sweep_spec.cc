@@ -6,10 +6,9 @@
 #include <set>
 #include <sstream>
 
-#include "bench/run_record.h"
 #include "controllers/registry.h"
 #include "harness/errors.h"
-#include "harness/head_tasks.h"
+#include "harness/scenario.h"
 
 namespace servobench {
 namespace {
@@ -20,10 +19,34 @@ using nlohmann::json;
   throw UsageError("sweep spec: " + path + ": " + what);
 }
 
-std::string TypeName(const json& j) { return j.type_name(); }
+// a ConfigError from the configuration layer, whose message starts with its own path
+[[noreturn]] void Refuse(const ConfigError& e) { throw UsageError(std::string("sweep spec: ") + e.what()); }
+
+double Number(const json& j, const std::string& path) {
+  if (!j.is_number()) Fail(path, std::string("expected a number, got ") + j.type_name());
+  return j.get<double>();
+}
+
+int Integer(const json& j, const std::string& path, int lo, int hi) {
+  if (!j.is_number_integer()) Fail(path, std::string("expected an integer, got ") + j.type_name());
+  const int64_t v = j.get<int64_t>();
+  if (v < lo || v > hi) Fail(path, std::to_string(v) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return static_cast<int>(v);
+}
+
+std::string String(const json& j, const std::string& path) {
+  if (!j.is_string()) Fail(path, std::string("expected a string, got ") + j.type_name());
+  return j.get<std::string>();
+}
+
+const json& NonEmptyArray(const json& j, const std::string& path) {
+  if (!j.is_array()) Fail(path, std::string("expected a list, got ") + j.type_name());
+  if (j.empty()) Fail(path, "empty list: nothing to sweep");
+  return j;
+}
 
 void OnlyKeys(const json& j, const std::string& path, const std::set<std::string>& allowed) {
-  if (!j.is_object()) Fail(path, "expected an object, got " + TypeName(j));
+  if (!j.is_object()) Fail(path, std::string("expected an object, got ") + j.type_name());
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (!allowed.count(it.key())) {
       std::string known;
@@ -33,50 +56,21 @@ void OnlyKeys(const json& j, const std::string& path, const std::set<std::string
   }
 }
 
-double Number(const json& j, const std::string& path, double lo, double hi) {
-  if (!j.is_number()) Fail(path, "expected a number, got " + TypeName(j));
-  const double v = j.get<double>();
-  if (!(v >= lo && v <= hi)) {
-    std::ostringstream s;
-    s << v << " is out of range [" << lo << ", " << hi << "]";
-    Fail(path, s.str());
-  }
-  return v;
-}
+bool IsRange(const json& j) { return j.is_object() && j.contains("from"); }
 
-int Integer(const json& j, const std::string& path, int lo, int hi) {
-  if (!j.is_number_integer()) Fail(path, "expected an integer, got " + TypeName(j));
-  return static_cast<int>(Number(j, path, lo, hi));
-}
-
-std::string String(const json& j, const std::string& path) {
-  if (!j.is_string()) Fail(path, "expected a string, got " + TypeName(j));
-  return j.get<std::string>();
-}
-
-const json& NonEmptyArray(const json& j, const std::string& path) {
-  if (!j.is_array()) Fail(path, "expected a list, got " + TypeName(j));
-  if (j.empty()) Fail(path, "empty list: nothing to sweep");
-  return j;
-}
-
-Eigen::Vector3d Vector3(const json& j, const std::string& path, double bound) {
-  if (!j.is_array() || j.size() != 3) Fail(path, "expected a list of 3 numbers");
-  return {Number(j[0], path + "[0]", -bound, bound), Number(j[1], path + "[1]", -bound, bound),
-          Number(j[2], path + "[2]", -bound, bound)};
-}
-
-// a range {from, to, count, spacing} of numbers
-std::vector<double> Range(const json& j, const std::string& path, double lo, double hi) {
+// a range {from, to, count, spacing} of numbers (the range's own checks; the values'
+// ranges are their field's Validate's)
+std::vector<double> Range(const json& j, const std::string& path) {
   OnlyKeys(j, path, {"from", "to", "count", "spacing"});
   for (const char* k : {"from", "to", "count"}) {
     if (!j.contains(k)) Fail(path, std::string("a range needs '") + k + "'");
   }
-  const double from = Number(j["from"], path + ".from", lo, hi);
-  const double to = Number(j["to"], path + ".to", lo, hi);
+  const double from = Number(j["from"], path + ".from");
+  const double to = Number(j["to"], path + ".to");
   const int count = Integer(j["count"], path + ".count", 1, 1000);
   const std::string spacing = j.contains("spacing") ? String(j["spacing"], path + ".spacing") : "linear";
   if (spacing != "linear" && spacing != "log") Fail(path + ".spacing", "expected 'linear' or 'log'");
+  if (spacing == "log" && !(from > 0 && to > 0)) Fail(path, "a log range needs positive ends");
   std::vector<double> out;
   for (int i = 0; i < count; ++i) {
     const double t = count == 1 ? 0.0 : double(i) / (count - 1);
@@ -85,118 +79,104 @@ std::vector<double> Range(const json& j, const std::string& path, double lo, dou
   return out;
 }
 
+// a value of a parameter, or the values a sweep gives it: a list (of items of the
+// parameter's own type), or a range for a number
+std::vector<json> Values(const json& j, const json& default_value, const std::string& path) {
+  if (IsRange(j) && default_value.is_number()) {
+    std::vector<json> out;
+    for (double v : Range(j, path)) out.push_back(v);
+    return out;
+  }
+  const bool list_valued = default_value.is_array();
+  if (j.is_array() && (!list_valued || (!j.empty() && j[0].is_array()))) {
+    NonEmptyArray(j, path);
+    return std::vector<json>(j.begin(), j.end());
+  }
+  return {j};
+}
+
 // gains: a list of numbers (scalar λ) and 6-lists (diagonal Λ), a scalar range, or a
 // range of scales of a base 6-vector
-std::vector<Vector6d> Gains(const json& j, const std::string& path) {
-  std::vector<Vector6d> out;
+std::vector<json> Gains(const json& j, const std::string& path) {
+  auto six = [](double g) { return json(std::vector<double>(6, g)); };
+  std::vector<json> out;
   if (j.is_object()) {
     if (j.contains("base")) {
       OnlyKeys(j, path, {"base", "scale"});
       if (!j["base"].is_array() || j["base"].size() != 6) Fail(path + ".base", "expected 6 numbers");
-      Vector6d base;
-      for (int i = 0; i < 6; ++i) base[i] = Number(j["base"][i], path + ".base[" + std::to_string(i) + "]", 1e-6, 2);
+      std::vector<double> base;
+      for (int i = 0; i < 6; ++i) base.push_back(Number(j["base"][i], path + ".base[" + std::to_string(i) + "]"));
       if (!j.contains("scale")) Fail(path, "a scaled base needs 'scale'");
-      for (double s : Range(j["scale"], path + ".scale", 1e-6, 1000)) out.push_back(base * s);
-    } else {
-      for (double g : Range(j, path, 1e-6, 1.999)) out.push_back(Vector6d::Constant(g));
-    }
-  } else {
-    NonEmptyArray(j, path);
-    for (size_t i = 0; i < j.size(); ++i) {
-      const std::string p = path + "[" + std::to_string(i) + "]";
-      if (j[i].is_number()) {
-        out.push_back(Vector6d::Constant(Number(j[i], p, 1e-6, 1.999)));
-      } else if (j[i].is_array() && j[i].size() == 6) {
-        Vector6d g;
-        for (int k = 0; k < 6; ++k) g[k] = Number(j[i][k], p + "[" + std::to_string(k) + "]", 1e-6, 1.999);
+      for (double s : Range(j["scale"], path + ".scale")) {
+        json g = json::array();
+        for (double b : base) g.push_back(b * s);
         out.push_back(g);
-      } else {
-        Fail(p, "expected a number or a list of 6 numbers");
       }
+    } else {
+      for (double g : Range(j, path)) out.push_back(six(g));
     }
+    return out;
   }
-  for (size_t i = 0; i < out.size(); ++i) {
-    for (int k = 0; k < 6; ++k) {
-      if (!(out[i][k] > 0 && out[i][k] < 2)) Fail(path, "gains must lie in (0, 2) (per control cycle)");
-    }
-  }
-  return out;
-}
-
-struct NamedNoise {
-  std::string name;
-  CalibrationNoise noise;
-};
-
-std::vector<NamedNoise> Calibrations(const json& j, const std::string& path) {
-  std::vector<NamedNoise> out;
   NonEmptyArray(j, path);
   for (size_t i = 0; i < j.size(); ++i) {
     const std::string p = path + "[" + std::to_string(i) + "]";
-    try {
-      if (j[i].is_string()) {
-        out.push_back({j[i].get<std::string>(), CalibrationPreset(j[i].get<std::string>())});
-        continue;
-      }
-      OnlyKeys(j[i], p, {"name", "preset", "focal_rel", "principal_px", "baseline_rel",
-                         "rotation_deg", "translation_mm", "rig_rotation_deg", "rig_translation_mm"});
-      NamedNoise n{"custom", {}};
-      if (j[i].contains("preset")) {
-        n.name = String(j[i]["preset"], p + ".preset");
-        n.noise = CalibrationPreset(n.name);
-      }
-      auto field = [&](const char* key, double* v) {
-        if (j[i].contains(key)) *v = Number(j[i][key], p + "." + key, 0, 100);
-      };
-      field("focal_rel", &n.noise.focal_rel);
-      field("principal_px", &n.noise.principal_px);
-      field("baseline_rel", &n.noise.baseline_rel);
-      field("rotation_deg", &n.noise.rotation_deg);
-      field("translation_mm", &n.noise.translation_mm);
-      field("rig_rotation_deg", &n.noise.rig_rotation_deg);
-      field("rig_translation_mm", &n.noise.rig_translation_mm);
-      if (j[i].contains("name")) n.name = String(j[i]["name"], p + ".name");
-      n.noise.Validate();
-      out.push_back(n);
-    } catch (const std::invalid_argument& e) {
-      Fail(p, e.what());
+    if (j[i].is_number()) {
+      out.push_back(six(j[i].get<double>()));
+    } else if (j[i].is_array() && j[i].size() == 6) {
+      for (int k = 0; k < 6; ++k) Number(j[i][k], p + "[" + std::to_string(k) + "]");
+      out.push_back(j[i]);
+    } else {
+      Fail(p, "expected a number or a list of 6 numbers");
     }
   }
   return out;
 }
 
-std::vector<StartPoseConfig> Starts(const json& j, const std::string& path, int seeds) {
-  std::vector<StartPoseConfig> out;
+// the Cartesian product of several lists of patches, first list outermost
+std::vector<json> Product(const std::vector<std::vector<json>>& axes) {
+  std::vector<json> out = {json::object()};
+  for (const std::vector<json>& axis : axes) {
+    std::vector<json> next;
+    for (const json& partial : out) {
+      for (const json& patch : axis) {
+        json merged = partial;
+        merged.merge_patch(patch);
+        next.push_back(merged);
+      }
+    }
+    out = next;
+  }
+  return out;
+}
+
+// "start": {"poses": [fields…]} or {"sampled": {"count": N, fields…}}: patches of the
+// scenario's start parameters; each sampled pose a stream of its own, distinct from every
+// seed's calibration draw
+std::vector<json> Starts(const json& j, const std::string& path, int seeds) {
   OnlyKeys(j, path, {"poses", "sampled"});
   if (j.contains("poses") == j.contains("sampled")) Fail(path, "give either 'poses' or 'sampled'");
+  std::vector<json> out;
   if (j.contains("poses")) {
     const json& poses = NonEmptyArray(j["poses"], path + ".poses");
     for (size_t i = 0; i < poses.size(); ++i) {
-      const std::string p = path + ".poses[" + std::to_string(i) + "]";
-      OnlyKeys(poses[i], p, {"rotation_deg", "axis", "offset"});
-      StartPoseConfig s;
-      if (poses[i].contains("rotation_deg")) s.rotation_deg = Number(poses[i]["rotation_deg"], p + ".rotation_deg", 0, 90);
-      if (poses[i].contains("axis")) s.axis_T = Vector3(poses[i]["axis"], p + ".axis", 10);
-      if (poses[i].contains("offset")) s.offset_E = Vector3(poses[i]["offset"], p + ".offset", 0.3);
-      if (s.axis_T.norm() < 1e-9) Fail(p + ".axis", "must not be zero");
-      out.push_back(s);
+      json pose = poses[i];
+      if (!pose.is_object()) Fail(path + ".poses[" + std::to_string(i) + "]", "expected an object");
+      // the spec's short names of the pliers' start
+      if (pose.contains("axis")) { pose["axis_T"] = pose["axis"]; pose.erase("axis"); }
+      if (pose.contains("offset")) { pose["offset_E"] = pose["offset"]; pose.erase("offset"); }
+      out.push_back({{"start", pose}});
     }
   } else {
-    const json& d = j["sampled"];
+    json d = j["sampled"];
     const std::string p = path + ".sampled";
-    OnlyKeys(d, p, {"count", "rotation_deg", "rotation_spread_deg", "axis_tilt", "offset_spread_m"});
+    if (!d.is_object()) Fail(p, "expected an object");
     if (!d.contains("count")) Fail(p, "needs 'count'");
     const int count = Integer(d["count"], p + ".count", 1, 10000);
-    StartPoseConfig s;
-    s.sampled = true;
-    if (d.contains("rotation_deg")) s.rotation_deg = Number(d["rotation_deg"], p + ".rotation_deg", 0, 90);
-    if (d.contains("rotation_spread_deg")) s.rotation_spread_deg = Number(d["rotation_spread_deg"], p + ".rotation_spread_deg", 0, 45);
-    if (d.contains("axis_tilt")) s.axis_tilt = Number(d["axis_tilt"], p + ".axis_tilt", 0, 2);
-    if (d.contains("offset_spread_m")) s.offset_spread_m = Number(d["offset_spread_m"], p + ".offset_spread_m", 0, 0.1);
-    // each sampled pose its own stream, distinct from every seed's calibration draw
+    d.erase("count");
+    d["sampled"] = true;
     for (int i = 0; i < count; ++i) {
-      s.seed = 1000003ull * (i + 1) + static_cast<uint64_t>(seeds);
-      out.push_back(s);
+      d["seed"] = 1000003ull * (i + 1) + static_cast<uint64_t>(seeds);
+      out.push_back({{"start", d}});
     }
   }
   return out;
@@ -215,117 +195,26 @@ std::string StableHash(const std::string& text) {
   return buf;
 }
 
-namespace {
-
-// The head scenarios' expansion: controllers (TCP laws with servo factors) x head
-// settings x pegs x start poses x seeds.
-void ExpandHeadSpec(const json& j, const EpisodeConfig& base, const std::vector<uint64_t>& seeds,
-                    const std::string& code_version, SweepSpec* spec) {
-  std::vector<HeadState> heads;
-  if (j.contains("head")) {
-    const json& list = NonEmptyArray(j["head"], "$.head");
-    for (size_t i = 0; i < list.size(); ++i) {
-      const std::string p = "$.head[" + std::to_string(i) + "]";
-      OnlyKeys(list[i], p, {"pan", "tilt", "verge", "zoom"});
-      HeadState h = base.head_task.head;
-      if (list[i].contains("pan")) h.pan_rad = Number(list[i]["pan"], p + ".pan", -2.6, 2.6);
-      if (list[i].contains("tilt")) h.tilt_rad = Number(list[i]["tilt"], p + ".tilt", -1.0, 1.2);
-      if (list[i].contains("verge")) {
-        h.verge_left_rad = h.verge_right_rad = Number(list[i]["verge"], p + ".verge", -0.2, 0.6);
-      }
-      if (list[i].contains("zoom")) h.zoom = Number(list[i]["zoom"], p + ".zoom", 0.5, 4);
-      heads.push_back(h);
-    }
-  } else {
-    heads.push_back(base.head_task.head);
-  }
-  std::vector<std::string> pegs = {base.head_task.peg};
-  if (j.contains("pegs")) {
-    pegs.clear();
-    const json& list = NonEmptyArray(j["pegs"], "$.pegs");
-    for (size_t i = 0; i < list.size(); ++i) {
-      const std::string name = String(list[i], "$.pegs[" + std::to_string(i) + "]");
-      if (name != "cylinder" && name != "cuboid") Fail("$.pegs[" + std::to_string(i) + "]", "unknown peg '" + name + "' (known: cylinder, cuboid)");
-      pegs.push_back(name);
-    }
-  }
-  const std::string hole = j.contains("hole") ? String(j["hole"], "$.hole") : "";
-  const std::vector<StartPoseConfig> starts =
-      j.contains("start") ? Starts(j["start"], "$.start", static_cast<int>(seeds.size()))
-                          : std::vector<StartPoseConfig>{StartPoseConfig()};
-  if (!j.contains("controllers")) Fail("$", "missing 'controllers'");
-  const json& controllers = NonEmptyArray(j["controllers"], "$.controllers");
-  for (size_t c = 0; c < controllers.size(); ++c) {
-    const std::string p = "$.controllers[" + std::to_string(c) + "]";
-    const json& cj = controllers[c];
-    OnlyKeys(cj, p, {"name", "servo_factor", "eta_px"});
-    if (!cj.contains("name")) Fail(p, "missing 'name'");
-    TcpServoConfig servo;
-    servo.name = String(cj["name"], p + ".name");
-    if (!TcpServoLaws().Has(servo.name)) {
-      Fail(p + ".name", "unknown TCP servo law '" + servo.name + "' (known: " + TcpServoLaws().Names() + ")");
-    }
-    if (cj.contains("eta_px")) servo.eta_px = Number(cj["eta_px"], p + ".eta_px", 0, 50);
-    // servo factors: a number, a list of numbers, or a range
-    std::vector<double> factors = {servo.servo_factor};
-    if (cj.contains("servo_factor")) {
-      const json& f = cj["servo_factor"];
-      const std::string fp = p + ".servo_factor";
-      if (f.is_number()) {
-        factors = {Number(f, fp, 1e-3, 2)};
-      } else if (f.is_array()) {
-        factors.clear();
-        NonEmptyArray(f, fp);
-        for (size_t i = 0; i < f.size(); ++i) factors.push_back(Number(f[i], fp + "[" + std::to_string(i) + "]", 1e-3, 2));
-      } else {
-        factors = Range(f, fp, 1e-3, 2);
-      }
-    }
-    for (double factor : factors) {
-      for (const HeadState& head : heads) {
-        for (const std::string& peg : pegs) {
-          for (const StartPoseConfig& start : starts) {
-            for (uint64_t seed : seeds) {
-              SweepEpisode e;
-              e.index = static_cast<int>(spec->episodes.size());
-              e.config = base;
-              e.config.head_task.servo = servo;
-              e.config.head_task.servo.servo_factor = factor;
-              e.config.head_task.head = head;
-              e.config.head_task.peg = peg;
-              e.config.head_task.hole = hole;
-              e.config.start = start;
-              e.config.seed = seed;
-              e.config.start.seed = start.sampled ? start.seed * 7919 + seed : seed;
-              try {
-                e.config.Validate();
-              } catch (const std::invalid_argument& ex) {
-                Fail(p, ex.what());
-              }
-              e.id = StableHash(EpisodeConfigToJson(e.config).dump() + "\n" + code_version);
-              spec->episodes.push_back(e);
-            }
-          }
-        }
-      }
-    }
-  }
-}
-
-}  // namespace
-
 SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
   SweepSpec spec;
   spec.source = j;
-  OnlyKeys(j, "$", {"format", "name", "scenario", "controllers", "calibration", "start", "seeds",
-                    "repetitions", "episode", "head", "pegs", "hole"});
+  if (!j.is_object()) Fail("$", std::string("expected an object, got ") + j.type_name());
   if (!j.contains("format")) Fail("$", "missing 'format' (this is format 1)");
   if (Integer(j["format"], "$.format", 0, 1000) != 1) Fail("$.format", "unsupported format (this is format 1)");
   spec.name = j.contains("name") ? String(j["name"], "$.name") : "sweep";
-  const std::string scenario = j.contains("scenario") ? String(j["scenario"], "$.scenario") : "pliers";
-  bool known = false;
-  for (const std::string& s : ScenarioNames()) known |= s == scenario;
-  if (!known) Fail("$.scenario", "unknown scenario '" + scenario + "'");
+  const std::string scenario_name = j.contains("scenario") ? String(j["scenario"], "$.scenario") : "pliers";
+  const ScenarioEntry* scenario = nullptr;
+  try {
+    scenario = &Scenarios().Find(scenario_name);
+  } catch (const ConfigError& e) {
+    Fail("$.scenario", e.what());
+  }
+
+  // the keys: the sweep's own, the scenario's axes, and its parameters by name
+  std::set<std::string> allowed = {"format", "name", "scenario", "controllers", "seeds", "repetitions", "episode"};
+  for (const SpecAxis& a : scenario->axes) allowed.insert(a.key);
+  for (auto it = scenario->defaults.begin(); it != scenario->defaults.end(); ++it) allowed.insert(it.key());
+  OnlyKeys(j, "$", allowed);
 
   // seeds: an explicit list, or repetitions 1..N
   std::vector<uint64_t> seeds;
@@ -340,97 +229,139 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
     for (int i = 1; i <= n; ++i) seeds.push_back(i);
   }
 
-  const bool head_scenario = IsHeadScenario(scenario);
-  if (head_scenario && j.contains("calibration")) {
-    Fail("$.calibration", "the head scenarios estimate their calibration (a DLT per camera); "
-                          "there is no noise to give");
+  // the loop's settings shared by every episode
+  const json episode = j.contains("episode") ? j["episode"] : json::object();
+  LoopConfig loop;
+  scenario->loop_defaults(&loop);
+  try {
+    FromJson(episode, "$.episode", &loop);
+  } catch (const ConfigError& e) {
+    Refuse(e);
   }
-  if (!head_scenario) {
-    for (const char* key : {"head", "pegs", "hole"}) {
-      if (j.contains(key)) Fail(std::string("$.") + key, std::string("only the head scenarios take '") + key + "'");
-    }
+  if (loop.perception == "ideal" && !scenario->ideal_perception) {
+    Fail("$.episode.perception", "scenario " + scenario_name + " has no ideal perception");
   }
+  spec.width = loop.width;
+  spec.height = loop.height;
+  spec.multisamples = loop.multisamples;
 
-  // episode limits shared by every episode
-  EpisodeConfig base = ScenarioDefaults(scenario);
-  if (j.contains("episode")) {
-    const json& e = j["episode"];
-    OnlyKeys(e, "$.episode", {"timeout_s", "control_rate_hz", "width", "height", "multisamples",
-                              "converged_px", "converged_deg", "converged_cycles", "goal_distance_m",
-                              "diverged_factor", "joint_limit_cycles", "perception",
-                              "max_cycles_per_phase"});
-    if (e.contains("multisamples")) base.multisamples = Integer(e["multisamples"], "$.episode.multisamples", 0, 16);
-    if (e.contains("max_cycles_per_phase")) {
-      base.head_task.max_cycles_per_phase = Integer(e["max_cycles_per_phase"], "$.episode.max_cycles_per_phase", 1, 100000);
-    }
-    if (e.contains("timeout_s")) base.timeout_s = Number(e["timeout_s"], "$.episode.timeout_s", 0.01, 3600);
-    if (e.contains("control_rate_hz")) base.control_rate_hz = Number(e["control_rate_hz"], "$.episode.control_rate_hz", 1, 500);
-    if (e.contains("width")) base.width = Integer(e["width"], "$.episode.width", 32, 4096);
-    if (e.contains("height")) base.height = Integer(e["height"], "$.episode.height", 32, 4096);
-    if (e.contains("converged_px")) base.converged_px = Number(e["converged_px"], "$.episode.converged_px", 1e-3, 100);
-    if (e.contains("converged_deg")) base.converged_deg = Number(e["converged_deg"], "$.episode.converged_deg", 1e-3, 90);
-    if (e.contains("converged_cycles")) base.converged_cycles = Integer(e["converged_cycles"], "$.episode.converged_cycles", 1, 1000);
-    if (e.contains("goal_distance_m")) base.goal_distance_m = Number(e["goal_distance_m"], "$.episode.goal_distance_m", 0.15, 0.8);
-    if (e.contains("diverged_factor")) base.diverged_factor = Number(e["diverged_factor"], "$.episode.diverged_factor", 1.01, 1000);
-    if (e.contains("perception")) {
-      base.perception = String(e["perception"], "$.episode.perception");
-      if (base.perception != "rendered" && base.perception != "ideal") {
-        Fail("$.episode.perception", "expected 'rendered' or 'ideal'");
+  // the scenario's axes, in their declared order, then its parameters swept or set by
+  // name, then the start poses; each patch checked where the spec gives it
+  std::vector<std::vector<json>> axes;
+  // a patch refused names where the spec gives it and the field it sets:
+  // "$.start.poses[1]: $.start.rotation_deg: expected a number"
+  auto checked = [&](std::vector<json> patches, const json& given, const std::string& path) {
+    for (size_t i = 0; i < patches.size(); ++i) {
+      const bool per_item = given.is_array() && given.size() == patches.size();
+      try {
+        scenario->resolve(patches[i], "$.scenario_params");
+      } catch (const ConfigError& e) {
+        Fail(per_item ? path + "[" + std::to_string(i) + "]" : path, e.what());
       }
     }
-    if (e.contains("joint_limit_cycles")) base.joint_limit_cycles = Integer(e["joint_limit_cycles"], "$.episode.joint_limit_cycles", 1, 100000);
+    return patches;
+  };
+  for (const SpecAxis& a : scenario->axes) {
+    if (!j.contains(a.key)) continue;
+    try {
+      axes.push_back(checked(a.expand(j[a.key], "$." + a.key), j[a.key], "$." + a.key));
+    } catch (const ConfigError& e) {
+      Refuse(e);
+    }
   }
-  spec.width = base.width;
-  spec.height = base.height;
-  spec.multisamples = base.multisamples;
-  if (head_scenario) {
-    ExpandHeadSpec(j, base, seeds, code_version, &spec);
-    return spec;
+  for (auto it = scenario->defaults.begin(); it != scenario->defaults.end(); ++it) {
+    const std::string& key = it.key();
+    if (!j.contains(key) || key == "start") continue;
+    bool is_axis = false;
+    for (const SpecAxis& a : scenario->axes) is_axis |= a.key == key;
+    if (is_axis) continue;
+    std::vector<json> patches;
+    for (const json& v : Values(j[key], it.value(), "$." + key)) patches.push_back({{key, v}});
+    axes.push_back(checked(patches, j[key], "$." + key));
   }
-
-  const std::vector<NamedNoise> calibrations =
-      j.contains("calibration") ? Calibrations(j["calibration"], "$.calibration")
-                                : std::vector<NamedNoise>{{"coarse", CalibrationPreset("coarse")}};
-  const std::vector<StartPoseConfig> starts =
-      j.contains("start") ? Starts(j["start"], "$.start", static_cast<int>(seeds.size()))
-                          : std::vector<StartPoseConfig>{StartPoseConfig()};
+  if (j.contains("start")) {
+    const json& start = j["start"];
+    const bool poses = start.is_object() && start.contains("poses");
+    axes.push_back(checked(Starts(start, "$.start", static_cast<int>(seeds.size())),
+                           poses ? start["poses"] : json(), poses ? "$.start.poses" : "$.start.sampled"));
+  }
+  const std::vector<json> scenario_variants = Product(axes);
 
   if (!j.contains("controllers")) Fail("$", "missing 'controllers'");
   const json& controllers = NonEmptyArray(j["controllers"], "$.controllers");
   for (size_t c = 0; c < controllers.size(); ++c) {
     const std::string p = "$.controllers[" + std::to_string(c) + "]";
     const json& cj = controllers[c];
-    OnlyKeys(cj, p, {"name", "gains", "interaction", "angle_unit"});
+    if (!cj.is_object()) Fail(p, "expected an object {name, parameters…}");
     if (!cj.contains("name")) Fail(p, "missing 'name'");
-    if (!cj.contains("gains")) Fail(p, "missing 'gains'");
-    ControllerConfig controller;
-    controller.name = String(cj["name"], p + ".name");
+    const std::string name = String(cj["name"], p + ".name");
+    json defaults;
     try {
-      if (cj.contains("interaction")) controller.interaction = ParseInteractionAt(String(cj["interaction"], p + ".interaction"));
-      if (cj.contains("angle_unit")) controller.angle_unit = String(cj["angle_unit"], p + ".angle_unit");
-      controller.Validate();
-      Controllers().Create(controller);   // a known name
-    } catch (const std::invalid_argument& e) {
-      Fail(p, e.what());
+      defaults = scenario->command == CommandKind::kTwist ? Controllers().Find(name).defaults
+                                                          : TcpServoLaws().Find(name).defaults;
+    } catch (const ConfigError& e) {
+      Fail(p + ".name", e.what());
     }
-    for (const Vector6d& gains : Gains(cj["gains"], p + ".gains")) {
-      for (const NamedNoise& calibration : calibrations) {
-        for (const StartPoseConfig& start : starts) {
-          for (uint64_t seed : seeds) {
-            SweepEpisode e;
-            e.index = static_cast<int>(spec.episodes.size());
-            e.config = base;
-            e.config.controller = controller;
-            e.config.controller.gains = gains;
-            e.config.calibration = calibration.name;
-            e.config.calibration_noise = calibration.noise;
-            e.config.start = start;
-            e.config.seed = seed;
-            if (start.sampled) e.config.start.seed = start.seed * 7919 + seed;
-            e.config.Validate();
-            e.id = StableHash(EpisodeConfigToJson(e.config).dump() + "\n" + code_version);
-            spec.episodes.push_back(e);
+    // each parameter a value or a sweep of values, the twist laws' gains in their grammar
+    std::vector<std::vector<json>> params;
+    for (auto it = cj.begin(); it != cj.end(); ++it) {
+      if (it.key() == "name") continue;
+      const std::string pp = p + "." + it.key();
+      std::vector<json> patches;
+      if (!defaults.contains(it.key())) {
+        std::string known;
+        for (auto d = defaults.begin(); d != defaults.end(); ++d) known += ", " + d.key();
+        Fail(pp, "unknown key (known here: name" + known + ")");
+      }
+      const std::vector<json> values = it.key() == "gains" && scenario->command == CommandKind::kTwist
+                                           ? Gains(it.value(), pp)
+                                           : Values(it.value(), defaults[it.key()], pp);
+      for (size_t i = 0; i < values.size(); ++i) {
+        // each value checked alone, named where the spec gives it
+        try {
+          EpisodeConfigFromJson({{"scenario", scenario_name},
+                                 {"controller", {{"name", name}, {it.key(), values[i]}}},
+                                 {"episode", episode}});
+        } catch (const ConfigError& e) {
+          Fail(values.size() > 1 || it.value().is_array() ? pp + "[" + std::to_string(i) + "]" : pp, e.what());
+        }
+        patches.push_back({{it.key(), values[i]}});
+      }
+      params.push_back(patches);
+    }
+    if (scenario->command == CommandKind::kTwist && !cj.contains("gains")) Fail(p, "missing 'gains'");
+    for (const json& law : Product(params)) {
+      json controller = law;
+      controller["name"] = name;
+      try {
+        EpisodeConfigFromJson({{"scenario", scenario_name}, {"controller", controller}, {"episode", episode}});
+      } catch (const ConfigError& e) {
+        // the law's parameters, checked with the spec's path
+        std::string what = e.what();
+        const std::string prefix = "$.controller";
+        if (what.rfind(prefix, 0) == 0) what = p + what.substr(prefix.size());
+        throw UsageError("sweep spec: " + what);
+      }
+      for (const json& variant : scenario_variants) {
+        for (uint64_t seed : seeds) {
+          json params_json = variant;
+          // a sampled start draws from its own stream and the episode's seed
+          if (params_json.contains("start") && params_json["start"].value("sampled", false)) {
+            params_json["start"]["seed"] = params_json["start"]["seed"].get<uint64_t>() * 7919 + seed;
           }
+          SweepEpisode e;
+          e.index = static_cast<int>(spec.episodes.size());
+          try {
+            e.config = EpisodeConfigFromJson({{"scenario", scenario_name},
+                                              {"controller", controller},
+                                              {"seed", seed},
+                                              {"episode", episode},
+                                              {"scenario_params", params_json}});
+          } catch (const ConfigError& ex) {
+            Fail(p, ex.what());
+          }
+          e.id = StableHash(EpisodeConfigToJson(e.config).dump() + "\n" + code_version);
+          spec.episodes.push_back(e);
         }
       }
     }

@@ -155,7 +155,9 @@ void FromJson(const Json& j, const std::string& path, T* value) {
     if (!j.is_string()) Fail(path, std::string("expected a string, got ") + j.type_name());
     *value = j.get<std::string>();
   } else if constexpr (std::is_same_v<T, uint64_t>) {
-    if (!j.is_number_unsigned()) Fail(path, std::string("expected a whole number >= 0, got ") + j.dump());
+    if (!j.is_number_integer() || (!j.is_number_unsigned() && j.get<int64_t>() < 0)) {
+      Fail(path, std::string("expected a whole number >= 0, got ") + j.dump());
+    }
     *value = j.get<uint64_t>();
   } else if constexpr (std::is_same_v<T, int>) {
     if (!j.is_number_integer()) Fail(path, std::string("expected an integer, got ") + j.dump());

@@ -51,8 +51,16 @@ Eigen::VectorXd ImageFeatureError(const Eigen::VectorXd& s, const Eigen::VectorX
   return e;
 }
 
-Blob2dController::Blob2dController(const ControllerConfig& config)
-    : Controller(config), angle_scale_(config.angle_unit == "deg" ? 180 / M_PI : 1.0) {}
+void Blob2dController::Params::Validate() const {
+  TwistLawParams::Validate();
+  Require(angle_unit == "deg" || angle_unit == "rad",
+          "unknown angle unit '" + angle_unit + "' (known: deg, rad)");
+}
+
+Blob2dController::Blob2dController(const Params& params, double control_period_s)
+    : Controller(params, control_period_s), angle_scale_(params.angle_unit == "deg" ? 180 / M_PI : 1.0) {
+  params.Validate();
+}
 
 Eigen::VectorXd Blob2dController::Features(const StereoBlobObservation& o) const {
   Eigen::VectorXd s = StackImageFeatures(o);

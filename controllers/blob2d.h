@@ -31,7 +31,21 @@ Eigen::VectorXd ImageFeatureError(const Eigen::VectorXd& s, const Eigen::VectorX
 
 class Blob2dController : public Controller {
  public:
-  explicit Blob2dController(const ControllerConfig& config);
+  struct Params : TwistLawParams {
+    // the unit of the line-angle features: "deg" or "rad". It sets how the law's least
+    // squares weighs an angle error against pixel errors. The paper's vision boards gave
+    // orientations in degrees (±1°), and only degrees reproduce its 2D results: with
+    // radians the rotation seen through the line angles alone counts ~57x less.
+    std::string angle_unit = "deg";
+
+    template <typename V>
+    void Describe(V& v) {
+      TwistLawParams::Describe(v);
+      v("angle_unit", angle_unit);
+    }
+    void Validate() const;
+  };
+  Blob2dController(const Params& params, double control_period_s);
   /// s = (u, v, θ) of every blob in the left camera, then of every blob in the right
   /// (eq. 21), θ in the configured angle unit.
   Eigen::VectorXd Features(const StereoBlobObservation& o) const override;

@@ -9,6 +9,7 @@ namespace servobench {
 
 class Blob3dController : public Controller {
  public:
+  using Params = TwistLawParams;
   using Controller::Controller;
   /// s = (p₁, d₁, p₂, d₂, …) (eq. 22).
   Eigen::VectorXd Features(const StereoBlobObservation& o) const override;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <algorithm>
 #include <stdexcept>
 
 #include <Eigen/SVD>
@@ -21,39 +22,51 @@ InteractionAt ParseInteractionAt(const std::string& name) {
   if (name == "current") return InteractionAt::kCurrent;
   if (name == "desired") return InteractionAt::kDesired;
   if (name == "mean") return InteractionAt::kMean;
-  throw std::invalid_argument("unknown interaction matrix choice '" + name +
-                              "' (known: current, desired, mean)");
+  throw ConfigError("unknown interaction matrix choice '" + name +
+                    "' (known: current, desired, mean)");
 }
 
-void ControllerConfig::Validate() const {
+void TwistLawParams::Validate() const {
   for (int i = 0; i < 6; ++i) {
-    if (!(gains[i] > 0 && gains[i] < 2)) {
-      throw std::invalid_argument("gain " + std::to_string(i + 1) + " = " +
-                                  std::to_string(gains[i]) +
-                                  " is out of range (0, 2) (gains are per control cycle)");
-    }
+    Require(gains[i] > 0 && gains[i] < 2, "gain " + std::to_string(i + 1) + " = " +
+                                              std::to_string(gains[i]) +
+                                              " is out of range (0, 2) (gains are per control cycle)");
   }
-  if (angle_unit != "deg" && angle_unit != "rad") {
-    throw std::invalid_argument("unknown angle unit '" + angle_unit + "' (known: deg, rad)");
-  }
-  if (!(control_period_s > 0 && control_period_s <= 1)) {
-    throw std::invalid_argument("control period " + std::to_string(control_period_s) +
-                                " s is out of range (0, 1]");
-  }
+  ParseInteractionAt(interaction);
 }
 
-Controller::Controller(const ControllerConfig& config) : config_(config) { config_.Validate(); }
+Controller::Controller(const TwistLawParams& params, double control_period_s)
+    : params_(params), control_period_s_(control_period_s) {
+  params_.Validate();
+  interaction_ = ParseInteractionAt(params_.interaction);
+  Require(control_period_s > 0 && control_period_s <= 1,
+          "control period " + std::to_string(control_period_s) + " s is out of range (0, 1]");
+}
+
+double RankTolerance(const Eigen::VectorXd& sigma, const Eigen::MatrixXd& L) {
+  return sigma.size() ? sigma[0] * 1e-9 * std::max(L.rows(), L.cols()) : 0.0;
+}
 
 void RankAndCondition(const Eigen::MatrixXd& L, int* rank, double* condition) {
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(L);
   const Eigen::VectorXd sigma = svd.singularValues();
-  const double tolerance =
-      sigma.size() ? sigma[0] * 1e-9 * std::max(L.rows(), L.cols()) : 0.0;
+  const double tolerance = RankTolerance(sigma, L);
   *rank = 0;
   for (int i = 0; i < sigma.size(); ++i) *rank += sigma[i] > tolerance;
   *condition = sigma.size() >= 6 && sigma[5] > tolerance
                    ? sigma[0] / sigma[5]
                    : std::numeric_limits<double>::infinity();
+}
+
+Eigen::MatrixXd TruncatedPseudoInverse(const Eigen::MatrixXd& L) {
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(L, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::VectorXd& sigma = svd.singularValues();
+  const double tolerance = RankTolerance(sigma, L);
+  Eigen::VectorXd inverse = Eigen::VectorXd::Zero(sigma.size());
+  for (int i = 0; i < sigma.size(); ++i) {
+    if (sigma[i] > tolerance) inverse[i] = 1 / sigma[i];
+  }
+  return svd.matrixV() * inverse.asDiagonal() * svd.matrixU().transpose();
 }
 
 void Controller::Align(StereoBlobObservation*, const StereoBlobObservation&) const {}
@@ -66,7 +79,7 @@ ControlStep Controller::Compute(const StereoBlobObservation& observed,
   ControlStep step;
   step.features = Features(current);
   step.error = Error(step.features, Features(desired));
-  switch (config_.interaction) {
+  switch (interaction_) {
     case InteractionAt::kCurrent:
       step.interaction = InteractionMatrix(current, calibration);
       break;
@@ -79,9 +92,9 @@ ControlStep Controller::Compute(const StereoBlobObservation& observed,
       break;
   }
   RankAndCondition(step.interaction, &step.rank, &step.condition);
-  const Eigen::MatrixXd L_pinv =
-      step.interaction.completeOrthogonalDecomposition().pseudoInverse();
-  step.twist_E = -(config_.gains.asDiagonal() * (L_pinv * step.error)) / config_.control_period_s;
+  // the same cut-off as the rank: a direction the trace calls missing gets no motion
+  const Eigen::MatrixXd L_pinv = TruncatedPseudoInverse(step.interaction);
+  step.twist_E = -(params_.gains.asDiagonal() * (L_pinv * step.error)) / control_period_s_;
   return step;
 }
 

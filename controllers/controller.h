@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "config/config_error.h"
 #include "controllers/features.h"
 #include "geometry/spatial.h"
 
@@ -15,21 +16,21 @@ namespace servobench {
 
 enum class InteractionAt { kCurrent, kDesired, kMean };
 const char* InteractionAtName(InteractionAt at);
-/// "current", "desired" or "mean"; throws std::invalid_argument otherwise.
+/// "current", "desired" or "mean"; throws ConfigError otherwise.
 InteractionAt ParseInteractionAt(const std::string& name);
 
-struct ControllerConfig {
-  std::string name;                                  // registry name
-  Vector6d gains = Vector6d::Constant(0.1);          // diagonal of Λ, per cycle, in (0, 2)
-  InteractionAt interaction = InteractionAt::kCurrent;
-  double control_period_s = 1.0 / 30;
-  // the unit of line-angle features (blob2d): "deg" or "rad". It sets how the law's least
-  // squares weighs an angle error against pixel errors. The paper's vision boards gave
-  // orientations in degrees (±1°), and only degrees reproduce its 2D results: with
-  // radians the rotation seen through the line angles alone counts ~57x less.
-  std::string angle_unit = "deg";
+/// What every twist law takes; a law with parameters of its own derives its Params from
+/// this and lists them after these in its Describe.
+struct TwistLawParams {
+  Vector6d gains = Vector6d::Constant(0.1);   // diagonal of Λ, per control cycle, in (0, 2)
+  std::string interaction = "current";        // L at the current, desired or mean features
 
-  void Validate() const;   // throws std::invalid_argument naming the bad field
+  template <typename V>
+  void Describe(V& v) {
+    v("gains", gains);
+    v("interaction", interaction);
+  }
+  void Validate() const;   // throws ConfigError naming the bad field
 };
 
 struct ControlStep {
@@ -43,10 +44,12 @@ struct ControlStep {
 
 class Controller {
  public:
-  explicit Controller(const ControllerConfig& config);
+  /// control_period_s: Δt of the law, the control period the loop actually runs.
+  Controller(const TwistLawParams& params, double control_period_s);
   virtual ~Controller() = default;
 
-  const ControllerConfig& config() const { return config_; }
+  const TwistLawParams& params() const { return params_; }
+  double control_period_s() const { return control_period_s_; }
 
   /// The feature vector s of an observation.
   virtual Eigen::VectorXd Features(const StereoBlobObservation& o) const = 0;
@@ -60,15 +63,22 @@ class Controller {
   /// (e.g. the direction of an undirected 3D line); the default changes nothing.
   virtual void Align(StereoBlobObservation* current, const StereoBlobObservation& desired) const;
 
-  /// One cycle of the law.
+  /// One cycle of the law: T = −Λ L⁺ e / Δt, L⁺ with the rank cut-off the step reports.
   ControlStep Compute(const StereoBlobObservation& current, const StereoBlobObservation& desired,
                       const StereoCalibration& calibration) const;
 
  private:
-  ControllerConfig config_;
+  TwistLawParams params_;
+  InteractionAt interaction_;
+  double control_period_s_;
 };
 
-/// Rank and condition number of a matrix with 6 columns, from its singular values.
+/// Rank and condition number of a matrix with 6 columns, from its singular values: σ_i
+/// counts when above RankTolerance(L).
 void RankAndCondition(const Eigen::MatrixXd& L, int* rank, double* condition);
+/// The singular-value cut-off of rank and pseudo-inverse: σ_max · 1e-9 · max(rows, cols).
+double RankTolerance(const Eigen::VectorXd& sigma, const Eigen::MatrixXd& L);
+/// The pseudo-inverse that inverts only the singular values RankAndCondition counts.
+Eigen::MatrixXd TruncatedPseudoInverse(const Eigen::MatrixXd& L);
 
 }  // namespace servobench

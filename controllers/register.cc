@@ -1,4 +1,4 @@
-// The one place where controllers are registered.
+// The one place where the project's control laws are registered.
 
 #include "controllers/blob2d.h"
 #include "controllers/blob3d.h"
@@ -7,47 +7,46 @@
 namespace servobench {
 namespace {
 
-template <typename T>
-ControllerFactory Make() {
-  return [](const ControllerConfig& config) { return std::make_unique<T>(config); };
-}
-
-ControllerRegistry Build() {
+ControllerRegistry BuildTwistLaws() {
   ControllerRegistry r("controller");
-  r.Register({"blob2d", "Cervera et al. 2D: (u, v, θ) per blob and camera, eq. 11–13",
-              Make<Blob2dController>()});
-  r.Register({"blob3d", "Cervera et al. 3D: stereo point and axis direction per blob, eq. 18",
-              Make<Blob3dController>()});
+  r.Register(LawEntryFor<Blob2dController>(
+      "blob2d", "Cervera et al. 2D: (u, v, θ) per blob and camera, eq. 11–13"));
+  r.Register(LawEntryFor<Blob3dController>(
+      "blob3d", "Cervera et al. 3D: stereo point and axis direction per blob, eq. 18"));
   return r;
 }
 
-template <typename T>
-TcpServoFactory MakeTcp() {
-  return [](const TcpServoConfig& config) { return std::make_unique<T>(config); };
-}
-
-TcpServoRegistry BuildTcp() {
+TcpServoRegistry BuildTcpLaws() {
   TcpServoRegistry r("TCP servo law");
-  r.Register({"projection_jacobian",
-              "Pauli et al.: J from the projection matrices at the current TCP, eqs. 6–9",
-              MakeTcp<ProjectionJacobianLaw>()});
-  r.Register({"initial_jacobian", "baseline: the first cycle's J, kept constant",
-              MakeTcp<InitialJacobianLaw>()});
-  r.Register({"broyden", "baseline: uncalibrated, Broyden rank-one updates of the first J",
-              MakeTcp<BroydenLaw>()});
+  r.Register(LawEntryFor<ProjectionJacobianLaw>(
+      "projection_jacobian", "Pauli et al.: J from the projection matrices at the current TCP, eqs. 6–9"));
+  r.Register(LawEntryFor<InitialJacobianLaw>(
+      "initial_jacobian", "baseline: the first cycle's J, kept constant"));
+  r.Register(LawEntryFor<BroydenLaw>(
+      "broyden", "baseline: uncalibrated, Broyden rank-one updates of the first J"));
   return r;
 }
 
 }  // namespace
 
-const ControllerRegistry& Controllers() {
-  static const ControllerRegistry registry = Build();
+ControllerRegistry& Controllers() {
+  static ControllerRegistry registry = BuildTwistLaws();
   return registry;
 }
 
-const TcpServoRegistry& TcpServoLaws() {
-  static const TcpServoRegistry registry = BuildTcp();
+TcpServoRegistry& TcpServoLaws() {
+  static TcpServoRegistry registry = BuildTcpLaws();
   return registry;
+}
+
+std::unique_ptr<Controller> MakeController(const std::string& name, const Json& params, double control_period_s) {
+  const auto& law = Controllers().Find(name);
+  return law.make(law.resolve(params, "$"), control_period_s);
+}
+
+std::unique_ptr<TcpServoLaw> MakeTcpServoLaw(const std::string& name, const Json& params) {
+  const auto& law = TcpServoLaws().Find(name);
+  return law.make(law.resolve(params, "$"), 0);
 }
 
 }  // namespace servobench

@@ -1,76 +1,82 @@
 #pragma once
-// Registries of plug-ins by name, one per kind, each filled in one place (register.cc):
-// the twist controllers (Cervera et al.'s and any other law of the Controller interface)
-// and the TCP-increment laws (Pauli et al.'s and its baselines, tcp_servo.h). Adding a law
-// is one file and one line there.
+// The control laws by name, one registry per kind of command (config/registry.h's one
+// template): twist laws (Controller: Cervera et al.'s and any other end-effector or
+// camera twist law) and TCP-increment laws (TcpServoLaw: Pauli et al.'s and its
+// baselines). Both are filled in register.cc. A law is one file plus one line there:
+//
+//   r.Register(LawEntryFor<MyLaw>("my_law", "who, what, which equations"));
+//
+// where MyLaw has a nested `Params` (TwistLawParams or TcpServoConfig, or a struct derived
+// from one that lists its own fields in Describe) and a constructor from it. Its
+// parameters then reach `run --param`, sweep specs, records and summary group keys.
 
 #include <functional>
 #include <memory>
-#include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
-#include <vector>
 
+#include "config/json_archive.h"
+#include "config/registry.h"
 #include "controllers/controller.h"
 #include "controllers/tcp_servo.h"
 
 namespace servobench {
 
-/// Products made from a Config whose `name` picks the entry.
-template <typename Config, typename Product>
-class Registry {
- public:
-  using Factory = std::function<std::unique_ptr<Product>(const Config&)>;
-  struct Entry {
-    std::string name;
-    std::string description;
-    Factory make;
-  };
-
-  /// kind names the plug-ins in messages ("controller", "TCP servo law").
-  explicit Registry(std::string kind) : kind_(std::move(kind)) {}
-
-  /// Throws std::logic_error on a duplicate name.
-  void Register(Entry entry) {
-    if (Has(entry.name)) throw std::logic_error(kind_ + " '" + entry.name + "' registered twice");
-    entries_.push_back(std::move(entry));
-  }
-  /// Makes config.name's product; throws std::invalid_argument listing the known names.
-  std::unique_ptr<Product> Create(const Config& config) const {
-    for (const Entry& e : entries_) {
-      if (e.name == config.name) return e.make(config);
-    }
-    throw std::invalid_argument("unknown " + kind_ + " '" + config.name + "' (known: " + Names() + ")");
-  }
-  bool Has(const std::string& name) const {
-    for (const Entry& e : entries_) {
-      if (e.name == name) return true;
-    }
-    return false;
-  }
-  const std::vector<Entry>& entries() const { return entries_; }
-  /// "blob2d, blob3d, …"
-  std::string Names() const {
-    std::string names;
-    for (const Entry& e : entries_) names += (names.empty() ? "" : ", ") + e.name;
-    return names;
-  }
-
- private:
-  std::string kind_;
-  std::vector<Entry> entries_;
+/// A law by name with its parameters, as JSON: the fields of the law's Params.
+struct ControllerConfig {
+  std::string name;
+  Json params = Json::object();
 };
 
-using ControllerRegistry = Registry<ControllerConfig, Controller>;
-using ControllerEntry = ControllerRegistry::Entry;
-using ControllerFactory = ControllerRegistry::Factory;
-using TcpServoRegistry = Registry<TcpServoConfig, TcpServoLaw>;
-using TcpServoEntry = TcpServoRegistry::Entry;
-using TcpServoFactory = TcpServoRegistry::Factory;
+template <typename Law>
+struct LawEntry {
+  std::string name;
+  std::string description;
+  Json defaults;   // the law's parameters at their defaults, in their described order
+  /// The defaults overridden by params, type- and range-checked; ConfigError with path.
+  std::function<Json(const Json& params, const std::string& path)> resolve;
+  /// The law from resolved parameters; the period is the control period the loop runs.
+  std::function<std::unique_ptr<Law>(const Json& params, double control_period_s)> make;
+};
 
-/// The registry with every twist controller of the project (register.cc).
-const ControllerRegistry& Controllers();
-/// Every TCP-increment law of the project (register.cc).
-const TcpServoRegistry& TcpServoLaws();
+/// The entry of law class T (T::Params described, T constructible from it and, for twist
+/// laws, the control period).
+template <typename T>
+auto LawEntryFor(std::string name, std::string description) {
+  using Base = std::conditional_t<std::is_base_of_v<Controller, T>, Controller, TcpServoLaw>;
+  using Params = typename T::Params;
+  LawEntry<Base> e;
+  e.name = std::move(name);
+  e.description = std::move(description);
+  e.defaults = ToJson(Params{});
+  e.resolve = [](const Json& params, const std::string& path) {
+    return ToJson(ConfigFromJson<Params>(params, path));
+  };
+  e.make = [](const Json& params, double control_period_s) -> std::unique_ptr<Base> {
+    const Params p = ConfigFromJson<Params>(params);
+    if constexpr (std::is_base_of_v<Controller, T>) {
+      return std::make_unique<T>(p, control_period_s);
+    } else {
+      (void)control_period_s;
+      return std::make_unique<T>(p);
+    }
+  };
+  return e;
+}
+
+using ControllerRegistry = Registry<LawEntry<Controller>>;
+using TcpServoRegistry = Registry<LawEntry<TcpServoLaw>>;
+
+/// A twist law by name from (some of) its parameters; throws ConfigError.
+std::unique_ptr<Controller> MakeController(const std::string& name, const Json& params = Json::object(),
+                                           double control_period_s = 1.0 / 30);
+/// A TCP-increment law by name from (some of) its parameters; throws ConfigError.
+std::unique_ptr<TcpServoLaw> MakeTcpServoLaw(const std::string& name, const Json& params = Json::object());
+
+/// Every twist law (register.cc), plus any a test or a plug-in registered since.
+ControllerRegistry& Controllers();
+/// Every TCP-increment law (register.cc), likewise.
+TcpServoRegistry& TcpServoLaws();
 
 }  // namespace servobench

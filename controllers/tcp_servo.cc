@@ -5,26 +5,19 @@
 
 #include <Eigen/SVD>
 
+#include "config/config_error.h"
 #include "controllers/projection_servo.h"
 
 namespace servobench {
 
 void TcpServoConfig::Validate() const {
-  if (!(servo_factor > 0 && servo_factor <= 2)) {
-    throw std::invalid_argument("servo_factor " + std::to_string(servo_factor) +
-                                " is out of range (0, 2]");
-  }
-  if (!(eta_px >= 0 && eta_px <= 50)) {
-    throw std::invalid_argument("eta_px " + std::to_string(eta_px) + " is out of range [0, 50]");
-  }
-  if (!(max_step_m > 0 && max_step_m <= 0.2)) {
-    throw std::invalid_argument("max_step_m " + std::to_string(max_step_m) +
-                                " is out of range (0, 0.2]");
-  }
-  if (!(max_step_rad > 0 && max_step_rad <= 0.5)) {
-    throw std::invalid_argument("max_step_rad " + std::to_string(max_step_rad) +
-                                " is out of range (0, 0.5]");
-  }
+  Require(servo_factor > 0 && servo_factor <= 2,
+          "servo_factor " + std::to_string(servo_factor) + " is out of range (0, 2]");
+  Require(eta_px >= 0 && eta_px <= 50, "eta_px " + std::to_string(eta_px) + " is out of range [0, 50]");
+  Require(max_step_m > 0 && max_step_m <= 0.2,
+          "max_step_m " + std::to_string(max_step_m) + " is out of range (0, 0.2]");
+  Require(max_step_rad > 0 && max_step_rad <= 0.5,
+          "max_step_rad " + std::to_string(max_step_rad) + " is out of range (0, 0.5]");
 }
 
 TcpServoLaw::TcpServoLaw(const TcpServoConfig& config) : config_(config) { config_.Validate(); }
@@ -43,6 +36,7 @@ TcpServoStep TcpServoLaw::Step(const Eigen::VectorXd& Q, const Eigen::VectorXd& 
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(step.J);
   const Eigen::VectorXd& sigma = svd.singularValues();
   step.condition = sigma[sigma.size() - 1] > 0 ? sigma[0] / sigma[sigma.size() - 1] : INFINITY;
+  for (int i = 0; i < sigma.size(); ++i) step.rank += sigma[i] > 1e-12 * sigma[0];
   // J† (Q* − Q), eq. 9; η applies to the part of the error a motion can remove, J J† e:
   // with more measurements than controls the rest (the two tangent points are not quite
   // one scene point, say) stays whatever the hand does and must not keep the servo going

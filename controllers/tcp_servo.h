@@ -18,14 +18,21 @@
 
 namespace servobench {
 
+/// What every TCP-increment law takes (a law with parameters of its own derives from it).
 struct TcpServoConfig {
-  std::string name = "projection_jacobian";   // registry name
   double servo_factor = 0.5;                  // s, in (0, 2]
   double eta_px = 0.5;                        // η: no step while ‖Q* − Q‖ ≤ η (pixels)
   double max_step_m = 0.02;                   // each translation component of C is clipped
   double max_step_rad = 0.05;                 // each rotation component of C is clipped
 
-  void Validate() const;   // throws std::invalid_argument naming the bad field
+  template <typename V>
+  void Describe(V& v) {
+    v("servo_factor", servo_factor);
+    v("eta_px", eta_px);
+    v("max_step_m", max_step_m);
+    v("max_step_rad", max_step_rad);
+  }
+  void Validate() const;   // throws ConfigError naming the bad field
 };
 
 struct TcpServoStep {
@@ -33,6 +40,7 @@ struct TcpServoStep {
   Eigen::VectorXd error;    // Q* − Q
   Eigen::MatrixXd J;        // the Jacobian the law used
   double condition = 0;     // of J
+  int rank = 0;             // of J (its singular values above σ_max · 1e-12)
   double residual = 0;      // ‖(I − J J†)(Q* − Q)‖: the error no increment can remove
   bool within_eta = false;  // ‖J J† (Q* − Q)‖ ≤ η
 };
@@ -62,6 +70,7 @@ class TcpServoLaw {
 /// The paper's law: J from the projection matrices at the current state, every cycle.
 class ProjectionJacobianLaw : public TcpServoLaw {
  public:
+  using Params = TcpServoConfig;
   using TcpServoLaw::TcpServoLaw;
 
  protected:
@@ -72,6 +81,7 @@ class ProjectionJacobianLaw : public TcpServoLaw {
 /// Baseline: the Jacobian of the first cycle, kept (a constant image Jacobian).
 class InitialJacobianLaw : public TcpServoLaw {
  public:
+  using Params = TcpServoConfig;
   using TcpServoLaw::TcpServoLaw;
 
  protected:
@@ -87,6 +97,7 @@ class InitialJacobianLaw : public TcpServoLaw {
 /// only; the projection matrices are never consulted again.
 class BroydenLaw : public TcpServoLaw {
  public:
+  using Params = TcpServoConfig;
   using TcpServoLaw::TcpServoLaw;
 
  protected:

@@ -1,4 +1,5 @@
-# the only library that talks to MuJoCo and EGL
+# the only library that talks to MuJoCo and EGL: the world, renderer, arm, head, the one
+# servo loop, and the scenarios (scenarios/, one file each)
 add_library(servobench_harness
   arm.cc
   blob_observation.cc
@@ -7,18 +8,21 @@ add_library(servobench_harness
   episode.cc
   head.cc
   head_calibration.cc
-  head_task_inspection.cc
-  head_task_optical_axis.cc
-  head_task_pegs.cc
-  head_tasks.cc
   renderer.cc
   scenes.cc
+  servo_loop.cc
   world.cc
+  scenarios/head_task.cc
+  scenarios/inspection.cc
+  scenarios/optical_axis.cc
+  scenarios/peg_in_hole.cc
+  scenarios/pliers.cc
+  scenarios/register.cc
 )
 add_library(servobench::harness ALIAS servobench_harness)
 target_include_directories(servobench_harness PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(servobench_harness
   PRIVATE SERVOBENCH_MODELS_DIR="${SERVOBENCH_MODELS_DIR}")
 target_link_libraries(servobench_harness
-  PUBLIC servobench::controllers servobench::perception Eigen3::Eigen ${OpenCV_LIBS}
+  PUBLIC servobench::controllers servobench::perception servobench::config Eigen3::Eigen ${OpenCV_LIBS}
   PRIVATE mujoco::mujoco OpenGL::EGL OpenGL::OpenGL)

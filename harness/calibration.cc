@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "config/config_error.h"
+#include "geometry/spatial.h"
 #include "harness/camera.h"
 #include "harness/scenes.h"
 #include "harness/world.h"
@@ -14,7 +16,7 @@ namespace servobench {
 void CalibrationNoise::Validate() const {
   auto check = [](const char* name, double v, double max) {
     if (!(v >= 0 && v <= max)) {
-      throw std::invalid_argument(std::string("calibration noise ") + name + " = " +
+      throw ConfigError(std::string("calibration noise ") + name + " = " +
                                   std::to_string(v) + " is out of range [0, " +
                                   std::to_string(max) + "]");
     }
@@ -36,7 +38,7 @@ bool CalibrationNoise::IsZero() const {
 CalibrationNoise CalibrationPreset(const std::string& name) {
   if (name == "exact") return {};
   if (name == "coarse") return {0.02, 2.0, 0.02, 0.3, 1.0, 1.5, 3.0};
-  throw std::invalid_argument("unknown calibration preset '" + name + "' (known: exact, coarse)");
+  throw ConfigError("unknown calibration preset '" + name + "' (known: exact, coarse)");
 }
 
 std::vector<std::string> CalibrationPresetNames() { return {"exact", "coarse"}; }
@@ -49,7 +51,7 @@ CalibrationNoise ParseCalibrationNoise(const std::string& spec) {
   while (std::getline(in, item, ',')) {
     const size_t eq = item.find('=');
     if (eq == std::string::npos) {
-      if (!first) throw std::invalid_argument("calibration '" + spec + "': a preset may only come first");
+      if (!first) throw ConfigError("calibration '" + spec + "': a preset may only come first");
       noise = CalibrationPreset(item);
     } else {
       const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
@@ -62,7 +64,7 @@ CalibrationNoise ParseCalibrationNoise(const std::string& spec) {
                       : key == "rig_translation_mm" ? &noise.rig_translation_mm
                                                     : nullptr;
       if (!field) {
-        throw std::invalid_argument("calibration: unknown field '" + key +
+        throw ConfigError("calibration: unknown field '" + key +
                                     "' (known: focal_rel, principal_px, baseline_rel, "
                                     "rotation_deg, translation_mm, rig_rotation_deg, "
                                     "rig_translation_mm)");
@@ -74,7 +76,7 @@ CalibrationNoise ParseCalibrationNoise(const std::string& spec) {
         used = 0;
       }
       if (used == 0 || used != value.size()) {
-        throw std::invalid_argument("calibration: '" + value + "' for " + key + " is not a number");
+        throw ConfigError("calibration: '" + value + "' for " + key + " is not a number");
       }
     }
     first = false;
@@ -127,6 +129,25 @@ StereoCalibration PerturbCalibration(const StereoCalibration& truth, const Calib
     X_EC = rig_error * X_EC;
   }
   return cal;
+}
+
+namespace {
+nlohmann::json ToVector(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+}  // namespace
+
+nlohmann::json CalibrationToJson(const StereoCalibration& cal) {
+  nlohmann::json out;
+  const char* names[2] = {"left", "right"};
+  for (int c = 0; c < 2; ++c) {
+    const PinholeIntrinsics& k = cal.camera[c].intrinsics;
+    const Eigen::Isometry3d& X = cal.camera[c].X_EC;
+    out[names[c]] = {{"fu", k.fu}, {"fv", k.fv}, {"u0", k.u0}, {"v0", k.v0},
+                     {"p_EC", ToVector(X.translation())},
+                     {"r_EC", ToVector(Eigen::AngleAxisd(X.linear()).axis() *
+                                     Eigen::AngleAxisd(X.linear()).angle())}};
+  }
+  out["baseline_m"] = cal.baseline();
+  return out;
 }
 
 }  // namespace servobench

@@ -6,7 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "controllers/features.h"
+#include <nlohmann/json.hpp>
+
+#include "geometry/calibration.h"
 
 namespace servobench {
 
@@ -26,7 +28,17 @@ struct CalibrationNoise {
   double rig_rotation_deg = 0;  // the whole rig on the hand, about a random axis
   double rig_translation_mm = 0;// the whole rig on the hand, per axis
 
-  void Validate() const;        // throws std::invalid_argument naming the field
+  template <typename V>
+  void Describe(V& v) {
+    v("focal_rel", focal_rel);
+    v("principal_px", principal_px);
+    v("baseline_rel", baseline_rel);
+    v("rotation_deg", rotation_deg);
+    v("translation_mm", translation_mm);
+    v("rig_rotation_deg", rig_rotation_deg);
+    v("rig_translation_mm", rig_translation_mm);
+  }
+  void Validate() const;        // throws ConfigError naming the field
   bool IsZero() const;
 };
 
@@ -34,17 +46,20 @@ struct CalibrationNoise {
 /// al.: no calibration done, every parameter read off data sheets and drawings:
 /// focal 2%, principal point 2 px, baseline 2%, each camera 0.3° and 1 mm in the rig,
 /// the rig 1.5° and 3 mm on the hand).
-CalibrationNoise CalibrationPreset(const std::string& name);   // throws std::invalid_argument
+CalibrationNoise CalibrationPreset(const std::string& name);   // throws ConfigError
 std::vector<std::string> CalibrationPresetNames();
 
 /// A preset name, or "name=value,..." with the fields of CalibrationNoise, optionally
-/// starting from a preset: "coarse,rig_rotation_deg=0". Throws std::invalid_argument.
+/// starting from a preset: "coarse,rig_rotation_deg=0". Throws ConfigError.
 CalibrationNoise ParseCalibrationNoise(const std::string& spec);
 
 /// The rig's true calibration in the world's current state: intrinsics from fovy and
 /// the image size, X_EC from the camera and end-effector site poses.
 StereoCalibration TrueCalibration(const World& world, const RigInfo& rig,
                                   const std::string& end_effector_site, int width, int height);
+
+/// A calibration as records carry it: per camera fu, fv, u0, v0, p_EC, r_EC; the baseline.
+nlohmann::json CalibrationToJson(const StereoCalibration& calibration);
 
 /// The believed calibration: truth perturbed by noise drawn from seed.
 StereoCalibration PerturbCalibration(const StereoCalibration& truth, const CalibrationNoise& noise,

@@ -17,6 +17,15 @@ struct HeadState {
   double verge_left_rad = 0;      // positive turns the camera inward
   double verge_right_rad = 0;
   double zoom = 1;                // 1 = the model's field of view
+
+  template <typename V>
+  void Describe(V& v) {
+    v("pan_rad", pan_rad);
+    v("tilt_rad", tilt_rad);
+    v("verge_left_rad", verge_left_rad);
+    v("verge_right_rad", verge_right_rad);
+    v("zoom", zoom);
+  }
 };
 
 class StereoHead {

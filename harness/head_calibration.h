@@ -30,6 +30,12 @@ struct HeadCalibrationConfig {
   int points_per_axis = 3;                          // 3 → 27 positions
   HandTipOptions hand_tip;
 
+  template <typename V>
+  void Describe(V& v) {
+    v("centre_W", centre_W);
+    v("half_extent_m", half_extent_m);
+    v("points_per_axis", points_per_axis);
+  }
   void Validate() const;   // throws std::invalid_argument naming the field
 };
 

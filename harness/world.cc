@@ -2,7 +2,9 @@
 
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <mutex>
@@ -89,6 +91,8 @@ int World::IdOrThrow(int type, const std::string& name, const char* what) const 
     case mjOBJ_CAMERA: count = model_->ncam; break;
     case mjOBJ_BODY: count = model_->nbody; break;
     case mjOBJ_ACTUATOR: count = model_->nu; break;
+    case mjOBJ_GEOM: count = model_->ngeom; break;
+    case mjOBJ_EQUALITY: count = model_->neq; break;
   }
   std::string known;
   for (int i = 0; i < count; ++i) {
@@ -110,6 +114,74 @@ int World::BodyId(const std::string& name) const { return IdOrThrow(mjOBJ_BODY, 
 int World::ActuatorId(const std::string& name) const {
   return IdOrThrow(mjOBJ_ACTUATOR, name, "actuator");
 }
+int World::GeomId(const std::string& name) const { return IdOrThrow(mjOBJ_GEOM, name, "geom"); }
+int World::EqualityId(const std::string& name) const {
+  return IdOrThrow(mjOBJ_EQUALITY, name, "equality");
+}
+
+Eigen::Isometry3d World::GeomPose(int g) const {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(data_->geom_xmat + 9 * g);
+  X.translation() = Eigen::Map<const Eigen::Vector3d>(data_->geom_xpos + 3 * g);
+  return X;
+}
+
+Eigen::Vector3d World::GeomSize(int g) const {
+  return Eigen::Map<const Eigen::Vector3d>(model_->geom_size + 3 * g);
+}
+
+void World::SetFreeBodyPose(int body, const Eigen::Isometry3d& X_WB) {
+  const int joint = model_->body_jntadr[body];
+  if (joint < 0 || model_->jnt_type[joint] != mjJNT_FREE) {
+    throw UsageError(std::string("body ") + mj_id2name(model_, mjOBJ_BODY, body) + " has no free joint");
+  }
+  const int q = model_->jnt_qposadr[joint], v = model_->jnt_dofadr[joint];
+  const Eigen::Quaterniond r(X_WB.linear());
+  const double pose[7] = {X_WB.translation().x(), X_WB.translation().y(), X_WB.translation().z(),
+                          r.w(), r.x(), r.y(), r.z()};
+  for (int i = 0; i < 7; ++i) data_->qpos[q + i] = pose[i];
+  for (int i = 0; i < 6; ++i) data_->qvel[v + i] = 0;
+  mj_forward(model_, data_);
+}
+
+void World::Weld(int eq, const Eigen::Isometry3d& X_12) {
+  if (model_->eq_type[eq] != mjEQ_WELD) {
+    throw UsageError(std::string("equality ") + mj_id2name(model_, mjOBJ_EQUALITY, eq) + " is not a weld");
+  }
+  const Eigen::Quaterniond q(X_12.linear());
+  double* e = model_->eq_data + mjNEQDATA * eq;   // 2.2.2 weld: anchor(3) relpos(3) relquat(4) torquescale
+  for (int i = 0; i < 3; ++i) e[i] = 0;
+  for (int i = 0; i < 3; ++i) e[3 + i] = X_12.translation()[i];
+  e[6] = q.w();
+  e[7] = q.x();
+  e[8] = q.y();
+  e[9] = q.z();
+  model_->eq_active[eq] = 1;
+  mj_forward(model_, data_);
+}
+
+void World::Release(int eq) { model_->eq_active[eq] = 0; }
+
+double World::ContactForceOn(int body, int holder) const {
+  auto held = [&](int b) {   // b is the holder or below it
+    for (; b > 0; b = model_->body_parentid[b]) {
+      if (b == holder) return true;
+    }
+    return false;
+  };
+  double worst = 0;
+  for (int i = 0; i < data_->ncon; ++i) {
+    const mjContact& c = data_->contact[i];
+    const int b1 = model_->geom_bodyid[c.geom1], b2 = model_->geom_bodyid[c.geom2];
+    if (b1 != body && b2 != body) continue;
+    if (held(b1 == body ? b2 : b1)) continue;
+    mjtNum f[6];
+    mj_contactForce(model_, data_, i, f);
+    worst = std::max(worst, std::abs(f[0]));
+  }
+  return worst;
+}
+
 bool World::HasCamera(const std::string& name) const {
   return mj_name2id(model_, mjOBJ_CAMERA, name.c_str()) >= 0;
 }

@@ -58,11 +58,27 @@ class World {
   int CameraId(const std::string& name) const;
   int BodyId(const std::string& name) const;
   int ActuatorId(const std::string& name) const;
+  int GeomId(const std::string& name) const;
+  int EqualityId(const std::string& name) const;
   bool HasCamera(const std::string& name) const;
 
   Eigen::Isometry3d SitePose(int site_id) const;    // X_WS
   Eigen::Isometry3d BodyPose(int body_id) const;    // X_WB
   double JointPosition(int joint_id) const;
+  Eigen::Isometry3d GeomPose(int geom_id) const;    // X_WG
+  Eigen::Vector3d GeomSize(int geom_id) const;      // MuJoCo's size: half extents for a box
+
+  /// Puts a body with a free joint at X_WB at rest and runs mj_forward. Throws UsageError
+  /// when the body has no free joint.
+  void SetFreeBodyPose(int body_id, const Eigen::Isometry3d& X_WB);
+  /// A weld equality (body 1 to body 2) holding X_12, the pose body 2 has in body 1 now,
+  /// switched on; mj_forward. Throws UsageError when it is not a weld.
+  void Weld(int equality_id, const Eigen::Isometry3d& X_12);
+  /// Switches an equality constraint off (a released grasp).
+  void Release(int equality_id);
+  /// The largest normal contact force on a body (N) from anything outside the subtree of
+  /// body `holder` (its own fingers do not count).
+  double ContactForceOn(int body_id, int holder_body_id) const;
 
   /// What MuJoCo's compiler warned about while loading (empty when it said nothing).
   const std::string& load_warning() const { return load_warning_; }

@@ -13,4 +13,4 @@ add_library(servobench_perception
 add_library(servobench::perception ALIAS servobench_perception)
 target_include_directories(servobench_perception PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(servobench_perception
-  PUBLIC servobench::geometry Eigen3::Eigen ${OpenCV_LIBS})
+  PUBLIC servobench::geometry servobench::config Eigen3::Eigen ${OpenCV_LIBS})

@@ -6,12 +6,14 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "config/config_error.h"
+
 namespace servobench {
 
 void ColorThresholds::Validate() const {
   auto check = [](const char* name, int v, int hi) {
     if (v < 0 || v > hi) {
-      throw std::invalid_argument(std::string("colour threshold ") + name + " = " +
+      throw ConfigError(std::string("colour threshold ") + name + " = " +
                                   std::to_string(v) + " is out of range [0, " +
                                   std::to_string(hi) + "]");
     }
@@ -23,7 +25,7 @@ void ColorThresholds::Validate() const {
   check("value_min", value_min, 255);
   check("value_max", value_max, 255);
   if (saturation_min > saturation_max || value_min > value_max) {
-    throw std::invalid_argument("colour thresholds: a minimum exceeds its maximum");
+    throw ConfigError("colour thresholds: a minimum exceeds its maximum");
   }
 }
 

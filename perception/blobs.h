@@ -18,6 +18,15 @@ struct ColorThresholds {
   int hue_min = 5, hue_max = 25;       // orange: RGB (255, 107, 0) has H = 12
   int saturation_min = 150, saturation_max = 255;
   int value_min = 80, value_max = 255;
+  template <typename V>
+  void Describe(V& v) {
+    v("hue_min", hue_min);
+    v("hue_max", hue_max);
+    v("saturation_min", saturation_min);
+    v("saturation_max", saturation_max);
+    v("value_min", value_min);
+    v("value_max", value_max);
+  }
   void Validate() const;               // throws std::invalid_argument naming the field
 };
 
@@ -25,6 +34,13 @@ struct BlobOptions {
   ColorThresholds color;
   int min_area_px = 30;                // smaller components are noise
   double min_elongation = 2.0;         // major/minor axis ratio for a reliable axis
+  template <typename V>
+  void Describe(V& v) {
+    v("color", color);
+    v("min_area_px", min_area_px);
+    v("min_elongation", min_elongation);
+  }
+  void Validate() const { color.Validate(); }
 };
 
 struct Blob {

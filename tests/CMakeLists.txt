@@ -42,7 +42,8 @@ servobench_test(harness_test
   harness/pliers_perception_test.cc
   harness/renderer_test.cc)
 
-set(SERVOBENCH_TEST_LIBS servobench::harness nlohmann_json::nlohmann_json)
-servobench_test(bench_test bench/render_cli_test.cc bench/run_cli_test.cc bench/sweep_test.cc)
+set(SERVOBENCH_TEST_LIBS servobench::bench nlohmann_json::nlohmann_json)
+servobench_test(bench_test bench/extension_test.cc bench/render_cli_test.cc bench/run_cli_test.cc
+  bench/sweep_test.cc)
 target_compile_definitions(bench_test PRIVATE SERVOBENCH_EXECUTABLE="$<TARGET_FILE:servobench>")
 add_dependencies(bench_test servobench)

@@ -43,9 +43,12 @@ TEST(RunCliTest, WritesARecordWithMetadataMetricsTraceAndAVideo) {
   EXPECT_NE(r.stdout_text.find("pliers blob2d"), std::string::npos);
   std::ifstream in(dir / "run.json");
   const nlohmann::json j = nlohmann::json::parse(in);
-  EXPECT_EQ(j["schema"], "servobench.run/1");
+  EXPECT_EQ(j["schema"], "servobench.run/2");
   EXPECT_EQ(j["config"]["controller"]["name"], "blob2d");
-  EXPECT_EQ(j["config"]["calibration"]["preset"], "exact");
+  EXPECT_EQ(j["config"]["scenario_params"]["calibration"], "exact");
+  // the start as drawn and the believed calibration: what a replay rebuilds
+  EXPECT_EQ(j["start"]["p_WE"].size(), 3u);
+  EXPECT_TRUE(j["calibration"].contains("believed"));
   EXPECT_FALSE(j["metadata"]["git_commit"].get<std::string>().empty());
   EXPECT_FALSE(j["metadata"]["gl"]["renderer"].get<std::string>().empty());
   EXPECT_TRUE(j["metrics"].contains("final_position_error_mm"));
@@ -65,12 +68,35 @@ TEST(RunCliTest, BadInputIsAUsageErrorAndWritesNothing) {
   fs::remove(out);
   for (const std::string args : {"--controller pid", "--controller blob2d --gain 5",
                                  "--controller blob2d --gains 0.1,0.1", "--controller blob2d --calibration sloppy",
-                                 "--controller blob2d --interaction median", "--controller blob2d --video x.mp4"}) {
+                                 "--controller blob2d --interaction median", "--controller blob2d --video x.mp4",
+                                 "--controller blob2d --param scenario_params.start.spin=3",
+                                 "--controller blob2d --param controller.angle_unit=grad",
+                                 "--controller blob2d --param nonsense", "--scenario juggling",
+                                 "--scenario optical_axis --perception ideal"}) {
     const Result r = RunServobench("run " + args + " --timeout 1 --out " + out.string());
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.stderr_text;
     EXPECT_EQ(std::count(r.stderr_text.begin(), r.stderr_text.end(), '\n'), 1) << r.stderr_text;
     EXPECT_FALSE(fs::exists(out)) << args;
   }
+}
+
+TEST(RunCliTest, ParamsReachTheRecordAndAnUnwritableOutIsRefusedBeforeSimulating) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "run_param";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const Result r = RunServobench("run --controller blob2d --perception ideal --param controller.angle_unit=rad "
+                                 "--param scenario_params.start.rotation_deg=5 --param episode.timeout_s=0.5 --out " +
+                                 (dir / "run.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  std::ifstream in(dir / "run.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["config"]["controller"]["angle_unit"], "rad");
+  EXPECT_EQ(j["config"]["scenario_params"]["start"]["rotation_deg"], 5);
+  EXPECT_EQ(j["config"]["episode"]["timeout_s"], 0.5);
+  // an --out that cannot be written: exit 3 at once (a 3-minute episode is not run first)
+  const Result bad = RunServobench("run --controller blob3d --out /nonexistent/dir/run.json");
+  EXPECT_EQ(bad.exit_code, 3) << bad.stderr_text;
+  EXPECT_NE(bad.stderr_text.find("/nonexistent/dir"), std::string::npos) << bad.stderr_text;
 }
 
 TEST(RunCliTest, StageBenchmarksRun) {
@@ -85,7 +111,7 @@ TEST(RunCliTest, FiguresRefuseWhatIsNotARunRecord) {
   std::ofstream(bad) << "{\"hello\": 1}";
   const Result r = RunServobench("figures " + bad.string() + " --out " + ::testing::TempDir() + "/figs_bad");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.stderr_text.find("not a servobench.run/1 record"), std::string::npos) << r.stderr_text;
+  EXPECT_NE(r.stderr_text.find("not a servobench.run/2 record"), std::string::npos) << r.stderr_text;
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <string>
 #include <thread>
 
@@ -148,19 +149,22 @@ TEST(SweepTest, BadSpecsAreRefusedWithTheirJsonPathAndNothingIsWritten) {
       {R"({"format": 1, "controlers": []})", "$.controlers: unknown key"},
       {R"({"format": 1, "controllers": [{"name": "blob2d", "gains": "fast"}]})", "$.controllers[0].gains"},
       {R"({"format": 1, "controllers": [{"name": "blob2d", "gains": [0.1]}], "calibration": []})", "$.calibration: empty list"},
-      {R"({"format": 1, "controllers": [{"name": "blob2d", "gains": [0.1]}], "episode": {"timeout_s": -1}})", "$.episode.timeout_s"},
+      {R"({"format": 1, "controllers": [{"name": "blob2d", "gains": [0.1]}], "episode": {"timeout_s": -1}})", "$.episode: timeout_s -1"},
       {R"({"format": 1, "controllers": [{"name": "blob9d", "gains": [0.1]}]})", "unknown controller 'blob9d'"},
-      {R"({"format": 1, "controllers": [{"name": "blob2d", "gains": [3]}]})", "$.controllers[0].gains[0]"},
+      {R"({"format": 1, "controllers": [{"name": "blob2d", "gains": [3]}]})", "$.controllers[0].gains[0]: $.controller: gain 1 = 3"},
       {R"({"format": 1, "controllers": [{"name": "blob2d", "gains": [0.1]}], "seeds": [1, "two"]})", "$.seeds[1]"},
       {R"({"format": 2, "controllers": []})", "$.format"},
       {R"({"format": 1, "controllers": [)", "not valid JSON"},
       // the head scenarios
-      {R"({"format": 1, "scenario": "peg_in_hole", "controllers": [{"name": "projection_jacobian"}], "calibration": ["coarse"]})", "$.calibration: the head scenarios estimate"},
+      {R"({"format": 1, "scenario": "peg_in_hole", "controllers": [{"name": "projection_jacobian"}], "calibration": ["coarse"]})", "$.calibration: unknown key"},
       {R"({"format": 1, "scenario": "peg_in_hole", "controllers": [{"name": "newton"}]})", "$.controllers[0].name: unknown TCP servo law 'newton'"},
-      {R"({"format": 1, "scenario": "peg_in_hole", "controllers": [{"name": "broyden"}], "pegs": ["sphere"]})", "$.pegs[0]: unknown peg 'sphere'"},
-      {R"({"format": 1, "scenario": "optical_axis", "controllers": [{"name": "broyden", "servo_factor": [3]}]})", "$.controllers[0].servo_factor[0]"},
-      {R"({"format": 1, "scenario": "peg_in_hole", "controllers": [{"name": "broyden"}], "head": [{"zoom": 9}]})", "$.head[0].zoom"},
-      {R"({"format": 1, "controllers": [{"name": "blob2d", "gains": [0.1]}], "pegs": ["cuboid"]})", "$.pegs: only the head scenarios"},
+      {R"({"format": 1, "scenario": "peg_in_hole", "controllers": [{"name": "broyden"}], "peg": ["cuboid", "sphere"]})", "$.peg[1]: $.scenario_params: unknown peg 'sphere'"},
+      {R"({"format": 1, "scenario": "optical_axis", "controllers": [{"name": "broyden", "servo_factor": [3]}]})", "$.controllers[0].servo_factor[0]: $.controller: servo_factor 3"},
+      {R"({"format": 1, "scenario": "peg_in_hole", "controllers": [{"name": "broyden"}], "head": [{"zoom": 9}]})", "$.head[0]: $.scenario_params: head zoom 9"},
+      {R"({"format": 1, "controllers": [{"name": "blob2d", "gains": [0.1]}], "peg": ["cuboid"]})", "$.peg: unknown key"},
+      {R"({"format": 1, "controllers": [{"name": "blob2d", "gains": [0.1]}], "start": {"poses": [{"rotation_deg": 10}, {"rotation_deg": "x"}]}})", "$.start.poses[1]: $.scenario_params.start.rotation_deg: expected a number"},
+      {R"({"format": 1, "controllers": [{"name": "blob3d", "gains": [0.1], "angle_unit": "rad"}]})", "$.controllers[0].angle_unit: unknown key"},
+      {R"({"format": 1, "controllers": [{"name": "blob2d", "gains": [0.1], "angle_unit": ["deg", "grad"]}]})", "$.controllers[0].angle_unit[1]"},
   };
   for (const auto& [text, message] : cases) {
     const fs::path spec = WriteSpec(dir, text);
@@ -217,6 +221,39 @@ TEST(SweepTest, TheDefaultSpecPrintsAsJson) {
   const Result r = Servobench("default-spec");
   ASSERT_EQ(r.exit_code, 0);
   EXPECT_NO_THROW(json::parse(r.out));
+}
+
+// any episode of a sweep can be rebuilt from its record alone: `run --from` gives the
+// same metrics, for sampled starts and drawn calibration noise alike
+TEST(SweepTest, EveryEpisodeReplaysExactlyFromItsRecord) {
+  const fs::path dir = Scratch("replay");
+  const fs::path spec = WriteSpec(dir, R"({
+    "format": 1, "name": "replay",
+    "controllers": [{"name": "blob2d", "gains": [0.2]}, {"name": "blob3d", "gains": [[0.1, 0.1, 0.1, 0.05, 0.05, 0.05]]}],
+    "calibration": ["coarse"],
+    "start": {"sampled": {"count": 2, "rotation_deg": 20}},
+    "repetitions": 2,
+    "episode": {"timeout_s": 10, "perception": "ideal"}
+  })");
+  ASSERT_EQ(Servobench("sweep " + spec.string() + " --out " + (dir / "s").string() + " --quiet").exit_code, 0);
+  const std::map<std::string, json> records = Records(dir / "s");
+  ASSERT_EQ(records.size(), 8u);
+  std::set<std::string> starts;
+  for (const auto& e : fs::directory_iterator(dir / "s" / "episodes")) {
+    std::ifstream in(e.path());
+    const json record = json::parse(in);
+    starts.insert(record["start"]["p_WE"].dump());
+    const fs::path replay = dir / ("replay_" + e.path().filename().string());
+    const Result r = Servobench("run --from " + e.path().string() + " --out " + replay.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::ifstream rin(replay);
+    const json again = json::parse(rin);
+    EXPECT_EQ(again["config"], record["config"]) << e.path();
+    EXPECT_EQ(again["metrics"], record["metrics"]) << e.path();
+    EXPECT_EQ(again["start"], record["start"]) << e.path();
+    EXPECT_EQ(again["calibration"]["believed"], record["calibration"]["believed"]) << e.path();
+  }
+  EXPECT_EQ(starts.size(), 4u);   // two sampled starts x two seeds: four distinct starts
 }
 
 }  // namespace

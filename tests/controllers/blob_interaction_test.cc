@@ -66,21 +66,14 @@ Eigen::MatrixXd FiniteDifferenceJacobian(const Controller& controller,
   return J;
 }
 
-ControllerConfig Config(const std::string& name) {
-  ControllerConfig c;
-  c.name = name;
-  return c;
-}
-
 class InteractionTest : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(InteractionTest, EqualsFiniteDifferencesOnRandomScenesAndRigs) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> verge(0.0, 0.3), focal(250, 600);
   for (const char* unit : {"deg", "rad"}) {
-  ControllerConfig config = Config(GetParam());
-  config.angle_unit = unit;
-  const std::unique_ptr<Controller> controller = Controllers().Create(config);
+  const std::unique_ptr<Controller> controller =
+      MakeController(GetParam(), std::string(GetParam()) == "blob2d" ? Json{{"angle_unit", unit}} : Json::object());
   for (int trial = 0; trial < 25; ++trial) {
     const double fu = focal(rng);
     const StereoCalibration cal = trial % 2 == 0
@@ -101,7 +94,7 @@ TEST_P(InteractionTest, EqualsFiniteDifferencesOnRandomScenesAndRigs) {
 
 TEST_P(InteractionTest, OneBlobLeavesRankFiveTwoBlobsGiveSix) {
   std::mt19937 rng(2);
-  const std::unique_ptr<Controller> controller = Controllers().Create(Config(GetParam()));
+  const std::unique_ptr<Controller> controller = MakeController(GetParam());
   const StereoCalibration cal = ParallelRig(0.1, 290, 290);
   const std::vector<Segment> two = RandomSegments(rng, 2);
   const std::vector<Segment> one = {two[0]};

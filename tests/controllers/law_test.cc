@@ -2,6 +2,7 @@
 // exact projections, the end effector moved by exactly the commanded twist each cycle.
 
 #include <cmath>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -35,10 +36,7 @@ class LawTest : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(LawTest, ConvergesFrom45DegreesAndFirstStepsShrinkTheErrorByTheGain) {
   const StereoCalibration cal = Rig();
-  ControllerConfig config;
-  config.name = GetParam();
-  config.gains = Vector6d::Constant(0.1);
-  const std::unique_ptr<Controller> controller = Controllers().Create(config);
+  const std::unique_ptr<Controller> controller = MakeController(GetParam(), {{"gains", std::vector<double>(6, 0.1)}});
   const StereoBlobObservation desired = Observe(kTarget, Eigen::Isometry3d::Identity(), cal);
   // start: 45° about an axis near the optical axis, through the target, and 5 cm back
   Eigen::Isometry3d X_WE = Eigen::Isometry3d::Identity();
@@ -54,7 +52,7 @@ TEST_P(LawTest, ConvergesFrom45DegreesAndFirstStepsShrinkTheErrorByTheGain) {
       EXPECT_NEAR(error / previous, 0.9, 0.03) << "cycle " << k;
     }
     previous = error;
-    X_WE = X_WE * SE3Exp(step.twist_E * config.control_period_s);
+    X_WE = X_WE * SE3Exp(step.twist_E * controller->control_period_s());
   }
   EXPECT_LT(previous, 1e-6);
   EXPECT_LT((X_WE.translation()).norm(), 1e-6);                  // back at the goal
@@ -66,34 +64,69 @@ INSTANTIATE_TEST_SUITE_P(Blob, LawTest, ::testing::Values("blob2d", "blob3d"));
 TEST(LawTest, InteractionChoicesAllConverge) {
   const StereoCalibration cal = Rig();
   for (const char* at : {"current", "desired", "mean"}) {
-    ControllerConfig config;
-    config.name = "blob2d";
-    config.interaction = ParseInteractionAt(at);
-    const std::unique_ptr<Controller> controller = Controllers().Create(config);
+    const std::unique_ptr<Controller> controller = MakeController("blob2d", {{"interaction", at}});
     const StereoBlobObservation desired = Observe(kTarget, Eigen::Isometry3d::Identity(), cal);
     Eigen::Isometry3d X_WE = SE3Exp((Vector6d() << 0.02, -0.01, -0.03, 0.05, 0.05, 0.3).finished());
     for (int k = 0; k < 400; ++k) {
       X_WE = X_WE * SE3Exp(controller->Compute(Observe(kTarget, X_WE, cal), desired, cal).twist_E *
-                           config.control_period_s);
+                           controller->control_period_s());
     }
     EXPECT_LT(SE3Log(X_WE).norm(), 1e-5) << at;
   }
 }
 
 TEST(LawTest, RejectsBadConfigurationsAndNames) {
-  ControllerConfig config;
-  config.name = "blob2d";
-  config.gains[3] = -0.1;
-  EXPECT_THROW(Controllers().Create(config), std::invalid_argument);
-  config.gains[3] = 0.1;
-  config.name = "blob9d";
   try {
-    Controllers().Create(config);
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("blob2d, blob3d"), std::string::npos);
+    MakeController("blob2d", {{"gains", {0.1, 0.1, 0.1, -0.1, 0.1, 0.1}}});
+    FAIL() << "a negative gain was taken";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("gain 4"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(ParseInteractionAt("median"), std::invalid_argument);
+  try {
+    MakeController("blob9d");
+    FAIL() << "an unknown law was made";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("blob2d, blob3d"), std::string::npos) << e.what();
+  }
+  // blob3d has no angle unit: its description refuses the key
+  try {
+    MakeController("blob3d", {{"angle_unit", "rad"}});
+    FAIL() << "blob3d took blob2d's parameter";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("$.angle_unit: unknown key"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(MakeController("blob2d", {{"angle_unit", "grad"}}), ConfigError);
+  EXPECT_THROW(ParseInteractionAt("median"), ConfigError);
+}
+
+// L⁺ inverts exactly the singular values the reported rank counts: for an L whose
+// smallest singular value is 1e-8 of the largest (below the cut-off), the twist has no
+// component along that direction instead of one 1e8 times too large
+TEST(LawTest, PseudoInverseUsesTheReportedRankCutOff) {
+  Eigen::MatrixXd U = Eigen::MatrixXd::Identity(12, 6), V = Eigen::MatrixXd::Identity(6, 6);
+  std::mt19937 rng(4);
+  std::normal_distribution<double> n(0, 1);
+  Eigen::MatrixXd A(12, 6), B(6, 6);
+  for (int i = 0; i < A.size(); ++i) A(i) = n(rng);
+  for (int i = 0; i < B.size(); ++i) B(i) = n(rng);
+  U = A.householderQr().householderQ() * Eigen::MatrixXd::Identity(12, 6);
+  V = B.householderQr().householderQ();
+  Eigen::VectorXd sigma(6);
+  sigma << 10, 5, 3, 2, 1, 1e-7;   // σmin / σmax = 1e-8
+  const Eigen::MatrixXd L = U * sigma.asDiagonal() * V.transpose();
+  int rank;
+  double condition;
+  RankAndCondition(L, &rank, &condition);
+  EXPECT_EQ(rank, 5);
+  const Eigen::MatrixXd L_pinv = TruncatedPseudoInverse(L);
+  // an error along the weak direction's image gets no motion; the others are inverted
+  const Eigen::VectorXd weak = U.col(5), strong = U.col(0);
+  EXPECT_LT((L_pinv * weak).norm(), 1e-6);
+  EXPECT_NEAR((L_pinv * strong - V.col(0) / 10).norm(), 0, 1e-9);
+  // the identities of a pseudo-inverse of the rank-5 part
+  const Eigen::MatrixXd L5 = L - U.col(5) * sigma[5] * V.col(5).transpose();
+  EXPECT_LT((L5 * L_pinv * L5 - L5).norm(), 1e-9);
+  EXPECT_LT((L_pinv * L5 * L_pinv - L_pinv).norm(), 1e-9);
 }
 
 }  // namespace

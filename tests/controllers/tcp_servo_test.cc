@@ -38,11 +38,8 @@ int RunLaw(TcpServoLaw& law, const Eigen::VectorXd& Q_star, Eigen::Vector3d* P) 
 
 TEST(TcpServoTest, EveryRegisteredLawBringsThePointToItsGoal) {
   const Eigen::Vector3d goal(0.62, -0.15, 0.27);
-  for (const TcpServoEntry& entry : TcpServoLaws().entries()) {
-    TcpServoConfig config;
-    config.name = entry.name;
-    config.eta_px = 0.05;
-    const auto law = TcpServoLaws().Create(config);
+  for (const auto& entry : TcpServoLaws().entries()) {
+    const auto law = MakeTcpServoLaw(entry.name, {{"eta_px", 0.05}});
     Eigen::Vector3d P(0.55, -0.05, 0.40);
     const int cycles = RunLaw(*law, Stereo(goal), &P);
     EXPECT_LT(cycles, 200) << entry.name;
@@ -56,11 +53,7 @@ TEST(TcpServoTest, TheJacobianBaselinesDifferFromThePapersLaw) {
   const Eigen::Vector3d goal(0.62, 0.15, 0.26);
   std::vector<Eigen::Vector3d> second_points;
   for (const char* name : {"projection_jacobian", "initial_jacobian", "broyden"}) {
-    TcpServoConfig config;
-    config.name = name;
-    config.servo_factor = 0.3;
-    config.max_step_m = 0.2;
-    const auto law = TcpServoLaws().Create(config);
+    const auto law = MakeTcpServoLaw(name, {{"servo_factor", 0.3}, {"max_step_m", 0.2}});
     Eigen::Vector3d P(0.45, -0.20, 0.45);
     for (int k = 0; k < 3; ++k) P += law->Step(Stereo(P), Stereo(goal), P, StereoProjectionJacobian(kM1, kM2, P)).C;
     second_points.push_back(P);
@@ -100,15 +93,49 @@ TEST(TcpServoTest, StepsAreClippedPerComponentAndBadInputIsRefused) {
   EXPECT_THROW(law.Step(Stereo(P), Stereo(P), Eigen::Vector2d(0, 0), J), std::invalid_argument);
   TcpServoConfig bad;
   bad.servo_factor = 3;
-  EXPECT_THROW(bad.Validate(), std::invalid_argument);
-  bad = {};
-  bad.name = "newton";
+  EXPECT_THROW(bad.Validate(), ConfigError);
   try {
-    TcpServoLaws().Create(bad);
+    MakeTcpServoLaw("newton");
     FAIL() << "an unknown law was made";
-  } catch (const std::invalid_argument& e) {
+  } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("projection_jacobian, initial_jacobian, broyden"), std::string::npos) << e.what();
   }
+}
+
+// Broyden's update is the least change of J that satisfies the secant condition
+// J·ΔS = ΔQ for the last executed increment (Broyden 1965): checked on the Jacobian the
+// law uses in the cycle after a move, for a J_model that it must no longer consult
+TEST(TcpServoTest, BroydenSatisfiesTheSecantConditionWithTheLeastChange) {
+  const auto law = MakeTcpServoLaw("broyden");
+  const Eigen::Vector3d P1(0.55, -0.05, 0.40), P2(0.57, -0.02, 0.38);
+  const Eigen::MatrixXd J1 = StereoProjectionJacobian(kM1, kM2, P1);
+  const Eigen::Vector4d goal = Stereo(Eigen::Vector3d(0.62, -0.15, 0.27));
+  const TcpServoStep first = law->Step(Stereo(P1), goal, P1, J1);
+  EXPECT_MATRIX_NEAR(first.J, J1, 1e-12);
+  // a model Jacobian that is wrong on purpose: Broyden ignores it after the first cycle
+  const Eigen::MatrixXd wrong = 3 * J1 + Eigen::MatrixXd::Ones(4, 3);
+  const TcpServoStep second = law->Step(Stereo(P2), goal, P2, wrong);
+  const Eigen::Vector3d dS = P2 - P1;
+  const Eigen::Vector4d dQ = Stereo(P2) - Stereo(P1);
+  EXPECT_MATRIX_NEAR(Eigen::Vector4d(second.J * dS), dQ, 1e-9);
+  // orthogonal to ΔS nothing changed
+  const Eigen::Vector3d across = dS.unitOrthogonal();
+  EXPECT_MATRIX_NEAR(Eigen::Vector4d(second.J * across), Eigen::Vector4d(J1 * across), 1e-9);
+}
+
+TEST(TcpServoTest, InitialJacobianKeepsItsFirstJacobian) {
+  const auto law = MakeTcpServoLaw("initial_jacobian");
+  const Eigen::Vector3d P1(0.55, -0.05, 0.40), P2(0.60, 0.05, 0.30);
+  const Eigen::MatrixXd J1 = StereoProjectionJacobian(kM1, kM2, P1);
+  const Eigen::MatrixXd J2 = StereoProjectionJacobian(kM1, kM2, P2);
+  ASSERT_GT((J1 - J2).norm(), 1.0);   // the model's J does change between the two points
+  const Eigen::Vector4d goal = Stereo(Eigen::Vector3d(0.62, -0.15, 0.27));
+  law->Step(Stereo(P1), goal, P1, J1);
+  EXPECT_MATRIX_NEAR(law->Step(Stereo(P2), goal, P2, J2).J, J1, 1e-12);
+  // the paper's law takes the model's J at every step
+  const auto paper = MakeTcpServoLaw("projection_jacobian");
+  paper->Step(Stereo(P1), goal, P1, J1);
+  EXPECT_MATRIX_NEAR(paper->Step(Stereo(P2), goal, P2, J2).J, J2, 1e-12);
 }
 
 TEST(TcpServoTest, TriangulationInvertsBothProjections) {

@@ -3,6 +3,7 @@
 #include <random>
 
 #include <gtest/gtest.h>
+#include <unsupported/Eigen/MatrixFunctions>
 
 #include "tests/test_util.h"
 
@@ -45,6 +46,35 @@ TEST(SpatialTest, TwistTransformMatchesFiniteDifferences) {
     const Vector6d V_C_numeric = BodyTwistBetween(X_WC0, X_WC1, h);
     const Vector6d V_C = TwistTransform(X_EC.inverse()) * V_E;
     EXPECT_MATRIX_NEAR(V_C, V_C_numeric, 1e-5);
+  }
+}
+
+// SE3Exp against an independent reference: the matrix exponential of the 4×4 twist
+// [[ω]×, v; 0, 0] (Eigen's Padé-based MatrixFunctions), for small, large and near-π
+// rotations; and SE3Log against the matrix logarithm. Any pair of mutually inverse wrong
+// maps round-trips; this cannot.
+TEST(SpatialTest, ExpAndLogEqualTheMatrixExponentialAndLogarithm) {
+  std::mt19937 rng(8);
+  std::normal_distribution<double> n(0, 1);
+  for (int i = 0; i < 60; ++i) {
+    Vector6d xi;
+    for (int k = 0; k < 6; ++k) xi[k] = n(rng);
+    const double angle = i < 20 ? 1e-4 * (i + 1) : (i < 40 ? 0.2 * (i - 19) : M_PI - 1e-3 * (i - 39));
+    xi.tail<3>() = xi.tail<3>().normalized() * angle;
+    Eigen::Matrix4d hat = Eigen::Matrix4d::Zero();
+    hat.topLeftCorner<3, 3>() = Skew(xi.tail<3>());
+    hat.topRightCorner<3, 1>() = xi.head<3>();
+    const Eigen::Matrix4d reference = hat.exp();
+    SCOPED_TRACE("angle " + std::to_string(angle));
+    EXPECT_MATRIX_NEAR(SE3Exp(xi).matrix(), reference, 1e-9);
+    if (angle < 3.0) {
+      Eigen::Isometry3d X;
+      X.matrix() = reference;
+      const Eigen::Matrix4d log = reference.log();
+      Vector6d expected;
+      expected << log.topRightCorner<3, 1>(), log(2, 1), log(0, 2), log(1, 0);
+      EXPECT_MATRIX_NEAR(SE3Log(X), expected, 1e-8);
+    }
   }
 }
 

@@ -1,5 +1,5 @@
 // Whole episodes on rendered images: a short converging one for each controller, and
-// failures that end with their reason.
+// failures that end with their reason; the scenario interface and the one loop.
 
 #include "harness/episode.h"
 
@@ -7,21 +7,35 @@
 
 #include <gtest/gtest.h>
 
+#include "config/json_archive.h"
+#include "harness/calibration.h"
+#include "harness/scenario.h"
+#include "harness/servo_loop.h"
 #include "tests/harness/shared_renderer.h"
 
 namespace servobench {
 namespace {
 
 EpisodeConfig Short(const std::string& controller) {
-  EpisodeConfig c;
-  c.controller.name = controller;
-  c.controller.gains = Vector6d::Constant(0.1);
-  c.calibration = "exact";
-  c.calibration_noise = CalibrationPreset("exact");
-  c.start.rotation_deg = 15;
-  c.start.offset_E = Eigen::Vector3d(0.01, 0, -0.02);
-  c.timeout_s = 20;
-  return c;
+  return EpisodeConfigFromJson({{"scenario", "pliers"},
+                                {"controller", {{"name", controller}, {"gains", std::vector<double>(6, 0.1)}}},
+                                {"episode", {{"timeout_s", 20}}},
+                                {"scenario_params",
+                                 {{"calibration", "exact"},
+                                  {"calibration_noise", ToJson(CalibrationPreset("exact"))},
+                                  {"start", {{"rotation_deg", 15}, {"offset_E", {0.01, 0, -0.02}}}}}}});
+}
+
+// the configuration with one field changed, by its JSON path, re-resolved
+EpisodeConfig With(const EpisodeConfig& c, const std::string& path, const std::string& value) {
+  Json j = EpisodeConfigToJson(c);
+  SetJsonPath(&j, path, value);
+  return EpisodeConfigFromJson(j);
+}
+
+double Metric(const EpisodeRecord& r, const std::string& name) {
+  const auto it = r.metrics.values.find(name);
+  return it == r.metrics.values.end() ? NAN : it->second;
 }
 
 TEST(EpisodeTest, Blob2dConvergesOnRenderedImages) {
@@ -29,40 +43,42 @@ TEST(EpisodeTest, Blob2dConvergesOnRenderedImages) {
   const EpisodeMetrics& m = r.metrics;
   EXPECT_EQ(m.reason, "converged") << m.reason_detail;
   EXPECT_TRUE(m.converged);
-  EXPECT_LT(m.final_feature_error_px, 1.0);
-  EXPECT_LT(m.final_position_error_mm, 5.0);
-  EXPECT_LT(m.final_rotation_error_deg, 1.0);
-  EXPECT_GT(m.initial_feature_error_px, 10.0);
-  EXPECT_EQ(static_cast<int>(r.trace.size()), m.iterations + 1);
-  EXPECT_EQ(m.min_rank, 6);
-  EXPECT_GT(m.path_length_m, 0.01);
-  // the trace starts where the metrics say and ends at the goal images
-  EXPECT_NEAR(r.trace.back().image_error.cwiseAbs().maxCoeff(), m.final_feature_error_px, 1e-9);
+  EXPECT_LT(Metric(r, "final_feature_error_px"), 1.0);
+  EXPECT_LT(Metric(r, "final_position_error_mm"), 5.0);
+  EXPECT_LT(Metric(r, "final_rotation_error_deg"), 1.0);
+  EXPECT_GT(Metric(r, "initial_feature_error_px"), 10.0);
+  EXPECT_EQ(static_cast<int>(r.trace.size()), m.iterations);
+  EXPECT_EQ(Metric(r, "min_rank"), 6);
+  EXPECT_GT(Metric(r, "path_length_m"), 0.01);
+  // the trace ends at the goal images, pixels and degrees as the metrics say
+  Eigen::VectorXd e = r.trace.back().image_error;
+  double px = 0, deg = 0;
+  for (int i = 0; i < e.size(); ++i) (i % 3 == 2 ? deg : px) = std::max(i % 3 == 2 ? deg : px, std::abs(e[i]));
+  EXPECT_NEAR(px, Metric(r, "final_feature_error_px"), 1e-9);
+  EXPECT_NEAR(deg, Metric(r, "final_feature_error_deg"), 1e-9);
+  // blob2d's own error has θ in degrees too (its default angle unit): one unit per feature
+  EXPECT_NEAR(r.trace.front().error[2], r.trace.front().image_error[2], 1e-9);
 }
 
 TEST(EpisodeTest, Blob3dConvergesOnRenderedImages) {
-  EpisodeConfig c = Short("blob3d");
-  c.controller.gains << 0.1, 0.1, 0.1, 0.05, 0.05, 0.05;
+  const EpisodeConfig c = With(Short("blob3d"), "controller.gains", "[0.1, 0.1, 0.1, 0.05, 0.05, 0.05]");
   const EpisodeRecord r = RunEpisode(c, testing::SharedRenderer());
   EXPECT_EQ(r.metrics.reason, "converged") << r.metrics.reason_detail;
-  EXPECT_LT(r.metrics.final_position_error_mm, 5.0);
+  EXPECT_LT(Metric(r, "final_position_error_mm"), 5.0);
 }
 
 TEST(EpisodeTest, SameConfigAndSeedGiveTheSameMetrics) {
-  EpisodeConfig c = Short("blob2d");
-  c.calibration_noise = CalibrationPreset("coarse");
-  c.start.rotation_deg = 10;
-  c.timeout_s = 3;
+  EpisodeConfig c = With(Short("blob2d"), "scenario_params.calibration_noise", ToJson(CalibrationPreset("coarse")).dump());
+  c = With(c, "scenario_params.start.rotation_deg", "10");
+  c = With(c, "episode.timeout_s", "3");
   const EpisodeRecord a = RunEpisode(c, testing::SharedRenderer());
   const EpisodeRecord b = RunEpisode(c, testing::SharedRenderer());
   EXPECT_EQ(a.metrics.iterations, b.metrics.iterations);
-  EXPECT_EQ(a.metrics.final_feature_error_px, b.metrics.final_feature_error_px);
-  EXPECT_EQ(a.metrics.final_position_error_mm, b.metrics.final_position_error_mm);
+  EXPECT_EQ(a.metrics.values, b.metrics.values);
 }
 
 TEST(EpisodeTest, TargetOutOfViewEndsWithFeaturesLost) {
-  EpisodeConfig c = Short("blob2d");
-  c.start.offset_E = Eigen::Vector3d(0.25, 0, 0);   // the pliers leave both views
+  const EpisodeConfig c = With(Short("blob2d"), "scenario_params.start.offset_E", "[0.25, 0, 0]");
   const EpisodeRecord r = RunEpisode(c, testing::SharedRenderer());
   EXPECT_EQ(r.metrics.reason, "features_lost");
   EXPECT_FALSE(r.metrics.converged);
@@ -70,9 +86,7 @@ TEST(EpisodeTest, TargetOutOfViewEndsWithFeaturesLost) {
 }
 
 TEST(EpisodeTest, TimeoutIsRecorded) {
-  EpisodeConfig c = Short("blob2d");
-  c.timeout_s = 0.1;
-  const EpisodeRecord r = RunEpisode(c, testing::SharedRenderer());
+  const EpisodeRecord r = RunEpisode(With(Short("blob2d"), "episode.timeout_s", "0.1"), testing::SharedRenderer());
   EXPECT_EQ(r.metrics.reason, "timeout");
   EXPECT_GE(r.metrics.sim_time_s, 0.1);
 }
@@ -80,41 +94,108 @@ TEST(EpisodeTest, TimeoutIsRecorded) {
 // ideal perception needs no renderer, converges like the rendered loop, and its goal
 // features are the ground truth that rendered perception must match
 TEST(EpisodeTest, IdealPerceptionIsTheGroundTruthOfRenderedPerception) {
-  EpisodeConfig c = Short("blob2d");
-  c.perception = "ideal";
+  const EpisodeConfig c = With(Short("blob2d"), "episode.perception", "ideal");
   const EpisodeRecord ideal = RunEpisode(c, nullptr);
   EXPECT_EQ(ideal.metrics.reason, "converged") << ideal.metrics.reason_detail;
-  EXPECT_LT(ideal.metrics.final_position_error_mm, 5.0);
-  c.perception = "rendered";
-  c.timeout_s = 0.05;   // only the goal images are needed
-  const EpisodeRecord rendered = RunEpisode(c, testing::SharedRenderer());
-  const Eigen::VectorXd e = rendered.desired_image_features - ideal.desired_image_features;
-  for (int i = 0; i < e.size(); ++i) {
-    if (i % 3 == 2) {
-      EXPECT_LT(std::abs(e[i]) * 180 / M_PI, 1.0) << i;
-    } else {
-      EXPECT_LT(std::abs(e[i]), 1.0) << i;
-    }
+  EXPECT_LT(Metric(ideal, "final_position_error_mm"), 5.0);
+  // only the goal images are needed
+  const EpisodeConfig r = With(With(c, "episode.perception", "rendered"), "episode.timeout_s", "0.05");
+  const EpisodeRecord rendered = RunEpisode(r, testing::SharedRenderer());
+  const Json& a = rendered.details["desired"]["image_features"];
+  const Json& b = ideal.details["desired"]["image_features"];
+  ASSERT_EQ(a.size(), 12u);
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_LT(std::abs(a[i].get<double>() - b[i].get<double>()), 1.0) << i;   // px, and θ in degrees
   }
-  c.perception = "psychic";
-  EXPECT_THROW(RunEpisode(c, nullptr), std::invalid_argument);
-  c.perception = "rendered";
-  EXPECT_THROW(RunEpisode(c, nullptr), std::invalid_argument);
+  EXPECT_THROW(With(c, "episode.perception", "psychic"), ConfigError);
+  EXPECT_THROW(RunEpisode(With(c, "episode.perception", "rendered"), nullptr), ConfigError);
 }
 
-TEST(EpisodeTest, BadConfigurationsAreRefusedBeforeRunning) {
-  EpisodeConfig c = Short("blob2d");
-  c.scenario = "kitchen";
-  EXPECT_THROW(RunEpisode(c, testing::SharedRenderer()), std::invalid_argument);
-  c = Short("blob2d");
-  c.controller.name = "pid";
-  EXPECT_THROW(RunEpisode(c, testing::SharedRenderer()), std::invalid_argument);
-  c = Short("blob2d");
-  c.start.rotation_deg = 120;
-  EXPECT_THROW(RunEpisode(c, testing::SharedRenderer()), std::invalid_argument);
-  c = Short("blob2d");
-  c.width = 640;   // the renderer is 320x240
-  EXPECT_THROW(RunEpisode(c, testing::SharedRenderer()), std::invalid_argument);
+TEST(EpisodeTest, BadConfigurationsAreRefusedWithTheirPath) {
+  auto refused = [](const Json& j, const std::string& expected) {
+    try {
+      EpisodeConfigFromJson(j);
+      ADD_FAILURE() << "accepted " << j.dump();
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+  };
+  refused({{"scenario", "kitchen"}}, "$.scenario: unknown scenario 'kitchen'");
+  refused({{"scenario", "pliers"}}, "$.controller.name: scenario pliers needs a twist law");
+  refused({{"controller", {{"name", "pid"}}}}, "unknown controller 'pid' (known: blob2d, blob3d");
+  refused({{"controller", {{"name", "blob2d"}}}, {"scenario_params", {{"start", {{"rotation_deg", 120}}}}}},
+          "$.scenario_params.start: start rotation_deg 120");
+  refused({{"controller", {{"name", "blob2d"}}}, {"scenario_params", {{"start", {{"rotation_deg", "x"}}}}}},
+          "$.scenario_params.start.rotation_deg: expected a number");
+  refused({{"controller", {{"name", "blob2d"}}}, {"episode", {{"colour", 1}}}}, "$.episode.colour: unknown key");
+  refused({{"scenario", "optical_axis"}, {"episode", {{"perception", "ideal"}}}}, "has no ideal perception");
+  // the renderer is 320x240
+  EXPECT_THROW(RunEpisode(With(Short("blob2d"), "episode.width", "640"), testing::SharedRenderer()), ConfigError);
+}
+
+TEST(EpisodeTest, TheConfigurationRoundTripsThroughItsJson) {
+  const EpisodeConfig c = With(Short("blob2d"), "controller.angle_unit", "rad");
+  const EpisodeConfig back = EpisodeConfigFromJson(EpisodeConfigToJson(c));
+  EXPECT_EQ(EpisodeConfigToJson(back), EpisodeConfigToJson(c));
+  EXPECT_EQ(back.controller.params["angle_unit"], "rad");
+}
+
+TEST(EpisodeTest, GroupKeysNameTheLawItsNonDefaultParametersAndTheScenariosGroup) {
+  EXPECT_EQ(GroupKey(Short("blob2d")), "blob2d gains=0.1 calibration=exact");
+  EXPECT_EQ(GroupKey(With(Short("blob2d"), "controller.angle_unit", "rad")),
+            "blob2d[angle_unit=rad] gains=0.1 calibration=exact");
+  EXPECT_EQ(GroupKey(With(Short("blob3d"), "controller.gains", "[0.1, 0.1, 0.1, 0.05, 0.05, 0.05]")),
+            "blob3d gains=0.1,0.1,0.1,0.05,0.05,0.05 calibration=exact");
+  // the start is not part of the group: episodes of one group differ by their starts
+  EXPECT_EQ(GroupKey(With(Short("blob2d"), "scenario_params.start.rotation_deg", "30")), GroupKey(Short("blob2d")));
+  EXPECT_EQ(GroupKey(DefaultEpisodeConfig("peg_in_hole")),
+            "projection_jacobian[s=0.5,eta=0.5] peg=cylinder head=0,0.684,0.085,1");
+  EXPECT_EQ(GroupKey(With(DefaultEpisodeConfig("optical_axis"), "controller.max_step_m", "0.01")),
+            "projection_jacobian[s=0.5,eta=0.5,max_step_m=0.01] peg=cylinder head=0,0.684,0.085,1");
+}
+
+// a scenario whose measurement throws what ProjectWithMatrix throws for a point behind
+// the camera: the loop ends the episode with a reason instead of letting it escape
+class ThrowingScenario : public Scenario {
+ public:
+  struct Params {
+    template <typename V>
+    void Describe(V&) {}
+  };
+  static constexpr CommandKind kCommand = CommandKind::kTcpIncrement;
+  static constexpr const char* kDefaultController = "projection_jacobian";
+  static constexpr bool kIdealPerception = true;
+  static void LoopDefaults(LoopConfig* loop) { loop->perception = "ideal"; }
+  static std::string GroupLabel(const Params&) { return ""; }
+  static std::vector<SpecAxis> SpecAxes() { return {}; }
+  ThrowingScenario(const EpisodeConfig& config, const Params&) : config_(config) {}
+  void Run(ServoLoop& loop) override {
+    loop.LoadScene("pliers");
+    ArmConfig arm;
+    arm.tool_site = "eye_in_hand_E";
+    loop.MakeArm(arm);
+    TcpPhaseHooks hooks;
+    hooks.measure = [](Eigen::VectorXd*) -> Measurement {
+      throw std::domain_error("projection: the point is not in front of the camera");
+    };
+    TcpIncrementPhase phase("measure", config_, hooks);
+    loop.Run(phase);
+  }
+
+ private:
+  const EpisodeConfig& config_;
+};
+
+TEST(EpisodeTest, AnExceptionInsideAMeasurementEndsTheEpisodeWithAReason) {
+  if (!Scenarios().Has("test_throwing")) {
+    Scenarios().Register(ScenarioEntryFor<ThrowingScenario>("test_throwing", "test only"));
+  }
+  const EpisodeRecord r = RunEpisode(DefaultEpisodeConfig("test_throwing"), nullptr);
+  EXPECT_EQ(r.metrics.reason, "features_lost");
+  EXPECT_NE(r.metrics.reason_detail.find("measure: projection: the point is not in front"), std::string::npos)
+      << r.metrics.reason_detail;
+  // nothing was measured: no feature metrics, not zeros
+  EXPECT_EQ(r.metrics.values.count("final_feature_error_px"), 0u);
 }
 
 }  // namespace

@@ -2,7 +2,7 @@
 // optical axis within 1° of the camera's, inspection's choice of hole, and short insertion
 // episodes of both pegs into their holes in the contact simulation.
 
-#include "harness/head_tasks.h"
+#include "harness/episode.h"
 
 #include <gtest/gtest.h>
 
@@ -13,7 +13,13 @@ namespace servobench {
 namespace {
 
 Renderer& HeadRenderer(const EpisodeConfig& c) {
-  return testing::SharedRenderer({c.width, c.height, false, c.multisamples});
+  return testing::SharedRenderer({c.episode.width, c.episode.height, false, c.episode.multisamples});
+}
+
+// a head scenario at its defaults with scenario parameters and loop settings given
+EpisodeConfig Head(const std::string& scenario, const Json& params = Json::object(),
+                   const Json& episode = Json::object()) {
+  return EpisodeConfigFromJson({{"scenario", scenario}, {"scenario_params", params}, {"episode", episode}});
 }
 
 double Task(const EpisodeRecord& r, const std::string& name) {
@@ -22,11 +28,17 @@ double Task(const EpisodeRecord& r, const std::string& name) {
 }
 
 TEST(HeadTasksTest, TheOpticalAxisIsEstimatedWithinADegree) {
-  EpisodeConfig c = ScenarioDefaults("optical_axis");
-  c.width = 640;   // enough for the axis, and quicker
-  c.height = 480;
+  // 640 x 480: enough for the axis, and quicker
+  const EpisodeConfig c = Head("optical_axis", Json::object(), {{"width", 640}, {"height", 480}});
   const EpisodeRecord r = RunEpisode(c, HeadRenderer(c));
   ASSERT_EQ(r.metrics.reason, "converged") << r.metrics.reason_detail;
+  // what a head scenario does not measure is absent from its record, never 0
+  for (const char* absent : {"final_position_error_mm", "final_rotation_error_deg", "image_straightness",
+                             "peak_linear_velocity_mps", "final_feature_error_deg"}) {
+    EXPECT_EQ(r.metrics.values.count(absent), 0u) << absent;
+  }
+  EXPECT_EQ(r.metrics.values.count("final_feature_error_px"), 1u);
+  EXPECT_EQ(r.metrics.values.at("min_rank"), 2);   // the 2x2 Jacobian of §4
   for (const char* side : {"left", "right"}) {
     EXPECT_LT(Task(r, std::string("axis_angle_deg_") + side), 1.0) << side;
     // the true camera centre lies within a few millimetres of the estimated line
@@ -36,7 +48,8 @@ TEST(HeadTasksTest, TheOpticalAxisIsEstimatedWithinADegree) {
     // the DLT from 27 hand-tip sightings reprojects them within a pixel
     EXPECT_LT(Task(r, std::string("calibration_rms_px_") + side), 1.0) << side;
   }
-  ASSERT_TRUE(r.has_head_projection);
+  ASSERT_TRUE(r.details.contains("projection"));
+  EXPECT_EQ(r.details["projection"]["left"]["estimated"].size(), 3u);
   // every cycle's measurement in the trace, ending at the image centre
   const CycleRecord& last = r.trace.back();
   EXPECT_EQ(last.phase, "right_far");
@@ -44,13 +57,12 @@ TEST(HeadTasksTest, TheOpticalAxisIsEstimatedWithinADegree) {
 }
 
 TEST(HeadTasksTest, ACylinderIsInsertedIntoTheRoundHole) {
-  EpisodeConfig c = ScenarioDefaults("peg_in_hole");
-  c.head_task.peg = "cylinder";
-  c.head_task.hole = "circle";   // no inspection: a short episode
+  // no inspection: a short episode
+  const EpisodeConfig c = Head("peg_in_hole", {{"peg", "cylinder"}, {"hole", "circle"}});
   const EpisodeRecord r = RunEpisode(c, HeadRenderer(c));
   ASSERT_EQ(r.metrics.reason, "converged") << r.metrics.reason_detail;
   EXPECT_EQ(Task(r, "inserted"), 1);
-  EXPECT_GE(Task(r, "insert_depth_mm"), 1e3 * c.head_task.insert_depth_m - 1);
+  EXPECT_GE(Task(r, "insert_depth_mm"), 1e3 * c.scenario_params["insert_depth_m"].get<double>() - 1);
   EXPECT_LT(Task(r, "lateral_misalignment_mm"), 1.5);   // 2 mm clearance a side
   EXPECT_LT(Task(r, "angular_misalignment_deg"), 2.0);
   EXPECT_EQ(r.metrics.task_labels.at("peg_in_hole"), "circle");
@@ -60,10 +72,7 @@ TEST(HeadTasksTest, ACylinderIsInsertedIntoTheRoundHole) {
 }
 
 TEST(HeadTasksTest, ACuboidIsTurnedAndInsertedIntoTheRectangularHole) {
-  EpisodeConfig c = ScenarioDefaults("peg_in_hole");
-  c.head_task.peg = "cuboid";
-  c.head_task.hole = "rectangle";
-  c.head_task.insert_start_yaw_deg = 12;
+  const EpisodeConfig c = Head("peg_in_hole", {{"peg", "cuboid"}, {"hole", "rectangle"}, {"insert_start_yaw_deg", 12}});
   const EpisodeRecord r = RunEpisode(c, HeadRenderer(c));
   ASSERT_EQ(r.metrics.reason, "converged") << r.metrics.reason_detail;
   EXPECT_EQ(Task(r, "inserted"), 1);
@@ -72,10 +81,8 @@ TEST(HeadTasksTest, ACuboidIsTurnedAndInsertedIntoTheRectangularHole) {
 }
 
 TEST(HeadTasksTest, InspectionPicksTheRectangleForTheCuboid) {
-  EpisodeConfig c = ScenarioDefaults("inspection");
-  c.head_task.peg = "cuboid";
-  c.start.sampled = true;   // another start on the axis and another roll
-  c.start.seed = 3;
+  // another start on the axis and another roll
+  const EpisodeConfig c = Head("inspection", {{"peg", "cuboid"}, {"start", {{"sampled", true}, {"seed", 3}}}});
   const EpisodeRecord r = RunEpisode(c, HeadRenderer(c));
   ASSERT_EQ(r.metrics.reason, "converged") << r.metrics.reason_detail;
   EXPECT_EQ(r.metrics.task_labels.at("chosen_hole"), "rectangle");
@@ -89,21 +96,19 @@ TEST(HeadTasksTest, InspectionPicksTheRectangleForTheCuboid) {
 }
 
 TEST(HeadTasksTest, BadHeadConfigurationsAreRefusedByName) {
-  EpisodeConfig c = ScenarioDefaults("peg_in_hole");
-  c.head_task.peg = "sphere";
-  EXPECT_THROW(c.Validate(), std::invalid_argument);
-  c = ScenarioDefaults("peg_in_hole");
-  c.head_task.servo.name = "newton";
-  try {
-    c.Validate();
-    FAIL() << "an unknown law passed";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("newton"), std::string::npos);
-  }
-  c = ScenarioDefaults("optical_axis");
-  c.perception = "ideal";
-  EXPECT_THROW(c.Validate(), std::invalid_argument);
-  EXPECT_THROW(ScenarioDefaults("juggling"), std::invalid_argument);
+  auto refused = [](const Json& j, const std::string& expected) {
+    try {
+      EpisodeConfigFromJson(j);
+      ADD_FAILURE() << "accepted " << j.dump();
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+  };
+  refused({{"scenario", "peg_in_hole"}, {"scenario_params", {{"peg", "sphere"}}}}, "unknown peg 'sphere'");
+  refused({{"scenario", "peg_in_hole"}, {"controller", {{"name", "newton"}}}}, "unknown TCP servo law 'newton'");
+  refused({{"scenario", "optical_axis"}, {"episode", {{"perception", "ideal"}}}}, "has no ideal perception");
+  refused({{"scenario", "juggling"}}, "unknown scenario 'juggling'");
+  refused({{"scenario", "inspection"}, {"scenario_params", {{"head", {{"zoom", 9}}}}}}, "head zoom 9");
 }
 
 }  // namespace

@@ -4,7 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "harness/head_task.h"
+#include "harness/scenarios/head_task.h"
 #include "perception/hand_tip.h"
 #include "perception/shape_ar.h"
 
@@ -80,7 +80,7 @@ std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis
   const Eigen::Vector3d origin = axis.p_near + d * d.dot(camera_centre - axis.p_near);
   double roll = task.inspection_start_roll_deg * M_PI / 180;
   double start = task.inspection_start_distance_m;
-  if (t.config().start.sampled) {
+  if (t.task().start.sampled) {
     roll += 0.5 * roll * t.StartNoise();
     start += 0.05 * t.StartNoise();
   }
@@ -97,17 +97,17 @@ std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis
   const double width_goal = task.inspection_finger_width * t.width();
   double distance = start;
   HandTip last_tip;
-  auto measure_tip = [&](const std::string& phase, StageTimes* times) {
-    const HandTip tip = DetectHandTip(t.Render(c, times));
-    if (!tip.found) throw TaskFailure{"features_lost", phase + ": " + tip.detail};
+  auto measure_tip = [&](const std::string& phase) {
+    const HandTip tip = DetectHandTip(t.Render(c));
+    if (!tip.found) throw EpisodeEnd{"features_lost", phase + ": " + tip.detail};
     last_tip = tip;
     return tip;
   };
   t.Metric("cycles_inspect_approach", t.Servo(
       "inspect_approach",
-      [&](StageTimes* times) {
-        const HandTip tip = measure_tip("inspect_approach", times);
-        Measurement m{Eigen::VectorXd::Constant(1, tip.width_px), Eigen::VectorXd::Constant(1, width_goal), {}, {}};
+      [&]() {
+        const HandTip tip = measure_tip("inspect_approach");
+        HeadMeasurement m{Eigen::VectorXd::Constant(1, tip.width_px), Eigen::VectorXd::Constant(1, width_goal), {}, {}};
         m.points[c] = {tip.markers[0], tip.markers[1]};
         return m;
       },
@@ -123,9 +123,10 @@ std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis
   double turned = 0;
   t.Metric("cycles_inspect_turn", t.Servo(
       "inspect_turn",
-      [&](StageTimes* times) {
-        const HandTip tip = measure_tip("inspect_turn", times);
-        Measurement m{Eigen::VectorXd::Constant(1, tip.tilt_rad * 180 / M_PI), Eigen::VectorXd::Zero(1), {}, {}};
+      [&]() {
+        const HandTip tip = measure_tip("inspect_turn");
+        HeadMeasurement m{Eigen::VectorXd::Constant(1, tip.tilt_rad * 180 / M_PI), Eigen::VectorXd::Zero(1), {}, {},
+                          {FeatureUnit::kDegree}};
         m.points[c] = {tip.markers[0], tip.markers[1]};
         return m;
       },
@@ -149,24 +150,16 @@ std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis
 
   // the three images: object in hand; the hand alone at the same pose (the finger template,
   // recorded in a phase of its own: here, by taking the peg out of the hand); background
-  StageTimes unused;
-  const cv::Mat object = t.Render(c, &unused).clone();
+
+  const cv::Mat object = t.Render(c).clone();
   const int body = world.BodyId(peg.body);
-  mjModel* m = world.mutable_model();
-  mjData* dd = world.mutable_data();
-  const int qadr = m->jnt_qposadr[m->body_jntadr[body]];
-  const int eq = mj_name2id(m, mjOBJ_EQUALITY, peg.weld.c_str());
-  m->eq_active[eq] = 0;
-  const Eigen::Vector3d away(-0.5, -0.8, 0.03);   // on the floor behind the arm, out of view
-  dd->qpos[qadr] = away.x();
-  dd->qpos[qadr + 1] = away.y();
-  dd->qpos[qadr + 2] = away.z();
-  dd->qpos[qadr + 3] = 1;
-  dd->qpos[qadr + 4] = dd->qpos[qadr + 5] = dd->qpos[qadr + 6] = 0;
-  world.Forward();
-  const cv::Mat hand = t.Render(c, &unused).clone();
+  world.Release(world.EqualityId(peg.weld));
+  Eigen::Isometry3d X_away = Eigen::Isometry3d::Identity();
+  X_away.translation() = Eigen::Vector3d(-0.5, -0.8, 0.03);   // on the floor behind the arm, out of view
+  world.SetFreeBodyPose(body, X_away);
+  const cv::Mat hand = t.Render(c).clone();
   ParkHand(t);
-  const cv::Mat background = t.Render(c, &unused).clone();
+  const cv::Mat background = t.Render(c).clone();
 
   // object and hand against the background; minus what matches the hand's template
   cv::Mat region = Difference(object, background);
@@ -191,7 +184,7 @@ std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis
   region &= Difference(object, shifted_hand);
   cv::morphologyEx(region, region, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U));
   cv::morphologyEx(region, region, cv::MORPH_CLOSE, cv::Mat::ones(3, 3, CV_8U));
-  if (cv::countNonZero(region) < 50) throw TaskFailure{"features_lost", "inspection: no object left after removing the hand"};
+  if (cv::countNonZero(region) < 50) throw EpisodeEnd{"features_lost", "inspection: no object left after removing the hand"};
   const ArShapeDescriptor face = DescribeRegion(region);
   t.Metric("face_area_px", cv::countNonZero(region));
 
@@ -227,3 +220,33 @@ std::string RunInspection(HeadTask& t) {
 }
 
 }  // namespace servobench::head_task
+
+namespace servobench {
+namespace {
+
+class InspectionScenario : public Scenario, public HeadScenarioTraits {
+ public:
+  InspectionScenario(const EpisodeConfig&, const HeadTaskConfig& params) : params_(params) {}
+  void Run(ServoLoop& loop) override {
+    head_task::HeadTask t(params_, loop);
+    const std::string chosen = head_task::RunInspection(t);
+    const std::string right = head_task::FindPeg(params_.peg).hole;
+    if (chosen != right) {
+      throw EpisodeEnd{"wrong_hole", "inspection chose the " + chosen + " hole for the " + params_.peg +
+                                         " (its hole: " + right + ")"};
+    }
+    loop.record().metrics.reason_detail = "inspection chose the " + chosen + " hole";
+  }
+
+ private:
+  HeadTaskConfig params_;
+};
+
+}  // namespace
+
+ScenarioEntry InspectionScenarioEntry() {
+  return ScenarioEntryFor<InspectionScenario>(
+      "inspection", "Pauli et al. §5: the grasped peg's face described and matched to a hole");
+}
+
+}  // namespace servobench

@@ -4,7 +4,7 @@
 #include <Eigen/LU>
 #include <opencv2/imgproc.hpp>
 
-#include "harness/head_task.h"
+#include "harness/scenarios/head_task.h"
 #include "perception/half_ellipse.h"
 #include "perception/lines.h"
 
@@ -36,46 +36,21 @@ const std::vector<std::string>& HoleNames() {
 // itself (reaching, closing) is not simulated: the episodes start with the peg in hand.
 void GraspPeg(HeadTask& t, const PegInfo& peg, double yaw_in_hand_rad) {
   World& world = t.world();
-  mjModel* m = world.mutable_model();
-  mjData* d = world.mutable_data();
   const Eigen::Isometry3d X_WE = t.arm().ToolPose();
   // the peg upright when the tool points down, turned about its axis by yaw_in_hand
-  const Eigen::Matrix3d R_EP =
-      Eigen::Matrix3d(Eigen::Vector3d(1, -1, -1).asDiagonal()) *
-      Eigen::AngleAxisd(yaw_in_hand_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  const Eigen::Vector3d p_EP(0, 0, kGraspDepth - peg.half_length);
-  const Eigen::Vector3d p_WP = X_WE * p_EP;
-  const Eigen::Quaterniond q_WP(X_WE.linear() * R_EP);
+  Eigen::Isometry3d X_EP = Eigen::Isometry3d::Identity();
+  X_EP.linear() = Eigen::Matrix3d(Eigen::Vector3d(1, -1, -1).asDiagonal()) *
+                  Eigen::AngleAxisd(yaw_in_hand_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X_EP.translation() = Eigen::Vector3d(0, 0, kGraspDepth - peg.half_length);
   const int body = world.BodyId(peg.body);
-  const int qadr = m->jnt_qposadr[m->body_jntadr[body]];
-  const int vadr = m->jnt_dofadr[m->body_jntadr[body]];
-  d->qpos[qadr + 0] = p_WP.x();
-  d->qpos[qadr + 1] = p_WP.y();
-  d->qpos[qadr + 2] = p_WP.z();
-  d->qpos[qadr + 3] = q_WP.w();
-  d->qpos[qadr + 4] = q_WP.x();
-  d->qpos[qadr + 5] = q_WP.y();
-  d->qpos[qadr + 6] = q_WP.z();
-  for (int i = 0; i < 6; ++i) d->qvel[vadr + i] = 0;
+  world.SetFreeBodyPose(body, X_WE * X_EP);
   // fingers 0.5 mm off the peg's faces: the weld holds it, the fingers frame it
   const double finger = peg.grasp_half_width + 0.0005 - 0.03;
   world.SetJointPositions({"gripper_finger", "gripper_finger_mirror"}, Eigen::Vector2d(finger, finger));
   world.SetControl("gripper_finger", finger);
-  // the weld keeps the relative pose the peg has now: relpos, relquat of the peg in the palm
-  const int eq = mj_name2id(m, mjOBJ_EQUALITY, peg.weld.c_str());
-  if (eq < 0) throw std::invalid_argument("the scene has no equality " + peg.weld);
+  // the weld keeps the relative pose the peg has now in the palm
   const Eigen::Isometry3d X_WPalm = world.BodyPose(world.BodyId("gripper_palm"));
-  const Eigen::Isometry3d X_PalmPeg = X_WPalm.inverse() * world.BodyPose(body);
-  const Eigen::Quaterniond q(X_PalmPeg.linear());
-  double* e = m->eq_data + mjNEQDATA * eq;   // 2.2.2 weld: anchor(3) relpos(3) relquat(4) torquescale
-  for (int i = 0; i < 3; ++i) e[i] = 0;
-  for (int i = 0; i < 3; ++i) e[3 + i] = X_PalmPeg.translation()[i];
-  e[6] = q.w();
-  e[7] = q.x();
-  e[8] = q.y();
-  e[9] = q.z();
-  m->eq_active[eq] = 1;
-  world.Forward();
+  world.Weld(world.EqualityId(peg.weld), X_WPalm.inverse() * world.BodyPose(body));
 }
 
 // the hand where the head sees neither it nor its shadow on the board: behind the arm's
@@ -114,22 +89,7 @@ cv::Mat Gray(const cv::Mat& bgr) {
 
 // The largest normal force between the peg and anything but the gripper, now (N).
 double PegContactForce(const World& world, const PegInfo& peg) {
-  const mjModel* m = world.model();
-  const mjData* d = world.data();
-  const int body = mj_name2id(m, mjOBJ_BODY, peg.body.c_str());
-  const int palm = mj_name2id(m, mjOBJ_BODY, "gripper_palm");
-  double worst = 0;
-  for (int i = 0; i < d->ncon; ++i) {
-    const mjContact& c = d->contact[i];
-    const int b1 = m->geom_bodyid[c.geom1], b2 = m->geom_bodyid[c.geom2];
-    if (b1 != body && b2 != body) continue;
-    const int other = b1 == body ? b2 : b1;
-    if (other == palm || m->body_parentid[other] == palm) continue;   // the fingers
-    mjtNum f[6];
-    mj_contactForce(m, d, i, f);
-    worst = std::max(worst, std::abs(f[0]));
-  }
-  return worst;
+  return world.ContactForceOn(world.BodyId(peg.body), world.BodyId("gripper_palm"));
 }
 
 // the hand's turn about the vertical, from its pose (the tool points down)
@@ -161,7 +121,7 @@ void Insert(HeadTask& t, const PegInfo& peg, const std::string& hole) {
     t.Move(start - Eigen::Vector3d(0, 0, depth), R_hold);
     const double force = PegContactForce(world, peg);
     peak_force = std::max(peak_force, force);
-    if (!world.Warnings().empty()) throw TaskFailure{"diverged", "insert: MuJoCo warning: " + world.Warnings().front()};
+    if (!world.Warnings().empty()) throw EpisodeEnd{"diverged", "insert: MuJoCo warning: " + world.Warnings().front()};
     // a peg that sits on the board's surface stops the hand: the servos push, it stays
     if (force > 40) break;
   }
@@ -201,7 +161,7 @@ void Insert(HeadTask& t, const PegInfo& peg, const std::string& hole) {
                   "the peg's bottom is %.1f mm below the board's top (%.1f needed), %.1f mm off the "
                   "%s hole's centre; peak contact force %.1f N",
                   1e3 * depth_reached, 1e3 * task.insert_depth_m, lateral_mm, hole.c_str(), peak_force);
-    throw TaskFailure{"insertion_failed", detail};
+    throw EpisodeEnd{"insertion_failed", detail};
   }
 }
 
@@ -210,15 +170,15 @@ void Insert(HeadTask& t, const PegInfo& peg, const std::string& hole) {
 
 BoardImages SeeBoard(HeadTask& t) {
   ParkHand(t);
-  StageTimes unused;
+
   BoardImages b;
   for (int c = 0; c < 2; ++c) {
-    b.view[c] = t.Render(c, &unused);
+    b.view[c] = t.Render(c);
     b.board[c] = FindBoard(b.view[c]);
     const std::string side = kSideNames[c];
-    if (!b.board[c].found) throw TaskFailure{"features_lost", side + " camera: " + b.board[c].detail};
+    if (!b.board[c].found) throw EpisodeEnd{"features_lost", side + " camera: " + b.board[c].detail};
     if (b.board[c].holes.size() != HoleNames().size()) {
-      throw TaskFailure{"features_lost", side + " camera sees " + std::to_string(b.board[c].holes.size()) +
+      throw EpisodeEnd{"features_lost", side + " camera sees " + std::to_string(b.board[c].holes.size()) +
                                              " holes in the board, " +
                                              std::to_string(HoleNames().size()) + " expected"};
     }
@@ -250,14 +210,14 @@ HoleGoal MeasureHole(HeadTask& t, const std::string& hole) {
     goal.rim[c] = MeasureLowerHalfEllipse(HoleMask(board, goal.index),
                                           Gray(view), goal.normal[c]);
     if (!goal.rim[c].found) {
-      throw TaskFailure{"features_lost", side + " camera, " + hole + " hole rim: " + goal.rim[c].detail};
+      throw EpisodeEnd{"features_lost", side + " camera, " + hole + " hole rim: " + goal.rim[c].detail};
     }
     // with no peg in front, the hole's whole outline is its rim: a half ellipse leaves the
     // centre uncertain (its other half is free), the whole one does not
     std::vector<Eigen::Vector2d> outline;
     for (const cv::Point& p : board.holes[goal.index].contour) outline.emplace_back(p.x, p.y);
     const HalfEllipseFit full = FitHalfEllipse(outline);
-    if (!full.found) throw TaskFailure{"features_lost", side + " camera, " + hole + " hole outline: " + full.detail};
+    if (!full.found) throw EpisodeEnd{"features_lost", side + " camera, " + hole + " hole outline: " + full.detail};
     goal.outline[c] = full.ellipse;
     t.Metric("hole_tangent_u_" + side, goal.rim[c].tangent.x());
     t.Metric("hole_tangent_v_" + side, goal.rim[c].tangent.y());
@@ -318,8 +278,8 @@ Eigen::Isometry3d StartAboveHole(HeadTask& t, const PegInfo& peg, const std::str
   const Eigen::Isometry3d X_WH = world.SitePose(world.SiteId("hole_" + hole));
   Eigen::Vector3d offset = t.task().insert_start_offset_m;
   double yaw = yaw_deg * M_PI / 180;
-  if (t.config().start.sampled) {
-    const double s = t.config().start.offset_spread_m;
+  if (t.task().start.sampled) {
+    const double s = t.task().start.offset_spread_m;
     offset += Eigen::Vector3d(s * t.StartNoise(), s * t.StartNoise(), 0.5 * s * t.StartNoise());
     if (yaw != 0) yaw += 0.5 * yaw * t.StartNoise();
   }
@@ -342,18 +302,18 @@ void RunCylinderInsertion(HeadTask& t, const std::string& hole) {
   auto bottom_point = [&] { return Eigen::Vector3d(t.arm().ToolPose().translation() + bottom_from_tcp); };
 
   LowerHalfEllipse last_peg[2];
-  auto measure_peg = [&](const std::string& phase, StageTimes* times, cv::Mat views[2]) {
-    for (int c = 0; c < 2; ++c) views[c] = t.Render(c, times);
+  auto measure_peg = [&](const std::string& phase, cv::Mat views[2]) {
+    for (int c = 0; c < 2; ++c) views[c] = t.Render(c);
     for (int c = 0; c < 2; ++c) {
       std::string detail;
       const Eigen::Vector2d expected = ProjectWithMatrix(*M[c], bottom_point());
       const cv::Mat mask = PegMask(views[c], peg, expected, &detail);
-      if (mask.empty()) throw TaskFailure{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
+      if (mask.empty()) throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
       // the peg's face is the rim's shape, scaled: fit that, not a free ellipse; its edge
       // is sharpest in saturation (the peg is coloured, the board and table are not)
       last_peg[c] = MeasureLowerHalfEllipse(mask, Saturation(views[c]), goal.normal[c], {}, goal.outline[c]);
       if (!last_peg[c].found) {
-        throw TaskFailure{"features_lost", phase + ", " + kSideNames[c] + " camera, peg bottom: " +
+        throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera, peg bottom: " +
                                                last_peg[c].detail};
       }
     }
@@ -366,9 +326,9 @@ void RunCylinderInsertion(HeadTask& t, const std::string& hole) {
   auto servo_to = [&](const std::string& phase, double height) {
     return t.Servo(
         phase,
-        [&](StageTimes* times) {
+        [&]() {
           cv::Mat views[2];
-          measure_peg(phase, times, views);
+          measure_peg(phase, views);
           Eigen::Vector2d q_star[2];
           for (int c = 0; c < 2; ++c) q_star[c] = CentredGoal(goal, c, last_peg[c]);
           if (height > 0) {
@@ -377,7 +337,7 @@ void RunCylinderInsertion(HeadTask& t, const std::string& hole) {
                                       Eigen::Vector3d(0, 0, height);
             for (int c = 0; c < 2; ++c) q_star[c] = ProjectWithMatrix(*M[c], P);
           }
-          Measurement m{stacked(last_peg[0].tangent, last_peg[1].tangent),
+          HeadMeasurement m{stacked(last_peg[0].tangent, last_peg[1].tangent),
                         stacked(q_star[0], q_star[1]), {}, {}};
           for (int c = 0; c < 2; ++c) {
             m.points[c].push_back(last_peg[c].tangent);
@@ -416,13 +376,48 @@ RectangleGoal MeasureRectangleHole(HeadTask& t, const std::string& hole) {
     const std::string side = kSideNames[c];
     const cv::Mat mask = HoleMask(board, index);
     const Quadrilateral q = FindMaskQuadrilateral(mask, Gray(view));
-    if (!q.found) throw TaskFailure{"features_lost", side + " camera, " + hole + " hole: " + q.detail};
+    if (!q.found) throw EpisodeEnd{"features_lost", side + " camera, " + hole + " hole: " + q.detail};
     for (int i = 0; i < 4; ++i) goal.corners[c][i] = q.corners[i];
   }
   return goal;
 }
 
 double WrapDeg180(double deg) { return std::remainder(deg, 180.0); }
+
+Eigen::Matrix<double, 6, 1> CuboidEdgeModel(const Matrix34d M[2], const Eigen::Vector3d corner_from_tcp[2],
+                                            const Eigen::Vector4d& Sv_ref, const Eigen::Vector4d& s) {
+  const Eigen::Matrix3d R = RotZ(s[3] - Sv_ref[3]);
+  const Eigen::Vector3d a = s.head<3>() + R * corner_from_tcp[0];
+  const Eigen::Vector3d b = s.head<3>() + R * corner_from_tcp[1];
+  Eigen::Matrix<double, 6, 1> h;
+  for (int c = 0; c < 2; ++c) {
+    const Eigen::Vector2d pa = ProjectWithMatrix(M[c], a), pb = ProjectWithMatrix(M[c], b);
+    const Eigen::Vector2d d = pb - pa;
+    h.segment<3>(3 * c) << 0.5 * (pa + pb), WrapDeg180(std::atan2(d.y(), d.x()) * 180 / M_PI);
+  }
+  return h;
+}
+
+Eigen::Matrix<double, 6, 4> CuboidEdgeJacobian(const Matrix34d M[2], const Eigen::Vector3d corner_from_tcp[2],
+                                               const Eigen::Vector4d& Sv_ref) {
+  // each corner P_i = p + Rz(yaw − yaw_ref) r_i: ∂P_i/∂p = I, ∂P_i/∂yaw = ẑ × r_i at the reference
+  Eigen::Matrix<double, 3, 4> dP[2];
+  for (int i = 0; i < 2; ++i) {
+    dP[i] << Eigen::Matrix3d::Identity(), Eigen::Vector3d::UnitZ().cross(corner_from_tcp[i]);
+  }
+  const Eigen::Vector3d P[2] = {Sv_ref.head<3>() + corner_from_tcp[0], Sv_ref.head<3>() + corner_from_tcp[1]};
+  Eigen::Matrix<double, 6, 4> J;
+  for (int c = 0; c < 2; ++c) {
+    const Eigen::Matrix<double, 2, 4> da = ProjectionJacobian(M[c], P[0]) * dP[0];
+    const Eigen::Matrix<double, 2, 4> db = ProjectionJacobian(M[c], P[1]) * dP[1];
+    const Eigen::Vector2d d = ProjectWithMatrix(M[c], P[1]) - ProjectWithMatrix(M[c], P[0]);
+    const Eigen::Matrix<double, 2, 4> dd = db - da;
+    J.block<2, 4>(3 * c, 0) = 0.5 * (da + db);
+    // θ = atan2(d_v, d_u) in degrees: dθ = (d_u dd_v − d_v dd_u) / |d|²
+    J.row(3 * c + 2) = (d.x() * dd.row(1) - d.y() * dd.row(0)) / d.squaredNorm() * 180 / M_PI;
+  }
+  return J;
+}
 
 void RunCuboidInsertion(HeadTask& t, const std::string& hole) {
   const HeadTaskConfig& task = t.task();
@@ -444,17 +439,17 @@ void RunCuboidInsertion(HeadTask& t, const std::string& hole) {
 
   // this cycle's peg edge corners, 3D, relative to the TCP (for the model Jacobian)
   Eigen::Vector3d corner_from_tcp[2];
-  auto measure_edges = [&](const std::string& phase, StageTimes* times, BottomEdge edges[2]) {
+  auto measure_edges = [&](const std::string& phase, BottomEdge edges[2]) {
     for (int c = 0; c < 2; ++c) {
-      const cv::Mat view = t.Render(c, times);
+      const cv::Mat view = t.Render(c);
       std::string detail;
       const Eigen::Vector2d expected =
           ProjectWithMatrix(*M[c], t.arm().ToolPose().translation() - Eigen::Vector3d(0, 0, kGraspDepth));
       const cv::Mat mask = PegMask(view, peg, expected, &detail);
-      if (mask.empty()) throw TaskFailure{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
+      if (mask.empty()) throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
       edges[c] = FindMaskBottomEdge(mask, Gray(view));
       if (!edges[c].found) {
-        throw TaskFailure{"features_lost", phase + ", " + kSideNames[c] + " camera, peg bottom edge: " +
+        throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera, peg bottom edge: " +
                                                edges[c].detail};
       }
     }
@@ -464,19 +459,13 @@ void RunCuboidInsertion(HeadTask& t, const std::string& hole) {
           TriangulateWithMatrices(*M[0], *M[1], edges[0].corners[i], edges[1].corners[i]) - tcp;
     }
   };
-  // image midpoint and angle (deg) of the 3D segment a–b in camera c
-  auto project_edge = [&](int c, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Vector3d* out) {
-    const Eigen::Vector2d pa = ProjectWithMatrix(*M[c], a), pb = ProjectWithMatrix(*M[c], b);
-    const Eigen::Vector2d d = pb - pa;
-    double angle = std::atan2(d.y(), d.x()) * 180 / M_PI;
-    *out << 0.5 * (pa + pb), WrapDeg180(angle);
-  };
-  auto servo_to = [&](const std::string& phase, double height, Measurement* last = nullptr) {
+  const Matrix34d M_both[2] = {*M[0], *M[1]};
+  auto servo_to = [&](const std::string& phase, double height, HeadMeasurement* last = nullptr) {
     return t.Servo(
         phase,
-        [&, last](StageTimes* times) {
+        [&, last]() {
           BottomEdge edges[2];
-          measure_edges(phase, times, edges);
+          measure_edges(phase, edges);
           // the goal for the peg's near bottom edge: the hole's near edge scaled about the
           // rim's centre by the ratio of the edges' lengths (the peg's face is taken as the
           // hole's shape scaled, as for the cylinder, so it sits centred), lifted by height
@@ -494,9 +483,11 @@ void RunCuboidInsertion(HeadTask& t, const std::string& hole) {
               for (int c = 0; c < 2; ++c) goal_ends[c][i] = ProjectWithMatrix(*M[c], P);
             }
           }
-          Measurement m;
+          HeadMeasurement m;
           m.Q.resize(6);
           m.Q_star.resize(6);
+          m.units = {FeatureUnit::kPixel, FeatureUnit::kPixel, FeatureUnit::kDegree,
+                     FeatureUnit::kPixel, FeatureUnit::kPixel, FeatureUnit::kDegree};
           for (int c = 0; c < 2; ++c) {
             const Eigen::Vector2d d = goal_ends[c][1] - goal_ends[c][0];
             const double goal_angle = WrapDeg180(std::atan2(d.y(), d.x()) * 180 / M_PI);
@@ -518,29 +509,7 @@ void RunCuboidInsertion(HeadTask& t, const std::string& hole) {
         },
         [&](const Eigen::VectorXd& Sv) {
           // the measurement model from M: the peg's edge corners carried by the hand
-          auto model = [&](const Eigen::Vector4d& s) {
-            const Eigen::Matrix3d R = RotZ(s[3] - Sv[3]);
-            const Eigen::Vector3d a = s.head<3>() + R * corner_from_tcp[0];
-            const Eigen::Vector3d b = s.head<3>() + R * corner_from_tcp[1];
-            Eigen::Matrix<double, 6, 1> h;
-            for (int c = 0; c < 2; ++c) {
-              Eigen::Vector3d e;
-              project_edge(c, a, b, &e);
-              h.segment<3>(3 * c) = e;
-            }
-            return h;
-          };
-          Eigen::MatrixXd J(6, 4);
-          const double step[4] = {1e-3, 1e-3, 1e-3, 1e-3};
-          for (int j = 0; j < 4; ++j) {
-            Eigen::Vector4d plus = Sv.head<4>(), minus = Sv.head<4>();
-            plus[j] += step[j];
-            minus[j] -= step[j];
-            Eigen::Matrix<double, 6, 1> d = model(plus) - model(minus);
-            for (int c = 0; c < 2; ++c) d[3 * c + 2] = WrapDeg180(d[3 * c + 2]);
-            J.col(j) = d / (2 * step[j]);
-          }
-          return J;
+          return Eigen::MatrixXd(CuboidEdgeJacobian(M_both, corner_from_tcp, Sv.head<4>()));
         },
         [&](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
           // the commanded turn on the fingers-down pose: no tilt creeps in
@@ -549,7 +518,7 @@ void RunCuboidInsertion(HeadTask& t, const std::string& hole) {
         {false, false, false, true});
   };
   t.Metric("cycles_approach", servo_to("approach", task.approach_height_m));
-  Measurement last;
+  HeadMeasurement last;
   t.Metric("cycles_align", servo_to("align", task.align_height_m, &last));
   // the truth after alignment: where the peg is, and how far perception was from the
   // projections of its true near bottom edge and of that edge centred over the hole
@@ -587,3 +556,28 @@ void RunPegInHole(HeadTask& t) {
 
 
 }  // namespace servobench::head_task
+
+namespace servobench {
+namespace {
+
+class PegInHoleScenario : public Scenario, public HeadScenarioTraits {
+ public:
+  PegInHoleScenario(const EpisodeConfig&, const HeadTaskConfig& params) : params_(params) {}
+  void Run(ServoLoop& loop) override {
+    head_task::HeadTask t(params_, loop);
+    head_task::RunPegInHole(t);
+    loop.record().metrics.reason_detail = "the peg is in its hole";
+  }
+
+ private:
+  HeadTaskConfig params_;
+};
+
+}  // namespace
+
+ScenarioEntry PegInHoleScenarioEntry() {
+  return ScenarioEntryFor<PegInHoleScenario>(
+      "peg_in_hole", "Pauli et al. §6, §7: cylinder and cuboid aligned over their hole and inserted");
+}
+
+}  // namespace servobench

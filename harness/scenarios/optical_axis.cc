@@ -3,7 +3,7 @@
 
 #include <Eigen/LU>
 
-#include "harness/head_task.h"
+#include "harness/scenarios/head_task.h"
 #include "perception/hand_tip.h"
 
 namespace servobench::head_task {
@@ -39,8 +39,8 @@ AxisEstimate EstimateOpticalAxis(HeadTask& t, int c) {
   for (int plane = 0; plane < 2; ++plane) {
     const double x = planes[plane];
     Eigen::Vector2d offset = task.axis_start_offset_m;
-    if (t.config().start.sampled) {
-      offset += t.config().start.offset_spread_m * Eigen::Vector2d(t.StartNoise(), t.StartNoise());
+    if (t.task().start.sampled) {
+      offset += t.task().start.offset_spread_m * Eigen::Vector2d(t.StartNoise(), t.StartNoise());
     }
     const Eigen::Vector3d tip_start =
         BackProjectToPlaneX(M, centre, x) + Eigen::Vector3d(0, offset.x(), offset.y());
@@ -52,11 +52,11 @@ AxisEstimate EstimateOpticalAxis(HeadTask& t, int c) {
     const std::string phase = std::string(kSideNames[c]) + (plane == 0 ? "_near" : "_far");
     const int cycles = t.Servo(
         phase,
-        [&](StageTimes* times) {
-          const HandTip tip = DetectHandTip(t.Render(c, times));
-          if (!tip.found) throw TaskFailure{"features_lost", phase + ": " + tip.detail};
-          if (tip.touches_border) throw TaskFailure{"features_lost", phase + ": the hand tip touches the image border"};
-          Measurement m{tip.tip, centre, {}, {}};
+        [&]() {
+          const HandTip tip = DetectHandTip(t.Render(c));
+          if (!tip.found) throw EpisodeEnd{"features_lost", phase + ": " + tip.detail};
+          if (tip.touches_border) throw EpisodeEnd{"features_lost", phase + ": the hand tip touches the image border"};
+          HeadMeasurement m{tip.tip, centre, {}, {}};
           m.points[c].push_back(tip.tip);
           m.goals[c].push_back(centre);
           return m;
@@ -112,3 +112,28 @@ void RunOpticalAxis(HeadTask& t) {
 }
 
 }  // namespace servobench::head_task
+
+namespace servobench {
+namespace {
+
+class OpticalAxisScenario : public Scenario, public HeadScenarioTraits {
+ public:
+  OpticalAxisScenario(const EpisodeConfig&, const HeadTaskConfig& params) : params_(params) {}
+  void Run(ServoLoop& loop) override {
+    head_task::HeadTask t(params_, loop);
+    head_task::RunOpticalAxis(t);
+    loop.record().metrics.reason_detail = "the hand tip reached the image centre in every plane";
+  }
+
+ private:
+  HeadTaskConfig params_;
+};
+
+}  // namespace
+
+ScenarioEntry OpticalAxisScenarioEntry() {
+  return ScenarioEntryFor<OpticalAxisScenario>(
+      "optical_axis", "Pauli et al. §4: each head camera's optical axis from two servoed hand-tip points");
+}
+
+}  // namespace servobench

@@ -1,0 +1,108 @@
+#pragma once
+// The scenario interface, in the spirit of dm_control's Task: a scenario owns what is
+// specific to it — its scene and start (from its parameters and seed), what each of its
+// servo phases observes and through which perception, which kind of command it takes,
+// when it has failed and why, and the metrics it measures. It never writes its own loop:
+// every phase runs through ServoLoop::Run (servo_loop.h), which owns cycle timing, the
+// termination reasons, the trace and the generic metrics.
+//
+// A scenario is one file under harness/scenarios/ that defines its entry, plus its line in
+// harness/scenarios/register.cc:
+//
+//   class MyScenario : public Scenario {
+//    public:
+//     struct Params { ...; template <typename V> void Describe(V& v); void Validate() const; };
+//     static constexpr CommandKind kCommand = CommandKind::kTwist;
+//     MyScenario(const EpisodeConfig& config, const Params& params);
+//     void Run(ServoLoop& loop) override;
+//   };
+//   ScenarioEntry MyScenarioEntry() { return ScenarioEntryFor<MyScenario>("mine", "…"); }
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "config/json_archive.h"
+#include "config/registry.h"
+#include "harness/episode.h"
+
+namespace servobench {
+
+class ServoLoop;
+
+/// Ends an episode from anywhere inside a scenario or a phase with a reason
+/// (EpisodeMetrics::reason's list) and a detail for the record.
+struct EpisodeEnd {
+  std::string reason, detail;
+};
+
+/// The kind of command a scenario's phases take, and so the registry its law comes from.
+enum class CommandKind {
+  kTwist,          // an end-effector (or camera) twist: Controllers()
+  kTcpIncrement,   // an increment of the TCP's state: TcpServoLaws()
+};
+
+class Scenario {
+ public:
+  virtual ~Scenario() = default;
+  /// Sets the episode up and runs its servo phases through loop.Run. Returns when the task
+  /// is done; any other end is an EpisodeEnd thrown with its reason.
+  virtual void Run(ServoLoop& loop) = 0;
+};
+
+/// A sweep-spec key with a grammar of its own (the pliers' "calibration", the head's
+/// "head"): each value it expands to is a patch of the scenario's parameters.
+struct SpecAxis {
+  std::string key;
+  std::function<std::vector<Json>(const Json& value, const std::string& path)> expand;
+};
+
+struct ScenarioEntry {
+  std::string name;
+  std::string description;
+  CommandKind command = CommandKind::kTwist;
+  std::string default_controller;   // empty: the user must name one
+  bool ideal_perception = false;    // has a render-free perception
+  Json defaults;                    // its Params at their defaults
+  std::function<Json(const Json& params, const std::string& path)> resolve;
+  std::function<void(LoopConfig*)> loop_defaults;          // image size, timeout …
+  std::function<std::string(const Json& params)> group_label;   // what summaries group by
+  std::vector<SpecAxis> axes;       // spec keys other than its parameters' names
+  std::function<std::unique_ptr<Scenario>(const EpisodeConfig& config)> make;
+};
+
+/// The entry of scenario class T (see the top of this file). T may also define
+///   static void LoopDefaults(LoopConfig*);
+///   static std::string GroupLabel(const Params&);
+///   static std::vector<SpecAxis> SpecAxes();
+///   static constexpr const char* kDefaultController; static constexpr bool kIdealPerception;
+template <typename T>
+ScenarioEntry ScenarioEntryFor(std::string name, std::string description) {
+  using Params = typename T::Params;
+  ScenarioEntry e;
+  e.name = std::move(name);
+  e.description = std::move(description);
+  e.command = T::kCommand;
+  e.default_controller = T::kDefaultController;
+  e.ideal_perception = T::kIdealPerception;
+  e.defaults = ToJson(Params{});
+  e.resolve = [](const Json& params, const std::string& path) {
+    return ToJson(ConfigFromJson<Params>(params, path));
+  };
+  e.loop_defaults = [](LoopConfig* loop) { T::LoopDefaults(loop); };
+  e.group_label = [](const Json& params) { return T::GroupLabel(ConfigFromJson<Params>(params)); };
+  e.axes = T::SpecAxes();
+  e.make = [](const EpisodeConfig& config) -> std::unique_ptr<Scenario> {
+    return std::make_unique<T>(config, ConfigFromJson<Params>(config.scenario_params));
+  };
+  return e;
+}
+
+using ScenarioRegistry = Registry<ScenarioEntry>;
+
+/// Every scenario (harness/scenarios/register.cc), plus any a test or plug-in added.
+ScenarioRegistry& Scenarios();
+
+}  // namespace servobench

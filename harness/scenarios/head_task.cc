@@ -1,0 +1,194 @@
+// What the head scenarios share: their parameters, the task context and its servo as a
+// phase of the one loop.
+
+#include "harness/scenarios/head_task.h"
+
+#include <sstream>
+
+namespace servobench {
+
+void HeadTaskConfig::Validate() const {
+  Require(head.zoom >= StereoHead::kMinZoom && head.zoom <= StereoHead::kMaxZoom,
+          "head zoom " + std::to_string(head.zoom) + " is out of range [0.5, 4]");
+  calibration.Validate();
+  Require(axis_near_x_m > axis_far_x_m + 0.05 && axis_near_x_m <= 1.2 && axis_far_x_m >= 0.3,
+          "the optical-axis planes need 1.2 >= axis_near_x_m > axis_far_x_m + 0.05 >= 0.35 m");
+  Require(axis_start_offset_m.allFinite() && axis_start_offset_m.norm() <= 0.2,
+          "axis_start_offset_m must be finite and at most 0.2 m");
+  Require(axis_camera == "left" || axis_camera == "right" || axis_camera == "both",
+          "unknown axis_camera '" + axis_camera + "' (known: left, right, both)");
+  Require(peg == "cylinder" || peg == "cuboid", "unknown peg '" + peg + "' (known: cylinder, cuboid)");
+  Require(hole.empty() || hole == "circle" || hole == "square" || hole == "rectangle" || hole == "cross",
+          "unknown hole '" + hole + "' (known: circle, square, rectangle, cross, or empty to inspect)");
+  Require(approach_height_m >= 0.01 && approach_height_m <= 0.2,
+          "approach_height_m " + std::to_string(approach_height_m) + " is out of range [0.01, 0.2]");
+  Require(align_height_m >= 0 && align_height_m < approach_height_m,
+          "align_height_m must be in [0, approach_height_m)");
+  Require(insert_depth_m >= 0.002 && insert_depth_m <= 0.025,
+          "insert_depth_m " + std::to_string(insert_depth_m) + " is out of range [0.002, 0.025]");
+  Require(insert_start_offset_m.allFinite() && insert_start_offset_m.norm() <= 0.3 &&
+              insert_start_offset_m.z() >= approach_height_m,
+          "insert_start_offset_m must be finite, at most 0.3 m, and start at least "
+          "approach_height_m above the board");
+  Require(std::abs(insert_start_yaw_deg) <= 30,
+          "insert_start_yaw_deg " + std::to_string(insert_start_yaw_deg) + " is out of range [-30, 30]");
+  Require(inspection_camera == "left" || inspection_camera == "right",
+          "unknown inspection_camera '" + inspection_camera + "' (known: left, right)");
+  Require(inspection_start_distance_m >= 0.3 && inspection_start_distance_m <= 1.2,
+          "inspection_start_distance_m is out of range [0.3, 1.2]");
+  Require(inspection_finger_width > 0.02 && inspection_finger_width < 0.5,
+          "inspection_finger_width (of the image width) is out of range (0.02, 0.5)");
+  Require(std::abs(inspection_start_roll_deg) <= 45, "inspection_start_roll_deg is out of range [-45, 45]");
+  start.Validate();
+}
+
+void HeadScenarioTraits::LoopDefaults(LoopConfig* loop) {
+  loop->width = 1280;
+  loop->height = 960;
+  loop->multisamples = 4;
+  loop->timeout_s = 600;
+  loop->max_cycles_per_phase = 200;
+}
+
+std::string HeadScenarioTraits::GroupLabel(const HeadTaskConfig& p) {
+  std::ostringstream key;
+  key << "peg=" << p.peg << " head=" << p.head.pan_rad << "," << p.head.tilt_rad << ","
+      << p.head.verge_left_rad << "," << p.head.zoom;
+  return key.str();
+}
+
+std::vector<SpecAxis> HeadScenarioTraits::SpecAxes() {
+  SpecAxis head{"head", [](const Json& list, const std::string& path) {
+    if (!list.is_array()) throw ConfigError(path + ": expected a list");
+    if (list.empty()) throw ConfigError(path + ": empty list: nothing to sweep");
+    std::vector<Json> out;
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string p = path + "[" + std::to_string(i) + "]";
+      if (!list[i].is_object()) throw ConfigError(p + ": expected an object {pan, tilt, verge, zoom}");
+      Json h = Json::object();
+      for (auto it = list[i].begin(); it != list[i].end(); ++it) {
+        if (!it.value().is_number()) throw ConfigError(p + "." + it.key() + ": expected a number");
+        if (it.key() == "pan") h["pan_rad"] = it.value();
+        else if (it.key() == "tilt") h["tilt_rad"] = it.value();
+        else if (it.key() == "verge") h["verge_left_rad"] = h["verge_right_rad"] = it.value();
+        else if (it.key() == "zoom") h["zoom"] = it.value();
+        else throw ConfigError(p + "." + it.key() + ": unknown key (known here: pan, tilt, verge, zoom)");
+      }
+      out.push_back({{"head", h}});
+    }
+    return out;
+  }};
+  return {head};
+}
+
+namespace head_task {
+
+void HeadTask::Calibrate(const Eigen::Matrix3d& R_WE, const Eigen::Vector3d& centre_W,
+                         const Eigen::Vector3d& half_extent_m) {
+  HeadCalibrationConfig c = task_.calibration;
+  if (!c.centre_W.allFinite()) c.centre_W = centre_W;
+  if (!c.half_extent_m.allFinite()) c.half_extent_m = half_extent_m;
+  try {
+    calibration_ = CalibrateHead(world(), arm(), *loop_.renderer(), R_WE, c);
+  } catch (const std::runtime_error& e) {
+    throw EpisodeEnd{"calibration_failed", e.what()};
+  }
+  // each head camera's projection matrix, as the DLT estimated it and as it is
+  auto matrix = [](const Matrix34d& M) {
+    Json rows = Json::array();
+    for (int r = 0; r < 3; ++r) rows.push_back({M(r, 0), M(r, 1), M(r, 2), M(r, 3)});
+    return rows;
+  };
+  for (int c = 0; c < 2; ++c) {
+    const CameraProjection& p = calibration_.cameras[c];
+    loop_.record().details["projection"][kSideNames[c]] = {
+        {"estimated", matrix(p.M)}, {"true", matrix(TrueProjectionMatrix(TrueCamera(c)))}};
+    Metric(std::string("calibration_pairs_") + kSideNames[c], p.pairs);
+    Metric(std::string("calibration_rms_px_") + kSideNames[c], p.rms_reprojection_px);
+  }
+}
+
+void HeadTask::Show(const std::vector<Eigen::Vector2d> points[2], const std::vector<Eigen::Vector2d> goals[2]) {
+  if (!loop_.has_sink() || !loop_.rendered()) return;
+  static const std::vector<Blob> kNone;
+  cv::Mat views[2] = {last_views_[0], last_views_[1]};
+  for (int c = 0; c < 2; ++c) {
+    if (views[c].empty()) views[c] = Render(c);
+  }
+  FrameView frame{&views[0], &views[1], {&kNone, &kNone}, {&kNone, &kNone},
+                  static_cast<int>(loop_.record().trace.size()), {}, {}};
+  for (int c = 0; c < 2; ++c) {
+    frame.points[c] = points[c];
+    frame.goals[c] = goals[c];
+  }
+  loop_.Show(frame);
+}
+
+void HeadTask::PlaceTcp(const Eigen::Vector3d& p_W, const Eigen::Matrix3d& R_WE) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = R_WE;
+  X.translation() = p_W;
+  Eigen::VectorXd q;
+  if (!arm().SolveInverseKinematics(X, arm().JointPositions(), &q)) {
+    throw EpisodeEnd{"unreachable", "no joint configuration puts the TCP at (" + Format(p_W) + ")"};
+  }
+  arm().Stop();
+}
+
+ArmCommand HeadTask::Move(const Eigen::Vector3d& p_target, const Eigen::Matrix3d& R_target) {
+  constexpr int kChunks = 3;
+  const int substeps = loop_.substeps();
+  const int settle = substeps / 4, moving = std::max(1, substeps - settle);
+  ArmCommand last;
+  int done = 0;
+  for (int i = 0; i < kChunks; ++i) {
+    const int steps = (moving * (i + 1)) / kChunks - done;
+    if (steps <= 0) continue;
+    const double remaining = (moving - done) * world().timestep();
+    const Eigen::Isometry3d X = arm().ToolPose();
+    Vector6d V_E;
+    V_E.head<3>() = X.linear().transpose() * (p_target - X.translation()) / remaining;
+    V_E.tail<3>() = RotationLog(X.linear().transpose() * R_target) / remaining;
+    last = arm().CommandTwist(V_E, remaining);
+    world().Step(steps);
+    done += steps;
+    if (last.limit_guard_active) break;
+  }
+  arm().Stop();
+  if (settle > 0) world().Step(settle);
+  return last;
+}
+
+int HeadTask::Servo(const std::string& phase, const std::function<HeadMeasurement()>& measure,
+                    const std::function<Eigen::VectorXd()>& state,
+                    const std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>& jacobian,
+                    const std::function<ArmCommand(const Eigen::VectorXd&, const Eigen::VectorXd&)>& apply,
+                    const std::vector<bool>& rotational) {
+  TcpPhaseHooks hooks;
+  hooks.measure = [&](Eigen::VectorXd* Q_star) {
+    for (cv::Mat& view : last_views_) view = cv::Mat();
+    HeadMeasurement h;
+    try {
+      h = measure();
+    } catch (const EpisodeEnd&) {
+      const std::vector<Eigen::Vector2d> none[2];
+      Show(none, none);
+      throw;
+    }
+    Show(h.points, h.goals);
+    *Q_star = h.Q_star;
+    Measurement m;
+    m.features = h.Q;
+    m.units = h.units.empty() ? std::vector<FeatureUnit>(h.Q.size(), FeatureUnit::kPixel) : h.units;
+    return m;
+  };
+  hooks.state = state;
+  hooks.jacobian = jacobian;
+  hooks.apply = apply;
+  hooks.rotational = rotational;
+  TcpIncrementPhase servo(phase, loop_.config(), hooks);
+  return loop_.Run(servo);
+}
+
+}  // namespace head_task
+}  // namespace servobench

@@ -1,0 +1,283 @@
+#pragma once
+// What the head scenarios of Pauli, Schmidt and Sommer share: the arm with the
+// parallel-jaw gripper under the external stereo head, calibrated against the arm by
+// projection matrices (head_calibration.h) and moved by TCP increments (tcp_servo.h).
+//   optical_axis.cc  §4: servo the hand tip to the image centre in two planes X = X1, X2;
+//                    the two end points estimate the camera's optical axis
+//   inspection.cc    §5: carry the grasped peg onto that axis, approach and turn it by
+//                    servoing finger width and tilt, segment its face and pick the hole
+//                    whose shape descriptor is nearest
+//   peg_in_hole.cc   §6, §7: align the peg's bottom face with the hole rim in both images
+//                    and insert it in the contact simulation; inspection chooses the hole
+//                    unless one is given. Also the pegs, their grasp and the board.
+// Every servo of a task is a TcpIncrementPhase run by the one loop (HeadTask::Servo).
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "harness/arm.h"
+#include "harness/camera.h"
+#include "harness/episode.h"
+#include "harness/head.h"
+#include "harness/head_calibration.h"
+#include "harness/scenario.h"
+#include "harness/servo_loop.h"
+#include "harness/world.h"
+#include "perception/blobs.h"
+#include "perception/board.h"
+
+namespace servobench {
+
+/// The head scenarios' parameters (one struct for all three: each uses what it needs).
+struct HeadTaskConfig {
+  HeadState head{0, 0.684, 0.085, 0.085, 1};   // the keyframe's: fixating the board
+  HeadCalibrationConfig calibration;           // the hand-tip grid for the projection matrices
+  // optical axis: the planes X = X1 (near the head) and X = X2 the tip is servoed in, and
+  // where in each plane it starts, relative to where M says the axis crosses it (Y, Z)
+  double axis_near_x_m = 0.90, axis_far_x_m = 0.68;
+  Eigen::Vector2d axis_start_offset_m{0.10, -0.06};
+  // which camera's axis: "left", "right" or "both"
+  std::string axis_camera = "both";
+  // the peg ("cylinder" or "cuboid") and its hole; an empty hole lets inspection choose
+  std::string peg = "cylinder";
+  std::string hole;
+  // insertion: how high above the board the peg is aligned before it descends, how deep
+  // it must go (its bottom below the board's top face), and where the hand starts
+  // relative to the hole (sampled around this with the start seed when start.sampled)
+  double approach_height_m = 0.04;
+  // then aligned hovering this high (at 0 the peg's bottom would touch the board wherever
+  // it is off, and friction would hold a cuboid against turning)
+  double align_height_m = 0.003;
+  double insert_depth_m = 0.015;
+  Eigen::Vector3d insert_start_offset_m{0.05, -0.06, 0.12};
+  double insert_start_yaw_deg = 10;            // cuboid: the hand's turn about the vertical
+  // inspection: the camera whose axis the peg is carried along, where on the axis it starts
+  // (distance from the camera), the finger width (fraction of the image width) the approach
+  // servoes to, and the hand's roll about the axis at the start
+  std::string inspection_camera = "left";
+  double inspection_start_distance_m = 0.70;
+  double inspection_finger_width = 0.10;
+  double inspection_start_roll_deg = 15;
+  // sampled starts: each start offset drawn uniform in ±offset_spread_m (and turns by up
+  // to half their nominal value) from seed
+  struct Start {
+    bool sampled = false;
+    uint64_t seed = 1;
+    double offset_spread_m = 0.03;
+    template <typename V>
+    void Describe(V& v) {
+      v("sampled", sampled);
+      v("seed", seed);
+      v("offset_spread_m", offset_spread_m);
+    }
+    void Validate() const {
+      Require(offset_spread_m >= 0 && offset_spread_m <= 0.1, "start offset_spread_m is out of range [0, 0.1]");
+    }
+  } start;
+
+  template <typename V>
+  void Describe(V& v) {
+    v("head", head);
+    v("head_calibration", calibration);
+    v("axis_near_x_m", axis_near_x_m);
+    v("axis_far_x_m", axis_far_x_m);
+    v("axis_start_offset_m", axis_start_offset_m);
+    v("axis_camera", axis_camera);
+    v("peg", peg);
+    v("hole", hole);
+    v("approach_height_m", approach_height_m);
+    v("align_height_m", align_height_m);
+    v("insert_depth_m", insert_depth_m);
+    v("insert_start_offset_m", insert_start_offset_m);
+    v("insert_start_yaw_deg", insert_start_yaw_deg);
+    v("inspection_camera", inspection_camera);
+    v("inspection_start_distance_m", inspection_start_distance_m);
+    v("inspection_finger_width", inspection_finger_width);
+    v("inspection_start_roll_deg", inspection_start_roll_deg);
+    v("start", start);
+  }
+  void Validate() const;   // throws ConfigError naming the field
+};
+
+/// What the three head scenarios' entries share.
+struct HeadScenarioTraits {
+  using Params = HeadTaskConfig;
+  static constexpr CommandKind kCommand = CommandKind::kTcpIncrement;
+  static constexpr const char* kDefaultController = "projection_jacobian";
+  static constexpr bool kIdealPerception = false;
+  /// 1280 x 960 with 4x MSAA (their servos need sub-pixel edges: stereo depth at 0.85 m
+  /// with the head's 0.16 m baseline turns one pixel of disparity at 640 x 480 into ~5 mm),
+  /// 600 s simulated, 200 cycles a servo.
+  static void LoopDefaults(LoopConfig* loop);
+  static std::string GroupLabel(const HeadTaskConfig& p);
+  /// "head": a list of {pan, tilt, verge, zoom} head settings.
+  static std::vector<SpecAxis> SpecAxes();
+};
+
+}  // namespace servobench
+
+namespace servobench::head_task {
+
+inline const char* kCameraNames[2] = {"head_left", "head_right"};
+inline const char* kSideNames[2] = {"left", "right"};
+
+// One cycle's measurements of a head servo: Q, Q* and what the video draws per camera.
+struct HeadMeasurement {
+  Eigen::VectorXd Q, Q_star;
+  std::vector<Eigen::Vector2d> points[2], goals[2];
+  std::vector<FeatureUnit> units;   // per component of Q; empty: all pixels
+};
+
+// What every head task shares: the world, arm, head and calibration of the loop's
+// episode, and each servo as a phase of the one loop.
+class HeadTask {
+ public:
+  HeadTask(const HeadTaskConfig& task, ServoLoop& loop) : task_(task), loop_(loop) {
+    World& world = loop_.LoadScene("peg_in_hole");
+    ArmConfig arm_config;
+    arm_config.tool_site = "tcp";
+    Arm& arm = loop_.MakeArm(arm_config);
+    head_ = std::make_unique<StereoHead>(world);
+    head_->Set(task_.head);
+    world.Forward();
+    for (int c = 0; c < 2; ++c) camera_ids_[c] = world.CameraId(kCameraNames[c]);
+    R_down_ = arm.ToolPose().linear();   // the keyframe's: fingers down, opening along y
+    // pointing at the head (+x), fingers opening along y
+    R_forward_ << 0, 0, 1, 0, 1, 0, -1, 0, 0;
+  }
+
+  World& world() { return loop_.world(); }
+  Arm& arm() { return loop_.arm(); }
+  ServoLoop& loop() { return loop_; }
+  const HeadTaskConfig& task() const { return task_; }
+  const HeadCalibration& calibration() const { return calibration_; }
+  const Eigen::Matrix3d& R_down() const { return R_down_; }
+  const Eigen::Matrix3d& R_forward() const { return R_forward_; }
+  int width() const { return loop_.width(); }
+  int height() const { return loop_.height(); }
+
+  CameraModel TrueCamera(int c) { return ReadCamera(world(), kCameraNames[c], width(), height()); }
+
+  // Calibrates both head cameras with the hand at R_WE over the task's working volume
+  // (unless the configuration gives one).
+  void Calibrate(const Eigen::Matrix3d& R_WE, const Eigen::Vector3d& centre_W,
+                 const Eigen::Vector3d& half_extent_m);
+
+  // Renders head camera c (a cycle's render time when inside one).
+  cv::Mat Render(int c) {
+    cv::Mat view = loop_.Render(camera_ids_[c]);
+    last_views_[c] = view;
+    return view;
+  }
+
+  // Shows this cycle's images to the video sink (if any), rendering those the task did not
+  // need, with the measured points and their goals.
+  void Show(const std::vector<Eigen::Vector2d> points[2], const std::vector<Eigen::Vector2d> goals[2]);
+
+  // Places the arm at a TCP pose at rest (no physics: where an episode or phase starts).
+  void PlaceTcp(const Eigen::Vector3d& p_W, const Eigen::Matrix3d& R_WE);
+
+  // Moves the TCP towards a pose over one control period, in a few re-aimed chunks, then
+  // stops and lets the arm settle for the period's last quarter: the paper's stop-and-go
+  // cycle of measure, compute, move, so that the next image sees the hand at rest.
+  ArmCommand Move(const Eigen::Vector3d& p_target, const Eigen::Matrix3d& R_target);
+
+  // One servo of the task, through the loop: measure Q and Q*, take the Jacobian at the
+  // state Sv, step the law, apply C, until the law's η test holds for converged_cycles
+  // cycles. Returns its cycles.
+  int Servo(const std::string& phase, const std::function<HeadMeasurement()>& measure,
+            const std::function<Eigen::VectorXd()>& state,
+            const std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>& jacobian,
+            const std::function<ArmCommand(const Eigen::VectorXd&, const Eigen::VectorXd&)>& apply,
+            const std::vector<bool>& rotational = {});
+
+  void Metric(const std::string& name, double value) { loop_.TaskMetric(name, value); }
+  void Label(const std::string& name, const std::string& value) { loop_.Label(name, value); }
+
+  // uniform in [-1, 1], from the start seed (a stream of its own)
+  double StartNoise() {
+    if (!rng_) {
+      std::seed_seq seq{static_cast<uint32_t>(task_.start.seed),
+                        static_cast<uint32_t>(task_.start.seed >> 32), 0x9a01u};
+      rng_ = std::make_unique<std::mt19937_64>(seq);
+    }
+    return std::uniform_real_distribution<double>(-1, 1)(*rng_);
+  }
+
+  static std::string Format(const Eigen::Vector3d& p) {
+    char buf[96];
+    std::snprintf(buf, sizeof(buf), "%.3f, %.3f, %.3f", p.x(), p.y(), p.z());
+    return buf;
+  }
+
+ private:
+  const HeadTaskConfig& task_;
+  ServoLoop& loop_;
+  std::unique_ptr<StereoHead> head_;
+  int camera_ids_[2];
+  Eigen::Matrix3d R_down_, R_forward_;
+  HeadCalibration calibration_;
+  std::unique_ptr<std::mt19937_64> rng_;
+  cv::Mat last_views_[2];   // this cycle's images (the video shows them)
+};
+
+
+// §4 (optical_axis.cc)
+struct AxisEstimate {
+  Eigen::Vector3d p_near, p_far;   // hand-tip points at the image centre, world frame
+  Eigen::Vector3d direction;       // from near to far, unit
+};
+/// Servoes the hand tip to camera c's image centre in X = x1, then X = x2.
+AxisEstimate EstimateOpticalAxis(HeadTask& t, int c);
+double AngleBetweenLinesDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+void RunOpticalAxis(HeadTask& t);
+
+// §5 (inspection.cc): calibrate, estimate the inspecting camera's axis, inspect;
+// returns the chosen hole
+std::string RunInspection(HeadTask& t);
+
+// §6, §7 (peg_in_hole.cc)
+struct PegInfo {
+  std::string name;            // "cylinder" | "cuboid"
+  std::string body, weld;      // MJCF names
+  ColorThresholds colour;      // its paint, for the region its edges are sought in
+  double grasp_half_width;     // half the width the fingers close on (m)
+  double half_length;          // along its axis (m)
+  std::string hole;            // the hole it fits
+};
+const PegInfo& FindPeg(const std::string& name);
+/// The board's holes from left to right in the head's images (the board's layout).
+const std::vector<std::string>& HoleNames();
+/// How far the peg's bottom sits below the TCP in the grasp (along the tool's z).
+constexpr double kGraspDepth = 0.04;
+/// The cuboid's measurement model (§7): per camera the image midpoint (px) and angle (deg)
+/// of its near bottom edge, whose corners sit at corner_from_tcp[i] from the TCP when the
+/// state (TCP x, y, z, yaw) is at Sv_ref, carried rigidly by the hand to the state s.
+Eigen::Matrix<double, 6, 1> CuboidEdgeModel(const Matrix34d M[2], const Eigen::Vector3d corner_from_tcp[2],
+                                            const Eigen::Vector4d& Sv_ref, const Eigen::Vector4d& s);
+/// Its Jacobian ∂h/∂s (6×4) at s = Sv_ref, by the chain rule through eq. 6.
+Eigen::Matrix<double, 6, 4> CuboidEdgeJacobian(const Matrix34d M[2], const Eigen::Vector3d corner_from_tcp[2],
+                                               const Eigen::Vector4d& Sv_ref);
+/// Puts the peg in the hand (see peg_in_hole.cc).
+void GraspPeg(HeadTask& t, const PegInfo& peg, double yaw_in_hand_rad = 0);
+/// The hand out of the head's view.
+void ParkHand(HeadTask& t);
+cv::Mat Gray(const cv::Mat& bgr);
+/// The board in both cameras with the hand parked, each with its four holes.
+struct BoardImages {
+  cv::Mat view[2];
+  BoardView board[2];
+};
+BoardImages SeeBoard(HeadTask& t);
+void RunPegInHole(HeadTask& t);
+
+}  // namespace servobench::head_task

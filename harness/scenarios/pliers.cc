@@ -1,0 +1,384 @@
+// pliers (Cervera et al.): the eye-in-hand PA-10 servoes onto the two orange handles of a
+// pair of pliers on the floor, by any twist law, from a start rotated about an axis
+// through the target. The goal is the rig goal_distance_m above the pliers' centre,
+// optical axes along the floor normal; s* is perceived there.
+
+#include <cmath>
+#include <memory>
+#include <random>
+
+#include "controllers/blob2d.h"
+#include "harness/arm.h"
+#include "harness/blob_observation.h"
+#include "harness/calibration.h"
+#include "harness/camera.h"
+#include "harness/scenario.h"
+#include "harness/scenes.h"
+#include "harness/servo_loop.h"
+#include "perception/blob_tracker.h"
+
+namespace servobench {
+namespace {
+
+/// Where the episode starts, relative to its goal: a rotation about an axis through the
+/// target (so the target stays in view), then an offset of the end effector.
+struct StartPoseConfig {
+  double rotation_deg = 45;
+  Eigen::Vector3d axis_T{0.2, -0.15, 1.0};      // rotation axis in the target frame T
+  Eigen::Vector3d offset_E{0.02, -0.02, -0.05}; // then a translation in E (m)
+  // sampled: angle uniform in rotation_deg ± rotation_spread_deg with a random sign, axis
+  // (N(0, axis_tilt), N(0, axis_tilt), 1), offset uniform in ±offset_spread_m per axis
+  bool sampled = false;
+  uint64_t seed = 1;                            // of the sampled start
+  double rotation_spread_deg = 5;
+  double axis_tilt = 0.25;
+  double offset_spread_m = 0.03;
+
+  template <typename V>
+  void Describe(V& v) {
+    v("rotation_deg", rotation_deg);
+    v("axis_T", axis_T);
+    v("offset_E", offset_E);
+    v("sampled", sampled);
+    v("seed", seed);
+    v("rotation_spread_deg", rotation_spread_deg);
+    v("axis_tilt", axis_tilt);
+    v("offset_spread_m", offset_spread_m);
+  }
+  void Validate() const {
+    Require(rotation_deg >= 0 && rotation_deg <= 90,
+            "start rotation_deg " + std::to_string(rotation_deg) + " is out of range [0, 90]");
+    Require(axis_T.allFinite() && axis_T.norm() > 1e-9, "start axis_T must be a non-zero vector");
+    Require(offset_E.allFinite() && offset_E.norm() <= 0.3, "start offset_E must be finite and at most 0.3 m");
+    Require(rotation_spread_deg >= 0 && rotation_spread_deg <= 45,
+            "start rotation_spread_deg is out of range [0, 45]");
+    Require(axis_tilt >= 0 && axis_tilt <= 2, "start axis_tilt is out of range [0, 2]");
+    Require(offset_spread_m >= 0 && offset_spread_m <= 0.1, "start offset_spread_m is out of range [0, 0.1]");
+  }
+};
+
+// the pliers' target frame T: origin midway between the handle centres, z down (the goal's
+// optical axes), y along the pliers' axis towards the handles' ends
+Eigen::Isometry3d PliersTargetFrame(const World& world) {
+  const Eigen::Vector3d pa = world.GeomPose(world.GeomId("pliers_handle_a")).translation();
+  const Eigen::Vector3d pb = world.GeomPose(world.GeomId("pliers_handle_b")).translation();
+  const Eigen::Matrix3d R_WB = world.BodyPose(world.BodyId("pliers")).linear();
+  const Eigen::Vector3d y = R_WB.col(1), z(0, 0, -1);
+  Eigen::Isometry3d X_WT = Eigen::Isometry3d::Identity();
+  X_WT.linear() << y.cross(z), y, z;
+  X_WT.translation() = 0.5 * (pa + pb);
+  return X_WT;
+}
+
+// ideal perception: what a perfect blob detector would report for each handle, from the
+// true camera and the handle's geometry (centre of the top face, long axis)
+std::vector<Blob> IdealBlobs(const World& world, const CameraModel& camera) {
+  std::vector<Blob> blobs;
+  for (const char* name : {"pliers_handle_a", "pliers_handle_b"}) {
+    const int g = world.GeomId(name);
+    const Eigen::Isometry3d X_WG = world.GeomPose(g);
+    const Eigen::Matrix3d R = X_WG.linear();
+    const Eigen::Vector3d size = world.GeomSize(g);
+    const Eigen::Vector3d top = X_WG.translation() + R.col(2) * size[2];
+    const Eigen::Vector3d end_a = top + R.col(0) * size[0], end_b = top - R.col(0) * size[0];
+    Blob b;
+    if (camera.ToCamera(end_a).z() <= 0 || camera.ToCamera(end_b).z() <= 0) continue;   // behind
+    b.centroid = camera.ProjectWorld(top);
+    const Eigen::Vector2d a = camera.ProjectWorld(end_a), e = camera.ProjectWorld(end_b);
+    const Eigen::Vector2d d = a - e;
+    b.axis_angle = WrapLineAngle(std::atan2(d.y(), d.x()));
+    b.theta = WrapLineAngle(b.axis_angle - M_PI / 2);
+    b.area_px = d.norm() * 2 * size[1] * camera.intrinsics.fv / camera.ToCamera(top).z();
+    b.elongation = size[0] / size[1];
+    b.axis_reliable = true;
+    const int w = camera.intrinsics.width, h = camera.intrinsics.height;
+    for (const Eigen::Vector2d& q : {a, e}) {
+      if (q.x() < 0 || q.y() < 0 || q.x() > w - 1 || q.y() > h - 1) b.touches_border = true;
+    }
+    blobs.push_back(b);
+  }
+  return blobs;
+}
+
+Json ToJson3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+double Straightness(const std::vector<Eigen::Vector2d>& path) {
+  if (path.size() < 2) return 1;
+  double length = 0;
+  for (size_t k = 1; k < path.size(); ++k) length += (path[k] - path[k - 1]).norm();
+  const double chord = (path.back() - path.front()).norm();
+  return length > 1e-9 ? chord / length : 1;
+}
+
+double MaxDeviationRatio(const std::vector<Eigen::Vector2d>& path) {
+  if (path.size() < 2) return 0;
+  const Eigen::Vector2d a = path.front(), b = path.back();
+  const double chord = (b - a).norm();
+  if (chord < 1e-9) return 0;
+  const Eigen::Vector2d along = (b - a) / chord;
+  double deviation = 0;
+  for (const Eigen::Vector2d& p : path) {
+    const Eigen::Vector2d d = p - a;
+    deviation = std::max(deviation, std::abs(d.x() * along.y() - d.y() * along.x()));
+  }
+  return deviation / chord;
+}
+
+class PliersScenario : public Scenario {
+ public:
+  struct Params {
+    StartPoseConfig start;
+    double goal_distance_m = 0.30;       // end effector to target centre at the goal
+    std::string calibration = "coarse";  // the name of the noise (a preset's, or the spec's)
+    CalibrationNoise calibration_noise = CalibrationPreset("coarse");
+    BlobOptions blobs;
+    double max_blob_jump_px = 40;        // the tracker's largest move between cycles
+
+    template <typename V>
+    void Describe(V& v) {
+      v("start", start);
+      v("goal_distance_m", goal_distance_m);
+      v("calibration", calibration);
+      v("calibration_noise", calibration_noise);
+      v("blobs", blobs);
+      v("max_blob_jump_px", max_blob_jump_px);
+    }
+    void Validate() const {
+      start.Validate();
+      Require(goal_distance_m >= 0.15 && goal_distance_m <= 0.8,
+              "goal_distance_m " + std::to_string(goal_distance_m) + " is out of range [0.15, 0.8]");
+      calibration_noise.Validate();
+      blobs.Validate();
+      Require(max_blob_jump_px > 0, "max_blob_jump_px must be positive");
+    }
+  };
+  static constexpr CommandKind kCommand = CommandKind::kTwist;
+  static constexpr const char* kDefaultController = "";
+  static constexpr bool kIdealPerception = true;
+  static void LoopDefaults(LoopConfig*) {}
+  static std::string GroupLabel(const Params& p) { return "calibration=" + p.calibration; }
+  static std::vector<SpecAxis> SpecAxes();
+
+  PliersScenario(const EpisodeConfig& config, const Params& params) : config_(config), params_(params) {}
+  void Run(ServoLoop& loop) override;
+
+ private:
+  class Phase;
+  Eigen::Isometry3d StartPose(const Eigen::Isometry3d& X_WT) const;
+  std::vector<Blob> Perceive(ServoLoop& loop, int c, cv::Mat* view) const;
+  void Judge(ServoLoop& loop, const Eigen::Isometry3d& X_WE_goal) const;
+
+  const EpisodeConfig& config_;
+  Params params_;
+  const RigInfo* rig_ = nullptr;
+  int cameras_[2] = {-1, -1};
+};
+
+Eigen::Isometry3d PliersScenario::StartPose(const Eigen::Isometry3d& X_WT) const {
+  const StartPoseConfig& s = params_.start;
+  double angle_deg = s.rotation_deg;
+  Eigen::Vector3d axis = s.axis_T, offset = s.offset_E;
+  if (s.sampled) {
+    // a stream of its own, so the start does not move when the calibration noise changes
+    std::seed_seq seq{static_cast<uint32_t>(s.seed), static_cast<uint32_t>(s.seed >> 32), 0x5747u};
+    std::mt19937_64 rng(seq);
+    std::uniform_real_distribution<double> spread(-1, 1);
+    std::normal_distribution<double> tilt(0, s.axis_tilt);
+    angle_deg = (s.rotation_deg + s.rotation_spread_deg * spread(rng)) * (spread(rng) < 0 ? -1 : 1);
+    axis = Eigen::Vector3d(tilt(rng), tilt(rng), 1);
+    offset = s.offset_spread_m * Eigen::Vector3d(spread(rng), spread(rng), spread(rng));
+  }
+  Eigen::Isometry3d X = X_WT;
+  X.rotate(Eigen::AngleAxisd(angle_deg * M_PI / 180, axis.normalized()));
+  X.translate(Eigen::Vector3d(0, 0, -params_.goal_distance_m));
+  X.translate(offset);
+  return X;
+}
+
+// one camera's blobs in the world's current state (and the view, when rendered)
+std::vector<Blob> PliersScenario::Perceive(ServoLoop& loop, int c, cv::Mat* view) const {
+  const LoopConfig& L = loop.loop();
+  if (!loop.rendered()) {
+    return IdealBlobs(loop.world(), ReadCamera(loop.world(), c == kLeft ? rig_->left_camera : rig_->right_camera,
+                                               L.width, L.height));
+  }
+  *view = loop.Render(cameras_[c]);
+  return DetectBlobs(*view, params_.blobs);
+}
+
+// each cycle: both cameras' blobs, tracked and labelled, as the twist law sees them
+class PliersScenario::Phase : public TwistPhase {
+ public:
+  Phase(PliersScenario& s, ServoLoop& loop, const Controller& law, const StereoBlobObservation& desired,
+        const StereoCalibration& believed, const Eigen::VectorXd& desired_rad, const std::vector<Blob> desired_blobs[2])
+      : TwistPhase("", loop, law, desired, believed),
+        scenario_(s),
+        desired_rad_(desired_rad),
+        desired_blobs_(desired_blobs),
+        trackers_{BlobTracker(2, s.params_.max_blob_jump_px), BlobTracker(2, s.params_.max_blob_jump_px)} {}
+
+  StereoBlobObservation ObserveBlobs(Measurement* m) override {
+    cv::Mat views[2];
+    TrackResult tracked[2];
+    for (int c = 0; c < 2; ++c) {
+      tracked[c] = trackers_[c].Update(scenario_.Perceive(loop_, c, &views[c]));
+    }
+    loop_.Show({&views[0], &views[1], {&tracked[0].blobs, &tracked[1].blobs},
+                {&desired_blobs_[0], &desired_blobs_[1]}, static_cast<int>(loop_.record().trace.size()), {}, {}});
+    for (int c = 0; c < 2; ++c) {
+      if (tracked[c].status != TrackStatus::kOk) {
+        throw EpisodeEnd{"features_lost", std::string(c == kLeft ? "left" : "right") + " camera: " +
+                                              TrackStatusName(tracked[c].status) + ", " + tracked[c].detail};
+      }
+    }
+    const StereoBlobObservation o = MakeStereoBlobObservation(tracked[kLeft].blobs, tracked[kRight].blobs, believed_);
+    *m = BlobMeasurement(o, desired_rad_);
+    return o;
+  }
+
+ private:
+  PliersScenario& scenario_;
+  const Eigen::VectorXd& desired_rad_;
+  const std::vector<Blob>* desired_blobs_;
+  BlobTracker trackers_[2];
+};
+
+// the largest distance of each blob's image trajectory from its start-to-end chord, over
+// the chord's length, averaged over cameras and blobs (0 = a straight line); and each
+// trajectory's chord over its path length, averaged (1 = straight)
+void PliersScenario::Judge(ServoLoop& loop, const Eigen::Isometry3d& X_WE_goal) const {
+  const std::vector<CycleRecord>& trace = loop.record().trace;
+  if (trace.empty()) return;
+  const Eigen::Isometry3d X_goal_E = X_WE_goal.inverse() * loop.last_observed_X_WE();
+  loop.Metric("final_position_error_mm", 1e3 * X_goal_E.translation().norm());
+  loop.Metric("final_rotation_error_deg", RotationLog(X_goal_E.linear()).norm() * 180 / M_PI);
+  std::vector<Eigen::Vector2d> paths;
+  const int points = static_cast<int>(trace.front().image_features.size() / 3);
+  double straightness = 0, deviation = 0;
+  for (int j = 0; j < points; ++j) {
+    std::vector<Eigen::Vector2d> path;
+    for (const CycleRecord& c : trace) path.push_back(c.image_features.segment<2>(3 * j));
+    straightness += Straightness(path);
+    deviation += MaxDeviationRatio(path);
+  }
+  loop.Metric("image_straightness", points ? straightness / points : 1);
+  loop.Metric("image_max_deviation", points ? deviation / points : 0);
+}
+
+void PliersScenario::Run(ServoLoop& loop) {
+  const std::unique_ptr<Controller> law =
+      Controllers().Find(config_.controller.name).make(config_.controller.params, ControlPeriod(config_));
+  const SceneInfo& scene = FindScene("pliers");
+  rig_ = &FindRig(scene, "eye_in_hand");
+  World& world = loop.LoadScene("pliers");
+  ArmConfig arm_config;
+  arm_config.tool_site = "eye_in_hand_E";
+  Arm& arm = loop.MakeArm(arm_config);
+  cameras_[kLeft] = world.CameraId(rig_->left_camera);
+  cameras_[kRight] = world.CameraId(rig_->right_camera);
+  const LoopConfig& L = loop.loop();
+
+  // the goal: the rig above the target centre, optical axes along its normal
+  const Eigen::Isometry3d X_WT = PliersTargetFrame(world);
+  Eigen::Isometry3d X_WE_goal = X_WT;
+  X_WE_goal.translate(Eigen::Vector3d(0, 0, -params_.goal_distance_m));
+  const Eigen::VectorXd q_home = arm.JointPositions();
+  Eigen::VectorXd q_goal, q_start;
+  if (!arm.SolveInverseKinematics(X_WE_goal, q_home, &q_goal)) {
+    throw EpisodeEnd{"unreachable", "no joint configuration reaches the goal pose"};
+  }
+
+  // desired features: perceived at the goal (the arm is there after the IK)
+  std::vector<Blob> desired[2];
+  for (int c = 0; c < 2; ++c) {
+    cv::Mat view;
+    desired[c] = CanonicalOrder(Perceive(loop, c, &view));
+    if (desired[c].size() != 2) {
+      throw EpisodeEnd{"features_lost", std::string(c == kLeft ? "left" : "right") + " camera sees " +
+                                            std::to_string(desired[c].size()) + " blobs at the goal, 2 expected"};
+    }
+  }
+  const StereoCalibration truth = TrueCalibration(world, *rig_, arm_config.tool_site, L.width, L.height);
+  const StereoCalibration believed = PerturbCalibration(truth, params_.calibration_noise, config_.seed);
+  const StereoBlobObservation desired_observation =
+      MakeStereoBlobObservation(desired[kLeft], desired[kRight], believed);
+  const Eigen::VectorXd desired_rad = StackImageFeatures(desired_observation);
+  EpisodeRecord& record = loop.record();
+  record.details["desired"] = {{"image_features", ToJson(BlobMeasurement(desired_observation, desired_rad).features)},
+                               {"features", ToJson(law->Features(desired_observation))}};
+  record.details["calibration"] = {{"true", CalibrationToJson(truth)}, {"believed", CalibrationToJson(believed)}};
+
+  // the start, as drawn
+  const Eigen::Isometry3d X_WE_start = StartPose(X_WT);
+  record.details["start"] = {{"p_WE", ToJson3(X_WE_start.translation())},
+                             {"r_WE", ToJson3(RotationLog(X_WE_start.linear()))}};
+  if (!arm.SolveInverseKinematics(X_WE_start, q_goal, &q_start)) {
+    throw EpisodeEnd{"unreachable", "no joint configuration reaches the start pose"};
+  }
+  world.ResetToKeyframe(scene.keyframe);
+  world.SetJointPositions(arm_config.joints, q_start);
+  arm.Stop();
+
+  Phase phase(*this, loop, *law, desired_observation, believed, desired_rad, desired);
+  try {
+    loop.Run(phase);
+  } catch (const EpisodeEnd&) {
+    Judge(loop, X_WE_goal);
+    throw;
+  }
+  arm.Stop();
+  Judge(loop, X_WE_goal);
+}
+
+std::vector<SpecAxis> PliersScenario::SpecAxes() {
+  // "calibration": presets by name, or {name, preset, noise fields}
+  SpecAxis calibration{"calibration", [](const Json& j, const std::string& path) {
+    if (!j.is_array()) throw ConfigError(path + ": expected a list");
+    if (j.empty()) throw ConfigError(path + ": empty list: nothing to sweep");
+    std::vector<Json> out;
+    for (size_t i = 0; i < j.size(); ++i) {
+      const std::string p = path + "[" + std::to_string(i) + "]";
+      std::string name = "custom";
+      CalibrationNoise noise;
+      if (j[i].is_string()) {
+        name = j[i].get<std::string>();
+        try {
+          noise = CalibrationPreset(name);
+        } catch (const ConfigError& e) {
+          throw ConfigError(p + ": " + e.what());
+        }
+      } else {
+        if (!j[i].is_object()) throw ConfigError(p + ": expected a preset name or an object");
+        Json fields = j[i];
+        if (fields.contains("preset")) {
+          if (!fields["preset"].is_string()) throw ConfigError(p + ".preset: expected a string");
+          name = fields["preset"].get<std::string>();
+          try {
+            noise = CalibrationPreset(name);
+          } catch (const ConfigError& e) {
+            throw ConfigError(p + ".preset: " + e.what());
+          }
+          fields.erase("preset");
+        }
+        if (fields.contains("name")) {
+          if (!fields["name"].is_string()) throw ConfigError(p + ".name: expected a string");
+          name = fields["name"].get<std::string>();
+          fields.erase("name");
+        }
+        FromJson(fields, p, &noise);
+      }
+      out.push_back({{"calibration", name}, {"calibration_noise", ToJson(noise)}});
+    }
+    return out;
+  }};
+  return {calibration};
+}
+
+}  // namespace
+
+ScenarioEntry PliersScenarioEntry() {
+  return ScenarioEntryFor<PliersScenario>(
+      "pliers", "Cervera et al.: the eye-in-hand rig onto the pliers' two handles, twist laws");
+}
+
+}  // namespace servobench

@@ -1,0 +1,279 @@
+#include "harness/servo_loop.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "controllers/blob2d.h"
+#include "controllers/registry.h"
+#include "harness/renderer.h"
+#include "harness/scenes.h"
+
+namespace servobench {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string Prefix(const ServoPhase& phase) {
+  return phase.name().empty() ? std::string() : phase.name() + ": ";
+}
+
+// the largest pixel and angle errors of a measurement (negative: it has none of the kind)
+void LargestErrors(const Measurement& m, double* px, double* deg) {
+  *px = *deg = -1;
+  for (int i = 0; i < m.error.size(); ++i) {
+    const FeatureUnit unit = i < static_cast<int>(m.units.size()) ? m.units[i] : FeatureUnit::kOther;
+    if (unit == FeatureUnit::kPixel) *px = std::max(*px, std::abs(m.error[i]));
+    if (unit == FeatureUnit::kDegree) *deg = std::max(*deg, std::abs(m.error[i]));
+  }
+}
+
+}  // namespace
+
+ServoLoop::ServoLoop(const EpisodeConfig& config, Renderer* renderer, const FrameSink& sink)
+    : config_(config), renderer_(renderer), sink_(sink), wall_start_(Clock::now()) {}
+
+World& ServoLoop::LoadScene(const std::string& scene_name) {
+  const SceneInfo& scene = FindScene(scene_name);
+  world_ = World::Load(ModelPath(scene));
+  world_->ResetToKeyframe(scene.keyframe);
+  substeps_ = static_cast<int>(std::lround(ControlPeriod(config_) / world_->timestep()));
+  return *world_;
+}
+
+Arm& ServoLoop::MakeArm(const ArmConfig& arm_config) {
+  arm_ = std::make_unique<Arm>(*world_, arm_config);
+  return *arm_;
+}
+
+cv::Mat ServoLoop::Render(int camera_id) {
+  if (!renderer_) throw std::logic_error("rendering without a renderer (ideal perception renders nothing)");
+  const auto t0 = Clock::now();
+  cv::Mat view = renderer_->Render(*world_, camera_id).bgr;
+  if (cycle_times_) cycle_times_->render_ms += MsSince(t0);
+  return view;
+}
+
+void ServoLoop::Show(const FrameView& frame) const {
+  if (sink_ && rendered()) sink_(frame);
+}
+
+int ServoLoop::Run(ServoPhase& phase) {
+  const LoopConfig& L = loop();
+  const std::string prefix = Prefix(phase);
+  int streak = 0, guard_streak = 0;
+  double initial_error = 0;
+  for (int k = 0;; ++k) {
+    if (L.max_cycles_per_phase > 0 && k >= L.max_cycles_per_phase) {
+      throw EpisodeEnd{"timeout", prefix + "goal not reached in " + std::to_string(k) + " cycles"};
+    }
+    if (world_->time() > L.timeout_s) {
+      throw EpisodeEnd{"timeout", prefix + "no convergence within " + std::to_string(L.timeout_s) + " s simulated"};
+    }
+    CycleRecord cycle;
+    cycle.k = static_cast<int>(record_.trace.size());
+    cycle.t_s = world_->time();
+    cycle.phase = phase.name();
+    cycle_times_ = &cycle.times;
+
+    auto t0 = Clock::now();
+    Measurement m;
+    try {
+      m = phase.Observe();
+    } catch (const std::domain_error& e) {   // e.g. a point projected from behind a camera
+      cycle_times_ = nullptr;
+      throw EpisodeEnd{"features_lost", prefix + e.what()};
+    }
+    cycle_times_ = nullptr;
+    cycle.times.perception_ms = MsSince(t0) - cycle.times.render_ms;
+
+    t0 = Clock::now();
+    LawStep step;
+    try {
+      step = phase.Control(m);
+    } catch (const std::domain_error& e) {   // a rank-deficient Jacobian
+      throw EpisodeEnd{"diverged", prefix + e.what()};
+    }
+    cycle.times.control_ms = MsSince(t0);
+    cycle.image_features = m.features;
+    cycle.image_error = m.error;
+    cycle.error = step.error;
+    cycle.twist_E = step.twist_E;
+    cycle.tcp_step = step.tcp_step;
+    cycle.rank = step.rank;
+    cycle.condition = step.condition;
+    last_X_WE_ = arm_->ToolPose();
+    cycle.p_WE = last_X_WE_.translation();
+    cycle.r_WE = RotationLog(last_X_WE_.linear());
+    double px, deg;
+    LargestErrors(m, &px, &deg);
+    if (!has_initial_error_ && px >= 0) {
+      Metric("initial_feature_error_px", px);
+      has_initial_error_ = true;
+    }
+    if (px >= 0) Metric("final_feature_error_px", px); else record_.metrics.values.erase("final_feature_error_px");
+    if (deg >= 0) Metric("final_feature_error_deg", deg); else record_.metrics.values.erase("final_feature_error_deg");
+    const auto& values = record_.metrics.values;
+    Metric("min_rank", values.count("min_rank") ? std::min<double>(values.at("min_rank"), step.rank) : step.rank);
+    Metric("max_condition", values.count("max_condition") ? std::max(values.at("max_condition"), step.condition)
+                                                          : step.condition);
+
+    if (!step.twist_E.allFinite() || !step.tcp_step.allFinite() || !m.features.allFinite()) {
+      Push(cycle);
+      throw EpisodeEnd{"diverged", prefix + "NaN in the features or the command"};
+    }
+    if (k == 0) initial_error = step.error_norm;
+    streak = step.at_goal ? streak + 1 : 0;
+    if (streak >= L.converged_cycles) {
+      Push(cycle);
+      return k + 1;
+    }
+    const double limit = L.diverged_factor * std::max(initial_error, phase.divergence_floor());
+    if (k > 10 && step.error_norm > limit) {
+      Push(cycle);
+      throw EpisodeEnd{"diverged", prefix + "error " + std::to_string(step.error_norm) + " exceeds " +
+                                       std::to_string(L.diverged_factor) + " x the initial " +
+                                       std::to_string(initial_error)};
+    }
+
+    t0 = Clock::now();
+    const ArmCommand command = phase.Apply(step);
+    cycle.times.physics_ms = MsSince(t0);
+    cycle.speed_scale = command.speed_scale;
+    cycle.limit_guard = command.limit_guard_active;
+    if (step.tcp_step.size() == 0) {
+      // the twist the arm was asked for: the law's, scaled to respect the speed limits
+      twist_commands_ = true;
+      peak_v_ = std::max(peak_v_, command.speed_scale * step.twist_E.head<3>().norm());
+      peak_w_ = std::max(peak_w_, command.speed_scale * step.twist_E.tail<3>().norm());
+    }
+    Push(cycle);
+    guard_streak = command.limit_guard_active ? guard_streak + 1 : 0;
+    if (!world_->Warnings().empty()) {
+      throw EpisodeEnd{"diverged", prefix + "MuJoCo warning: " + world_->Warnings().front()};
+    }
+    if (guard_streak >= L.joint_limit_cycles) {
+      throw EpisodeEnd{"joint_limit", prefix + "the joint-range guard held the arm for " +
+                                          std::to_string(guard_streak) + " cycles"};
+    }
+  }
+}
+
+void ServoLoop::Push(const CycleRecord& cycle) {
+  if (!record_.trace.empty()) {
+    const double step = (cycle.p_WE - record_.trace.back().p_WE).norm();
+    record_.metrics.values["path_length_m"] += step;
+  } else {
+    record_.metrics.values["path_length_m"] = 0;
+  }
+  record_.trace.push_back(cycle);
+  sum_.render_ms += cycle.times.render_ms;
+  sum_.perception_ms += cycle.times.perception_ms;
+  sum_.control_ms += cycle.times.control_ms;
+  sum_.physics_ms += cycle.times.physics_ms;
+}
+
+EpisodeRecord ServoLoop::Finish(const std::string& reason, const std::string& detail) {
+  EpisodeMetrics& m = record_.metrics;
+  m.reason = reason;
+  m.reason_detail = detail;
+  m.converged = reason == "converged";
+  m.iterations = static_cast<int>(record_.trace.size());
+  m.sim_time_s = world_ ? world_->time() : 0;
+  const double n = std::max<double>(1, record_.trace.size());
+  m.mean_times = {sum_.render_ms / n, sum_.perception_ms / n, sum_.control_ms / n, sum_.physics_ms / n};
+  if (twist_commands_) {
+    m.values["peak_linear_velocity_mps"] = peak_v_;
+    m.values["peak_angular_velocity_radps"] = peak_w_;
+  }
+  m.wall_time_s = std::chrono::duration<double>(Clock::now() - wall_start_).count();
+  return std::move(record_);
+}
+
+// ---------------------------------------------------------------------------------------
+
+TwistPhase::TwistPhase(std::string name, ServoLoop& loop, const Controller& law,
+                       const StereoBlobObservation& desired, const StereoCalibration& believed)
+    : ServoPhase(std::move(name)), loop_(loop), law_(law), desired_(desired), believed_(believed) {}
+
+Measurement TwistPhase::Observe() {
+  Measurement m;
+  current_ = ObserveBlobs(&m);
+  return m;
+}
+
+LawStep TwistPhase::Control(const Measurement& m) {
+  const ControlStep step = law_.Compute(current_, desired_, believed_);
+  LawStep s;
+  s.error = step.error;
+  s.twist_E = step.twist_E;
+  s.rank = step.rank;
+  s.condition = step.condition;
+  double px = 0, deg = 0, sq = 0;
+  int n = 0;
+  for (int i = 0; i < m.error.size(); ++i) {
+    if (m.units[i] == FeatureUnit::kDegree) {
+      deg = std::max(deg, std::abs(m.error[i]));
+    } else if (m.units[i] == FeatureUnit::kPixel) {
+      px = std::max(px, std::abs(m.error[i]));
+      sq += m.error[i] * m.error[i];
+      ++n;
+    }
+  }
+  s.at_goal = px < loop_.loop().converged_px && deg < loop_.loop().converged_deg;
+  s.error_norm = n ? std::sqrt(sq / n) : 0;   // RMS pixel error
+  return s;
+}
+
+ArmCommand TwistPhase::Apply(const LawStep& step) {
+  const ArmCommand command = loop_.arm().CommandTwist(step.twist_E, ControlPeriod(loop_.config()));
+  loop_.world().Step(loop_.substeps());
+  return command;
+}
+
+Measurement BlobMeasurement(const StereoBlobObservation& current, const Eigen::VectorXd& desired_rad) {
+  Measurement m;
+  const Eigen::VectorXd s = StackImageFeatures(current);
+  m.error = ImageFeatureError(s, desired_rad);
+  m.features = s;
+  m.units.assign(s.size(), FeatureUnit::kPixel);
+  for (int i = 2; i < s.size(); i += 3) {
+    m.features[i] *= 180 / M_PI;
+    m.error[i] *= 180 / M_PI;
+    m.units[i] = FeatureUnit::kDegree;
+  }
+  return m;
+}
+
+// ---------------------------------------------------------------------------------------
+
+TcpIncrementPhase::TcpIncrementPhase(std::string name, const EpisodeConfig& config, TcpPhaseHooks hooks)
+    : ServoPhase(std::move(name)), hooks_(std::move(hooks)) {
+  law_ = TcpServoLaws().Find(config.controller.name).make(config.controller.params, ControlPeriod(config));
+}
+
+Measurement TcpIncrementPhase::Observe() {
+  Measurement m = hooks_.measure(&Q_star_);
+  m.error = m.features - Q_star_;
+  return m;
+}
+
+LawStep TcpIncrementPhase::Control(const Measurement& m) {
+  Sv_ = hooks_.state();
+  const TcpServoStep step = law_->Step(m.features, Q_star_, Sv_, hooks_.jacobian(Sv_), hooks_.rotational);
+  LawStep s;
+  s.error = step.error;
+  s.tcp_step = step.C;
+  s.rank = step.rank;
+  s.condition = step.condition;
+  s.at_goal = step.within_eta;
+  s.error_norm = step.error.norm();
+  return s;
+}
+
+ArmCommand TcpIncrementPhase::Apply(const LawStep& step) { return hooks_.apply(Sv_, step.tcp_step); }
+
+}  // namespace servobench

@@ -1,0 +1,186 @@
+#pragma once
+// The one servo loop. A scenario hands it one servo phase at a time; per cycle it
+// observes (render and perceive), runs the law, checks the ends every phase shares and
+// carries the command out over one control period:
+//   timeout (simulated time, or cycles per phase) → observe → control → NaN, goal reached
+//   for converged_cycles, divergence → apply (physics) → MuJoCo warnings, joint-limit guard
+// and keeps the trace, the per-stage timings and the generic metrics. Phases take the two
+// kinds of command as they are: a twist (TwistPhase) or a TCP increment (TcpIncrementPhase).
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "controllers/controller.h"
+#include "controllers/tcp_servo.h"
+#include "harness/arm.h"
+#include "harness/episode.h"
+#include "harness/scenario.h"
+#include "harness/world.h"
+
+namespace servobench {
+
+enum class FeatureUnit { kPixel, kDegree, kOther };
+
+/// One cycle's perception.
+struct Measurement {
+  Eigen::VectorXd features;          // the trace's image_features
+  Eigen::VectorXd error;             // against the goal images, angles wrapped
+  std::vector<FeatureUnit> units;    // per component of features
+};
+
+/// What the law decided this cycle.
+struct LawStep {
+  Eigen::VectorXd error;             // the law's own error
+  Vector6d twist_E = Vector6d::Zero();
+  Eigen::VectorXd tcp_step;
+  int rank = 0;
+  double condition = 0;
+  bool at_goal = false;              // the law's goal test holds this cycle
+  double error_norm = 0;             // what the divergence test watches
+};
+
+class ServoPhase {
+ public:
+  explicit ServoPhase(std::string name) : name_(std::move(name)) {}
+  virtual ~ServoPhase() = default;
+  const std::string& name() const { return name_; }
+
+  /// Renders (through ServoLoop::Render) and measures; throws EpisodeEnd (features_lost)
+  /// when it cannot.
+  virtual Measurement Observe() = 0;
+  /// The law's step on this cycle's measurement.
+  virtual LawStep Control(const Measurement& m) = 0;
+  /// Carries the step out over one control period, physics included.
+  virtual ArmCommand Apply(const LawStep& step) = 0;
+  /// The divergence test compares the error norm with factor × max(initial, this).
+  virtual double divergence_floor() const = 0;
+
+ private:
+  std::string name_;
+};
+
+class ServoLoop {
+ public:
+  ServoLoop(const EpisodeConfig& config, Renderer* renderer, const FrameSink& sink);
+
+  const EpisodeConfig& config() const { return config_; }
+  const LoopConfig& loop() const { return config_.episode; }
+  bool rendered() const { return config_.episode.perception == "rendered"; }
+  int width() const { return config_.episode.width; }
+  int height() const { return config_.episode.height; }
+
+  /// Loads a scene at its keyframe (the scenario's world for the episode).
+  World& LoadScene(const std::string& scene);
+  World& world() { return *world_; }
+  /// The arm whose tool pose the trace records.
+  Arm& MakeArm(const ArmConfig& arm_config);
+  Arm& arm() { return *arm_; }
+  /// Physics steps in one control period.
+  int substeps() const { return substeps_; }
+
+  /// Renders a camera of the world; the time counts as this cycle's render time.
+  cv::Mat Render(int camera_id);
+  /// Shows a frame to the video sink (if any and when rendered).
+  void Show(const FrameView& frame) const;
+  bool has_sink() const { return static_cast<bool>(sink_); }
+  /// Null with ideal perception.
+  Renderer* renderer() { return renderer_; }
+
+  /// Runs a phase until its goal is reached for converged_cycles cycles; returns its
+  /// cycles. Every other end throws EpisodeEnd with its reason.
+  int Run(ServoPhase& phase);
+
+  /// A metric several scenarios share (EpisodeMetrics::values), a scenario's own, a label.
+  void Metric(const std::string& name, double value) { record_.metrics.values[name] = value; }
+  void TaskMetric(const std::string& name, double value) { record_.metrics.task[name] = value; }
+  void Label(const std::string& name, const std::string& value) {
+    record_.metrics.task_labels[name] = value;
+  }
+  EpisodeRecord& record() { return record_; }
+  /// The tool pose at the last observation.
+  const Eigen::Isometry3d& last_observed_X_WE() const { return last_X_WE_; }
+
+  /// The record with the generic metrics filled in, the reason given.
+  EpisodeRecord Finish(const std::string& reason, const std::string& detail);
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  void Push(const CycleRecord& cycle);
+
+  const EpisodeConfig& config_;
+  Renderer* renderer_;
+  const FrameSink& sink_;
+  std::unique_ptr<World> world_;
+  std::unique_ptr<Arm> arm_;
+  int substeps_ = 1;
+  EpisodeRecord record_;
+  StageTimes sum_;
+  StageTimes* cycle_times_ = nullptr;   // the cycle being run, for Render
+  Eigen::Isometry3d last_X_WE_ = Eigen::Isometry3d::Identity();
+  // the generic metrics as the cycles go
+  bool has_initial_error_ = false;
+  double peak_v_ = 0, peak_w_ = 0;
+  bool twist_commands_ = false;
+  Clock::time_point wall_start_;
+};
+
+/// A phase whose law is a twist law (Controllers()): each cycle the scenario's blob
+/// observation and the believed calibration go to the law; its twist is carried out by
+/// the arm. The goal is reached when every pixel error is below converged_px and every
+/// angle error below converged_deg; divergence watches the RMS pixel error.
+class TwistPhase : public ServoPhase {
+ public:
+  TwistPhase(std::string name, ServoLoop& loop, const Controller& law,
+             const StereoBlobObservation& desired, const StereoCalibration& believed);
+  /// The current observation, and the measurement the trace keeps (image features).
+  virtual StereoBlobObservation ObserveBlobs(Measurement* m) = 0;
+
+  Measurement Observe() override;
+  LawStep Control(const Measurement& m) override;
+  ArmCommand Apply(const LawStep& step) override;
+  double divergence_floor() const override { return 1.0; }
+
+ protected:
+  ServoLoop& loop_;
+  const Controller& law_;
+  const StereoBlobObservation& desired_;
+  const StereoCalibration& believed_;
+  StereoBlobObservation current_;
+};
+
+/// A phase whose law is a TCP-increment law (TcpServoLaws()): the scenario measures Q and
+/// Q*, says the state Sv, the model Jacobian at Sv and how an increment moves the hand.
+/// A fresh law each phase (a Broyden or constant Jacobian starts from this phase's J).
+struct TcpPhaseHooks {
+  std::function<Measurement(Eigen::VectorXd* Q_star)> measure;   // features = Q
+  std::function<Eigen::VectorXd()> state;
+  std::function<Eigen::MatrixXd(const Eigen::VectorXd& Sv)> jacobian;
+  std::function<ArmCommand(const Eigen::VectorXd& Sv, const Eigen::VectorXd& C)> apply;
+  std::vector<bool> rotational;   // which components of Sv are angles (for the clipping)
+};
+
+class TcpIncrementPhase : public ServoPhase {
+ public:
+  TcpIncrementPhase(std::string name, const EpisodeConfig& config, TcpPhaseHooks hooks);
+  Measurement Observe() override;
+  LawStep Control(const Measurement& m) override;
+  ArmCommand Apply(const LawStep& step) override;
+  double divergence_floor() const override { return 10.0; }
+
+ private:
+  TcpPhaseHooks hooks_;
+  std::unique_ptr<TcpServoLaw> law_;
+  Eigen::VectorXd Q_star_, Sv_;
+};
+
+/// Each image's (u, v) from the eye-in-hand rig's stacked blob features, with θ in
+/// degrees: features (u, v, θ) per blob, left camera then right.
+Measurement BlobMeasurement(const StereoBlobObservation& current, const Eigen::VectorXd& desired_image_features);
+
+}  // namespace servobench

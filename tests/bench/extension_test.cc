@@ -1,0 +1,126 @@
+// A law from outside the project's register.cc, with a parameter of its own, reaches sweep
+// specs, records and summary group keys through its description alone: nothing else is
+// edited. (Sweep workers are forked from this process, so they know the law too.)
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "bench/summary.h"
+#include "bench/sweep.h"
+#include "bench/sweep_spec.h"
+#include "controllers/blob3d.h"
+#include "controllers/registry.h"
+#include "harness/errors.h"
+
+namespace servobench {
+namespace {
+namespace fs = std::filesystem;
+
+// blob3d with its twist scaled by a parameter of its own (L / scale ⇒ twist × scale)
+class ScaledBlob3d : public Blob3dController {
+ public:
+  struct Params : TwistLawParams {
+    double scale = 1;
+    template <typename V>
+    void Describe(V& v) {
+      TwistLawParams::Describe(v);
+      v("scale", scale);
+    }
+    void Validate() const {
+      TwistLawParams::Validate();
+      Require(scale > 0 && scale <= 1, "scale " + std::to_string(scale) + " is out of range (0, 1]");
+    }
+  };
+  ScaledBlob3d(const Params& p, double period) : Blob3dController(p, period), scale_(p.scale) {}
+  Eigen::MatrixXd InteractionMatrix(const StereoBlobObservation& o, const StereoCalibration& c) const override {
+    return Blob3dController::InteractionMatrix(o, c) / scale_;
+  }
+
+ private:
+  double scale_;
+};
+
+void RegisterOnce() {
+  if (!Controllers().Has("test_scaled_blob3d")) {
+    Controllers().Register(LawEntryFor<ScaledBlob3d>("test_scaled_blob3d", "test only: blob3d, twist scaled"));
+  }
+}
+
+constexpr const char* kSpec = R"({
+  "format": 1, "name": "extension",
+  "controllers": [{"name": "test_scaled_blob3d", "gains": [[0.1, 0.1, 0.1, 0.05, 0.05, 0.05]], "scale": [0.5, 1]}],
+  "calibration": ["exact"],
+  "start": {"poses": [{"rotation_deg": 15}]},
+  "episode": {"timeout_s": 20, "perception": "ideal"}
+})";
+
+TEST(ExtensionTest, ATestOnlyLawsParameterReachesSpecsRecordsAndGroupKeys) {
+  RegisterOnce();
+  const fs::path dir = fs::path(::testing::TempDir()) / "extension";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "spec.json") << kSpec;
+
+  const SweepSpec spec = LoadSweepSpec((dir / "spec.json").string(), CodeVersion());
+  ASSERT_EQ(spec.episodes.size(), 2u);
+  EXPECT_EQ(spec.episodes[0].config.controller.params["scale"], 0.5);
+  EXPECT_EQ(GroupKey(spec.episodes[0].config), "test_scaled_blob3d[scale=0.5] gains=0.1,0.1,0.1,0.05,0.05,0.05 calibration=exact");
+  EXPECT_EQ(GroupKey(spec.episodes[1].config), "test_scaled_blob3d gains=0.1,0.1,0.1,0.05,0.05,0.05 calibration=exact");
+
+  SweepOptions options;
+  options.spec = (dir / "spec.json").string();
+  options.out_dir = (dir / "out").string();
+  options.jobs = 1;
+  options.quiet = true;
+  RunSweep(options);
+  std::ifstream in(dir / "out" / "summary.json");
+  const Json summary = Json::parse(in);
+  ASSERT_EQ(summary["groups"].size(), 2u);
+  const Json& half = summary["groups"][0];
+  const Json& full = summary["groups"][1];
+  EXPECT_EQ(half["parameters"]["scale"], 0.5);
+  EXPECT_EQ(half["converged"], 1);
+  EXPECT_EQ(full["converged"], 1);
+  // the parameter acted: half the twist takes about twice the cycles
+  const double ratio = half["iterations"]["median"].get<double>() / full["iterations"]["median"].get<double>();
+  EXPECT_GT(ratio, 1.6);
+  EXPECT_LT(ratio, 2.4);
+  // and its record carries it
+  for (const auto& e : fs::directory_iterator(dir / "out" / "episodes")) {
+    std::ifstream r(e.path());
+    EXPECT_TRUE(Json::parse(r)["config"]["controller"].contains("scale"));
+  }
+}
+
+TEST(ExtensionTest, ALawsParameterIsCheckedWhereTheSpecGivesIt) {
+  RegisterOnce();
+  Json j = Json::parse(kSpec);
+  j["controllers"][0]["scale"] = {0.5, 3};
+  try {
+    ParseSweepSpec(j, CodeVersion());
+    FAIL() << "scale 3 was taken";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("$.controllers[0].scale[1]: $.controller: scale 3"), std::string::npos)
+        << e.what();
+  }
+}
+
+// the embedded default spec is a sweep spec, not only JSON: it expands into the 108
+// episodes the README describes
+TEST(ExtensionTest, TheDefaultSpecExpandsAsASweepSpec) {
+  const SweepSpec spec = ParseSweepSpec(Json::parse(DefaultSweepSpec()), CodeVersion());
+  EXPECT_EQ(spec.episodes.size(), 108u);
+  EXPECT_EQ(spec.name, "cervera-2d-vs-3d");
+  std::set<std::string> groups, ids;
+  for (const SweepEpisode& e : spec.episodes) {
+    groups.insert(GroupKey(e.config));
+    ids.insert(e.id);
+  }
+  EXPECT_EQ(groups.size(), 36u);   // 2 laws x 6 gains x 3 calibrations
+  EXPECT_EQ(ids.size(), 108u);
+}
+
+}  // namespace
+}  // namespace servobench
