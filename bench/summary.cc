@@ -14,7 +14,8 @@ namespace {
 
 using nlohmann::json;
 
-// median and quartiles by linear interpolation; null without data
+}  // namespace
+
 json Quartiles(std::vector<double> v) {
   if (v.empty()) return {{"median", nullptr}, {"q1", nullptr}, {"q3", nullptr}, {"n", 0}};
   std::sort(v.begin(), v.end());
@@ -26,6 +27,8 @@ json Quartiles(std::vector<double> v) {
   };
   return {{"median", at(0.5)}, {"q1", at(0.25)}, {"q3", at(0.75)}, {"n", v.size()}};
 }
+
+namespace {
 
 constexpr const char* kStatistics[] = {
     "iterations", "sim_time_s", "final_feature_error_px", "final_feature_error_deg",

@@ -11,6 +11,10 @@
 
 namespace servobench {
 
+/// {median, q1, q3, n} of the values, quartiles by linear interpolation between order
+/// statistics (Hyndman and Fan's type 7, numpy's default); null quartiles without values.
+nlohmann::json Quartiles(std::vector<double> values);
+
 /// Records that are not episodes of this spec (another spec, another code version) are
 /// left out; episodes without a record are counted as missing.
 nlohmann::json Summarize(const SweepSpec& spec, const std::vector<nlohmann::json>& records);

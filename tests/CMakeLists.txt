@@ -16,7 +16,7 @@ function(servobench_test name)
 endfunction()
 
 set(SERVOBENCH_TEST_LIBS servobench::geometry)
-servobench_test(geometry_test geometry/pinhole_test.cc geometry/spatial_test.cc)
+servobench_test(geometry_test geometry/path_test.cc geometry/pinhole_test.cc geometry/spatial_test.cc)
 
 set(SERVOBENCH_TEST_LIBS servobench::controllers)
 servobench_test(controllers_test
@@ -34,6 +34,7 @@ servobench_test(harness_test
   harness/arm_test.cc
   harness/calibration_test.cc
   harness/camera_projection_test.cc
+  harness/cuboid_model_test.cc
   harness/episode_test.cc
   harness/head_tasks_test.cc
   harness/head_test.cc
@@ -44,6 +45,6 @@ servobench_test(harness_test
 
 set(SERVOBENCH_TEST_LIBS servobench::bench nlohmann_json::nlohmann_json)
 servobench_test(bench_test bench/extension_test.cc bench/render_cli_test.cc bench/run_cli_test.cc
-  bench/sweep_test.cc)
+  bench/summary_test.cc bench/sweep_test.cc)
 target_compile_definitions(bench_test PRIVATE SERVOBENCH_EXECUTABLE="$<TARGET_FILE:servobench>")
 add_dependencies(bench_test servobench)

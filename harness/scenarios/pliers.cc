@@ -8,6 +8,7 @@
 #include <random>
 
 #include "controllers/blob2d.h"
+#include "geometry/path.h"
 #include "harness/arm.h"
 #include "harness/blob_observation.h"
 #include "harness/calibration.h"
@@ -101,28 +102,6 @@ std::vector<Blob> IdealBlobs(const World& world, const CameraModel& camera) {
 }
 
 Json ToJson3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
-double Straightness(const std::vector<Eigen::Vector2d>& path) {
-  if (path.size() < 2) return 1;
-  double length = 0;
-  for (size_t k = 1; k < path.size(); ++k) length += (path[k] - path[k - 1]).norm();
-  const double chord = (path.back() - path.front()).norm();
-  return length > 1e-9 ? chord / length : 1;
-}
-
-double MaxDeviationRatio(const std::vector<Eigen::Vector2d>& path) {
-  if (path.size() < 2) return 0;
-  const Eigen::Vector2d a = path.front(), b = path.back();
-  const double chord = (b - a).norm();
-  if (chord < 1e-9) return 0;
-  const Eigen::Vector2d along = (b - a) / chord;
-  double deviation = 0;
-  for (const Eigen::Vector2d& p : path) {
-    const Eigen::Vector2d d = p - a;
-    deviation = std::max(deviation, std::abs(d.x() * along.y() - d.y() * along.x()));
-  }
-  return deviation / chord;
-}
 
 class PliersScenario : public Scenario {
  public:
@@ -252,7 +231,6 @@ void PliersScenario::Judge(ServoLoop& loop, const Eigen::Isometry3d& X_WE_goal) 
   const Eigen::Isometry3d X_goal_E = X_WE_goal.inverse() * loop.last_observed_X_WE();
   loop.Metric("final_position_error_mm", 1e3 * X_goal_E.translation().norm());
   loop.Metric("final_rotation_error_deg", RotationLog(X_goal_E.linear()).norm() * 180 / M_PI);
-  std::vector<Eigen::Vector2d> paths;
   const int points = static_cast<int>(trace.front().image_features.size() / 3);
   double straightness = 0, deviation = 0;
   for (int j = 0; j < points; ++j) {
