@@ -32,6 +32,8 @@ std::string SceneNames() {
 
 }  // namespace
 
+// One flat list of every subcommand and its options, then one dispatch: longer than a
+// function should be, kept whole so that the whole command line reads in one place.
 int main(int argc, char** argv) {
   CLI::App app{"servobench: a benchmark harness for stereo visual servoing on MuJoCo"};
   app.require_subcommand(1);

@@ -42,7 +42,9 @@ print("| controller | seed | reason | cycles | final px | final deg | pose mm | 
 print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
 for name, tag in (("blob2d", "s2d"), ("blob3d", "s3d"), ("blob2d, θ in rad", "s2r")):
     for seed in range(1, 9):
-        m = json.load(open(f"{runs}/{tag}_{seed}.json"))["metrics"]
+        m = {k: float("nan") for k in ("final_feature_error_px", "final_feature_error_deg", "final_position_error_mm",
+                                       "final_rotation_error_deg", "image_straightness", "image_max_deviation")}
+        m.update(json.load(open(f"{runs}/{tag}_{seed}.json"))["metrics"])   # absent: not measured
         print(f"| {name} | {seed} | {m['reason']} | {m['iterations']} | {m['final_feature_error_px']:.2f} | "
               f"{m['final_feature_error_deg']:.2f} | {m['final_position_error_mm']:.1f} | "
               f"{m['final_rotation_error_deg']:.2f} | {m['image_straightness']:.3f} | {m['image_max_deviation']:.3f} |")

@@ -39,7 +39,7 @@ print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
 rows = []
 for path in glob.glob(os.path.join(sweep, "episodes", "*.json")):
     r = json.load(open(path))
-    c, m = r["config"], r["metrics"]
+    c, m = r["config"]["scenario_params"], r["metrics"]
     t = m.get("task", {})
     ms = sum(r["timings"]["mean_cycle_ms"][k] for k in ("render", "perception", "control", "physics"))
     rows.append((c["peg"], c["head"]["pan_rad"], c["head"]["tilt_rad"], c["head"]["zoom"], c["start"]["seed"],
@@ -64,7 +64,7 @@ print("| --- | --- | --- | --- | --- | --- | --- |")
 for g in s["groups"]:
     t = g["task"]
     med = lambda k: t[k]["median"] if k in t and t[k]["median"] is not None else float("nan")
-    print(f"| {g['controller']} | {g['servo_factor']:g} | {g['converged']}/{g['recorded']} | "
+    print(f"| {g['controller']} | {g['parameters']['servo_factor']:g} | {g['converged']}/{g['recorded']} | "
           f"{g['iterations']['median'] if g['iterations']['median'] is not None else float('nan'):.0f} | "
           f"{med('axis_angle_deg_left'):.3f} | {med('axis_angle_deg_right'):.3f} | {med('axis_distance_mm'):.2f} |")
 PY

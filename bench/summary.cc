@@ -35,6 +35,41 @@ constexpr const char* kStatistics[] = {
     "final_position_error_mm", "final_rotation_error_deg", "path_length_m",
     "image_straightness", "image_max_deviation"};
 
+struct Group {
+  const EpisodeConfig* config = nullptr;
+  int episodes = 0, recorded = 0, converged = 0;
+  std::map<std::string, int> reasons;
+  std::map<std::string, std::vector<double>> values;
+  std::map<std::string, std::vector<double>> task;   // the scenario's own metrics
+};
+
+json GroupJson(const std::string& key, const Group& g) {
+  // what the group shares: the law and its parameters, the scenario's settings but the
+  // start (which its episodes draw)
+  json settings = g.config->scenario_params;
+  settings.erase("start");
+  json j = {{"key", key},
+            {"scenario", g.config->scenario},
+            {"controller", g.config->controller.name},
+            {"parameters", g.config->controller.params},
+            {"settings", settings},
+            {"episodes", g.episodes},
+            {"recorded", g.recorded},
+            {"converged", g.converged},
+            {"success_rate", g.recorded ? double(g.converged) / g.recorded : 0.0},
+            {"reasons", g.reasons}};
+  for (const char* k : kStatistics) {
+    const auto v = g.values.find(k);
+    if (v != g.values.end()) j[k] = Quartiles(v->second);
+  }
+  if (!g.task.empty()) {
+    json task = json::object();
+    for (const auto& [k, v] : g.task) task[k] = Quartiles(v);
+    j["task"] = task;
+  }
+  return j;
+}
+
 }  // namespace
 
 json Summarize(const SweepSpec& spec, const std::vector<json>& records) {
@@ -42,13 +77,6 @@ json Summarize(const SweepSpec& spec, const std::vector<json>& records) {
   for (const json& r : records) {
     if (r.contains("id") && r["id"].is_string()) by_id[r["id"].get<std::string>()] = &r;
   }
-  struct Group {
-    const EpisodeConfig* config = nullptr;
-    int episodes = 0, recorded = 0, converged = 0;
-    std::map<std::string, int> reasons;
-    std::map<std::string, std::vector<double>> values;
-    std::map<std::string, std::vector<double>> task;   // the scenario's own metrics
-  };
   std::vector<std::string> order;
   std::map<std::string, Group> groups;
   json metadata;
@@ -82,33 +110,7 @@ json Summarize(const SweepSpec& spec, const std::vector<json>& records) {
     }
   }
   json out_groups = json::array();
-  for (const std::string& key : order) {
-    const Group& g = groups[key];
-    // what the group shares: the law and its parameters, the scenario's settings but the
-    // start (which its episodes draw)
-    json settings = g.config->scenario_params;
-    settings.erase("start");
-    json j = {{"key", key},
-              {"scenario", g.config->scenario},
-              {"controller", g.config->controller.name},
-              {"parameters", g.config->controller.params},
-              {"settings", settings},
-              {"episodes", g.episodes},
-              {"recorded", g.recorded},
-              {"converged", g.converged},
-              {"success_rate", g.recorded ? double(g.converged) / g.recorded : 0.0},
-              {"reasons", g.reasons}};
-    for (const char* k : kStatistics) {
-      const auto v = g.values.find(k);
-      if (v != g.values.end()) j[k] = Quartiles(v->second);
-    }
-    if (!g.task.empty()) {
-      json task = json::object();
-      for (const auto& [k, v] : g.task) task[k] = Quartiles(v);
-      j["task"] = task;
-    }
-    out_groups.push_back(j);
-  }
+  for (const std::string& key : order) out_groups.push_back(GroupJson(key, groups[key]));
   char host[256] = "";
   gethostname(host, sizeof(host) - 1);
   json meta = {{"spec_name", spec.name},

@@ -155,6 +155,93 @@ class Progress {
   double last_print_ = -1e9;
 };
 
+// Runs the episodes of todo in `jobs` worker processes, each with its own renderer,
+// until every one has a record; a worker that dies costs its one episode (a record with
+// reason "crashed") and a fresh one takes over. Throws EnvironmentError when a worker
+// cannot render at all. One poll loop, kept whole (a little over 80 lines) so that every
+// way a worker can answer or end is handled in one place.
+void RunWorkers(const SweepSpec& spec, const fs::path& dir, const std::vector<int>& todo, int jobs,
+                Progress* progress, int* done) {
+  signal(SIGPIPE, SIG_IGN);
+  std::vector<WorkerProcess> workers;
+  size_t next = 0;
+  auto dispatch = [&](WorkerProcess& w) {
+    if (next >= todo.size()) {
+      close(w.to_worker);   // no more work: the worker sees EOF and exits
+      w.to_worker = -1;
+      return;
+    }
+    w.in_flight = todo[next++];
+    const std::string line = std::to_string(w.in_flight) + "\n";
+    if (write(w.to_worker, line.data(), line.size()) < 0) { /* noticed at EOF */ }
+  };
+  if (!todo.empty()) {
+    for (int i = 0; i < jobs; ++i) workers.push_back(Spawn(spec, dir));
+    for (WorkerProcess& w : workers) dispatch(w);
+  }
+  while (!workers.empty()) {
+    std::vector<pollfd> fds;
+    for (const WorkerProcess& w : workers) fds.push_back({w.from_worker, POLLIN, 0});
+    if (poll(fds.data(), fds.size(), -1) < 0) continue;
+    for (size_t i = 0; i < workers.size(); ++i) {
+      if (!(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+      WorkerProcess& w = workers[i];
+      char buf[256];
+      const ssize_t n = read(w.from_worker, buf, sizeof(buf));
+      if (n > 0) {
+        w.buffer.append(buf, n);
+        size_t eol;
+        while ((eol = w.buffer.find('\n')) != std::string::npos) {
+          const std::string line = w.buffer.substr(0, eol);
+          w.buffer.erase(0, eol + 1);
+          if (line == "ready") {
+            w.ready = true;
+            continue;
+          }
+          if (line.rfind("error ", 0) == 0) {
+            // the environment, not the episode: stop the sweep, record nothing
+            for (WorkerProcess& other : workers) kill(other.pid, SIGKILL);
+            for (WorkerProcess& other : workers) waitpid(other.pid, nullptr, 0);
+            throw EnvironmentError("sweep worker: " + line.substr(6));
+          }
+          w.in_flight = -1;
+          ++*done;
+          progress->Update(*done);
+          dispatch(w);
+        }
+        continue;
+      }
+      // the worker is gone
+      close(w.from_worker);
+      if (w.to_worker >= 0) close(w.to_worker);
+      int status = 0;
+      waitpid(w.pid, &status, 0);
+      const int lost = w.in_flight;
+      const bool was_ready = w.ready;
+      workers.erase(workers.begin() + i);
+      if (!was_ready) {
+        for (WorkerProcess& other : workers) kill(other.pid, SIGKILL);
+        for (WorkerProcess& other : workers) waitpid(other.pid, nullptr, 0);
+        throw EnvironmentError("sweep: a worker died before its renderer was ready");
+      }
+      if (lost >= 0) {
+        const SweepEpisode& e = spec.episodes[lost];
+        const std::string why = WIFSIGNALED(status) ? "worker killed by signal " + std::to_string(WTERMSIG(status))
+                                                    : "worker exited with status " + std::to_string(WEXITSTATUS(status));
+        WriteFileAtomically(RecordPath(dir, e).string(),
+                            EpisodeRecordJson(e, nullptr, nullptr, why).dump(1) + "\n");
+        ++*done;
+        progress->Update(*done);
+        if (next < todo.size()) {   // a fresh worker takes over the rest
+          workers.push_back(Spawn(spec, dir));
+          dispatch(workers.back());
+        }
+      }
+      break;   // fds no longer matches workers
+    }
+  }
+}
+
 }  // namespace
 
 std::string CodeVersion() { return std::string("servobench ") + SERVOBENCH_VERSION; }
@@ -210,85 +297,8 @@ void RunSweep(const SweepOptions& options) {
   const int jobs = std::max(1, std::min<int>(options.jobs > 0 ? options.jobs
                                                               : std::max(1u, std::thread::hardware_concurrency()),
                                              static_cast<int>(todo.size())));
-  signal(SIGPIPE, SIG_IGN);
-  std::vector<WorkerProcess> workers;
-  size_t next = 0;
-  auto dispatch = [&](WorkerProcess& w) {
-    if (next >= todo.size()) {
-      close(w.to_worker);   // no more work: the worker sees EOF and exits
-      w.to_worker = -1;
-      return;
-    }
-    w.in_flight = todo[next++];
-    const std::string line = std::to_string(w.in_flight) + "\n";
-    if (write(w.to_worker, line.data(), line.size()) < 0) { /* noticed at EOF */ }
-  };
   try {
-    if (!todo.empty()) {
-      for (int i = 0; i < jobs; ++i) workers.push_back(Spawn(spec, dir));
-      for (WorkerProcess& w : workers) dispatch(w);
-    }
-    while (!workers.empty()) {
-      std::vector<pollfd> fds;
-      for (const WorkerProcess& w : workers) fds.push_back({w.from_worker, POLLIN, 0});
-      if (poll(fds.data(), fds.size(), -1) < 0) continue;
-      for (size_t i = 0; i < workers.size(); ++i) {
-        if (!(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
-        WorkerProcess& w = workers[i];
-        char buf[256];
-        const ssize_t n = read(w.from_worker, buf, sizeof(buf));
-        if (n > 0) {
-          w.buffer.append(buf, n);
-          size_t eol;
-          while ((eol = w.buffer.find('\n')) != std::string::npos) {
-            const std::string line = w.buffer.substr(0, eol);
-            w.buffer.erase(0, eol + 1);
-            if (line == "ready") {
-              w.ready = true;
-              continue;
-            }
-            if (line.rfind("error ", 0) == 0) {
-              // the environment, not the episode: stop the sweep, record nothing
-              for (WorkerProcess& other : workers) kill(other.pid, SIGKILL);
-              for (WorkerProcess& other : workers) waitpid(other.pid, nullptr, 0);
-              throw EnvironmentError("sweep worker: " + line.substr(6));
-            }
-            w.in_flight = -1;
-            ++done;
-            progress.Update(done);
-            dispatch(w);
-          }
-          continue;
-        }
-        // the worker is gone
-        close(w.from_worker);
-        if (w.to_worker >= 0) close(w.to_worker);
-        int status = 0;
-        waitpid(w.pid, &status, 0);
-        const int lost = w.in_flight;
-        const bool was_ready = w.ready;
-        workers.erase(workers.begin() + i);
-        if (!was_ready) {
-          for (WorkerProcess& other : workers) kill(other.pid, SIGKILL);
-          for (WorkerProcess& other : workers) waitpid(other.pid, nullptr, 0);
-          throw EnvironmentError("sweep: a worker died before its renderer was ready");
-        }
-        if (lost >= 0) {
-          const SweepEpisode& e = spec.episodes[lost];
-          const std::string why = WIFSIGNALED(status) ? "worker killed by signal " + std::to_string(WTERMSIG(status))
-                                                      : "worker exited with status " + std::to_string(WEXITSTATUS(status));
-          WriteFileAtomically(RecordPath(dir, e).string(),
-                              EpisodeRecordJson(e, nullptr, nullptr, why).dump(1) + "\n");
-          ++done;
-          progress.Update(done);
-          if (next < todo.size()) {   // a fresh worker takes over the rest
-            workers.push_back(Spawn(spec, dir));
-            dispatch(workers.back());
-          }
-        }
-        break;   // fds no longer matches workers
-      }
-    }
+    RunWorkers(spec, dir, todo, jobs, &progress, &done);
   } catch (const EnvironmentError&) {
     // nothing ran: leave no folder behind that the user did not have
     if (created && done == 0) fs::remove_all(dir, ec);

@@ -195,6 +195,118 @@ std::string StableHash(const std::string& text) {
   return buf;
 }
 
+namespace {
+
+// seeds: an explicit list, or repetitions 1..N
+std::vector<uint64_t> Seeds(const json& j) {
+  std::vector<uint64_t> seeds;
+  if (j.contains("seeds") && j.contains("repetitions")) Fail("$", "give 'seeds' or 'repetitions', not both");
+  if (j.contains("seeds")) {
+    const json& s = NonEmptyArray(j["seeds"], "$.seeds");
+    for (size_t i = 0; i < s.size(); ++i) {
+      seeds.push_back(static_cast<uint64_t>(Integer(s[i], "$.seeds[" + std::to_string(i) + "]", 0, 2000000000)));
+    }
+  } else {
+    const int n = j.contains("repetitions") ? Integer(j["repetitions"], "$.repetitions", 1, 10000) : 1;
+    for (int i = 1; i <= n; ++i) seeds.push_back(i);
+  }
+  return seeds;
+}
+
+// Every combination of the scenario's parameters the spec asks for, as patches of them:
+// the scenario's axes in their declared order, then its parameters swept or set by name,
+// then the start poses. A patch is checked where the spec gives it, and a refusal names
+// both that place and the field it sets ("$.start.poses[1]:
+// $.scenario_params.start.rotation_deg: expected a number").
+std::vector<json> ScenarioVariants(const json& j, const ScenarioEntry& scenario, int seed_count) {
+  std::vector<std::vector<json>> axes;
+  auto checked = [&](std::vector<json> patches, const json& given, const std::string& path) {
+    for (size_t i = 0; i < patches.size(); ++i) {
+      const bool per_item = given.is_array() && given.size() == patches.size();
+      try {
+        scenario.resolve(patches[i], "$.scenario_params");
+      } catch (const ConfigError& e) {
+        Fail(per_item ? path + "[" + std::to_string(i) + "]" : path, e.what());
+      }
+    }
+    return patches;
+  };
+  for (const SpecAxis& a : scenario.axes) {
+    if (!j.contains(a.key)) continue;
+    try {
+      axes.push_back(checked(a.expand(j[a.key], "$." + a.key), j[a.key], "$." + a.key));
+    } catch (const ConfigError& e) {
+      Refuse(e);
+    }
+  }
+  for (auto it = scenario.defaults.begin(); it != scenario.defaults.end(); ++it) {
+    const std::string& key = it.key();
+    if (!j.contains(key) || key == "start") continue;
+    bool is_axis = false;
+    for (const SpecAxis& a : scenario.axes) is_axis |= a.key == key;
+    if (is_axis) continue;
+    std::vector<json> patches;
+    for (const json& v : Values(j[key], it.value(), "$." + key)) patches.push_back({{key, v}});
+    axes.push_back(checked(patches, j[key], "$." + key));
+  }
+  if (j.contains("start")) {
+    const json& start = j["start"];
+    const bool poses = start.is_object() && start.contains("poses");
+    axes.push_back(checked(Starts(start, "$.start", seed_count), poses ? start["poses"] : json(),
+                           poses ? "$.start.poses" : "$.start.sampled"));
+  }
+  return Product(axes);
+}
+
+// Every law configuration one controller entry asks for: its parameters set or swept
+// (the twist laws' gains in their own grammar), each value checked where the spec gives it.
+std::vector<json> ControllerVariants(const json& cj, const std::string& p, const std::string& scenario_name,
+                                     const ScenarioEntry& scenario, const json& episode) {
+  if (!cj.is_object()) Fail(p, "expected an object {name, parameters…}");
+  if (!cj.contains("name")) Fail(p, "missing 'name'");
+  const std::string name = String(cj["name"], p + ".name");
+  const bool twist = scenario.command == CommandKind::kTwist;
+  json defaults;
+  try {
+    defaults = twist ? Controllers().Find(name).defaults : TcpServoLaws().Find(name).defaults;
+  } catch (const ConfigError& e) {
+    Fail(p + ".name", e.what());
+  }
+  if (twist && !cj.contains("gains")) Fail(p, "missing 'gains'");
+  std::vector<std::vector<json>> params;
+  for (auto it = cj.begin(); it != cj.end(); ++it) {
+    if (it.key() == "name") continue;
+    const std::string pp = p + "." + it.key();
+    if (!defaults.contains(it.key())) {
+      std::string known;
+      for (auto d = defaults.begin(); d != defaults.end(); ++d) known += ", " + d.key();
+      Fail(pp, "unknown key (known here: name" + known + ")");
+    }
+    const std::vector<json> values = it.key() == "gains" && twist ? Gains(it.value(), pp)
+                                                                   : Values(it.value(), defaults[it.key()], pp);
+    std::vector<json> patches;
+    for (size_t i = 0; i < values.size(); ++i) {
+      try {
+        EpisodeConfigFromJson({{"scenario", scenario_name},
+                               {"controller", {{"name", name}, {it.key(), values[i]}}},
+                               {"episode", episode}});
+      } catch (const ConfigError& e) {
+        Fail(values.size() > 1 || it.value().is_array() ? pp + "[" + std::to_string(i) + "]" : pp, e.what());
+      }
+      patches.push_back({{it.key(), values[i]}});
+    }
+    params.push_back(patches);
+  }
+  std::vector<json> out;
+  for (json law : Product(params)) {
+    law["name"] = name;
+    out.push_back(law);
+  }
+  return out;
+}
+
+}  // namespace
+
 SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
   SweepSpec spec;
   spec.source = j;
@@ -209,27 +321,14 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
   } catch (const ConfigError& e) {
     Fail("$.scenario", e.what());
   }
-
   // the keys: the sweep's own, the scenario's axes, and its parameters by name
   std::set<std::string> allowed = {"format", "name", "scenario", "controllers", "seeds", "repetitions", "episode"};
   for (const SpecAxis& a : scenario->axes) allowed.insert(a.key);
   for (auto it = scenario->defaults.begin(); it != scenario->defaults.end(); ++it) allowed.insert(it.key());
   OnlyKeys(j, "$", allowed);
+  const std::vector<uint64_t> seeds = Seeds(j);
 
-  // seeds: an explicit list, or repetitions 1..N
-  std::vector<uint64_t> seeds;
-  if (j.contains("seeds") && j.contains("repetitions")) Fail("$", "give 'seeds' or 'repetitions', not both");
-  if (j.contains("seeds")) {
-    const json& s = NonEmptyArray(j["seeds"], "$.seeds");
-    for (size_t i = 0; i < s.size(); ++i) {
-      seeds.push_back(static_cast<uint64_t>(Integer(s[i], "$.seeds[" + std::to_string(i) + "]", 0, 2000000000)));
-    }
-  } else {
-    const int n = j.contains("repetitions") ? Integer(j["repetitions"], "$.repetitions", 1, 10000) : 1;
-    for (int i = 1; i <= n; ++i) seeds.push_back(i);
-  }
-
-  // the loop's settings shared by every episode
+  // the loop's settings, shared by every episode (and the workers' renderer)
   const json episode = j.contains("episode") ? j["episode"] : json::object();
   LoopConfig loop;
   scenario->loop_defaults(&loop);
@@ -245,118 +344,24 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
   spec.height = loop.height;
   spec.multisamples = loop.multisamples;
 
-  // the scenario's axes, in their declared order, then its parameters swept or set by
-  // name, then the start poses; each patch checked where the spec gives it
-  std::vector<std::vector<json>> axes;
-  // a patch refused names where the spec gives it and the field it sets:
-  // "$.start.poses[1]: $.start.rotation_deg: expected a number"
-  auto checked = [&](std::vector<json> patches, const json& given, const std::string& path) {
-    for (size_t i = 0; i < patches.size(); ++i) {
-      const bool per_item = given.is_array() && given.size() == patches.size();
-      try {
-        scenario->resolve(patches[i], "$.scenario_params");
-      } catch (const ConfigError& e) {
-        Fail(per_item ? path + "[" + std::to_string(i) + "]" : path, e.what());
-      }
-    }
-    return patches;
-  };
-  for (const SpecAxis& a : scenario->axes) {
-    if (!j.contains(a.key)) continue;
-    try {
-      axes.push_back(checked(a.expand(j[a.key], "$." + a.key), j[a.key], "$." + a.key));
-    } catch (const ConfigError& e) {
-      Refuse(e);
-    }
-  }
-  for (auto it = scenario->defaults.begin(); it != scenario->defaults.end(); ++it) {
-    const std::string& key = it.key();
-    if (!j.contains(key) || key == "start") continue;
-    bool is_axis = false;
-    for (const SpecAxis& a : scenario->axes) is_axis |= a.key == key;
-    if (is_axis) continue;
-    std::vector<json> patches;
-    for (const json& v : Values(j[key], it.value(), "$." + key)) patches.push_back({{key, v}});
-    axes.push_back(checked(patches, j[key], "$." + key));
-  }
-  if (j.contains("start")) {
-    const json& start = j["start"];
-    const bool poses = start.is_object() && start.contains("poses");
-    axes.push_back(checked(Starts(start, "$.start", static_cast<int>(seeds.size())),
-                           poses ? start["poses"] : json(), poses ? "$.start.poses" : "$.start.sampled"));
-  }
-  const std::vector<json> scenario_variants = Product(axes);
-
+  const std::vector<json> variants = ScenarioVariants(j, *scenario, static_cast<int>(seeds.size()));
   if (!j.contains("controllers")) Fail("$", "missing 'controllers'");
   const json& controllers = NonEmptyArray(j["controllers"], "$.controllers");
   for (size_t c = 0; c < controllers.size(); ++c) {
     const std::string p = "$.controllers[" + std::to_string(c) + "]";
-    const json& cj = controllers[c];
-    if (!cj.is_object()) Fail(p, "expected an object {name, parameters…}");
-    if (!cj.contains("name")) Fail(p, "missing 'name'");
-    const std::string name = String(cj["name"], p + ".name");
-    json defaults;
-    try {
-      defaults = scenario->command == CommandKind::kTwist ? Controllers().Find(name).defaults
-                                                          : TcpServoLaws().Find(name).defaults;
-    } catch (const ConfigError& e) {
-      Fail(p + ".name", e.what());
-    }
-    // each parameter a value or a sweep of values, the twist laws' gains in their grammar
-    std::vector<std::vector<json>> params;
-    for (auto it = cj.begin(); it != cj.end(); ++it) {
-      if (it.key() == "name") continue;
-      const std::string pp = p + "." + it.key();
-      std::vector<json> patches;
-      if (!defaults.contains(it.key())) {
-        std::string known;
-        for (auto d = defaults.begin(); d != defaults.end(); ++d) known += ", " + d.key();
-        Fail(pp, "unknown key (known here: name" + known + ")");
-      }
-      const std::vector<json> values = it.key() == "gains" && scenario->command == CommandKind::kTwist
-                                           ? Gains(it.value(), pp)
-                                           : Values(it.value(), defaults[it.key()], pp);
-      for (size_t i = 0; i < values.size(); ++i) {
-        // each value checked alone, named where the spec gives it
-        try {
-          EpisodeConfigFromJson({{"scenario", scenario_name},
-                                 {"controller", {{"name", name}, {it.key(), values[i]}}},
-                                 {"episode", episode}});
-        } catch (const ConfigError& e) {
-          Fail(values.size() > 1 || it.value().is_array() ? pp + "[" + std::to_string(i) + "]" : pp, e.what());
-        }
-        patches.push_back({{it.key(), values[i]}});
-      }
-      params.push_back(patches);
-    }
-    if (scenario->command == CommandKind::kTwist && !cj.contains("gains")) Fail(p, "missing 'gains'");
-    for (const json& law : Product(params)) {
-      json controller = law;
-      controller["name"] = name;
-      try {
-        EpisodeConfigFromJson({{"scenario", scenario_name}, {"controller", controller}, {"episode", episode}});
-      } catch (const ConfigError& e) {
-        // the law's parameters, checked with the spec's path
-        std::string what = e.what();
-        const std::string prefix = "$.controller";
-        if (what.rfind(prefix, 0) == 0) what = p + what.substr(prefix.size());
-        throw UsageError("sweep spec: " + what);
-      }
-      for (const json& variant : scenario_variants) {
+    for (const json& controller : ControllerVariants(controllers[c], p, scenario_name, *scenario, episode)) {
+      for (const json& variant : variants) {
         for (uint64_t seed : seeds) {
-          json params_json = variant;
+          json params = variant;
           // a sampled start draws from its own stream and the episode's seed
-          if (params_json.contains("start") && params_json["start"].value("sampled", false)) {
-            params_json["start"]["seed"] = params_json["start"]["seed"].get<uint64_t>() * 7919 + seed;
+          if (params.contains("start") && params["start"].value("sampled", false)) {
+            params["start"]["seed"] = params["start"]["seed"].get<uint64_t>() * 7919 + seed;
           }
           SweepEpisode e;
           e.index = static_cast<int>(spec.episodes.size());
           try {
-            e.config = EpisodeConfigFromJson({{"scenario", scenario_name},
-                                              {"controller", controller},
-                                              {"seed", seed},
-                                              {"episode", episode},
-                                              {"scenario_params", params_json}});
+            e.config = EpisodeConfigFromJson({{"scenario", scenario_name}, {"controller", controller}, {"seed", seed},
+                                              {"episode", episode}, {"scenario_params", params}});
           } catch (const ConfigError& ex) {
             Fail(p, ex.what());
           }

@@ -98,28 +98,7 @@ int ServoLoop::Run(ServoPhase& phase) {
       throw EpisodeEnd{"diverged", prefix + e.what()};
     }
     cycle.times.control_ms = MsSince(t0);
-    cycle.image_features = m.features;
-    cycle.image_error = m.error;
-    cycle.error = step.error;
-    cycle.twist_E = step.twist_E;
-    cycle.tcp_step = step.tcp_step;
-    cycle.rank = step.rank;
-    cycle.condition = step.condition;
-    last_X_WE_ = arm_->ToolPose();
-    cycle.p_WE = last_X_WE_.translation();
-    cycle.r_WE = RotationLog(last_X_WE_.linear());
-    double px, deg;
-    LargestErrors(m, &px, &deg);
-    if (!has_initial_error_ && px >= 0) {
-      Metric("initial_feature_error_px", px);
-      has_initial_error_ = true;
-    }
-    if (px >= 0) Metric("final_feature_error_px", px); else record_.metrics.values.erase("final_feature_error_px");
-    if (deg >= 0) Metric("final_feature_error_deg", deg); else record_.metrics.values.erase("final_feature_error_deg");
-    const auto& values = record_.metrics.values;
-    Metric("min_rank", values.count("min_rank") ? std::min<double>(values.at("min_rank"), step.rank) : step.rank);
-    Metric("max_condition", values.count("max_condition") ? std::max(values.at("max_condition"), step.condition)
-                                                          : step.condition);
+    Observed(m, step, &cycle);
 
     if (!step.twist_E.allFinite() || !step.tcp_step.allFinite() || !m.features.allFinite()) {
       Push(cycle);
@@ -160,6 +139,32 @@ int ServoLoop::Run(ServoPhase& phase) {
                                           std::to_string(guard_streak) + " cycles"};
     }
   }
+}
+
+void ServoLoop::Observed(const Measurement& m, const LawStep& step, CycleRecord* cycle) {
+  cycle->image_features = m.features;
+  cycle->image_error = m.error;
+  cycle->error = step.error;
+  cycle->twist_E = step.twist_E;
+  cycle->tcp_step = step.tcp_step;
+  cycle->rank = step.rank;
+  cycle->condition = step.condition;
+  last_X_WE_ = arm_->ToolPose();
+  cycle->p_WE = last_X_WE_.translation();
+  cycle->r_WE = RotationLog(last_X_WE_.linear());
+  // the feature errors by unit: absent where a phase has no feature of the unit
+  std::map<std::string, double>& values = record_.metrics.values;
+  double px, deg;
+  LargestErrors(m, &px, &deg);
+  if (!has_initial_error_ && px >= 0) {
+    values["initial_feature_error_px"] = px;
+    has_initial_error_ = true;
+  }
+  if (px >= 0) values["final_feature_error_px"] = px; else values.erase("final_feature_error_px");
+  if (deg >= 0) values["final_feature_error_deg"] = deg; else values.erase("final_feature_error_deg");
+  values["min_rank"] = values.count("min_rank") ? std::min<double>(values["min_rank"], step.rank) : step.rank;
+  values["max_condition"] =
+      values.count("max_condition") ? std::max(values["max_condition"], step.condition) : step.condition;
 }
 
 void ServoLoop::Push(const CycleRecord& cycle) {

@@ -111,6 +111,8 @@ class ServoLoop {
 
  private:
   using Clock = std::chrono::steady_clock;
+  // the cycle's trace row and the metrics kept as the cycles go, from what it observed
+  void Observed(const Measurement& m, const LawStep& step, CycleRecord* cycle);
   void Push(const CycleRecord& cycle);
 
   const EpisodeConfig& config_;

@@ -280,4 +280,19 @@ struct BoardImages {
 BoardImages SeeBoard(HeadTask& t);
 void RunPegInHole(HeadTask& t);
 
+/// A head scenario: the shared task context around the task's function, which returns
+/// the detail of its success (its failures are EpisodeEnd).
+template <std::string (*kTask)(HeadTask&)>
+class HeadScenario : public Scenario, public HeadScenarioTraits {
+ public:
+  HeadScenario(const EpisodeConfig&, const HeadTaskConfig& params) : params_(params) {}
+  void Run(ServoLoop& loop) override {
+    HeadTask t(params_, loop);
+    loop.record().metrics.reason_detail = kTask(t);
+  }
+
+ private:
+  HeadTaskConfig params_;
+};
+
 }  // namespace servobench::head_task

@@ -62,94 +62,12 @@ std::vector<ArShapeDescriptor> DescribeHoles(HeadTask& t, int c) {
   return descriptors;
 }
 
-// Carries the peg onto camera c's estimated axis, approaches and turns it by servoing the
-// finger width and tilt, segments its face and picks the hole whose descriptor is nearest.
-std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis, int c) {
-  const HeadTaskConfig& task = t.task();
+// The face of the peg in hand seen by camera c (from three images: object in hand; the
+// hand alone at the same pose, the finger template; the background), described and
+// matched to the board's holes; the nearest hole is chosen.
+std::string ChooseHole(HeadTask& t, const PegInfo& peg, int c) {
   World& world = t.world();
-  // the axis as estimated: through p_near, towards the scene along direction
-  const Eigen::Vector3d d = axis.direction;
-  // where on it the camera is: the estimated line passes the camera near M's centre;
-  // distances along the axis are taken from the near end point, the camera lies beyond it
-  const Eigen::Matrix<double, 4, 1> centre_h = [&] {
-    const Eigen::JacobiSVD<Eigen::Matrix<double, 3, 4>> svd(t.calibration().cameras[c].M, Eigen::ComputeFullV);
-    return Eigen::Matrix<double, 4, 1>(svd.matrixV().col(3));
-  }();
-  const Eigen::Vector3d camera_centre = centre_h.head<3>() / centre_h[3];
-  // the camera centre projected onto the estimated line
-  const Eigen::Vector3d origin = axis.p_near + d * d.dot(camera_centre - axis.p_near);
-  double roll = task.inspection_start_roll_deg * M_PI / 180;
-  double start = task.inspection_start_distance_m;
-  if (t.task().start.sampled) {
-    roll += 0.5 * roll * t.StartNoise();
-    start += 0.05 * t.StartNoise();
-  }
-  // the peg's bottom centre on the axis: kGraspDepth in front of the TCP along the tool's z
-  auto tcp_for = [&](double distance, const Eigen::Matrix3d& R) {
-    return Eigen::Vector3d(origin + distance * d - kGraspDepth * R.col(2));
-  };
-  Eigen::Matrix3d R = FacingCamera(d, roll);
-  t.PlaceTcp(tcp_for(start, R), R);
-  GraspPeg(t, peg);
-  world.Step(25);
-
-  // approach along the axis: finger width (px) against distance, J = 1 px per mm
-  const double width_goal = task.inspection_finger_width * t.width();
-  double distance = start;
-  HandTip last_tip;
-  auto measure_tip = [&](const std::string& phase) {
-    const HandTip tip = DetectHandTip(t.Render(c));
-    if (!tip.found) throw EpisodeEnd{"features_lost", phase + ": " + tip.detail};
-    last_tip = tip;
-    return tip;
-  };
-  t.Metric("cycles_inspect_approach", t.Servo(
-      "inspect_approach",
-      [&]() {
-        const HandTip tip = measure_tip("inspect_approach");
-        HeadMeasurement m{Eigen::VectorXd::Constant(1, tip.width_px), Eigen::VectorXd::Constant(1, width_goal), {}, {}};
-        m.points[c] = {tip.markers[0], tip.markers[1]};
-        return m;
-      },
-      [&] { return Eigen::VectorXd::Constant(1, distance); },
-      [&](const Eigen::VectorXd&) { return Eigen::MatrixXd::Constant(1, 1, -1000.0); },   // nearer: wider
-      [&](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
-        // the commanded pose, not the measured one: holding whatever the arm reached would
-        // let its tracking errors add up (they turned the hand 6° off the axis)
-        distance = Sv[0] + C[0];
-        return t.Move(tcp_for(distance, R), R);
-      }));
-  // turn about the axis until the line between the finger tips is level: J = 1 deg per deg
-  double turned = 0;
-  t.Metric("cycles_inspect_turn", t.Servo(
-      "inspect_turn",
-      [&]() {
-        const HandTip tip = measure_tip("inspect_turn");
-        HeadMeasurement m{Eigen::VectorXd::Constant(1, tip.tilt_rad * 180 / M_PI), Eigen::VectorXd::Zero(1), {}, {},
-                          {FeatureUnit::kDegree}};
-        m.points[c] = {tip.markers[0], tip.markers[1]};
-        return m;
-      },
-      [&] { return Eigen::VectorXd::Constant(1, turned); },
-      [&](const Eigen::VectorXd&) { return Eigen::MatrixXd::Constant(1, 1, 180 / M_PI); },
-      [&](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
-        // the image's tilt (v down) grows with a turn about the axis into the scene (+d)
-        turned = Sv[0] + C[0];
-        R = FacingCamera(d, roll + turned);
-        return t.Move(tcp_for(distance, R), R);
-      },
-      {true}));
-  t.Metric("inspection_distance_m", distance);
-  // how squarely the camera sees the peg's face: its axis against the true optical axis
-  t.Metric("peg_in_hand_tilt_deg", AngleBetweenLinesDeg(world.BodyPose(world.BodyId(peg.body)).linear().col(2),
-                                                        t.arm().ToolPose().linear().col(2)));
-  t.Metric("hand_axis_deg", AngleBetweenLinesDeg(t.arm().ToolPose().linear().col(2), d));
-  t.Metric("face_tilt_deg", AngleBetweenLinesDeg(world.BodyPose(world.BodyId(peg.body)).linear().col(2),
-                                                 t.TrueCamera(c).X_WC.linear().col(2)));
-  t.Metric("inspection_tilt_deg", last_tip.tilt_rad * 180 / M_PI);
-
-  // the three images: object in hand; the hand alone at the same pose (the finger template,
-  // recorded in a phase of its own: here, by taking the peg out of the hand); background
+  // the hand alone is recorded in a phase of its own: here, by taking the peg out of the hand
 
   const cv::Mat object = t.Render(c).clone();
   const int body = world.BodyId(peg.body);
@@ -205,6 +123,95 @@ std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis
   return chosen;
 }
 
+// Carries the peg onto camera c's estimated axis, approaches and turns it by servoing the
+// finger width and tilt, segments its face and picks the hole whose descriptor is nearest.
+std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis, int c) {
+  const HeadTaskConfig& task = t.task();
+  World& world = t.world();
+  // the axis as estimated: through p_near, towards the scene along direction
+  const Eigen::Vector3d d = axis.direction;
+  // where on it the camera is: the estimated line passes the camera near M's centre;
+  // distances along the axis are taken from the near end point, the camera lies beyond it
+  const Eigen::Matrix<double, 4, 1> centre_h = [&] {
+    const Eigen::JacobiSVD<Eigen::Matrix<double, 3, 4>> svd(t.calibration().cameras[c].M, Eigen::ComputeFullV);
+    return Eigen::Matrix<double, 4, 1>(svd.matrixV().col(3));
+  }();
+  const Eigen::Vector3d camera_centre = centre_h.head<3>() / centre_h[3];
+  // the camera centre projected onto the estimated line
+  const Eigen::Vector3d origin = axis.p_near + d * d.dot(camera_centre - axis.p_near);
+  double roll = task.inspection_start_roll_deg * M_PI / 180;
+  double start = task.inspection_start_distance_m;
+  if (t.task().start.sampled) {
+    roll += 0.5 * roll * t.StartNoise();
+    start += 0.05 * t.StartNoise();
+  }
+  // the peg's bottom centre on the axis: kGraspDepth in front of the TCP along the tool's z
+  auto tcp_for = [&](double distance, const Eigen::Matrix3d& R) {
+    return Eigen::Vector3d(origin + distance * d - kGraspDepth * R.col(2));
+  };
+  Eigen::Matrix3d R = FacingCamera(d, roll);
+  t.PlaceTcp(tcp_for(start, R), R);
+  GraspPeg(t, peg);
+  world.Step(25);
+
+  // approach along the axis: finger width (px) against distance, J = 1 px per mm
+  const double width_goal = task.inspection_finger_width * t.width();
+  double distance = start;
+  HandTip last_tip;
+  auto measure_tip = [&](const std::string& phase) {
+    const HandTip tip = DetectHandTip(t.Render(c));
+    if (!tip.found) throw EpisodeEnd{"features_lost", phase + ": " + tip.detail};
+    last_tip = tip;
+    return tip;
+  };
+  t.Metric("cycles_inspect_approach", t.Servo(
+      "inspect_approach",
+      [&]() {
+        const HandTip tip = measure_tip("inspect_approach");
+        HeadMeasurement m{Eigen::VectorXd::Constant(1, tip.width_px), Eigen::VectorXd::Constant(1, width_goal), {}, {}, {}};
+        m.points[c] = {tip.markers[0], tip.markers[1]};
+        return m;
+      },
+      [&] { return Eigen::VectorXd::Constant(1, distance); },
+      [&](const Eigen::VectorXd&) { return Eigen::MatrixXd::Constant(1, 1, -1000.0); },   // nearer: wider
+      [&](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
+        // the commanded pose, not the measured one: holding whatever the arm reached would
+        // let its tracking errors add up (they turned the hand 6° off the axis)
+        distance = Sv[0] + C[0];
+        return t.Move(tcp_for(distance, R), R);
+      }));
+  // turn about the axis until the line between the finger tips is level: J = 1 deg per deg
+  double turned = 0;
+  t.Metric("cycles_inspect_turn", t.Servo(
+      "inspect_turn",
+      [&]() {
+        const HandTip tip = measure_tip("inspect_turn");
+        HeadMeasurement m{Eigen::VectorXd::Constant(1, tip.tilt_rad * 180 / M_PI), Eigen::VectorXd::Zero(1), {}, {},
+                          {FeatureUnit::kDegree}};
+        m.points[c] = {tip.markers[0], tip.markers[1]};
+        return m;
+      },
+      [&] { return Eigen::VectorXd::Constant(1, turned); },
+      [&](const Eigen::VectorXd&) { return Eigen::MatrixXd::Constant(1, 1, 180 / M_PI); },
+      [&](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
+        // the image's tilt (v down) grows with a turn about the axis into the scene (+d)
+        turned = Sv[0] + C[0];
+        R = FacingCamera(d, roll + turned);
+        return t.Move(tcp_for(distance, R), R);
+      },
+      {true}));
+  t.Metric("inspection_distance_m", distance);
+  // how squarely the camera sees the peg's face: its axis against the true optical axis
+  t.Metric("peg_in_hand_tilt_deg", AngleBetweenLinesDeg(world.BodyPose(world.BodyId(peg.body)).linear().col(2),
+                                                        t.arm().ToolPose().linear().col(2)));
+  t.Metric("hand_axis_deg", AngleBetweenLinesDeg(t.arm().ToolPose().linear().col(2), d));
+  t.Metric("face_tilt_deg", AngleBetweenLinesDeg(world.BodyPose(world.BodyId(peg.body)).linear().col(2),
+                                                 t.TrueCamera(c).X_WC.linear().col(2)));
+  t.Metric("inspection_tilt_deg", last_tip.tilt_rad * 180 / M_PI);
+
+  return ChooseHole(t, peg, c);
+}
+
 // The whole inspection phase: calibrate for the hand facing the head, estimate the axis
 // of the inspecting camera (§4), inspect (§5).
 std::string RunInspection(HeadTask& t) {
@@ -224,28 +231,21 @@ std::string RunInspection(HeadTask& t) {
 namespace servobench {
 namespace {
 
-class InspectionScenario : public Scenario, public HeadScenarioTraits {
- public:
-  InspectionScenario(const EpisodeConfig&, const HeadTaskConfig& params) : params_(params) {}
-  void Run(ServoLoop& loop) override {
-    head_task::HeadTask t(params_, loop);
-    const std::string chosen = head_task::RunInspection(t);
-    const std::string right = head_task::FindPeg(params_.peg).hole;
-    if (chosen != right) {
-      throw EpisodeEnd{"wrong_hole", "inspection chose the " + chosen + " hole for the " + params_.peg +
-                                         " (its hole: " + right + ")"};
-    }
-    loop.record().metrics.reason_detail = "inspection chose the " + chosen + " hole";
+std::string InspectionTask(head_task::HeadTask& t) {
+  using namespace head_task;
+  const std::string chosen = RunInspection(t);
+  const std::string right = FindPeg(t.task().peg).hole;
+  if (chosen != right) {
+    throw EpisodeEnd{"wrong_hole", "inspection chose the " + chosen + " hole for the " + t.task().peg +
+                                       " (its hole: " + right + ")"};
   }
-
- private:
-  HeadTaskConfig params_;
-};
+  return "inspection chose the " + chosen + " hole";
+}
 
 }  // namespace
 
 ScenarioEntry InspectionScenarioEntry() {
-  return ScenarioEntryFor<InspectionScenario>(
+  return ScenarioEntryFor<head_task::HeadScenario<InspectionTask>>(
       "inspection", "Pauli et al. §5: the grasped peg's face described and matched to a hole");
 }
 

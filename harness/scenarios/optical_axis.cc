@@ -56,7 +56,7 @@ AxisEstimate EstimateOpticalAxis(HeadTask& t, int c) {
           const HandTip tip = DetectHandTip(t.Render(c));
           if (!tip.found) throw EpisodeEnd{"features_lost", phase + ": " + tip.detail};
           if (tip.touches_border) throw EpisodeEnd{"features_lost", phase + ": the hand tip touches the image border"};
-          HeadMeasurement m{tip.tip, centre, {}, {}};
+          HeadMeasurement m{tip.tip, centre, {}, {}, {}};
           m.points[c].push_back(tip.tip);
           m.goals[c].push_back(centre);
           return m;
@@ -116,23 +116,16 @@ void RunOpticalAxis(HeadTask& t) {
 namespace servobench {
 namespace {
 
-class OpticalAxisScenario : public Scenario, public HeadScenarioTraits {
- public:
-  OpticalAxisScenario(const EpisodeConfig&, const HeadTaskConfig& params) : params_(params) {}
-  void Run(ServoLoop& loop) override {
-    head_task::HeadTask t(params_, loop);
-    head_task::RunOpticalAxis(t);
-    loop.record().metrics.reason_detail = "the hand tip reached the image centre in every plane";
-  }
-
- private:
-  HeadTaskConfig params_;
-};
+std::string OpticalAxisTask(head_task::HeadTask& t) {
+  using namespace head_task;
+  RunOpticalAxis(t);
+  return "the hand tip reached the image centre in every plane";
+}
 
 }  // namespace
 
 ScenarioEntry OpticalAxisScenarioEntry() {
-  return ScenarioEntryFor<OpticalAxisScenario>(
+  return ScenarioEntryFor<head_task::HeadScenario<OpticalAxisTask>>(
       "optical_axis", "Pauli et al. §4: each head camera's optical axis from two servoed hand-tip points");
 }
 

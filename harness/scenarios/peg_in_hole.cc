@@ -338,7 +338,7 @@ void RunCylinderInsertion(HeadTask& t, const std::string& hole) {
             for (int c = 0; c < 2; ++c) q_star[c] = ProjectWithMatrix(*M[c], P);
           }
           HeadMeasurement m{stacked(last_peg[0].tangent, last_peg[1].tangent),
-                        stacked(q_star[0], q_star[1]), {}, {}};
+                        stacked(q_star[0], q_star[1]), {}, {}, {}};
           for (int c = 0; c < 2; ++c) {
             m.points[c].push_back(last_peg[c].tangent);
             m.goals[c].push_back(q_star[c]);
@@ -364,6 +364,7 @@ void RunCylinderInsertion(HeadTask& t, const std::string& hole) {
 
 struct RectangleGoal {
   Eigen::Vector2d corners[2][4];  // per image: near left, near right, far left, far right
+  Eigen::Vector2d centre[2];      // per image: the rim's centre, the mean of its corners
 };
 
 RectangleGoal MeasureRectangleHole(HeadTask& t, const std::string& hole) {
@@ -377,7 +378,11 @@ RectangleGoal MeasureRectangleHole(HeadTask& t, const std::string& hole) {
     const cv::Mat mask = HoleMask(board, index);
     const Quadrilateral q = FindMaskQuadrilateral(mask, Gray(view));
     if (!q.found) throw EpisodeEnd{"features_lost", side + " camera, " + hole + " hole: " + q.detail};
-    for (int i = 0; i < 4; ++i) goal.corners[c][i] = q.corners[i];
+    goal.centre[c] = Eigen::Vector2d::Zero();
+    for (int i = 0; i < 4; ++i) {
+      goal.corners[c][i] = q.corners[i];
+      goal.centre[c] += q.corners[i] / 4;
+    }
   }
   return goal;
 }
@@ -419,109 +424,70 @@ Eigen::Matrix<double, 6, 4> CuboidEdgeJacobian(const Matrix34d M[2], const Eigen
   return J;
 }
 
-void RunCuboidInsertion(HeadTask& t, const std::string& hole) {
-  const HeadTaskConfig& task = t.task();
-  const PegInfo& peg = FindPeg("cuboid");
-  World& world = t.world();
-  const RectangleGoal goal = MeasureRectangleHole(t, hole);
-  const Matrix34d* M[2] = {&t.calibration().cameras[0].M, &t.calibration().cameras[1].M};
-
-  const Eigen::Isometry3d X_WH = StartAboveHole(t, peg, hole, task.insert_start_yaw_deg);
-
-  // per image: the hole rim's centre (the mean of its corners) and near edge
-  Eigen::Vector2d hole_centre[2], hole_near[2][2];
+// The peg's front bottom edge in both images (each camera's largest region of its paint
+// near where M says the peg is), and its corners in 3D from the TCP, triangulated.
+void MeasureCuboidEdges(HeadTask& t, const PegInfo& peg, const Matrix34d M[2], const std::string& phase,
+                        BottomEdge edges[2], Eigen::Vector3d corner_from_tcp[2]) {
   for (int c = 0; c < 2; ++c) {
-    hole_centre[c] = Eigen::Vector2d::Zero();
-    for (int i = 0; i < 4; ++i) hole_centre[c] += goal.corners[c][i] / 4;
-    hole_near[c][0] = goal.corners[c][0];
-    hole_near[c][1] = goal.corners[c][1];
+    const cv::Mat view = t.Render(c);
+    std::string detail;
+    const Eigen::Vector2d expected =
+        ProjectWithMatrix(M[c], t.arm().ToolPose().translation() - Eigen::Vector3d(0, 0, kGraspDepth));
+    const cv::Mat mask = PegMask(view, peg, expected, &detail);
+    if (mask.empty()) throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
+    edges[c] = FindMaskBottomEdge(mask, Gray(view));
+    if (!edges[c].found) {
+      throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera, peg bottom edge: " + edges[c].detail};
+    }
   }
+  const Eigen::Vector3d tcp = t.arm().ToolPose().translation();
+  for (int i = 0; i < 2; ++i) {
+    corner_from_tcp[i] = TriangulateWithMatrices(M[0], M[1], edges[0].corners[i], edges[1].corners[i]) - tcp;
+  }
+}
 
-  // this cycle's peg edge corners, 3D, relative to the TCP (for the model Jacobian)
-  Eigen::Vector3d corner_from_tcp[2];
-  auto measure_edges = [&](const std::string& phase, BottomEdge edges[2]) {
-    for (int c = 0; c < 2; ++c) {
-      const cv::Mat view = t.Render(c);
-      std::string detail;
-      const Eigen::Vector2d expected =
-          ProjectWithMatrix(*M[c], t.arm().ToolPose().translation() - Eigen::Vector3d(0, 0, kGraspDepth));
-      const cv::Mat mask = PegMask(view, peg, expected, &detail);
-      if (mask.empty()) throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
-      edges[c] = FindMaskBottomEdge(mask, Gray(view));
-      if (!edges[c].found) {
-        throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera, peg bottom edge: " +
-                                               edges[c].detail};
-      }
-    }
-    const Eigen::Vector3d tcp = t.arm().ToolPose().translation();
+// Q (each image's edge midpoint and angle) and Q*: the hole's near edge scaled about the
+// rim's centre by the ratio of the edges' lengths (the peg's face is taken as the hole's
+// shape scaled, as for the cylinder, so it sits centred), lifted by height through both M.
+HeadMeasurement CuboidMeasurement(const RectangleGoal& goal, const Matrix34d M[2], const BottomEdge edges[2],
+                                  double height) {
+  Eigen::Vector2d goal_ends[2][2];
+  for (int c = 0; c < 2; ++c) {
+    const Eigen::Vector2d near[2] = {goal.corners[c][0], goal.corners[c][1]};
+    const double ratio = std::max(
+        0.5, std::min(1.0, (edges[c].corners[1] - edges[c].corners[0]).norm() / (near[1] - near[0]).norm()));
+    for (int i = 0; i < 2; ++i) goal_ends[c][i] = goal.centre[c] + ratio * (near[i] - goal.centre[c]);
+  }
+  if (height > 0) {
     for (int i = 0; i < 2; ++i) {
-      corner_from_tcp[i] =
-          TriangulateWithMatrices(*M[0], *M[1], edges[0].corners[i], edges[1].corners[i]) - tcp;
+      const Eigen::Vector3d P =
+          TriangulateWithMatrices(M[0], M[1], goal_ends[0][i], goal_ends[1][i]) + Eigen::Vector3d(0, 0, height);
+      for (int c = 0; c < 2; ++c) goal_ends[c][i] = ProjectWithMatrix(M[c], P);
     }
-  };
-  const Matrix34d M_both[2] = {*M[0], *M[1]};
-  auto servo_to = [&](const std::string& phase, double height, HeadMeasurement* last = nullptr) {
-    return t.Servo(
-        phase,
-        [&, last]() {
-          BottomEdge edges[2];
-          measure_edges(phase, edges);
-          // the goal for the peg's near bottom edge: the hole's near edge scaled about the
-          // rim's centre by the ratio of the edges' lengths (the peg's face is taken as the
-          // hole's shape scaled, as for the cylinder, so it sits centred), lifted by height
-          // through both projection matrices
-          Eigen::Vector2d goal_ends[2][2];
-          for (int c = 0; c < 2; ++c) {
-            const double ratio = std::max(0.5, std::min(1.0, (edges[c].corners[1] - edges[c].corners[0]).norm() /
-                                                                 (hole_near[c][1] - hole_near[c][0]).norm()));
-            for (int i = 0; i < 2; ++i) goal_ends[c][i] = hole_centre[c] + ratio * (hole_near[c][i] - hole_centre[c]);
-          }
-          if (height > 0) {
-            for (int i = 0; i < 2; ++i) {
-              const Eigen::Vector3d P = TriangulateWithMatrices(*M[0], *M[1], goal_ends[0][i], goal_ends[1][i]) +
-                                        Eigen::Vector3d(0, 0, height);
-              for (int c = 0; c < 2; ++c) goal_ends[c][i] = ProjectWithMatrix(*M[c], P);
-            }
-          }
-          HeadMeasurement m;
-          m.Q.resize(6);
-          m.Q_star.resize(6);
-          m.units = {FeatureUnit::kPixel, FeatureUnit::kPixel, FeatureUnit::kDegree,
-                     FeatureUnit::kPixel, FeatureUnit::kPixel, FeatureUnit::kDegree};
-          for (int c = 0; c < 2; ++c) {
-            const Eigen::Vector2d d = goal_ends[c][1] - goal_ends[c][0];
-            const double goal_angle = WrapDeg180(std::atan2(d.y(), d.x()) * 180 / M_PI);
-            m.Q.segment<3>(3 * c) << edges[c].midpoint, edges[c].angle_deg;
-            m.Q_star.segment<2>(3 * c) = 0.5 * (goal_ends[c][0] + goal_ends[c][1]);
-            // the angle's error, wrapped: the goal expressed next to the measurement
-            m.Q_star[3 * c + 2] = edges[c].angle_deg + WrapDeg180(goal_angle - edges[c].angle_deg);
-            m.points[c] = {edges[c].corners[0], edges[c].corners[1]};
-            m.goals[c] = {m.Q_star.segment<2>(3 * c)};
-          }
-          if (last) *last = m;
-          return m;
-        },
-        [&] {
-          const Eigen::Isometry3d X = t.arm().ToolPose();
-          Eigen::Vector4d Sv;
-          Sv << X.translation(), HandYaw(X.linear(), t.R_down());
-          return Eigen::VectorXd(Sv);
-        },
-        [&](const Eigen::VectorXd& Sv) {
-          // the measurement model from M: the peg's edge corners carried by the hand
-          return Eigen::MatrixXd(CuboidEdgeJacobian(M_both, corner_from_tcp, Sv.head<4>()));
-        },
-        [&](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
-          // the commanded turn on the fingers-down pose: no tilt creeps in
-          return t.Move(Sv.head<3>() + C.head<3>(), RotZ(Sv[3] + C[3]) * t.R_down());
-        },
-        {false, false, false, true});
-  };
-  t.Metric("cycles_approach", servo_to("approach", task.approach_height_m));
-  HeadMeasurement last;
-  t.Metric("cycles_align", servo_to("align", task.align_height_m, &last));
-  // the truth after alignment: where the peg is, and how far perception was from the
-  // projections of its true near bottom edge and of that edge centred over the hole
+  }
+  HeadMeasurement m;
+  m.Q.resize(6);
+  m.Q_star.resize(6);
+  m.units = {FeatureUnit::kPixel, FeatureUnit::kPixel, FeatureUnit::kDegree,
+             FeatureUnit::kPixel, FeatureUnit::kPixel, FeatureUnit::kDegree};
+  for (int c = 0; c < 2; ++c) {
+    const Eigen::Vector2d d = goal_ends[c][1] - goal_ends[c][0];
+    const double goal_angle = WrapDeg180(std::atan2(d.y(), d.x()) * 180 / M_PI);
+    m.Q.segment<3>(3 * c) << edges[c].midpoint, edges[c].angle_deg;
+    m.Q_star.segment<2>(3 * c) = 0.5 * (goal_ends[c][0] + goal_ends[c][1]);
+    // the angle's error, wrapped: the goal expressed next to the measurement
+    m.Q_star[3 * c + 2] = edges[c].angle_deg + WrapDeg180(goal_angle - edges[c].angle_deg);
+    m.points[c] = {edges[c].corners[0], edges[c].corners[1]};
+    m.goals[c] = {m.Q_star.segment<2>(3 * c)};
+  }
+  return m;
+}
+
+// The truth after alignment: where the peg is, and how far perception was from the
+// projections of its true near bottom edge and of that edge centred over the hole.
+void JudgeCuboidAlignment(HeadTask& t, const PegInfo& peg, const Eigen::Isometry3d& X_WH,
+                          const HeadMeasurement& last) {
+  World& world = t.world();
   const Eigen::Vector3d bottom = world.SitePose(world.SiteId(peg.body + "_bottom")).translation();
   t.Metric("aligned_lateral_mm", 1e3 * (bottom - X_WH.translation()).head<2>().norm());
   t.Metric("aligned_height_mm", 1e3 * (bottom.z() - X_WH.translation().z()));
@@ -530,13 +496,49 @@ void RunCuboidInsertion(HeadTask& t, const std::string& hole) {
   Eigen::Vector3d edge_mid = X_WPeg * Eigen::Vector3d(0.01, 0, -0.03);
   const Eigen::Vector3d other = X_WPeg * Eigen::Vector3d(-0.01, 0, -0.03);
   if (other.x() > edge_mid.x()) edge_mid = other;
-  const Eigen::Vector3d centred = X_WH.translation() + Eigen::Vector3d(0.01, 0, task.align_height_m);
+  const Eigen::Vector3d centred = X_WH.translation() + Eigen::Vector3d(0.01, 0, t.task().align_height_m);
   for (int c = 0; c < 2; ++c) {
     const CameraModel camera = t.TrueCamera(c);
     const std::string side = kSideNames[c];
     t.Metric("peg_edge_error_px_" + side, (last.Q.segment<2>(3 * c) - camera.ProjectWorld(edge_mid)).norm());
     t.Metric("goal_error_px_" + side, (last.Q_star.segment<2>(3 * c) - camera.ProjectWorld(centred)).norm());
   }
+}
+
+void RunCuboidInsertion(HeadTask& t, const std::string& hole) {
+  const HeadTaskConfig& task = t.task();
+  const PegInfo& peg = FindPeg("cuboid");
+  const RectangleGoal goal = MeasureRectangleHole(t, hole);
+  const Matrix34d M[2] = {t.calibration().cameras[0].M, t.calibration().cameras[1].M};
+  const Eigen::Isometry3d X_WH = StartAboveHole(t, peg, hole, task.insert_start_yaw_deg);
+
+  Eigen::Vector3d corner_from_tcp[2];   // this cycle's, for the model Jacobian
+  HeadMeasurement last;
+  auto servo_to = [&](const std::string& phase, double height) {
+    return t.Servo(
+        phase,
+        [&]() {
+          BottomEdge edges[2];
+          MeasureCuboidEdges(t, peg, M, phase, edges, corner_from_tcp);
+          return last = CuboidMeasurement(goal, M, edges, height);
+        },
+        [&] {
+          const Eigen::Isometry3d X = t.arm().ToolPose();
+          Eigen::Vector4d Sv;
+          Sv << X.translation(), HandYaw(X.linear(), t.R_down());
+          return Eigen::VectorXd(Sv);
+        },
+        // the measurement model from M: the peg's edge corners carried by the hand
+        [&](const Eigen::VectorXd& Sv) { return Eigen::MatrixXd(CuboidEdgeJacobian(M, corner_from_tcp, Sv.head<4>())); },
+        [&](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
+          // the commanded turn on the fingers-down pose: no tilt creeps in
+          return t.Move(Sv.head<3>() + C.head<3>(), RotZ(Sv[3] + C[3]) * t.R_down());
+        },
+        {false, false, false, true});
+  };
+  t.Metric("cycles_approach", servo_to("approach", task.approach_height_m));
+  t.Metric("cycles_align", servo_to("align", task.align_height_m));
+  JudgeCuboidAlignment(t, peg, X_WH, last);
   Insert(t, peg, hole);
 }
 
@@ -560,23 +562,16 @@ void RunPegInHole(HeadTask& t) {
 namespace servobench {
 namespace {
 
-class PegInHoleScenario : public Scenario, public HeadScenarioTraits {
- public:
-  PegInHoleScenario(const EpisodeConfig&, const HeadTaskConfig& params) : params_(params) {}
-  void Run(ServoLoop& loop) override {
-    head_task::HeadTask t(params_, loop);
-    head_task::RunPegInHole(t);
-    loop.record().metrics.reason_detail = "the peg is in its hole";
-  }
-
- private:
-  HeadTaskConfig params_;
-};
+std::string PegInHoleTask(head_task::HeadTask& t) {
+  using namespace head_task;
+  RunPegInHole(t);
+  return "the peg is in its hole";
+}
 
 }  // namespace
 
 ScenarioEntry PegInHoleScenarioEntry() {
-  return ScenarioEntryFor<PegInHoleScenario>(
+  return ScenarioEntryFor<head_task::HeadScenario<PegInHoleTask>>(
       "peg_in_hole", "Pauli et al. §6, §7: cylinder and cuboid aligned over their hole and inserted");
 }
 

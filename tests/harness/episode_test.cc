@@ -11,6 +11,7 @@
 #include "harness/calibration.h"
 #include "harness/scenario.h"
 #include "harness/servo_loop.h"
+#include "tests/harness/refused.h"
 #include "tests/harness/shared_renderer.h"
 
 namespace servobench {
@@ -112,14 +113,7 @@ TEST(EpisodeTest, IdealPerceptionIsTheGroundTruthOfRenderedPerception) {
 }
 
 TEST(EpisodeTest, BadConfigurationsAreRefusedWithTheirPath) {
-  auto refused = [](const Json& j, const std::string& expected) {
-    try {
-      EpisodeConfigFromJson(j);
-      ADD_FAILURE() << "accepted " << j.dump();
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
-    }
-  };
+  const auto refused = testing::ExpectRefused;
   refused({{"scenario", "kitchen"}}, "$.scenario: unknown scenario 'kitchen'");
   refused({{"scenario", "pliers"}}, "$.controller.name: scenario pliers needs a twist law");
   refused({{"controller", {{"name", "pid"}}}}, "unknown controller 'pid' (known: blob2d, blob3d");

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "harness/renderer.h"
+#include "tests/harness/refused.h"
 #include "tests/harness/shared_renderer.h"
 
 namespace servobench {
@@ -96,14 +97,7 @@ TEST(HeadTasksTest, InspectionPicksTheRectangleForTheCuboid) {
 }
 
 TEST(HeadTasksTest, BadHeadConfigurationsAreRefusedByName) {
-  auto refused = [](const Json& j, const std::string& expected) {
-    try {
-      EpisodeConfigFromJson(j);
-      ADD_FAILURE() << "accepted " << j.dump();
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
-    }
-  };
+  const auto refused = testing::ExpectRefused;
   refused({{"scenario", "peg_in_hole"}, {"scenario_params", {{"peg", "sphere"}}}}, "unknown peg 'sphere'");
   refused({{"scenario", "peg_in_hole"}, {"controller", {{"name", "newton"}}}}, "unknown TCP servo law 'newton'");
   refused({{"scenario", "optical_axis"}, {"episode", {{"perception", "ideal"}}}}, "has no ideal perception");
