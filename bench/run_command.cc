@@ -24,7 +24,7 @@ Json ReadRecordConfig(const std::string& path) {
   Json j;
   try {
     j = Json::parse(in);
-  } catch (const Json::parse_error&) {
+  } catch (const Json::exception&) {
     throw UsageError("--from: '" + path + "' is not valid JSON");
   }
   if (!j.is_object() || !j.contains("config") || !j["config"].is_object() || !j["config"].contains("scenario_params")) {

@@ -353,10 +353,10 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
       for (const json& variant : variants) {
         for (uint64_t seed : seeds) {
           json params = variant;
-          // a sampled start draws from its own stream and the episode's seed
-          if (params.contains("start") && params["start"].value("sampled", false)) {
-            params["start"]["seed"] = params["start"]["seed"].get<uint64_t>() * 7919 + seed;
-          }
+          // a sampled start draws from its own stream and the episode's seed (the start's
+          // fields as resolved: the variant was checked, its defaults filled in)
+          const json start = scenario->resolve(variant, "$.scenario_params").value("start", json::object());
+          if (start.value("sampled", false)) params["start"]["seed"] = start["seed"].get<uint64_t>() * 7919 + seed;
           SweepEpisode e;
           e.index = static_cast<int>(spec.episodes.size());
           try {
@@ -380,7 +380,7 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& code_version
   json j;
   try {
     j = json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {   // a syntax error, or a number out of range
     std::string what = e.what();
     throw UsageError("sweep spec '" + path + "' is not valid JSON: " + what.substr(what.find(' ') + 1));
   }

@@ -8,8 +8,8 @@ void SetJsonPath(Json* root, const std::string& dotted_path, const std::string& 
   Json value;
   try {
     value = Json::parse(text);
-  } catch (const Json::parse_error&) {
-    value = text;   // a bare word: a string
+  } catch (const Json::exception&) {
+    value = text;   // a bare word (or a number JSON cannot hold): a string, refused where a number is due
   }
   Json* node = root;
   size_t start = 0;

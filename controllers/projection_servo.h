@@ -2,7 +2,7 @@
 // Projection-matrix servoing (Pauli, Schmidt and Sommer): the stacked Jacobian of the
 // projection matrices (geometry/projection.h, eqs. 5, 6, 8) drives the law
 // C = s J† (Q* − Q) while ‖Q* − Q‖ > η (eqs. 7–9). The TCP laws (tcp_servo.h) and the head
-// scenarios (harness/head_task_*.cc) are built on these.
+// scenarios (harness/scenarios/) are built on these.
 
 #include <Eigen/Core>
 

@@ -147,7 +147,10 @@ std::string GroupKey(const EpisodeConfig& c) {
     const std::string differing = DifferingFields(c.controller.params, law.defaults, {"servo_factor", "eta_px"});
     key += (differing.empty() ? "" : "," + differing) + "]";
   }
-  return key + " " + scenario.group_label(c.scenario_params);
+  std::set<std::string> skip = scenario.labelled;
+  skip.insert("start");
+  const std::string others = DifferingFields(c.scenario_params, scenario.defaults, skip);
+  return key + " " + scenario.group_label(c.scenario_params) + (others.empty() ? "" : " " + others);
 }
 
 std::vector<std::string> ScenarioNames() {

@@ -20,6 +20,7 @@
 
 #include <functional>
 #include <memory>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -68,14 +69,19 @@ struct ScenarioEntry {
   Json defaults;                    // its Params at their defaults
   std::function<Json(const Json& params, const std::string& path)> resolve;
   std::function<void(LoopConfig*)> loop_defaults;          // image size, timeout …
-  std::function<std::string(const Json& params)> group_label;   // what summaries group by
+  // what summaries group by: the label, then every other parameter that differs from
+  // its default except those the label covers (and the start, which a group's episodes
+  // draw)
+  std::function<std::string(const Json& params)> group_label;
+  std::set<std::string> labelled;
   std::vector<SpecAxis> axes;       // spec keys other than its parameters' names
   std::function<std::unique_ptr<Scenario>(const EpisodeConfig& config)> make;
 };
 
-/// The entry of scenario class T (see the top of this file). T may also define
+/// The entry of scenario class T (see the top of this file). T also defines
 ///   static void LoopDefaults(LoopConfig*);
 ///   static std::string GroupLabel(const Params&);
+///   static std::set<std::string> Labelled();   // the parameters GroupLabel covers
 ///   static std::vector<SpecAxis> SpecAxes();
 ///   static constexpr const char* kDefaultController; static constexpr bool kIdealPerception;
 template <typename T>
@@ -93,6 +99,7 @@ ScenarioEntry ScenarioEntryFor(std::string name, std::string description) {
   };
   e.loop_defaults = [](LoopConfig* loop) { T::LoopDefaults(loop); };
   e.group_label = [](const Json& params) { return T::GroupLabel(ConfigFromJson<Params>(params)); };
+  e.labelled = T::Labelled();
   e.axes = T::SpecAxes();
   e.make = [](const EpisodeConfig& config) -> std::unique_ptr<Scenario> {
     return std::make_unique<T>(config, ConfigFromJson<Params>(config.scenario_params));

@@ -77,17 +77,22 @@ int ServoLoop::Run(ServoPhase& phase) {
     cycle.k = static_cast<int>(record_.trace.size());
     cycle.t_s = world_->time();
     cycle.phase = phase.name();
-    cycle_times_ = &cycle.times;
 
     auto t0 = Clock::now();
     Measurement m;
-    try {
-      m = phase.Observe();
-    } catch (const std::domain_error& e) {   // e.g. a point projected from behind a camera
-      cycle_times_ = nullptr;
-      throw EpisodeEnd{"features_lost", prefix + e.what()};
+    {
+      // renders inside Observe count as this cycle's, however Observe ends
+      struct Counting {
+        StageTimes** target;
+        ~Counting() { *target = nullptr; }
+      } counting{&cycle_times_};
+      cycle_times_ = &cycle.times;
+      try {
+        m = phase.Observe();
+      } catch (const std::domain_error& e) {   // e.g. a point projected from behind a camera
+        throw EpisodeEnd{"features_lost", prefix + e.what()};
+      }
     }
-    cycle_times_ = nullptr;
     cycle.times.perception_ms = MsSince(t0) - cycle.times.render_ms;
 
     t0 = Clock::now();

@@ -17,6 +17,7 @@
 #include <functional>
 #include <memory>
 #include <random>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -119,6 +120,7 @@ struct HeadScenarioTraits {
   /// 600 s simulated, 200 cycles a servo.
   static void LoopDefaults(LoopConfig* loop);
   static std::string GroupLabel(const HeadTaskConfig& p);
+  static std::set<std::string> Labelled() { return {"peg", "head"}; }
   /// "head": a list of {pan, tilt, verge, zoom} head settings.
   static std::vector<SpecAxis> SpecAxes();
 };

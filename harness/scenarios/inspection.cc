@@ -123,6 +123,17 @@ std::string ChooseHole(HeadTask& t, const PegInfo& peg, int c) {
   return chosen;
 }
 
+// How squarely camera c sees the peg's face against the truth: the peg's axis against the
+// hand's, the hand's against the estimated axis d, the face's against the true optical axis.
+void JudgeInspectionPose(HeadTask& t, const PegInfo& peg, const Eigen::Vector3d& d, int c) {
+  World& world = t.world();
+  const Eigen::Vector3d peg_axis = world.BodyPose(world.BodyId(peg.body)).linear().col(2);
+  const Eigen::Vector3d hand_axis = t.arm().ToolPose().linear().col(2);
+  t.Metric("peg_in_hand_tilt_deg", AngleBetweenLinesDeg(peg_axis, hand_axis));
+  t.Metric("hand_axis_deg", AngleBetweenLinesDeg(hand_axis, d));
+  t.Metric("face_tilt_deg", AngleBetweenLinesDeg(peg_axis, t.TrueCamera(c).X_WC.linear().col(2)));
+}
+
 // Carries the peg onto camera c's estimated axis, approaches and turns it by servoing the
 // finger width and tilt, segments its face and picks the hole whose descriptor is nearest.
 std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis, int c) {
@@ -201,12 +212,7 @@ std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis
       },
       {true}));
   t.Metric("inspection_distance_m", distance);
-  // how squarely the camera sees the peg's face: its axis against the true optical axis
-  t.Metric("peg_in_hand_tilt_deg", AngleBetweenLinesDeg(world.BodyPose(world.BodyId(peg.body)).linear().col(2),
-                                                        t.arm().ToolPose().linear().col(2)));
-  t.Metric("hand_axis_deg", AngleBetweenLinesDeg(t.arm().ToolPose().linear().col(2), d));
-  t.Metric("face_tilt_deg", AngleBetweenLinesDeg(world.BodyPose(world.BodyId(peg.body)).linear().col(2),
-                                                 t.TrueCamera(c).X_WC.linear().col(2)));
+  JudgeInspectionPose(t, peg, d, c);
   t.Metric("inspection_tilt_deg", last_tip.tilt_rad * 180 / M_PI);
 
   return ChooseHole(t, peg, c);

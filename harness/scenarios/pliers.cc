@@ -135,7 +135,18 @@ class PliersScenario : public Scenario {
   static constexpr const char* kDefaultController = "";
   static constexpr bool kIdealPerception = true;
   static void LoopDefaults(LoopConfig*) {}
-  static std::string GroupLabel(const Params& p) { return "calibration=" + p.calibration; }
+  // the noise's name, and where the name is a preset's, how the noise differs from it
+  static std::string GroupLabel(const Params& p) {
+    std::string label = "calibration=" + p.calibration;
+    bool preset = false;
+    for (const std::string& name : CalibrationPresetNames()) preset |= name == p.calibration;
+    if (preset) {
+      const std::string differing = DifferingFields(ToJson(p.calibration_noise), ToJson(CalibrationPreset(p.calibration)));
+      if (!differing.empty()) label += "[" + differing + "]";
+    }
+    return label;
+  }
+  static std::set<std::string> Labelled() { return {"calibration", "calibration_noise"}; }
   static std::vector<SpecAxis> SpecAxes();
 
   PliersScenario(const EpisodeConfig& config, const Params& params) : config_(config), params_(params) {}
@@ -306,6 +317,10 @@ void PliersScenario::Run(ServoLoop& loop) {
   }
   arm.Stop();
   Judge(loop, X_WE_goal);
+  const LoopConfig& done = loop.loop();
+  loop.record().metrics.reason_detail = "image error below " + FormatNumber(done.converged_px) + " px and " +
+                                        FormatNumber(done.converged_deg) + " deg for " +
+                                        std::to_string(done.converged_cycles) + " cycles";
 }
 
 std::vector<SpecAxis> PliersScenario::SpecAxes() {

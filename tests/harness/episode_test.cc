@@ -140,6 +140,12 @@ TEST(EpisodeTest, GroupKeysNameTheLawItsNonDefaultParametersAndTheScenariosGroup
             "blob2d[angle_unit=rad] gains=0.1 calibration=exact");
   EXPECT_EQ(GroupKey(With(Short("blob3d"), "controller.gains", "[0.1, 0.1, 0.1, 0.05, 0.05, 0.05]")),
             "blob3d gains=0.1,0.1,0.1,0.05,0.05,0.05 calibration=exact");
+  // any other parameter that differs from its default splits the group; a preset's name
+  // over other noise says how the noise differs
+  EXPECT_EQ(GroupKey(With(Short("blob2d"), "scenario_params.goal_distance_m", "0.25")),
+            "blob2d gains=0.1 calibration=exact goal_distance_m=0.25");
+  EXPECT_EQ(GroupKey(With(Short("blob2d"), "scenario_params.calibration_noise.principal_px", "4")),
+            "blob2d gains=0.1 calibration=exact[principal_px=4]");
   // the start is not part of the group: episodes of one group differ by their starts
   EXPECT_EQ(GroupKey(With(Short("blob2d"), "scenario_params.start.rotation_deg", "30")), GroupKey(Short("blob2d")));
   EXPECT_EQ(GroupKey(DefaultEpisodeConfig("peg_in_hole")),
@@ -161,6 +167,7 @@ class ThrowingScenario : public Scenario {
   static constexpr bool kIdealPerception = true;
   static void LoopDefaults(LoopConfig* loop) { loop->perception = "ideal"; }
   static std::string GroupLabel(const Params&) { return ""; }
+  static std::set<std::string> Labelled() { return {}; }
   static std::vector<SpecAxis> SpecAxes() { return {}; }
   ThrowingScenario(const EpisodeConfig& config, const Params&) : config_(config) {}
   void Run(ServoLoop& loop) override {
