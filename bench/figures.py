@@ -171,11 +171,13 @@ def sweep_figures(summary, out_dir):
                 if field == "success_rate":
                     ax.plot(x, [g["success_rate"] for g in rows], "o-", color=f"C{c}", label=calibration)
                 else:
-                    med = [g["iterations"]["median"] for g in rows]
+                    # a group where nothing converged has no iterations statistic at all
+                    stats = [g.get("iterations", {}) for g in rows]
+                    med = [st.get("median") for st in stats]
                     keep = [i for i, m in enumerate(med) if m is not None]
                     ax.errorbar([x[i] for i in keep], [med[i] for i in keep],
-                                yerr=[[med[i] - rows[i]["iterations"]["q1"] for i in keep],
-                                      [rows[i]["iterations"]["q3"] - med[i] for i in keep]],
+                                yerr=[[med[i] - stats[i]["q1"] for i in keep],
+                                      [stats[i]["q3"] - med[i] for i in keep]],
                                 fmt="o-", color=f"C{c}", capsize=3, label=calibration)
             ax.set_xscale("log")
             ax.set_xlabel("gain per cycle" + (" (translation entry of Λ)" if controller == "blob3d" else ""))

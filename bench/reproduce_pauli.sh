@@ -62,10 +62,10 @@ print("both cameras' axes from 3 sampled starts per law and factor; medians over
 print("| law | s | converged | cycles (4 planes) | axis error left ° | axis error right ° | camera centre off the line mm |")
 print("| --- | --- | --- | --- | --- | --- | --- |")
 for g in s["groups"]:
-    t = g["task"]
+    t = g.get("task", {})
     med = lambda k: t[k]["median"] if k in t and t[k]["median"] is not None else float("nan")
     print(f"| {g['controller']} | {g['parameters']['servo_factor']:g} | {g['converged']}/{g['recorded']} | "
-          f"{g['iterations']['median'] if g['iterations']['median'] is not None else float('nan'):.0f} | "
+          f"{g.get('iterations', {}).get('median') or float('nan'):.0f} | "
           f"{med('axis_angle_deg_left'):.3f} | {med('axis_angle_deg_right'):.3f} | {med('axis_distance_mm'):.2f} |")
 PY
 echo "wrote $out"
