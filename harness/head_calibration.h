@@ -36,7 +36,7 @@ struct HeadCalibrationConfig {
     v("half_extent_m", half_extent_m);
     v("points_per_axis", points_per_axis);
   }
-  void Validate() const;   // throws std::invalid_argument naming the field
+  void Validate() const;   // throws ConfigError naming the field
 };
 
 struct CameraProjection {

@@ -10,6 +10,16 @@
 
 namespace servobench {
 
+void BlobOptions::Validate() const {
+  color.Validate();
+  if (!(min_area_px >= 1 && min_area_px <= 100000)) {
+    throw ConfigError("blobs min_area_px " + std::to_string(min_area_px) + " is out of range [1, 100000]");
+  }
+  if (!(min_elongation >= 1 && min_elongation <= 100)) {
+    throw ConfigError("blobs min_elongation " + std::to_string(min_elongation) + " is out of range [1, 100]");
+  }
+}
+
 void ColorThresholds::Validate() const {
   auto check = [](const char* name, int v, int hi) {
     if (v < 0 || v > hi) {

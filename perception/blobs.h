@@ -27,7 +27,7 @@ struct ColorThresholds {
     v("value_min", value_min);
     v("value_max", value_max);
   }
-  void Validate() const;               // throws std::invalid_argument naming the field
+  void Validate() const;               // throws ConfigError naming the field
 };
 
 struct BlobOptions {
@@ -40,7 +40,7 @@ struct BlobOptions {
     v("min_area_px", min_area_px);
     v("min_elongation", min_elongation);
   }
-  void Validate() const { color.Validate(); }
+  void Validate() const;   // throws ConfigError naming the field
 };
 
 struct Blob {

@@ -10,6 +10,12 @@ namespace servobench {
 void HeadTaskConfig::Validate() const {
   Require(head.zoom >= StereoHead::kMinZoom && head.zoom <= StereoHead::kMaxZoom,
           "head zoom " + std::to_string(head.zoom) + " is out of range [0.5, 4]");
+  Require(std::abs(head.pan_rad) <= 2.6, "head pan_rad " + std::to_string(head.pan_rad) + " is out of range [-2.6, 2.6]");
+  Require(head.tilt_rad >= -1.0 && head.tilt_rad <= 1.2,
+          "head tilt_rad " + std::to_string(head.tilt_rad) + " is out of range [-1, 1.2]");
+  for (double verge : {head.verge_left_rad, head.verge_right_rad}) {
+    Require(verge >= -0.2 && verge <= 0.6, "head verge " + std::to_string(verge) + " rad is out of range [-0.2, 0.6]");
+  }
   calibration.Validate();
   Require(axis_near_x_m > axis_far_x_m + 0.05 && axis_near_x_m <= 1.2 && axis_far_x_m >= 0.3,
           "the optical-axis planes need 1.2 >= axis_near_x_m > axis_far_x_m + 0.05 >= 0.35 m");

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "harness/arm.h"
+#include "harness/errors.h"
 #include "harness/world.h"
 #include "tests/test_util.h"
 
@@ -156,7 +157,7 @@ TEST(ArmTest, RejectsAMismatchedActuator) {
   std::unique_ptr<World> world = PliersWorld();
   ArmConfig config = EyeInHand();
   std::swap(config.actuators[0], config.actuators[1]);
-  EXPECT_THROW(Arm(*world, config), std::exception);
+  EXPECT_THROW(Arm(*world, config), UsageError);
 }
 
 }  // namespace

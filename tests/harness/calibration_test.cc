@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "config/config_error.h"
 #include "harness/scenes.h"
 #include "harness/world.h"
 #include "tests/test_util.h"
@@ -63,11 +64,11 @@ TEST(CalibrationTest, ParsesPresetsAndFieldsAndRejectsTheRest) {
   EXPECT_EQ(n.focal_rel, CalibrationPreset("coarse").focal_rel);
   EXPECT_EQ(n.rig_rotation_deg, 0.5);
   EXPECT_EQ(ParseCalibrationNoise("principal_px=3").principal_px, 3);
-  EXPECT_THROW(ParseCalibrationNoise("sloppy"), std::invalid_argument);
-  EXPECT_THROW(ParseCalibrationNoise("focal=0.1"), std::invalid_argument);
-  EXPECT_THROW(ParseCalibrationNoise("focal_rel=abc"), std::invalid_argument);
-  EXPECT_THROW(ParseCalibrationNoise("focal_rel=-1"), std::invalid_argument);
-  EXPECT_THROW(ParseCalibrationNoise("focal_rel=0.1,coarse"), std::invalid_argument);
+  EXPECT_THROW(ParseCalibrationNoise("sloppy"), ConfigError);
+  EXPECT_THROW(ParseCalibrationNoise("focal=0.1"), ConfigError);
+  EXPECT_THROW(ParseCalibrationNoise("focal_rel=abc"), ConfigError);
+  EXPECT_THROW(ParseCalibrationNoise("focal_rel=-1"), ConfigError);
+  EXPECT_THROW(ParseCalibrationNoise("focal_rel=0.1,coarse"), ConfigError);
 }
 
 }  // namespace

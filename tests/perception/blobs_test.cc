@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "config/config_error.h"
 #include "perception/blob_tracker.h"
 
 namespace servobench {
@@ -63,7 +64,7 @@ TEST(BlobsTest, ThresholdsRejectOtherColoursAndBadRanges) {
   EXPECT_TRUE(DetectBlobs(image, BlobOptions()).empty());
   ColorThresholds t;
   t.value_min = 300;
-  EXPECT_THROW(t.Validate(), std::invalid_argument);
+  EXPECT_THROW(t.Validate(), ConfigError);
 }
 
 // two handles of a V, drawn at any rotation: the canonical order follows the object
