@@ -67,12 +67,7 @@ int ServoLoop::Run(ServoPhase& phase) {
   int streak = 0, guard_streak = 0;
   double initial_error = 0;
   for (int k = 0;; ++k) {
-    if (L.max_cycles_per_phase > 0 && k >= L.max_cycles_per_phase) {
-      throw EpisodeEnd{"timeout", prefix + "goal not reached in " + std::to_string(k) + " cycles"};
-    }
-    if (world_->time() > L.timeout_s) {
-      throw EpisodeEnd{"timeout", prefix + "no convergence within " + std::to_string(L.timeout_s) + " s simulated"};
-    }
+    CheckTime(prefix, k);
     CycleRecord cycle;
     cycle.k = static_cast<int>(record_.trace.size());
     cycle.t_s = world_->time();
@@ -123,17 +118,7 @@ int ServoLoop::Run(ServoPhase& phase) {
                                        std::to_string(initial_error)};
     }
 
-    t0 = Clock::now();
-    const ArmCommand command = phase.Apply(step);
-    cycle.times.physics_ms = MsSince(t0);
-    cycle.speed_scale = command.speed_scale;
-    cycle.limit_guard = command.limit_guard_active;
-    if (step.tcp_step.size() == 0) {
-      // the twist the arm was asked for: the law's, scaled to respect the speed limits
-      twist_commands_ = true;
-      peak_v_ = std::max(peak_v_, command.speed_scale * step.twist_E.head<3>().norm());
-      peak_w_ = std::max(peak_w_, command.speed_scale * step.twist_E.tail<3>().norm());
-    }
+    const ArmCommand command = Carry(phase, step, &cycle);
     Push(cycle);
     guard_streak = command.limit_guard_active ? guard_streak + 1 : 0;
     if (!world_->Warnings().empty()) {
@@ -144,6 +129,31 @@ int ServoLoop::Run(ServoPhase& phase) {
                                           std::to_string(guard_streak) + " cycles"};
     }
   }
+}
+
+void ServoLoop::CheckTime(const std::string& prefix, int k) const {
+  const LoopConfig& L = loop();
+  if (L.max_cycles_per_phase > 0 && k >= L.max_cycles_per_phase) {
+    throw EpisodeEnd{"timeout", prefix + "goal not reached in " + std::to_string(k) + " cycles"};
+  }
+  if (world_->time() > L.timeout_s) {
+    throw EpisodeEnd{"timeout", prefix + "no convergence within " + std::to_string(L.timeout_s) + " s simulated"};
+  }
+}
+
+ArmCommand ServoLoop::Carry(ServoPhase& phase, const LawStep& step, CycleRecord* cycle) {
+  const auto t0 = Clock::now();
+  const ArmCommand command = phase.Apply(step);
+  cycle->times.physics_ms = MsSince(t0);
+  cycle->speed_scale = command.speed_scale;
+  cycle->limit_guard = command.limit_guard_active;
+  if (step.tcp_step.size() == 0) {
+    // the twist the arm was asked for: the law's, scaled to respect the speed limits
+    twist_commands_ = true;
+    peak_v_ = std::max(peak_v_, command.speed_scale * step.twist_E.head<3>().norm());
+    peak_w_ = std::max(peak_w_, command.speed_scale * step.twist_E.tail<3>().norm());
+  }
+  return command;
 }
 
 void ServoLoop::Observed(const Measurement& m, const LawStep& step, CycleRecord* cycle) {

@@ -111,6 +111,10 @@ class ServoLoop {
 
  private:
   using Clock = std::chrono::steady_clock;
+  // ends the phase when it has run out of simulated time or of cycles
+  void CheckTime(const std::string& prefix, int k) const;
+  // carries the law's step out (physics included) and keeps its timing and peak twist
+  ArmCommand Carry(ServoPhase& phase, const LawStep& step, CycleRecord* cycle);
   // the cycle's trace row and the metrics kept as the cycles go, from what it observed
   void Observed(const Measurement& m, const LawStep& step, CycleRecord* cycle);
   void Push(const CycleRecord& cycle);

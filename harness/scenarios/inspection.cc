@@ -123,6 +123,13 @@ std::string ChooseHole(HeadTask& t, const PegInfo& peg, int c) {
   return chosen;
 }
 
+// The optical centre of a camera with projection matrix M: M's right null vector.
+Eigen::Vector3d CameraCentre(const Matrix34d& M) {
+  const Eigen::JacobiSVD<Matrix34d> svd(M, Eigen::ComputeFullV);
+  const Eigen::Vector4d C = svd.matrixV().col(3);
+  return C.head<3>() / C[3];
+}
+
 // How squarely camera c sees the peg's face against the truth: the peg's axis against the
 // hand's, the hand's against the estimated axis d, the face's against the true optical axis.
 void JudgeInspectionPose(HeadTask& t, const PegInfo& peg, const Eigen::Vector3d& d, int c) {
@@ -141,14 +148,8 @@ std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis
   World& world = t.world();
   // the axis as estimated: through p_near, towards the scene along direction
   const Eigen::Vector3d d = axis.direction;
-  // where on it the camera is: the estimated line passes the camera near M's centre;
-  // distances along the axis are taken from the near end point, the camera lies beyond it
-  const Eigen::Matrix<double, 4, 1> centre_h = [&] {
-    const Eigen::JacobiSVD<Eigen::Matrix<double, 3, 4>> svd(t.calibration().cameras[c].M, Eigen::ComputeFullV);
-    return Eigen::Matrix<double, 4, 1>(svd.matrixV().col(3));
-  }();
-  const Eigen::Vector3d camera_centre = centre_h.head<3>() / centre_h[3];
-  // the camera centre projected onto the estimated line
+  // where on it the camera is: M's centre projected onto the estimated line
+  const Eigen::Vector3d camera_centre = CameraCentre(t.calibration().cameras[c].M);
   const Eigen::Vector3d origin = axis.p_near + d * d.dot(camera_centre - axis.p_near);
   double roll = task.inspection_start_roll_deg * M_PI / 180;
   double start = task.inspection_start_distance_m;
