@@ -116,6 +116,8 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("-j,--jobs", sweep.jobs, "worker processes (default: the number of cores)");
   sweep_cmd->add_option("--shard", shard, "i/N: run the episodes whose index % N == i");
   sweep_cmd->add_flag("--force", sweep.force, "recompute episodes that already have a record");
+  sweep_cmd->add_flag("--reuse-other-builds", sweep.reuse_other_builds,
+                      "resume onto records that another build (commit or uncommitted change) wrote");
   sweep_cmd->add_flag("--quiet", sweep.quiet, "no progress lines");
 
   std::string summary_dir;

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <thread>
 
+#include "bench/sweep_spec.h"
 #include "harness/errors.h"
 #include "harness/renderer.h"
 #include "harness/world.h"
@@ -112,23 +113,30 @@ nlohmann::json TraceToJson(const std::vector<CycleRecord>& trace) {
 namespace {
 
 // asked of git once per process: sweeps write many records
-const std::string& GitCommit() {
-  static const std::string commit = [] {
+const Json& Build() {
+  static const Json build = [] {
     const std::string source = SERVOBENCH_SOURCE_DIR;
-    std::string c = Command("git -C '" + source + "' rev-parse HEAD 2>/dev/null");
-    if (c.empty()) return std::string("unknown");
-    if (!Command("git -C '" + source + "' status --porcelain --untracked-files=no 2>/dev/null").empty()) {
-      c += "-dirty";
-    }
-    return c;
+    const std::string git = "git -C '" + source + "' ";
+    const std::string commit = Command(git + "rev-parse HEAD 2>/dev/null");
+    if (commit.empty()) return Json{{"commit", "unknown"}, {"dirty", false}, {"diff_hash", ""}, {"id", "unknown"}};
+    // tracked files only: an untracked scratch file is not part of the build
+    const std::string diff = Command(git + "diff HEAD --no-ext-diff 2>/dev/null");
+    const bool dirty = !Command(git + "status --porcelain --untracked-files=no 2>/dev/null").empty();
+    const std::string hash = dirty ? StableHash(diff) : "";
+    return Json{{"commit", commit}, {"dirty", dirty}, {"diff_hash", hash},
+                {"id", dirty ? commit + "-dirty-" + hash : commit}};
   }();
-  return commit;
+  return build;
 }
 
 }  // namespace
 
+const Json& BuildInfo() { return Build(); }
+
 nlohmann::json RunMetadata(const Renderer& renderer) {
-  const std::string& commit = GitCommit();
+  const Json& build = Build();
+  const std::string commit = build["dirty"].get<bool>() ? build["commit"].get<std::string>() + "-dirty"
+                                                        : build["commit"].get<std::string>();
   char host[256] = "";
   gethostname(host, sizeof(host) - 1);
   char started[32];
@@ -136,6 +144,7 @@ nlohmann::json RunMetadata(const Renderer& renderer) {
   std::strftime(started, sizeof(started), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
   return {
       {"git_commit", commit},
+      {"build", build},
       {"servobench_version", SERVOBENCH_VERSION},
       {"mujoco_version", MujocoVersion()},
       {"gl",

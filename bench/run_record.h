@@ -19,8 +19,13 @@ nlohmann::json MetricsToJson(const EpisodeMetrics& metrics);
 nlohmann::json TimingsToJson(const EpisodeMetrics& metrics);
 nlohmann::json TraceToJson(const std::vector<CycleRecord>& trace);
 
+/// The build that is running: {commit, dirty, diff_hash (FNV-1a of `git diff HEAD`),
+/// id}: id is the commit, or "<commit>-dirty-<diff_hash>" for a tree with uncommitted
+/// changes to tracked files, so two different uncommitted states are two builds.
+const nlohmann::json& BuildInfo();
+
 /// Git commit of the source tree (with "-dirty" when it has uncommitted changes), the
-/// versions, the GL renderer and the machine.
+/// build (BuildInfo), the versions, the GL renderer and the machine.
 nlohmann::json RunMetadata(const Renderer& renderer);
 
 /// The whole record of one run.

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <thread>
 
+#include "bench/sweep.h"
+
 
 namespace servobench {
 namespace {
@@ -81,6 +83,7 @@ json Summarize(const SweepSpec& spec, const std::vector<json>& records) {
   std::map<std::string, Group> groups;
   json metadata;
   int recorded = 0;
+  std::map<std::string, int> builds;   // every build whose records were summarised, and how many
   for (const SweepEpisode& e : spec.episodes) {
     const std::string key = GroupKey(e.config);
     if (!groups.count(key)) order.push_back(key);
@@ -93,6 +96,7 @@ json Summarize(const SweepSpec& spec, const std::vector<json>& records) {
     ++g.recorded;
     ++recorded;
     if (metadata.is_null() && r.contains("metadata")) metadata = r["metadata"];
+    ++builds[RecordBuild(r)];
     const json& m = r["metrics"];
     const std::string reason = m.value("reason", "unknown");
     ++g.reasons[reason];
@@ -118,6 +122,7 @@ json Summarize(const SweepSpec& spec, const std::vector<json>& records) {
                {"episodes", spec.episodes.size()},
                {"recorded", recorded},
                {"missing", static_cast<int>(spec.episodes.size()) - recorded},
+               {"builds", builds},
                {"summarised_on", {{"hostname", host}, {"cores", std::thread::hardware_concurrency()}}}};
   if (!metadata.is_null()) {
     for (const char* k : {"git_commit", "servobench_version", "mujoco_version", "gl", "machine"}) {

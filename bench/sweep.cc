@@ -30,13 +30,16 @@ fs::path RecordPath(const fs::path& dir, const SweepEpisode& e) {
   return dir / "episodes" / (e.id + ".json");
 }
 
-// a record is there and whole: it parses and carries its metrics
-bool RecordComplete(const fs::path& path) {
+// a record is there and whole: it parses and carries its metrics; *build is the build
+// that wrote it
+bool RecordComplete(const fs::path& path, std::string* build) {
   std::ifstream in(path);
   if (!in) return false;
   try {
     const nlohmann::json j = nlohmann::json::parse(in);
-    return j.contains("metrics") && j["metrics"].contains("reason");
+    if (!j.contains("metrics") || !j["metrics"].contains("reason")) return false;
+    *build = RecordBuild(j);
+    return true;
   } catch (const std::exception&) {
     return false;
   }
@@ -55,8 +58,9 @@ nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* rec
     // the start as drawn, the calibrations, the desired features: what replays check
     for (auto it = record->details.begin(); it != record->details.end(); ++it) j[it.key()] = it.value();
   } else {
-    // the episode could not run at all: still a record, with its reason
+    // the episode could not run at all: still a record, with its reason and the build
     j["metrics"] = {{"converged", false}, {"reason", "crashed"}, {"reason_detail", failure}};
+    j["metadata"] = {{"build", BuildInfo()}};
   }
   return j;
 }
@@ -244,6 +248,14 @@ void RunWorkers(const SweepSpec& spec, const fs::path& dir, const std::vector<in
 
 }  // namespace
 
+std::string RecordBuild(const nlohmann::json& record) {
+  if (!record.contains("metadata") || !record["metadata"].is_object()) return "unknown";
+  const nlohmann::json& m = record["metadata"];
+  if (m.contains("build") && m["build"].is_object() && m["build"].contains("id")) return m["build"]["id"].get<std::string>();
+  if (m.contains("git_commit") && m["git_commit"].is_string()) return m["git_commit"].get<std::string>();
+  return "unknown";
+}
+
 std::string CodeVersion() { return std::string("servobench ") + SERVOBENCH_VERSION; }
 
 void ParseShard(const std::string& text, int* index, int* count) {
@@ -279,16 +291,29 @@ void RunSweep(const SweepOptions& options) {
   for (const auto& entry : fs::directory_iterator(dir / "episodes")) {
     if (entry.path().filename().string().rfind(".tmp-", 0) == 0) fs::remove(entry.path(), ec);
   }
-  WriteFileAtomically((dir / "spec.json").string(), spec.source.dump(2) + "\n");
 
+  // what is left to run; records of another build are not silently taken as this one's
   std::vector<int> todo;
   int in_shard = 0;
+  std::map<std::string, int> other_builds;
+  const std::string this_build = BuildInfo()["id"].get<std::string>();
   for (const SweepEpisode& e : spec.episodes) {
     if (e.index % options.shard_count != options.shard_index) continue;
     ++in_shard;
-    if (!options.force && RecordComplete(RecordPath(dir, e))) continue;
+    std::string build;
+    if (!options.force && RecordComplete(RecordPath(dir, e), &build)) {
+      if (build != this_build) ++other_builds[build];
+      continue;
+    }
     todo.push_back(e.index);
   }
+  if (!other_builds.empty() && !options.reuse_other_builds) {
+    const auto& [build, count] = *other_builds.begin();
+    throw UsageError("sweep: '" + dir.string() + "' holds " + std::to_string(count) + " record" +
+                     (count == 1 ? "" : "s") + " of build " + build + ", this is build " + this_build +
+                     " (--reuse-other-builds keeps them, --force reruns them)");
+  }
+  WriteFileAtomically((dir / "spec.json").string(), spec.source.dump(2) + "\n");
   const auto wall_start = Clock::now();
   Progress progress(in_shard, options.quiet);
   int done = in_shard - static_cast<int>(todo.size());

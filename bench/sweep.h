@@ -2,7 +2,8 @@
 // `servobench sweep`: every episode of a spec, in N worker processes (each with its own
 // renderer), one record file per episode named by the hash of its resolved configuration,
 // written through a temporary file and a rename. Records that exist are skipped, so a
-// killed sweep resumes; --force recomputes. `--shard i/N` runs a deterministic slice.
+// killed sweep resumes; --force recomputes. A resume onto records of another build (see
+// BuildInfo) is refused unless reuse_other_builds. `--shard i/N` runs a deterministic slice.
 
 #include <string>
 
@@ -17,6 +18,7 @@ struct SweepOptions {
   int shard_index = 0;       // --shard i/N: episodes with index % N == i
   int shard_count = 1;
   bool force = false;
+  bool reuse_other_builds = false;   // resume onto records another build wrote
   bool quiet = false;        // no progress lines
 };
 
@@ -29,6 +31,10 @@ void RunSweep(const SweepOptions& options);
 /// Rebuilds DIR/summary.json from DIR/spec.json and the records under DIR/episodes
 /// (also after merging the folders of several shards). Returns the summary.
 nlohmann::json RebuildSummary(const std::string& dir);
+
+/// The build that wrote a record: metadata.build.id, or for records older than it the
+/// git commit they name ("unknown" when they name none).
+std::string RecordBuild(const nlohmann::json& record);
 
 /// The code version that enters every episode's identity.
 std::string CodeVersion();

@@ -228,6 +228,45 @@ TEST(SweepTest, TheDefaultSpecPrintsAsJson) {
   EXPECT_NO_THROW(json::parse(r.out));
 }
 
+// a sweep resumed onto records another build wrote refuses, naming both builds, unless
+// told to reuse them; the summary lists every build it summarised
+TEST(SweepTest, ResumingOntoAnotherBuildsRecordsIsRefused) {
+  const fs::path dir = Scratch("builds");
+  const fs::path spec = WriteSpec(dir, R"({
+    "format": 1, "controllers": [{"name": "blob2d", "gains": [0.2]}], "calibration": ["exact"],
+    "start": {"poses": [{"rotation_deg": 10}, {"rotation_deg": 20}]},
+    "episode": {"timeout_s": 5, "perception": "ideal"}
+  })");
+  const std::string sweep = "sweep " + spec.string() + " --out " + (dir / "s").string() + " --quiet";
+  ASSERT_EQ(Servobench(sweep).exit_code, 0);
+  std::ifstream sin(dir / "s" / "summary.json");
+  const json summary = json::parse(sin);
+  ASSERT_EQ(summary["metadata"]["builds"].size(), 1u);
+  const std::string this_build = summary["metadata"]["builds"].begin().key();
+  // one record as if an older commit had written it
+  const fs::path victim = fs::directory_iterator(dir / "s" / "episodes")->path();
+  std::ifstream in(victim);
+  json record = json::parse(in);
+  in.close();
+  record["metadata"]["build"]["id"] = "0123456789abcdef";
+  std::ofstream(victim) << record.dump();
+  const Result refused = Servobench(sweep);
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("1 record of build 0123456789abcdef, this is build " + this_build), std::string::npos)
+      << refused.err;
+  EXPECT_EQ(std::count(refused.err.begin(), refused.err.end(), '\n'), 1) << refused.err;
+  // told to, it keeps that record, and the summary names both builds
+  ASSERT_EQ(Servobench(sweep + " --reuse-other-builds").exit_code, 0);
+  std::ifstream again(dir / "s" / "summary.json");
+  const json both = json::parse(again);
+  EXPECT_EQ(both["metadata"]["builds"].size(), 2u);
+  EXPECT_EQ(both["metadata"]["builds"]["0123456789abcdef"], 1);
+  // --force reruns it under this build
+  ASSERT_EQ(Servobench(sweep + " --force").exit_code, 0);
+  std::ifstream forced(dir / "s" / "summary.json");
+  EXPECT_EQ(json::parse(forced)["metadata"]["builds"].size(), 1u);
+}
+
 // any episode of a sweep can be rebuilt from its record alone: `run --from` gives the
 // same metrics, for sampled starts and drawn calibration noise alike
 TEST(SweepTest, EveryEpisodeReplaysExactlyFromItsRecord) {
