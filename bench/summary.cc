@@ -123,6 +123,7 @@ json Summarize(const SweepSpec& spec, const std::vector<json>& records) {
                {"recorded", recorded},
                {"missing", static_cast<int>(spec.episodes.size()) - recorded},
                {"builds", builds},
+               {"collapsed", spec.collapsed},
                {"summarised_on", {{"hostname", host}, {"cores", std::thread::hardware_concurrency()}}}};
   if (!metadata.is_null()) {
     for (const char* k : {"git_commit", "servobench_version", "mujoco_version", "gl", "machine"}) {

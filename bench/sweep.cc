@@ -282,6 +282,7 @@ void RunSweep(const SweepOptions& options) {
       options.spec.empty()
           ? ParseSweepSpec(nlohmann::json::parse(DefaultSweepSpec()), CodeVersion())
           : LoadSweepSpec(options.spec, CodeVersion());
+  for (const std::string& w : spec.warnings) std::fprintf(stderr, "sweep: warning: %s\n", w.c_str());
   const fs::path dir(options.out_dir);
   const bool created = !fs::exists(dir);
   std::error_code ec;

@@ -345,6 +345,7 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
   spec.multisamples = loop.multisamples;
 
   const std::vector<json> variants = ScenarioVariants(j, *scenario, static_cast<int>(seeds.size()));
+  std::set<std::string> seen;   // episodes by what they run: the seed left out where it draws nothing
   if (!j.contains("controllers")) Fail("$", "missing 'controllers'");
   const json& controllers = NonEmptyArray(j["controllers"], "$.controllers");
   for (size_t c = 0; c < controllers.size(); ++c) {
@@ -365,10 +366,32 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
           } catch (const ConfigError& ex) {
             Fail(p, ex.what());
           }
+          json identity = EpisodeConfigToJson(e.config);
+          if (!scenario->draws_from_seed(e.config.scenario_params)) identity.erase("seed");
+          if (!seen.insert(identity.dump()).second) {
+            ++spec.collapsed;
+            continue;
+          }
           e.id = StableHash(EpisodeConfigToJson(e.config).dump() + "\n" + code_version);
           spec.episodes.push_back(e);
         }
       }
+    }
+  }
+  if (spec.collapsed > 0) {
+    spec.warnings.push_back(std::to_string(spec.collapsed) + " of the spec's " +
+                            std::to_string(spec.collapsed + spec.episodes.size()) +
+                            " episodes repeat another but for a seed that draws nothing (no calibration noise); "
+                            "running the " + std::to_string(spec.episodes.size()) + " distinct ones");
+  }
+  // sampled starts with one seed: every start shares the one calibration-noise draw
+  const json& start = j.contains("start") ? j["start"] : json();
+  if (seeds.size() == 1 && start.is_object() && start.contains("sampled") && start["sampled"].value("count", 1) > 1) {
+    bool draws = false;
+    for (const SweepEpisode& e : spec.episodes) draws |= scenario->draws_from_seed(e.config.scenario_params);
+    if (draws) {
+      spec.warnings.push_back("every sampled start shares one calibration-noise draw (seed " +
+                              std::to_string(seeds[0]) + "): n counts starts, not noise draws");
     }
   }
   return spec;

@@ -24,10 +24,14 @@ struct SweepSpec {
   std::string name;
   std::vector<SweepEpisode> episodes;
   int width = 320, height = 240, multisamples = 0;   // the workers' renderer
+  int collapsed = 0;             // product entries that repeated an episode (left out)
+  std::vector<std::string> warnings;   // what the user should know of the expansion
 };
 
-/// Parses and validates a spec, then expands it. Throws UsageError naming the JSON path
-/// of the first problem ("$.controllers[1].gains[0]: ...").
+/// Parses and validates a spec, then expands it into distinct episodes: a product entry
+/// that differs from an earlier one only by a seed that draws nothing (no calibration
+/// noise, say) is the same episode and is left out, with a warning. Throws UsageError
+/// naming the JSON path of the first problem ("$.controllers[1].gains[0]: ...").
 SweepSpec ParseSweepSpec(const nlohmann::json& spec, const std::string& code_version);
 /// Reads a spec file; an unreadable file is an EnvironmentError, malformed JSON a UsageError.
 SweepSpec LoadSweepSpec(const std::string& path, const std::string& code_version);

@@ -75,6 +75,10 @@ struct ScenarioEntry {
   std::function<std::string(const Json& params)> group_label;
   std::set<std::string> labelled;
   std::vector<SpecAxis> axes;       // spec keys other than its parameters' names
+  // whether the episode's seed draws anything with these parameters (pliers: only when
+  // there is calibration noise): episodes that differ only by a seed that draws nothing
+  // are one episode
+  std::function<bool(const Json& params)> draws_from_seed;
   std::function<std::unique_ptr<Scenario>(const EpisodeConfig& config)> make;
 };
 
@@ -83,6 +87,7 @@ struct ScenarioEntry {
 ///   static std::string GroupLabel(const Params&);
 ///   static std::set<std::string> Labelled();   // the parameters GroupLabel covers
 ///   static std::vector<SpecAxis> SpecAxes();
+///   static bool DrawsFromSeed(const Params&);   // does the episode's seed draw anything
 ///   static constexpr const char* kDefaultController; static constexpr bool kIdealPerception;
 template <typename T>
 ScenarioEntry ScenarioEntryFor(std::string name, std::string description) {
@@ -101,6 +106,7 @@ ScenarioEntry ScenarioEntryFor(std::string name, std::string description) {
   e.group_label = [](const Json& params) { return T::GroupLabel(ConfigFromJson<Params>(params)); };
   e.labelled = T::Labelled();
   e.axes = T::SpecAxes();
+  e.draws_from_seed = [](const Json& params) { return T::DrawsFromSeed(ConfigFromJson<Params>(params)); };
   e.make = [](const EpisodeConfig& config) -> std::unique_ptr<Scenario> {
     return std::make_unique<T>(config, ConfigFromJson<Params>(config.scenario_params));
   };

@@ -148,6 +148,8 @@ class PliersScenario : public Scenario {
   }
   static std::set<std::string> Labelled() { return {"calibration", "calibration_noise"}; }
   static std::vector<SpecAxis> SpecAxes();
+  // the seed draws the calibration noise, and nothing else (the start has its own)
+  static bool DrawsFromSeed(const Params& p) { return !p.calibration_noise.IsZero(); }
 
   PliersScenario(const EpisodeConfig& config, const Params& params) : config_(config), params_(params) {}
   void Run(ServoLoop& loop) override;

@@ -107,11 +107,13 @@ TEST(ExtensionTest, ALawsParameterIsCheckedWhereTheSpecGivesIt) {
   }
 }
 
-// the embedded default spec is a sweep spec, not only JSON: it expands into the 108
-// episodes the README describes
+// the embedded default spec is a sweep spec, not only JSON: it expands into the 84
+// distinct episodes the README describes (108 in the product, the 24 repeats of exact
+// calibration under other seeds collapsed)
 TEST(ExtensionTest, TheDefaultSpecExpandsAsASweepSpec) {
   const SweepSpec spec = ParseSweepSpec(Json::parse(DefaultSweepSpec()), CodeVersion());
-  EXPECT_EQ(spec.episodes.size(), 108u);
+  EXPECT_EQ(spec.episodes.size(), 84u);
+  EXPECT_EQ(spec.collapsed, 24);
   EXPECT_EQ(spec.name, "cervera-2d-vs-3d");
   std::set<std::string> groups, ids;
   for (const SweepEpisode& e : spec.episodes) {
@@ -119,7 +121,38 @@ TEST(ExtensionTest, TheDefaultSpecExpandsAsASweepSpec) {
     ids.insert(e.id);
   }
   EXPECT_EQ(groups.size(), 36u);   // 2 laws x 6 gains x 3 calibrations
-  EXPECT_EQ(ids.size(), 108u);
+  EXPECT_EQ(ids.size(), 84u);
+}
+
+// n counts distinct episodes: a repetition whose seed draws nothing is the same episode
+TEST(ExtensionTest, RepeatsOfAnEpisodeAreCollapsedAndSharedNoiseIsSaid) {
+  const Json twice = {{"format", 1},
+                      {"controllers", {{{"name", "blob2d"}, {"gains", {0.1}}}}},
+                      {"calibration", {"exact", "coarse"}},
+                      {"start", {{"poses", {{{"rotation_deg", 10}}}}}},
+                      {"repetitions", 3}};
+  const SweepSpec spec = ParseSweepSpec(twice, CodeVersion());
+  EXPECT_EQ(spec.episodes.size(), 4u);   // exact once, coarse under each of 3 seeds
+  EXPECT_EQ(spec.collapsed, 2);
+  ASSERT_EQ(spec.warnings.size(), 1u);
+  EXPECT_NE(spec.warnings[0].find("2 of the spec's 6 episodes repeat another"), std::string::npos) << spec.warnings[0];
+  // three sampled starts under one seed share one noise draw: said so
+  Json sampled = twice;
+  sampled["calibration"] = {"coarse"};
+  sampled["start"] = {{"sampled", {{"count", 3}}}};
+  sampled["repetitions"] = 1;
+  const SweepSpec shared = ParseSweepSpec(sampled, CodeVersion());
+  EXPECT_EQ(shared.episodes.size(), 3u);
+  ASSERT_EQ(shared.warnings.size(), 1u);
+  EXPECT_NE(shared.warnings[0].find("every sampled start shares one calibration-noise draw"), std::string::npos);
+  // the head scenarios' seed draws nothing: repetitions of a fixed start are one episode
+  const Json head = {{"format", 1}, {"scenario", "optical_axis"},
+                     {"controllers", {{{"name", "projection_jacobian"}}}}, {"repetitions", 3}};
+  EXPECT_EQ(ParseSweepSpec(head, CodeVersion()).episodes.size(), 1u);
+  // with sampled starts each repetition is a start of its own
+  Json head_sampled = head;
+  head_sampled["start"] = {{"sampled", {{"count", 1}}}};
+  EXPECT_EQ(ParseSweepSpec(head_sampled, CodeVersion()).episodes.size(), 3u);
 }
 
 }  // namespace

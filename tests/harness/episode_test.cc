@@ -169,6 +169,7 @@ class ThrowingScenario : public Scenario {
   static std::string GroupLabel(const Params&) { return ""; }
   static std::set<std::string> Labelled() { return {}; }
   static std::vector<SpecAxis> SpecAxes() { return {}; }
+  static bool DrawsFromSeed(const Params&) { return false; }
   ThrowingScenario(const EpisodeConfig& config, const Params&) : config_(config) {}
   void Run(ServoLoop& loop) override {
     loop.LoadScene("pliers");
