@@ -8,7 +8,10 @@ iterations to converge against gain for each controller, one line per calibratio
 level.
 
   /usr/bin/python3 bench/figures.py --out DIR RUN.json [RUN.json ...]
-  /usr/bin/python3 bench/figures.py --out DIR SWEEP/summary.json
+  /usr/bin/python3 bench/figures.py --out DIR SWEEP/summary.json   (or the SWEEP folder)
+
+Bad input is one line on stderr and exit 2, a missing matplotlib or unwritable output
+exit 3; nothing is left behind.
 
 Panels per run: image feature errors (pixels; line angles in degrees), the controller's own
 feature errors for 3D runs, linear and angular velocities, the image trajectories of both
@@ -18,30 +21,45 @@ import argparse
 import json
 import math
 import os
+import shutil
 import sys
+
+EXIT_USAGE, EXIT_ENVIRONMENT = 2, 3   # as servobench's own
+
+
+def fail(message, code=EXIT_USAGE):
+    """One line on stderr and the exit code servobench documents."""
+    print(f"servobench figures: {message}", file=sys.stderr)
+    sys.exit(code)
+
 
 try:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 except ImportError:
-    sys.exit("servobench figures: matplotlib is missing (apt-get install python3-matplotlib)")
+    fail("matplotlib is missing (apt-get install python3-matplotlib)", EXIT_ENVIRONMENT)
 
 
 def load_json(path):
+    if os.path.isdir(path):   # a sweep folder: its summary
+        if not os.path.isfile(os.path.join(path, "summary.json")):
+            fail(f"'{path}' is a folder without a summary.json (run 'servobench summary {path}')")
+        path = os.path.join(path, "summary.json")
     try:
         with open(path) as f:
             return json.load(f)
-    except (OSError, ValueError) as e:
-        sys.exit(f"servobench figures: cannot read '{path}': {e}")
+    except OSError as e:
+        fail(f"cannot read '{path}': {e.strerror}", EXIT_ENVIRONMENT)
+    except ValueError as e:
+        fail(f"'{path}' is not valid JSON: {e}")
 
 
-def load(path):
-    run = load_json(path)
+def check_run(run, path):
     if run.get("schema") != "servobench.run/2" or "trace" not in run:
-        sys.exit(f"servobench figures: '{path}' is not a servobench.run/2 record with a trace")
+        fail(f"'{path}' is not a servobench.run/2 record with a trace, nor a sweep summary")
     if not run["trace"]:
-        sys.exit(f"servobench figures: '{path}' has an empty trace")
+        fail(f"'{path}' has an empty trace")
     return run
 
 
@@ -289,19 +307,34 @@ def main():
     parser.add_argument("--out", required=True)
     parser.add_argument("runs", nargs="+")
     args = parser.parse_args()
-    os.makedirs(args.out, exist_ok=True)
-    if len(args.runs) == 1 and load_json(args.runs[0]).get("schema") == "servobench.summary/2":
-        for path in sweep_figures(load_json(args.runs[0]), args.out):
-            print(f"wrote {path}")
-        return
-    runs = [load(p) for p in args.runs]
-    names = [os.path.splitext(os.path.basename(p))[0] for p in args.runs]
+    # everything is read and checked before anything is written
+    inputs = [load_json(p) for p in args.runs]
+    summary = len(inputs) == 1 and inputs[0].get("schema") == "servobench.summary/2"
+    if not summary:
+        for run, path in zip(inputs, args.runs):
+            check_run(run, path)
+    created = not os.path.exists(args.out)
+    try:
+        os.makedirs(args.out, exist_ok=True)
+        if summary:
+            for path in sweep_figures(inputs[0], args.out):
+                print(f"wrote {path}")
+            return
+        draw_runs(inputs, args.runs, args.out)
+    except Exception as e:   # nothing partial left behind
+        if created:
+            shutil.rmtree(args.out, ignore_errors=True)
+        fail(f"cannot draw into '{args.out}': {e}", EXIT_ENVIRONMENT)
+
+
+def draw_runs(runs, paths, out_dir):
+    names = [os.path.splitext(os.path.basename(p))[0] for p in paths]
     for run, name in zip(runs, names):
-        out = os.path.join(args.out, name + ".png")
+        out = os.path.join(out_dir, name + ".png")
         if run["config"].get("scenario") in HEAD_SCENARIOS:
             head_figure(run, out)
             if run["config"]["scenario"] == "optical_axis":
-                fig4 = os.path.join(args.out, name + "_fig4.png")
+                fig4 = os.path.join(out_dir, name + "_fig4.png")
                 axis_figure(run, fig4)
                 print(f"wrote {fig4}")
         else:
@@ -310,7 +343,7 @@ def main():
     pliers = [(r, n) for r, n in zip(runs, names) if r["config"].get("scenario") not in HEAD_SCENARIOS]
     runs, names = [r for r, _ in pliers], [n for _, n in pliers]
     if len(runs) > 1:
-        out = os.path.join(args.out, "comparison.png")
+        out = os.path.join(out_dir, "comparison.png")
         comparison_figure(runs, names, out)
         print(f"wrote {out}")
 

@@ -103,8 +103,9 @@ int main(int argc, char** argv) {
   std::vector<std::string> figure_runs;
   std::string figures_out;
   CLI::App* figures_cmd = app.add_subcommand(
-      "figures", "Draw the panels of Cervera et al.'s Fig. 6/7 from run records (PNG)");
-  figures_cmd->add_option("runs", figure_runs, "run records (JSON)")->required();
+      "figures", "Draw run records (Cervera et al.'s Fig. 6/7, the head scenarios' phases) or a sweep's "
+                 "success and convergence against gain (PNG)");
+  figures_cmd->add_option("runs", figure_runs, "run records (JSON), or one sweep folder or summary.json")->required();
   figures_cmd->add_option("--out", figures_out, "output folder")->required();
 
   servobench::SweepOptions sweep;

@@ -106,12 +106,23 @@ TEST(RunCliTest, StageBenchmarksRun) {
   EXPECT_EQ(RunServobench("bench --benchmark_no_such_flag").exit_code, 2);
 }
 
-TEST(RunCliTest, FiguresRefuseWhatIsNotARunRecord) {
+TEST(RunCliTest, FiguresRefuseWhatIsNotARunRecordWithOneLineAndLeaveNothing) {
   const fs::path bad = fs::path(::testing::TempDir()) / "not_a_run.json";
   std::ofstream(bad) << "{\"hello\": 1}";
-  const Result r = RunServobench("figures " + bad.string() + " --out " + ::testing::TempDir() + "/figs_bad");
-  EXPECT_NE(r.exit_code, 0);
+  const fs::path out = fs::path(::testing::TempDir()) / "figs_bad";
+  fs::remove_all(out);
+  const Result r = RunServobench("figures " + bad.string() + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.stderr_text.find("not a servobench.run/2 record"), std::string::npos) << r.stderr_text;
+  EXPECT_EQ(std::count(r.stderr_text.begin(), r.stderr_text.end(), '\n'), 1) << r.stderr_text;
+  EXPECT_FALSE(fs::exists(out));
+  // a folder that is no sweep: one line, exit 2, no output folder
+  const fs::path empty = fs::path(::testing::TempDir()) / "figs_empty_dir";
+  fs::create_directories(empty);
+  const Result d = RunServobench("figures " + empty.string() + " --out " + out.string());
+  EXPECT_EQ(d.exit_code, 2) << d.stderr_text;
+  EXPECT_NE(d.stderr_text.find("a folder without a summary.json"), std::string::npos) << d.stderr_text;
+  EXPECT_FALSE(fs::exists(out));
 }
 
 }  // namespace

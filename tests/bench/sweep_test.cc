@@ -185,7 +185,8 @@ TEST(SweepTest, CompareFlagsAnInjectedRegressionAndPassesTheBaselineItself) {
   const fs::path base = dir / "s" / "summary.json";
   EXPECT_EQ(Servobench("compare " + base.string() + " " + base.string()).exit_code, 0);
   // the sweep's figures, also for groups where nothing converged (no iterations statistic)
-  const Result f = Servobench("figures " + base.string() + " --out " + (dir / "figs").string());
+  // given the sweep's folder, figures reads its summary
+  const Result f = Servobench("figures " + (dir / "s").string() + " --out " + (dir / "figs").string());
   EXPECT_EQ(f.exit_code, 0) << f.err;
   EXPECT_TRUE(fs::exists(dir / "figs" / "success_rate.png"));
   EXPECT_TRUE(fs::exists(dir / "figs" / "convergence.png"));
