@@ -6,6 +6,7 @@ add_library(servobench_bench
   render_command.cc
   run_command.cc
   run_record.cc
+  statistics.cc
   summary.cc
   sweep.cc
   sweep_spec.cc

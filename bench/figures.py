@@ -176,7 +176,7 @@ def sweep_figures(summary, out_dir):
         g["calibration"] = g["settings"].get("calibration", "")
     calibrations = list(dict.fromkeys(g["calibration"] for g in groups))
     written = []
-    for field, label, name in (("success_rate", "success rate", "success_rate.png"),
+    for field, label, name in (("success_rate", "success rate (95% Wilson interval)", "success_rate.png"),
                                ("iterations", "median iterations to converge (IQR)", "convergence.png")):
         fig, axes = plt.subplots(1, len(controllers), figsize=(5.5 * len(controllers), 4), squeeze=False)
         for ax, controller in zip(axes[0], controllers):
@@ -187,7 +187,12 @@ def sweep_figures(summary, out_dir):
                     continue
                 x = [g["gain"] for g in rows]
                 if field == "success_rate":
-                    ax.plot(x, [g["success_rate"] for g in rows], "o-", color=f"C{c}", label=calibration)
+                    rate = [g["success_rate"] for g in rows]
+                    # the 95% Wilson interval of each rate (n episodes per group)
+                    ci = [g.get("success_rate_ci95", [r, r]) for g, r in zip(rows, rate)]
+                    ax.errorbar(x, rate, yerr=[[r - lo for r, (lo, _) in zip(rate, ci)],
+                                               [hi - r for r, (_, hi) in zip(rate, ci)]],
+                                fmt="o-", color=f"C{c}", capsize=3, label=calibration)
                 else:
                     # a group where nothing converged has no iterations statistic at all
                     stats = [g.get("iterations", {}) for g in rows]

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include "bench/statistics.h"
 #include "bench/sweep.h"
 
 
@@ -20,14 +21,17 @@ using nlohmann::json;
 
 json Quartiles(std::vector<double> v) {
   if (v.empty()) return {{"median", nullptr}, {"q1", nullptr}, {"q3", nullptr}, {"n", 0}};
-  std::sort(v.begin(), v.end());
-  auto at = [&](double q) {
-    const double x = q * (v.size() - 1);
-    const size_t i = static_cast<size_t>(std::floor(x));
-    const size_t j = std::min(i + 1, v.size() - 1);
-    return v[i] + (v[j] - v[i]) * (x - i);
-  };
-  return {{"median", at(0.5)}, {"q1", at(0.25)}, {"q3", at(0.75)}, {"n", v.size()}};
+  return {{"median", Quantile(v, 0.5)}, {"q1", Quantile(v, 0.25)}, {"q3", Quantile(v, 0.75)}, {"n", v.size()}};
+}
+
+json Distribution(const std::vector<double>& v, const std::string& seed_text) {
+  json j = Quartiles(v);
+  if (v.empty()) return j;
+  j["iqm"] = InterquartileMean(v);
+  // seeded by what is summarised, so that any worker count or order gives the same interval
+  const auto [lo, hi] = BootstrapMedianInterval(v, std::stoull(StableHash(seed_text), nullptr, 16));
+  j["median_ci95"] = {lo, hi};
+  return j;
 }
 
 namespace {
@@ -59,14 +63,16 @@ json GroupJson(const std::string& key, const Group& g) {
             {"recorded", g.recorded},
             {"converged", g.converged},
             {"success_rate", g.recorded ? double(g.converged) / g.recorded : 0.0},
+            {"success_rate_ci95", {WilsonInterval(g.converged, g.recorded).first,
+                                   WilsonInterval(g.converged, g.recorded).second}},
             {"reasons", g.reasons}};
   for (const char* k : kStatistics) {
     const auto v = g.values.find(k);
-    if (v != g.values.end()) j[k] = Quartiles(v->second);
+    if (v != g.values.end()) j[k] = Distribution(v->second, key + "\n" + k);
   }
   if (!g.task.empty()) {
     json task = json::object();
-    for (const auto& [k, v] : g.task) task[k] = Quartiles(v);
+    for (const auto& [k, v] : g.task) task[k] = Distribution(v, key + "\ntask." + k);
     j["task"] = task;
   }
   return j;
