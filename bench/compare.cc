@@ -10,31 +10,42 @@
 #include "harness/errors.h"
 
 namespace servobench {
+
+// success rate in its own unit (a fraction), the others in theirs; on the same kind of
+// machine a build's summaries are bit-identical, and these allow well under what a real
+// regression moves (a final pose 1.5x worse, an axis estimate 70% further off)
+std::vector<Tolerance> DefaultTolerances() {
+  return {{"success_rate", true, 0.10, 0},
+          {"iterations", false, 2, 0.10},
+          {"final_position_error_mm", false, 0.2, 0.2},
+          {"final_rotation_error_deg", false, 0.05, 0.2},
+          {"path_length_m", false, 0.01, 0.2},
+          {"image_straightness", true, 0.05, 0},
+          // the head scenarios' own (metrics.task): how well the axis and the peg end up
+          {"task.axis_angle_deg", false, 0.02, 0.3},
+          {"task.lateral_misalignment_mm", false, 0.2, 0.3},
+          {"task.yaw_misalignment_deg", false, 0.1, 0.3},
+          {"task.chose_right_hole", true, 0, 0}};
+}
+
 namespace {
 
 using nlohmann::json;
 
-struct Tolerance {
-  const char* metric;       // summary field
-  bool higher_is_better;
-  double abs, rel;          // a change worse than max(abs, rel · |base|) is a regression
-};
-
-// success rate in its own unit (a fraction), errors in theirs
-std::vector<Tolerance> DefaultTolerances() {
-  return {{"success_rate", true, 0.10, 0},
-          {"iterations", false, 2, 0.10},
-          {"final_feature_error_px", false, 0.2, 0},
-          {"final_feature_error_deg", false, 0.2, 0},
-          {"final_position_error_mm", false, 1.0, 0.2},
-          {"final_rotation_error_deg", false, 0.2, 0.2},
-          {"path_length_m", false, 0.01, 0.2},
-          {"image_straightness", true, 0.05, 0},
-          // the head scenarios' own (metrics.task): how well the axis and the peg end up
-          {"task.axis_angle_deg", false, 0.1, 0},
-          {"task.lateral_misalignment_mm", false, 0.5, 0},
-          {"task.yaw_misalignment_deg", false, 0.5, 0},
-          {"task.chose_right_hole", true, 0, 0}};
+// the settings the two specs give differently, one line each ("peg: [..] -> [..]")
+std::vector<std::string> SpecDifferences(const json& a, const json& b) {
+  std::vector<std::string> out;
+  json keys = a;
+  keys.update(b);
+  for (auto it = keys.begin(); it != keys.end(); ++it) {
+    const std::string& k = it.key();
+    const std::string va = a.contains(k) ? a[k].dump() : "(none)";
+    const std::string vb = b.contains(k) ? b[k].dump() : "(none)";
+    if (va == vb) continue;
+    auto cut = [](const std::string& t) { return t.size() > 60 ? t.substr(0, 57) + "..." : t; };
+    out.push_back(k + ": " + cut(va) + " -> " + cut(vb));
+  }
+  return out;
 }
 
 json Load(const std::string& path, const char* what) {
@@ -75,7 +86,7 @@ std::string Show(const json* v) {
 }  // namespace
 
 int RunCompareCommand(const std::string& base_path, const std::string& new_path,
-                      const std::string& tolerances_path) {
+                      const std::string& tolerances_path, bool allow_spec_change) {
   const json base = Load(base_path, "summary"), now = Load(new_path, "summary");
   for (const json* s : {&base, &now}) {
     // /1 listed every statistic, with 0 where a scenario measured nothing; /2 lists what
@@ -86,6 +97,16 @@ int RunCompareCommand(const std::string& base_path, const std::string& new_path,
                        "' is not a servobench.summary/1 or /2 file");
     }
   }
+  // the same episodes? a summary of another spec compares other things
+  const json no_spec = json::object();
+  const json& base_spec = base["metadata"].contains("spec") ? base["metadata"]["spec"] : no_spec;
+  const json& new_spec = now["metadata"].contains("spec") ? now["metadata"]["spec"] : no_spec;
+  const std::vector<std::string> differences = SpecDifferences(base_spec, new_spec);
+  if (!differences.empty() && !allow_spec_change) {
+    throw UsageError("compare: the summaries come from different specs (" + differences.front() +
+                     (differences.size() > 1 ? ", and more" : "") + "); --allow-spec-change compares them anyway");
+  }
+  for (const std::string& d : differences) std::printf("spec %s\n", d.c_str());
   std::vector<Tolerance> tolerances = DefaultTolerances();
   if (!tolerances_path.empty()) {
     const json t = Load(tolerances_path, "tolerances");

@@ -131,6 +131,8 @@ int main(int argc, char** argv) {
   compare_cmd->add_option("base", compare_base, "baseline summary.json")->required();
   compare_cmd->add_option("new", compare_new, "new summary.json")->required();
   compare_cmd->add_option("--tolerances", compare_tolerances, "JSON: {metric: {abs, rel}}");
+  bool allow_spec_change = false;
+  compare_cmd->add_flag("--allow-spec-change", allow_spec_change, "compare summaries of different specs");
 
   CLI::App* bench_cmd = app.add_subcommand(
       "bench", "Time the stages of a control cycle (Google Benchmark; its flags follow)");
@@ -166,7 +168,7 @@ int main(int argc, char** argv) {
       std::printf("wrote %s/summary.json\n", summary_dir.c_str());
     }
     if (compare_cmd->parsed()) {
-      return servobench::RunCompareCommand(compare_base, compare_new, compare_tolerances);
+      return servobench::RunCompareCommand(compare_base, compare_new, compare_tolerances, allow_spec_change);
     }
     if (bench_cmd->parsed()) {
       std::vector<std::string> extras = bench_cmd->remaining();

@@ -8,11 +8,18 @@ target_compile_definitions(servobench_test_util INTERFACE
   SERVOBENCH_TEST_MODELS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models"
   SERVOBENCH_MODELS_DIR="${SERVOBENCH_MODELS_DIR}")
 
+# each build's tests write their scratch files under its own folder (GoogleTest's
+# TempDir() reads TEST_TMPDIR), so that two checkouts' suites on one machine never share
+# a file
+set(SERVOBENCH_TEST_TMPDIR "${CMAKE_CURRENT_BINARY_DIR}/tmp/")
+file(MAKE_DIRECTORY "${SERVOBENCH_TEST_TMPDIR}")
+
 function(servobench_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE servobench_test_util GTest::gtest GTest::gtest_main
                         ${SERVOBENCH_TEST_LIBS})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300 ENVIRONMENT "TEST_TMPDIR=${SERVOBENCH_TEST_TMPDIR}")
 endfunction()
 
 set(SERVOBENCH_TEST_LIBS servobench::geometry)
@@ -44,7 +51,8 @@ servobench_test(harness_test
   harness/renderer_test.cc)
 
 set(SERVOBENCH_TEST_LIBS servobench::bench nlohmann_json::nlohmann_json)
-servobench_test(bench_test bench/extension_test.cc bench/render_cli_test.cc bench/run_cli_test.cc
-  bench/summary_test.cc bench/sweep_test.cc)
-target_compile_definitions(bench_test PRIVATE SERVOBENCH_EXECUTABLE="$<TARGET_FILE:servobench>")
+servobench_test(bench_test bench/compare_test.cc bench/extension_test.cc bench/render_cli_test.cc
+  bench/run_cli_test.cc bench/summary_test.cc bench/sweep_test.cc)
+target_compile_definitions(bench_test PRIVATE SERVOBENCH_EXECUTABLE="$<TARGET_FILE:servobench>"
+  SERVOBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_test servobench)
