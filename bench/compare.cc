@@ -83,6 +83,28 @@ std::string Show(const json* v) {
   return buf;
 }
 
+// the default gates, with a file's {metric: {abs, rel}} over them
+std::vector<Tolerance> ReadTolerances(const std::string& path) {
+  std::vector<Tolerance> tolerances = DefaultTolerances();
+  if (!path.empty()) {
+    const json t = Load(path, "tolerances");
+    if (!t.is_object()) throw UsageError("tolerances: expected an object of metric: {abs, rel}");
+    for (auto it = t.begin(); it != t.end(); ++it) {
+      Tolerance* match = nullptr;
+      for (Tolerance& d : tolerances) match = it.key() == d.metric ? &d : match;
+      if (!match) throw UsageError("tolerances: unknown metric '" + it.key() + "'");
+      if (!it.value().is_object()) throw UsageError("tolerances: " + it.key() + ": expected {abs, rel}");
+      for (auto f = it.value().begin(); f != it.value().end(); ++f) {
+        if ((f.key() != "abs" && f.key() != "rel") || !f.value().is_number() || f.value().get<double>() < 0) {
+          throw UsageError("tolerances: " + it.key() + "." + f.key() + ": expected abs or rel >= 0");
+        }
+        (f.key() == "abs" ? match->abs : match->rel) = f.value().get<double>();
+      }
+    }
+  }
+  return tolerances;
+}
+
 }  // namespace
 
 int RunCompareCommand(const std::string& base_path, const std::string& new_path,
@@ -107,23 +129,7 @@ int RunCompareCommand(const std::string& base_path, const std::string& new_path,
                      (differences.size() > 1 ? ", and more" : "") + "); --allow-spec-change compares them anyway");
   }
   for (const std::string& d : differences) std::printf("spec %s\n", d.c_str());
-  std::vector<Tolerance> tolerances = DefaultTolerances();
-  if (!tolerances_path.empty()) {
-    const json t = Load(tolerances_path, "tolerances");
-    if (!t.is_object()) throw UsageError("tolerances: expected an object of metric: {abs, rel}");
-    for (auto it = t.begin(); it != t.end(); ++it) {
-      Tolerance* match = nullptr;
-      for (Tolerance& d : tolerances) match = it.key() == d.metric ? &d : match;
-      if (!match) throw UsageError("tolerances: unknown metric '" + it.key() + "'");
-      if (!it.value().is_object()) throw UsageError("tolerances: " + it.key() + ": expected {abs, rel}");
-      for (auto f = it.value().begin(); f != it.value().end(); ++f) {
-        if ((f.key() != "abs" && f.key() != "rel") || !f.value().is_number() || f.value().get<double>() < 0) {
-          throw UsageError("tolerances: " + it.key() + "." + f.key() + ": expected abs or rel >= 0");
-        }
-        (f.key() == "abs" ? match->abs : match->rel) = f.value().get<double>();
-      }
-    }
-  }
+  const std::vector<Tolerance> tolerances = ReadTolerances(tolerances_path);
   std::map<std::string, const json*> new_groups;
   for (const json& g : now["groups"]) new_groups[g["key"].get<std::string>()] = &g;
 

@@ -305,6 +305,28 @@ std::vector<json> ControllerVariants(const json& cj, const std::string& p, const
   return out;
 }
 
+// What the user should know of an expansion: repeats left out, one noise draw shared by
+// every sampled start.
+void Warn(const json& j, const ScenarioEntry& scenario, const std::vector<uint64_t>& seeds, SweepSpec* out) {
+  SweepSpec& spec = *out;
+  if (spec.collapsed > 0) {
+    spec.warnings.push_back(std::to_string(spec.collapsed) + " of the spec's " +
+                            std::to_string(spec.collapsed + spec.episodes.size()) +
+                            " episodes repeat another but for a seed that draws nothing (no calibration noise); "
+                            "running the " + std::to_string(spec.episodes.size()) + " distinct ones");
+  }
+  // sampled starts with one seed: every start shares the one calibration-noise draw
+  const json& start = j.contains("start") ? j["start"] : json();
+  if (seeds.size() == 1 && start.is_object() && start.contains("sampled") && start["sampled"].value("count", 1) > 1) {
+    bool draws = false;
+    for (const SweepEpisode& e : spec.episodes) draws |= scenario.draws_from_seed(e.config.scenario_params);
+    if (draws) {
+      spec.warnings.push_back("every sampled start shares one calibration-noise draw (seed " +
+                              std::to_string(seeds[0]) + "): n counts starts, not noise draws");
+    }
+  }
+}
+
 }  // namespace
 
 SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
@@ -378,22 +400,7 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
       }
     }
   }
-  if (spec.collapsed > 0) {
-    spec.warnings.push_back(std::to_string(spec.collapsed) + " of the spec's " +
-                            std::to_string(spec.collapsed + spec.episodes.size()) +
-                            " episodes repeat another but for a seed that draws nothing (no calibration noise); "
-                            "running the " + std::to_string(spec.episodes.size()) + " distinct ones");
-  }
-  // sampled starts with one seed: every start shares the one calibration-noise draw
-  const json& start = j.contains("start") ? j["start"] : json();
-  if (seeds.size() == 1 && start.is_object() && start.contains("sampled") && start["sampled"].value("count", 1) > 1) {
-    bool draws = false;
-    for (const SweepEpisode& e : spec.episodes) draws |= scenario->draws_from_seed(e.config.scenario_params);
-    if (draws) {
-      spec.warnings.push_back("every sampled start shares one calibration-noise draw (seed " +
-                              std::to_string(seeds[0]) + "): n counts starts, not noise draws");
-    }
-  }
+  Warn(j, *scenario, seeds, &spec);
   return spec;
 }
 
