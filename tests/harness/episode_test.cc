@@ -177,12 +177,23 @@ class ThrowingScenario : public Scenario {
     arm.tool_site = "eye_in_hand_E";
     loop.MakeArm(arm);
     TcpPhaseHooks hooks;
-    hooks.measure = [](Eigen::VectorXd*) -> Measurement {
-      throw std::domain_error("projection: the point is not in front of the camera");
+    hooks.measure = [this](Eigen::VectorXd* Q_star) -> Measurement {
+      if (!nan_) throw std::domain_error("projection: the point is not in front of the camera");
+      // a measurement that came out NaN: the loop must end the episode, not command it
+      *Q_star = Eigen::Vector2d::Zero();
+      Measurement m;
+      m.features = Eigen::Vector2d(NAN, 1);
+      m.units = {FeatureUnit::kPixel, FeatureUnit::kPixel};
+      return m;
     };
+    hooks.state = [] { return Eigen::VectorXd(Eigen::Vector2d::Zero()); };
+    hooks.jacobian = [](const Eigen::VectorXd&) { return Eigen::MatrixXd(Eigen::Matrix2d::Identity()); };
+    hooks.apply = [](const Eigen::VectorXd&, const Eigen::VectorXd&) { return ArmCommand{}; };
     TcpIncrementPhase phase("measure", config_, hooks);
     loop.Run(phase);
   }
+
+  static inline bool nan_ = false;
 
  private:
   const EpisodeConfig& config_;
@@ -198,6 +209,13 @@ TEST(EpisodeTest, AnExceptionInsideAMeasurementEndsTheEpisodeWithAReason) {
       << r.metrics.reason_detail;
   // nothing was measured: no feature metrics, not zeros
   EXPECT_EQ(r.metrics.values.count("final_feature_error_px"), 0u);
+  // a NaN measurement ends it as diverged, its cycle in the trace
+  ThrowingScenario::nan_ = true;
+  const EpisodeRecord n = RunEpisode(DefaultEpisodeConfig("test_throwing"), nullptr);
+  ThrowingScenario::nan_ = false;
+  EXPECT_EQ(n.metrics.reason, "diverged");
+  EXPECT_NE(n.metrics.reason_detail.find("NaN"), std::string::npos) << n.metrics.reason_detail;
+  EXPECT_EQ(n.trace.size(), 1u);
 }
 
 }  // namespace
