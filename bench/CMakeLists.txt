@@ -2,12 +2,15 @@
 add_library(servobench_bench
   compare.cc
   figures_command.cc
+  merge.cc
   microbenchmarks.cc
   render_command.cc
   run_command.cc
   run_record.cc
+  slurm.cc
   statistics.cc
   summary.cc
+  record_store.cc
   sweep.cc
   sweep_spec.cc
   video.cc

@@ -4,9 +4,11 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <set>
 
 #include <nlohmann/json.hpp>
 
+#include "bench/statistics.h"
 #include "harness/errors.h"
 
 namespace servobench {
@@ -105,18 +107,150 @@ std::vector<Tolerance> ReadTolerances(const std::string& path) {
   return tolerances;
 }
 
+// a change of `metric` from b to n: how much worse than allowed (> 0: beyond tolerance)
+double Excess(const Tolerance& t, double b, double n) {
+  const double worse = t.higher_is_better ? b - n : n - b;
+  return worse - std::max(t.abs, t.rel * std::abs(b)) - 1e-12;
+}
+
+std::string Number(double v, const char* format = "%.4g") {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), format, v);
+  return buf;
+}
+
+// episodes by id, and per group the values of each metric over its converged episodes
+struct Episodes {
+  std::map<std::string, const json*> by_id;
+  std::map<std::string, std::map<std::string, std::vector<double>>> values;   // group → metric → values
+  bool listed = false;   // the summary lists its episodes (summary/3)
+};
+
+Episodes IndexEpisodes(const json& summary) {
+  Episodes e;
+  if (!summary.contains("episodes") || !summary["episodes"].is_array()) return e;
+  e.listed = true;
+  for (const json& episode : summary["episodes"]) {
+    e.by_id[episode["id"].get<std::string>()] = &episode;
+    if (!episode.value("converged", false)) continue;
+    for (const auto& [k, v] : episode["metrics"].items()) {
+      if (v.is_number()) e.values[episode["group"].get<std::string>()][k].push_back(v.get<double>());
+    }
+  }
+  return e;
+}
+
+// Paired: every episode of base against the same episode in new. Returns the regressions.
+int ComparePaired(const Episodes& base, const Episodes& now, const std::set<std::string>& lost_groups,
+                  const std::vector<Tolerance>& tolerances) {
+  int regressions = 0, changed = 0, paired = 0;
+  for (const auto& [id, b] : base.by_id) {
+    const std::string group = (*b)["group"].get<std::string>();
+    if (lost_groups.count(group)) continue;   // one line per lost group, above
+    const std::string what = "episode " + id + " (" + group + ", seed " + (*b)["seed"].dump() + ")";
+    const auto it = now.by_id.find(id);
+    if (it == now.by_id.end()) {
+      std::printf("%s: missing in new  REGRESSION\n", what.c_str());
+      ++regressions;
+      continue;
+    }
+    ++paired;
+    const json& n = *it->second;
+    const bool bc = (*b)["converged"].get<bool>(), nc = n["converged"].get<bool>();
+    const std::string br = (*b)["reason"].get<std::string>(), nr = n["reason"].get<std::string>();
+    if (bc != nc || br != nr) {
+      ++changed;
+      const bool worse = bc && !nc;
+      regressions += worse;
+      std::printf("%s: %s -> %s  %s\n", what.c_str(), br.c_str(), nr.c_str(),
+                  worse ? "REGRESSION" : bc == nc ? "(changed)" : "(improved)");
+      continue;
+    }
+    if (!bc) continue;   // failed on both sides, for the same reason: its metrics are not gated
+    bool listed = false;
+    for (const Tolerance& t : tolerances) {
+      const std::string metric = t.metric;
+      if (metric == "success_rate" || !(*b)["metrics"].contains(metric) || !n["metrics"].contains(metric)) continue;
+      const double bv = (*b)["metrics"][metric].get<double>(), nv = n["metrics"][metric].get<double>();
+      if (Excess(t, bv, nv) <= 0) continue;
+      ++regressions;
+      if (!listed) ++changed;
+      listed = true;
+      std::printf("%s: %s %s -> %s (%+.4g, allowed %.4g)  REGRESSION\n", what.c_str(), t.metric,
+                  Number(bv).c_str(), Number(nv).c_str(), nv - bv, std::max(t.abs, t.rel * std::abs(bv)));
+    }
+  }
+  int added = 0;
+  for (const auto& [id, n] : now.by_id) added += !base.by_id.count(id);
+  std::printf("compare: paired, %d episodes in both, %d changed%s\n", paired, changed,
+              added ? (", " + std::to_string(added) + " only in new (not compared)").c_str() : "");
+  return regressions;
+}
+
+// Population: per group, a change beyond tolerance that is also significant at alpha.
+int ComparePopulations(const json& base, const json& now, const Episodes& base_episodes,
+                       const Episodes& new_episodes, const std::vector<Tolerance>& tolerances, double alpha) {
+  std::map<std::string, const json*> new_groups;
+  for (const json& g : now["groups"]) new_groups[g["key"].get<std::string>()] = &g;
+  std::printf("compare: population test at alpha = %g: Fisher's exact test for success rates, Mann-Whitney U "
+              "for the metrics over converged episodes; a regression is beyond tolerance and p < alpha\n", alpha);
+  std::printf("%-56s %-26s %10s %10s %10s %9s  %s\n", "group", "metric", "base", "new", "delta", "p", "");
+  int regressions = 0;
+  for (const json& b : base["groups"]) {
+    const std::string key = b["key"].get<std::string>();
+    const auto it = new_groups.find(key);
+    if (it == new_groups.end()) continue;
+    const json& n = *it->second;
+    for (const Tolerance& t : tolerances) {
+      const json* bv = Value(b, t.metric);
+      const json* nv = Value(n, t.metric);
+      if (!bv || !nv) {
+        if (bv || nv) {
+          std::printf("%-56s %-26s %10s %10s %10s %9s  %s\n", key.c_str(), t.metric, Show(bv).c_str(),
+                      Show(nv).c_str(), "-", "-", bv ? "(not measured by new)" : "(not measured by base)");
+        }
+        continue;
+      }
+      const double bx = bv->get<double>(), nx = nv->get<double>();
+      double p = -1;   // -1: no test possible (a summary without its episodes)
+      if (std::string(t.metric) == "success_rate") {
+        p = FisherExactTest(b["converged"].get<int>(), b["recorded"].get<int>(), n["converged"].get<int>(),
+                            n["recorded"].get<int>());
+      } else if (base_episodes.listed && new_episodes.listed) {
+        auto values = [&](const Episodes& e) {
+          const auto g = e.values.find(key);
+          if (g == e.values.end()) return std::vector<double>();
+          const auto m = g->second.find(t.metric);
+          return m == g->second.end() ? std::vector<double>() : m->second;
+        };
+        p = MannWhitneyUTest(values(base_episodes), values(new_episodes));
+      }
+      const bool beyond = Excess(t, bx, nx) > 0;
+      const bool regression = beyond && (p < 0 || p < alpha);
+      regressions += regression;
+      const std::string flag = regression ? (p < 0 ? "REGRESSION (median only: no episodes listed)" : "REGRESSION")
+                               : beyond   ? "ok (not significant)"
+                                          : "ok";
+      std::printf("%-56s %-26s %10s %10s %+10.4g %9s  %s\n", key.c_str(), t.metric, Number(bx).c_str(),
+                  Number(nx).c_str(), nx - bx, p < 0 ? "-" : Number(p, "%.3g").c_str(), flag.c_str());
+    }
+  }
+  return regressions;
+}
+
 }  // namespace
 
-int RunCompareCommand(const std::string& base_path, const std::string& new_path,
-                      const std::string& tolerances_path, bool allow_spec_change) {
+int RunCompareCommand(const std::string& base_path, const std::string& new_path, const CompareOptions& options) {
+  if (!(options.alpha > 0 && options.alpha < 1)) throw UsageError("compare: --alpha must be in (0, 1)");
   const json base = Load(base_path, "summary"), now = Load(new_path, "summary");
   for (const json* s : {&base, &now}) {
     // /1 listed every statistic, with 0 where a scenario measured nothing; /2 lists what
-    // was measured: either side's missing metric is simply not compared
-    if (!s->contains("schema") ||
-        ((*s)["schema"] != "servobench.summary/1" && (*s)["schema"] != "servobench.summary/2")) {
+    // was measured; /3 adds the episodes: either side's missing metric is not compared
+    const std::set<std::string> known = {"servobench.summary/1", "servobench.summary/2", "servobench.summary/3"};
+    if (!s->is_object() || !s->contains("schema") || !(*s)["schema"].is_string() ||
+        !known.count((*s)["schema"].get<std::string>()) || !s->contains("groups")) {
       throw UsageError("'" + std::string(s == &base ? base_path : new_path) +
-                       "' is not a servobench.summary/1 or /2 file");
+                       "' is not a servobench.summary/1, /2 or /3 file");
     }
   }
   // the same episodes? a summary of another spec compares other things
@@ -124,55 +258,38 @@ int RunCompareCommand(const std::string& base_path, const std::string& new_path,
   const json& base_spec = base["metadata"].contains("spec") ? base["metadata"]["spec"] : no_spec;
   const json& new_spec = now["metadata"].contains("spec") ? now["metadata"]["spec"] : no_spec;
   const std::vector<std::string> differences = SpecDifferences(base_spec, new_spec);
-  if (!differences.empty() && !allow_spec_change) {
+  if (!differences.empty() && !options.allow_spec_change) {
     throw UsageError("compare: the summaries come from different specs (" + differences.front() +
                      (differences.size() > 1 ? ", and more" : "") + "); --allow-spec-change compares them anyway");
   }
   for (const std::string& d : differences) std::printf("spec %s\n", d.c_str());
-  const std::vector<Tolerance> tolerances = ReadTolerances(tolerances_path);
-  std::map<std::string, const json*> new_groups;
-  for (const json& g : now["groups"]) new_groups[g["key"].get<std::string>()] = &g;
+  const std::vector<Tolerance> tolerances = ReadTolerances(options.tolerances_path);
 
+  // groups lost or added: one line each
+  std::set<std::string> base_keys, new_keys, lost;
+  for (const json& g : base["groups"]) base_keys.insert(g["key"].get<std::string>());
+  for (const json& g : now["groups"]) new_keys.insert(g["key"].get<std::string>());
   int regressions = 0;
-  std::printf("%-62s %-26s %10s %10s %10s  %s\n", "group", "metric", "base", "new", "delta", "");
-  for (const json& b : base["groups"]) {
-    const std::string key = b["key"].get<std::string>();
-    const auto it = new_groups.find(key);
-    if (it == new_groups.end()) {
-      std::printf("%-62s %-26s %10s %10s %10s  REGRESSION (group missing)\n", key.c_str(), "-", "-", "-", "-");
-      ++regressions;
-      continue;
-    }
-    for (const Tolerance& t : tolerances) {
-      const json* bv = Value(b, t.metric);
-      const json* nv = Value(*it->second, t.metric);
-      std::string flag = "ok";
-      std::string delta = "-";
-      if (!bv || !nv) {
-        // measured on one side only: nothing to compare
-        if (bv || nv) {
-          std::printf("%-62s %-26s %10s %10s %10s  %s\n", key.c_str(), t.metric, Show(bv).c_str(),
-                      Show(nv).c_str(), "-", bv ? "(not measured by new)" : "(not measured by base)");
-        }
-        continue;
-      } else {
-        const double d = nv->get<double>() - bv->get<double>();
-        char buf[32];
-        std::snprintf(buf, sizeof(buf), "%+.4g", d);
-        delta = buf;
-        const double allowed = std::max(t.abs, t.rel * std::abs(bv->get<double>()));
-        const double worse = t.higher_is_better ? -d : d;
-        if (worse > allowed + 1e-12) flag = "REGRESSION";
-      }
-      if (flag != "ok") ++regressions;
-      std::printf("%-62s %-26s %10s %10s %10s  %s\n", key.c_str(), t.metric, Show(bv).c_str(),
-                  Show(nv).c_str(), delta.c_str(), flag.c_str());
+  for (const json& g : base["groups"]) {
+    const std::string key = g["key"].get<std::string>();
+    if (new_keys.count(key)) continue;
+    lost.insert(key);
+    std::printf("group lost: %s (%d episodes)  REGRESSION\n", key.c_str(), g.value("episodes", 0));
+    ++regressions;
+  }
+  for (const json& g : now["groups"]) {
+    if (!base_keys.count(g["key"].get<std::string>())) {
+      std::printf("group added: %s (not compared)\n", g["key"].get<std::string>().c_str());
     }
   }
-  for (const auto& [key, g] : new_groups) {
-    bool in_base = false;
-    for (const json& b : base["groups"]) in_base |= b["key"] == key;
-    if (!in_base) std::printf("%-62s (new group, not compared)\n", key.c_str());
+
+  const Episodes base_episodes = IndexEpisodes(base), new_episodes = IndexEpisodes(now);
+  bool common = false;
+  for (const auto& [id, e] : base_episodes.by_id) common |= new_episodes.by_id.count(id) > 0;
+  if (!options.population && common) {
+    regressions += ComparePaired(base_episodes, new_episodes, lost, tolerances);
+  } else {
+    regressions += ComparePopulations(base, now, base_episodes, new_episodes, tolerances, options.alpha);
   }
   std::printf("compare: %d regression%s\n", regressions, regressions == 1 ? "" : "s");
   return regressions ? 1 : 0;

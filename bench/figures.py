@@ -3,9 +3,11 @@
 records (schema servobench.run/2), one PNG per run, plus a comparison when given several;
 for the head scenarios of Pauli et al. the course of the measurements towards their goals
 per servo phase (for optical_axis: the detected hand tip towards the image centre, the
-paper's Fig. 4); and, from a sweep's summary.json (servobench.summary/2), success rate and
-iterations to converge against gain for each controller, one line per calibration-noise
-level.
+paper's Fig. 4); and, from a sweep's summary.json (servobench.summary/2 or /3), success rate
+(95% Wilson intervals) and iterations to converge against gain for each controller, one line
+per calibration-noise level, and (summary/3, which lists its episodes) performance profiles:
+per group, the fraction of its episodes that converged within tau cycles, against tau, with
+95% bootstrap bands.
 
   /usr/bin/python3 bench/figures.py --out DIR RUN.json [RUN.json ...]
   /usr/bin/python3 bench/figures.py --out DIR SWEEP/summary.json   (or the SWEEP folder)
@@ -168,14 +170,60 @@ def comparison_figure(runs, names, path):
     plt.close(fig)
 
 
+def performance_profiles(summary, out_dir):
+    """Per group, P(converged within tau cycles) against tau, as Dolan & More's performance
+    profiles read for one metric (a failed episode never counts), with a 95% percentile
+    bootstrap band over the group's episodes (1000 resamples, seeded: the same figure every
+    time). One panel per setting (the scenario's settings but the law)."""
+    import numpy as np
+    episodes = summary.get("episodes")
+    if not episodes:
+        return []
+    by_group = {}
+    for e in episodes:
+        cycles = e["metrics"].get("iterations") if e["converged"] else None
+        by_group.setdefault(e["group"], []).append(math.inf if cycles is None else cycles)
+    groups = [g for g in summary["groups"] if g["key"] in by_group]
+    settings = list(dict.fromkeys(json.dumps(g["settings"], sort_keys=True) for g in groups))
+    finite = [c for v in by_group.values() for c in v if c != math.inf]
+    if not finite:
+        return []
+    taus = np.linspace(0, max(finite) * 1.05, 200)
+    rng = np.random.default_rng(12345)
+    fig, axes = plt.subplots(1, len(settings), figsize=(6 * len(settings), 4.2), squeeze=False)
+    for ax, setting in zip(axes[0], settings):
+        for i, g in enumerate(x for x in groups if json.dumps(x["settings"], sort_keys=True) == setting):
+            v = np.array(by_group[g["key"]])
+            profile = (v[None, :] <= taus[:, None]).mean(axis=1)
+            resamples = rng.choice(v, size=(1000, len(v)), replace=True)
+            bands = np.stack([(resamples <= t).mean(axis=1) for t in taus])   # tau x resample
+            lo, hi = np.percentile(bands, 2.5, axis=1), np.percentile(bands, 97.5, axis=1)
+            ax.step(taus, profile, where="post", color=f"C{i % 10}", label=f"{g['key']} (n={len(v)})")
+            ax.fill_between(taus, lo, hi, step="post", color=f"C{i % 10}", alpha=0.15)
+        ax.set_xlabel("tau: control cycles")
+        ax.set_ylabel("fraction converged within tau")
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_title(f"setting {settings.index(setting) + 1} of {len(settings)}", fontsize=9)
+        ax.legend(fontsize=6)
+    fig.suptitle(f"sweep {summary['metadata'].get('spec_name', '')}: performance profiles "
+                 "(95% bootstrap bands)", fontsize=10)
+    fig.tight_layout()
+    path = os.path.join(out_dir, "performance_profiles.png")
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return [path]
+
+
 def sweep_figures(summary, out_dir):
-    groups = summary["groups"]
+    written = performance_profiles(summary, out_dir)
+    groups = [g for g in summary["groups"] if "gains" in g.get("parameters", {})]
+    if not groups:   # laws without gains (the head scenarios'): no curves against gain
+        return written
     controllers = list(dict.fromkeys(g["controller"] for g in groups))
     for g in groups:   # the law's first gain and the scenario's calibration name
         g["gain"] = g["parameters"]["gains"][0]
         g["calibration"] = g["settings"].get("calibration", "")
     calibrations = list(dict.fromkeys(g["calibration"] for g in groups))
-    written = []
     for field, label, name in (("success_rate", "success rate (95% Wilson interval)", "success_rate.png"),
                                ("iterations", "median iterations to converge (IQR)", "convergence.png")):
         fig, axes = plt.subplots(1, len(controllers), figsize=(5.5 * len(controllers), 4), squeeze=False)
@@ -314,7 +362,7 @@ def main():
     args = parser.parse_args()
     # everything is read and checked before anything is written
     inputs = [load_json(p) for p in args.runs]
-    summary = len(inputs) == 1 and inputs[0].get("schema") == "servobench.summary/2"
+    summary = len(inputs) == 1 and inputs[0].get("schema") in ("servobench.summary/2", "servobench.summary/3")
     if not summary:
         for run, path in zip(inputs, args.runs):
             check_run(run, path)

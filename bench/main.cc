@@ -10,9 +10,11 @@
 
 #include "bench/compare.h"
 #include "bench/figures_command.h"
+#include "bench/merge.h"
 #include "bench/microbenchmarks.h"
 #include "bench/render_command.h"
 #include "bench/run_command.h"
+#include "bench/slurm.h"
 #include "bench/sweep.h"
 #include "bench/sweep_spec.h"
 #include "harness/errors.h"
@@ -114,12 +116,40 @@ int main(int argc, char** argv) {
       "sweep", "Run every episode of a sweep spec (default: the embedded Cervera 2D vs 3D spec)");
   sweep_cmd->add_option("spec", sweep.spec, "sweep spec (JSON, format 1)");
   sweep_cmd->add_option("--out", sweep.out_dir, "output folder")->required();
-  sweep_cmd->add_option("-j,--jobs", sweep.jobs, "worker processes (default: the number of cores)");
+  sweep_cmd->add_option("-j,--jobs", sweep.jobs,
+                        "worker processes (default: the CPUs this process may use: SLURM_CPUS_PER_TASK, "
+                        "else its CPU affinity)");
   sweep_cmd->add_option("--shard", shard, "i/N: run the episodes whose index % N == i");
   sweep_cmd->add_flag("--force", sweep.force, "recompute episodes that already have a record");
   sweep_cmd->add_flag("--reuse-other-builds", sweep.reuse_other_builds,
                       "resume onto records that another build (commit or uncommitted change) wrote");
   sweep_cmd->add_flag("--quiet", sweep.quiet, "no progress lines");
+  std::string sweep_layout = "files";
+  sweep_cmd->add_option("--layout", sweep_layout,
+                        "records as files (default: episodes/<id>.json) | jsonl (records/<shard>.jsonl, "
+                        "one line per episode: for clusters)");
+  bool no_summary = false;
+  sweep_cmd->add_flag("--no-summary", no_summary, "write the records only (a cluster task; summary DIR later)");
+
+  servobench::SlurmOptions slurm;
+  CLI::App* slurm_cmd = app.add_subcommand(
+      "slurm", "Run a sweep on a Slurm cluster: a job array of shards and a summary job after it (sbatch)");
+  slurm_cmd->add_option("spec", slurm.spec, "sweep spec (JSON, format 1; default: the embedded spec)");
+  slurm_cmd->add_option("--out", slurm.out_dir, "output folder on a file system every node sees")->required();
+  slurm_cmd->add_option("--tasks", slurm.tasks, "array tasks, one shard each (default: min(episodes, 32))");
+  slurm_cmd->add_option("--max-concurrent", slurm.max_concurrent, "tasks running at once (%M; default: no limit)");
+  slurm_cmd->add_option("--cpus-per-task", slurm.cpus_per_task, "CPUs (workers) per task (default 1)");
+  slurm_cmd->add_option("--partition", slurm.partition, "sbatch --partition");
+  slurm_cmd->add_option("--time", slurm.time, "sbatch --time, per task");
+  slurm_cmd->add_flag("--dry-run", slurm.dry_run, "print the scripts, submit nothing");
+
+  std::vector<std::string> merge_dirs;
+  std::string merge_out, merge_layout = "files";
+  CLI::App* merge_cmd = app.add_subcommand(
+      "merge", "Merge sweep folders of one spec into a new folder (refuses records of one episode that differ)");
+  merge_cmd->add_option("dirs", merge_dirs, "sweep output folders")->required();
+  merge_cmd->add_option("--out", merge_out, "the new folder")->required();
+  merge_cmd->add_option("--layout", merge_layout, "files (default) | jsonl");
 
   std::string summary_dir;
   CLI::App* summary_cmd = app.add_subcommand("summary", "Rebuild DIR/summary.json from its records");
@@ -127,12 +157,15 @@ int main(int argc, char** argv) {
 
   std::string compare_base, compare_new, compare_tolerances;
   CLI::App* compare_cmd = app.add_subcommand(
-      "compare", "Compare two sweep summaries; exit 1 on a regression beyond tolerance");
+      "compare", "Compare two sweep summaries episode by episode (or as populations); exit 1 on a regression");
   compare_cmd->add_option("base", compare_base, "baseline summary.json")->required();
   compare_cmd->add_option("new", compare_new, "new summary.json")->required();
   compare_cmd->add_option("--tolerances", compare_tolerances, "JSON: {metric: {abs, rel}}");
-  bool allow_spec_change = false;
-  compare_cmd->add_flag("--allow-spec-change", allow_spec_change, "compare summaries of different specs");
+  servobench::CompareOptions compare;
+  compare_cmd->add_flag("--allow-spec-change", compare.allow_spec_change, "compare summaries of different specs");
+  compare_cmd->add_flag("--population", compare.population,
+                        "test the groups as populations (Fisher, Mann-Whitney) even where episodes pair up");
+  compare_cmd->add_option("--alpha", compare.alpha, "significance level of the population test (default 0.05)");
 
   CLI::App* bench_cmd = app.add_subcommand(
       "bench", "Time the stages of a control cycle (Google Benchmark; its flags follow)");
@@ -161,14 +194,22 @@ int main(int argc, char** argv) {
     if (figures_cmd->parsed()) return servobench::RunFiguresCommand(figure_runs, figures_out);
     if (sweep_cmd->parsed()) {
       if (!shard.empty()) servobench::ParseShard(shard, &sweep.shard_index, &sweep.shard_count);
+      sweep.layout = servobench::ParseRecordLayout(sweep_layout);
+      sweep.write_summary = !no_summary;
       servobench::RunSweep(sweep);
+    }
+    if (slurm_cmd->parsed()) servobench::RunSlurmCommand(slurm);
+    if (merge_cmd->parsed()) {
+      const int n = servobench::RunMergeCommand(merge_dirs, merge_out, servobench::ParseRecordLayout(merge_layout));
+      std::printf("merged %d records into %s\n", n, merge_out.c_str());
     }
     if (summary_cmd->parsed()) {
       servobench::RebuildSummary(summary_dir);
       std::printf("wrote %s/summary.json\n", summary_dir.c_str());
     }
     if (compare_cmd->parsed()) {
-      return servobench::RunCompareCommand(compare_base, compare_new, compare_tolerances, allow_spec_change);
+      compare.tolerances_path = compare_tolerances;
+      return servobench::RunCompareCommand(compare_base, compare_new, compare);
     }
     if (bench_cmd->parsed()) {
       std::vector<std::string> extras = bench_cmd->remaining();

@@ -4,12 +4,20 @@
 
 #include "bench/microbenchmarks.h"
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <memory>
+#include <random>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/imgproc.hpp>
 
+#include "bench/record_store.h"
+#include "bench/run_record.h"
+#include "bench/sweep.h"
+#include "bench/sweep_spec.h"
 #include "controllers/registry.h"
 #include "harness/blob_observation.h"
 #include "harness/calibration.h"
@@ -138,6 +146,72 @@ void BM_HeadPerception(benchmark::State& state) {
   state.SetLabel(stage == 0 ? "board and holes" : stage == 1 ? "rim half ellipse + tangent point" : "cuboid bottom edge");
 }
 BENCHMARK(BM_HeadPerception)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// `servobench summary` over N synthetic records of a 40-group pliers spec (20 laws x 2
+// noise levels x 50 sampled starts x N/2000 seeds), in either layout: what a cluster-scale sweep costs to
+// summarise. The records have a real record's fields and size (about 4 KB); writing them
+// is not timed.
+std::string SyntheticSweep(int n, RecordLayout layout) {
+  const std::string dir = "/tmp/servobench-bench-summary-" + std::to_string(getpid()) + "-" +
+                          (layout == RecordLayout::kFiles ? "files" : "jsonl");
+  std::filesystem::remove_all(dir);
+  const nlohmann::json spec_json = {
+      {"format", 1},
+      {"name", "synthetic"},
+      {"scenario", "pliers"},
+      {"controllers",
+       {{{"name", "blob2d"}, {"gains", {{"from", 0.05}, {"to", 1.0}, {"count", 10}}}},
+        {{"name", "blob3d"},
+         {"gains", {{"base", {0.025, 0.025, 0.025, 0.0025, 0.0025, 0.0025}},
+                    {"scale", {{"from", 1}, {"to", 32}, {"count", 10}, {"spacing", "log"}}}}}}}},
+      {"calibration", {"coarse", {{"name", "coarse-x2"}, {"focal_rel", 0.04}, {"principal_px", 4}}}},
+      {"start", {{"sampled", {{"count", 50}}}}},
+      {"repetitions", std::max(1, n / 2000)}};
+  const SweepSpec spec = ParseSweepSpec(spec_json, CodeVersion());
+  std::filesystem::create_directories(dir);
+  WriteFileAtomically(dir + "/spec.json", spec_json.dump(2) + "\n");
+  RecordWriter writer(dir, layout, "shard-0-of-1", /*durable=*/false);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0, 1);
+  nlohmann::json filler = nlohmann::json::array();   // the calibrations and desired features' size
+  for (int i = 0; i < 25; ++i) filler.push_back(u(rng));
+  // a real record's metadata (RunMetadata needs a renderer): the build, versions, GL, machine
+  const nlohmann::json metadata = {
+      {"build", BuildInfo()}, {"git_commit", BuildInfo()["commit"]}, {"mujoco_version", "2.2.2"},
+      {"servobench_version", "0.1.0"}, {"started_utc", "2026-12-16T17:43:59Z"},
+      {"gl", {{"egl_platform", "device"}, {"renderer", "llvmpipe (LLVM 15.0.6, 256 bits)"},
+              {"vendor", "Mesa/X.org"}, {"version", "4.5 (Compatibility Profile) Mesa 22.3.6"}}},
+      {"machine", {{"cores", 2}, {"cpu", "AMD EPYC"}, {"hostname", "vm"}}}};
+  for (const SweepEpisode& e : spec.episodes) {
+    const bool converged = u(rng) < 0.9;
+    nlohmann::json metrics = {{"converged", converged}, {"reason", converged ? "converged" : "max_iterations"},
+                              {"reason_detail", "synthetic"}, {"iterations", int(20 + 200 * u(rng))},
+                              {"sim_time_s", 5 * u(rng)}};
+    for (const char* k : {"final_feature_error_px", "final_feature_error_deg", "final_position_error_mm",
+                          "final_rotation_error_deg", "path_length_m", "image_straightness",
+                          "image_max_deviation", "initial_feature_error_px", "max_condition",
+                          "peak_linear_velocity_mps", "peak_angular_velocity_radps"}) {
+      metrics[k] = u(rng);
+    }
+    nlohmann::json record = {{"schema", "servobench.episode/2"}, {"id", e.id}, {"index", e.index},
+                             {"config", EpisodeConfigToJson(e.config)}, {"metrics", metrics},
+                             {"timings", {{"wall_time_s", u(rng)}}}, {"metadata", metadata},
+                             {"start", filler}, {"calibration", {{"left", filler}, {"right", filler}}},
+                             {"desired", filler}};
+    writer.Write(e.id, record);
+  }
+  return dir;
+}
+
+void BM_Summary(benchmark::State& state) {
+  const RecordLayout layout = state.range(1) ? RecordLayout::kJsonLines : RecordLayout::kFiles;
+  const std::string dir = SyntheticSweep(static_cast<int>(state.range(0)), layout);
+  for (auto _ : state) benchmark::DoNotOptimize(RebuildSummary(dir).size());
+  std::filesystem::remove_all(dir);
+  state.SetLabel(std::to_string(state.range(0)) + " synthetic records, " +
+                 (layout == RecordLayout::kFiles ? "files: episodes/<id>.json" : "jsonl: one records file"));
+}
+BENCHMARK(BM_Summary)->Args({100000, 0})->Args({100000, 1})->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
 

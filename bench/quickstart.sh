@@ -21,7 +21,8 @@ packages=(
   libeigen3-dev libopencv-dev nlohmann-json3-dev libcli11-dev
   libegl-dev libegl-mesa0 libgl1-mesa-dri  # headless EGL; llvmpipe where there is no GPU
   libgtest-dev libbenchmark-dev
-  python3 python3-matplotlib
+  python3 python3-matplotlib python3-numpy
+  slurm-wlm munge                # the cluster test: a real single-node Slurm
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -10,6 +10,7 @@
 
 #include "bench/statistics.h"
 #include "bench/sweep.h"
+#include "harness/errors.h"
 
 
 namespace servobench {
@@ -24,14 +25,38 @@ json Quartiles(std::vector<double> v) {
   return {{"median", Quantile(v, 0.5)}, {"q1", Quantile(v, 0.25)}, {"q3", Quantile(v, 0.75)}, {"n", v.size()}};
 }
 
-json Distribution(const std::vector<double>& v, const std::string& seed_text) {
+json Distribution(const std::vector<double>& v) {
   json j = Quartiles(v);
   if (v.empty()) return j;
   j["iqm"] = InterquartileMean(v);
-  // seeded by what is summarised, so that any worker count or order gives the same interval
-  const auto [lo, hi] = BootstrapMedianInterval(v, std::stoull(StableHash(seed_text), nullptr, 16));
+  const auto [lo, hi] = BootstrapMedianInterval(v);
   j["median_ci95"] = {lo, hi};
   return j;
+}
+
+std::optional<bool> HigherIsBetter(const std::string& metric) {
+  static const std::map<std::string, bool> kHigherIsBetter = {
+      {"success", true},
+      {"iterations", false},
+      {"sim_time_s", false},
+      {"final_feature_error_px", false},
+      {"final_feature_error_deg", false},
+      {"final_position_error_mm", false},
+      {"final_rotation_error_deg", false},
+      {"path_length_m", false},
+      {"image_straightness", true},
+      {"image_max_deviation", false},
+      {"task.axis_angle_deg", false},
+      {"task.lateral_misalignment_mm", false},
+      {"task.yaw_misalignment_deg", false},
+      {"task.chose_right_hole", true},
+      {"task.inserted", true},
+      {"task.insert_depth_mm", true},
+      {"task.insert_peak_force_n", false},
+      {"task.angular_misalignment_deg", false}};
+  const auto it = kHigherIsBetter.find(metric);
+  if (it == kHigherIsBetter.end()) return std::nullopt;
+  return it->second;
 }
 
 namespace {
@@ -45,8 +70,7 @@ struct Group {
   const EpisodeConfig* config = nullptr;
   int episodes = 0, recorded = 0, converged = 0;
   std::map<std::string, int> reasons;
-  std::map<std::string, std::vector<double>> values;
-  std::map<std::string, std::vector<double>> task;   // the scenario's own metrics
+  std::map<std::string, std::vector<double>> values;   // over converged episodes; task.NAME too
 };
 
 json GroupJson(const std::string& key, const Group& g) {
@@ -54,6 +78,7 @@ json GroupJson(const std::string& key, const Group& g) {
   // start (which its episodes draw)
   json settings = g.config->scenario_params;
   settings.erase("start");
+  const auto [lo, hi] = WilsonInterval(g.converged, g.recorded);
   json j = {{"key", key},
             {"scenario", g.config->scenario},
             {"controller", g.config->controller.name},
@@ -63,80 +88,201 @@ json GroupJson(const std::string& key, const Group& g) {
             {"recorded", g.recorded},
             {"converged", g.converged},
             {"success_rate", g.recorded ? double(g.converged) / g.recorded : 0.0},
-            {"success_rate_ci95", {WilsonInterval(g.converged, g.recorded).first,
-                                   WilsonInterval(g.converged, g.recorded).second}},
+            {"success_rate_ci95", {lo, hi}},
             {"reasons", g.reasons}};
-  for (const char* k : kStatistics) {
-    const auto v = g.values.find(k);
-    if (v != g.values.end()) j[k] = Distribution(v->second, key + "\n" + k);
-  }
-  if (!g.task.empty()) {
-    json task = json::object();
-    for (const auto& [k, v] : g.task) task[k] = Distribution(v, key + "\ntask." + k);
-    j["task"] = task;
+  for (const auto& [k, v] : g.values) {
+    if (k.rfind("task.", 0) == 0) {
+      j["task"][k.substr(5)] = Distribution(v);
+    } else {
+      j[k] = Distribution(v);
+    }
   }
   return j;
 }
 
 }  // namespace
 
-json Summarize(const SweepSpec& spec, const std::vector<json>& records) {
-  std::map<std::string, const json*> by_id;
-  for (const json& r : records) {
-    if (r.contains("id") && r["id"].is_string()) by_id[r["id"].get<std::string>()] = &r;
+SummaryBuilder::SummaryBuilder(const SweepSpec& spec) : spec_(spec), outcomes_(spec.episodes.size()) {
+  for (size_t i = 0; i < spec.episodes.size(); ++i) index_of_id_[spec.episodes[i].id] = static_cast<int>(i);
+}
+
+int SummaryBuilder::MetricId(const std::string& name) {
+  const auto [it, fresh] = metric_ids_.emplace(name, static_cast<int>(metric_names_.size()));
+  if (fresh) metric_names_.push_back(name);
+  return it->second;
+}
+
+const double* SummaryBuilder::Outcome::Find(int metric) const {
+  for (const auto& [id, v] : values) {
+    if (id == metric) return &v;
   }
-  std::vector<std::string> order;
-  std::map<std::string, Group> groups;
-  json metadata;
+  return nullptr;
+}
+
+void SummaryBuilder::Add(const json& r, const std::string& where) {
+  if (!r.contains("id") || !r["id"].is_string()) return;
+  const auto it = index_of_id_.find(r["id"].get<std::string>());
+  if (it == index_of_id_.end()) return;
+  if (!r.contains("metrics") || !r["metrics"].is_object()) {
+    throw EnvironmentError("episode record without metrics at '" + where + "'");
+  }
+  const json& m = r["metrics"];
+  Outcome read;
+  read.recorded = true;
+  read.where = where;
+  read.converged = m.value("converged", false);
+  read.reason = m.value("reason", "unknown");
+  // only what the episode measured: a metric it does not report is absent, not 0
+  for (const char* k : kStatistics) {
+    if (m.contains(k) && m[k].is_number()) read.values.push_back({MetricId(k), m[k].get<double>()});
+  }
+  if (m.contains("task") && m["task"].is_object()) {
+    for (const auto& [k, v] : m["task"].items()) {
+      if (v.is_number()) read.values.push_back({MetricId("task." + k), v.get<double>()});
+    }
+  }
+  Outcome& o = outcomes_[it->second];
+  if (o.recorded) {
+    // deterministic episodes: two records of one must agree on all a summary reads
+    if (o.converged != read.converged || o.reason != read.reason || o.values != read.values) {
+      throw EnvironmentError("two records of episode " + it->first + " differ: '" + o.where + "' and '" + where + "'");
+    }
+    return;
+  }
+  o = std::move(read);
+  if (metadata_.is_null() && r.contains("metadata")) metadata_ = r["metadata"];
+  ++builds_[RecordBuild(r)];
+}
+
+json SummaryBuilder::Finish() const {
+  std::vector<std::string> order;              // group keys in the spec's order
+  std::map<std::string, int> group_index;
+  std::vector<Group> groups;
+  std::vector<int> group_of(spec_.episodes.size());
   int recorded = 0;
-  std::map<std::string, int> builds;   // every build whose records were summarised, and how many
-  for (const SweepEpisode& e : spec.episodes) {
-    const std::string key = GroupKey(e.config);
-    if (!groups.count(key)) order.push_back(key);
-    Group& g = groups[key];
+  json episodes = json::array();
+  for (size_t i = 0; i < spec_.episodes.size(); ++i) {
+    const SweepEpisode& e = spec_.episodes[i];
+    const auto [slot, fresh] = group_index.emplace(e.group_key, static_cast<int>(groups.size()));
+    if (fresh) {
+      order.push_back(e.group_key);
+      groups.emplace_back();
+    }
+    Group& g = groups[group_of[i] = slot->second];
     g.config = &e.config;
     ++g.episodes;
-    const auto it = by_id.find(e.id);
-    if (it == by_id.end()) continue;
-    const json& r = *it->second;
+    const Outcome& o = outcomes_[i];
+    if (!o.recorded) continue;
     ++g.recorded;
     ++recorded;
-    if (metadata.is_null() && r.contains("metadata")) metadata = r["metadata"];
-    ++builds[RecordBuild(r)];
-    const json& m = r["metrics"];
-    const std::string reason = m.value("reason", "unknown");
-    ++g.reasons[reason];
-    if (m.value("converged", false)) {
-      ++g.converged;
-      // only what the episode measured: a metric it does not report is absent, not 0
-      for (const char* k : kStatistics) {
-        if (m.contains(k) && m[k].is_number()) g.values[k].push_back(m[k].get<double>());
-      }
-      if (m.contains("task")) {
-        for (const auto& [k, v] : m["task"].items()) {
-          if (v.is_number()) g.task[k].push_back(v.get<double>());
-        }
-      }
+    ++g.reasons[o.reason];
+    json metrics = json::object();
+    for (const auto& [id, v] : o.values) {
+      metrics[metric_names_[id]] = v;
+      if (o.converged) g.values[metric_names_[id]].push_back(v);
     }
+    g.converged += o.converged;
+    episodes.push_back({{"id", e.id}, {"group", e.group_key}, {"seed", e.config.seed}, {"converged", o.converged},
+                        {"reason", o.reason}, {"metrics", std::move(metrics)}});
   }
   json out_groups = json::array();
-  for (const std::string& key : order) out_groups.push_back(GroupJson(key, groups[key]));
+  for (size_t g = 0; g < groups.size(); ++g) out_groups.push_back(GroupJson(order[g], groups[g]));
+  json meta = {{"spec_name", spec_.name},
+               {"spec", spec_.source},
+               {"episodes", spec_.episodes.size()},
+               {"recorded", recorded},
+               {"missing", static_cast<int>(spec_.episodes.size()) - recorded},
+               {"builds", builds_},
+               {"collapsed", spec_.collapsed}};
   char host[256] = "";
   gethostname(host, sizeof(host) - 1);
-  json meta = {{"spec_name", spec.name},
-               {"spec", spec.source},
-               {"episodes", spec.episodes.size()},
-               {"recorded", recorded},
-               {"missing", static_cast<int>(spec.episodes.size()) - recorded},
-               {"builds", builds},
-               {"collapsed", spec.collapsed},
-               {"summarised_on", {{"hostname", host}, {"cores", std::thread::hardware_concurrency()}}}};
-  if (!metadata.is_null()) {
-    for (const char* k : {"git_commit", "servobench_version", "mujoco_version", "gl", "machine"}) {
-      if (metadata.contains(k)) meta[k] = metadata[k];
+  meta["summarised_on"] = {{"hostname", host}, {"cores", std::thread::hardware_concurrency()}};
+  if (!metadata_.is_null()) {
+    for (const char* k : {"git_commit", "build", "servobench_version", "mujoco_version", "gl", "machine"}) {
+      if (metadata_.contains(k)) meta[k] = metadata_[k];
     }
   }
-  return {{"schema", "servobench.summary/2"}, {"metadata", meta}, {"groups", out_groups}};
+  return {{"schema", "servobench.summary/3"},
+          {"metadata", meta},
+          {"groups", out_groups},
+          {"comparisons", Comparisons(order, group_of)},
+          {"episodes", std::move(episodes)}};
+}
+
+json SummaryBuilder::Comparisons(const std::vector<std::string>& order, const std::vector<int>& group_of) const {
+  // episodes that differ only by their law pair up: the same scenario, start, seed, noise
+  std::map<int, std::vector<int>> by_setting;
+  for (size_t i = 0; i < spec_.episodes.size(); ++i) {
+    if (outcomes_[i].recorded) by_setting[spec_.episodes[i].setting].push_back(static_cast<int>(i));
+  }
+  std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> pairs;   // (group a, group b) → episodes
+  for (const auto& [setting, members] : by_setting) {
+    for (size_t x = 0; x < members.size(); ++x) {
+      for (size_t y = x + 1; y < members.size(); ++y) {
+        int a = members[x], b = members[y];
+        if (group_of[a] == group_of[b]) continue;
+        if (group_of[a] > group_of[b]) std::swap(a, b);
+        pairs[{group_of[a], group_of[b]}].push_back({a, b});
+      }
+    }
+  }
+  // the metrics with a better direction, "success" first
+  std::vector<std::pair<int, bool>> metrics = {{-1, true}};
+  for (size_t id = 0; id < metric_names_.size(); ++id) {
+    if (const auto higher = HigherIsBetter(metric_names_[id])) metrics.push_back({static_cast<int>(id), *higher});
+  }
+  // each pair of groups on its own (seeded by its names: any order gives the same), on
+  // every core
+  std::vector<const std::pair<const std::pair<int, int>, std::vector<std::pair<int, int>>>*> work;
+  for (const auto& entry : pairs) work.push_back(&entry);
+  std::vector<json> results(work.size());
+  const size_t threads = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
+  auto compare = [&](size_t first) {
+    for (size_t w = first; w < work.size(); w += threads) {
+      const auto& [groups, members] = *work[w];
+      results[w] = ComparisonJson(order[groups.first], order[groups.second], members, metrics);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < threads; ++t) pool.emplace_back(compare, t);
+  compare(0);
+  for (std::thread& t : pool) t.join();
+  return results;
+}
+
+json SummaryBuilder::ComparisonJson(const std::string& ka, const std::string& kb,
+                                    const std::vector<std::pair<int, int>>& members,
+                                    const std::vector<std::pair<int, bool>>& metrics) const {
+  {
+    json better = json::object();
+    for (const auto& [metric, higher] : metrics) {
+      std::vector<double> scores;
+      for (const auto& [a, b] : members) {
+        const Outcome &oa = outcomes_[a], &ob = outcomes_[b];
+        double d = 0;
+        if (metric < 0) {
+          d = double(oa.converged) - double(ob.converged);
+        } else {
+          const double *va = oa.Find(metric), *vb = ob.Find(metric);
+          if (!oa.converged || !ob.converged || !va || !vb) continue;
+          d = higher ? *va - *vb : *vb - *va;
+        }
+        scores.push_back(d > 0 ? 1.0 : d < 0 ? 0.0 : 0.5);
+      }
+      if (scores.empty()) continue;
+      const std::string name = metric < 0 ? "success" : metric_names_[metric];
+      const Improvement p =
+          ProbabilityOfImprovement(scores, std::stoull(StableHash(ka + "\n" + kb + "\n" + name), nullptr, 16));
+      better[name] = {{"probability", p.probability}, {"ci95", {p.low, p.high}}, {"n", scores.size()}};
+    }
+    return {{"a", ka}, {"b", kb}, {"pairs", members.size()}, {"a_better", better}};
+  }
+}
+
+json Summarize(const SweepSpec& spec, const std::vector<json>& records) {
+  SummaryBuilder builder(spec);
+  for (size_t i = 0; i < records.size(); ++i) builder.Add(records[i], "record " + std::to_string(i));
+  return builder.Finish();
 }
 
 }  // namespace servobench

@@ -1,9 +1,17 @@
 #pragma once
-// summary.json of a sweep (servobench.summary/2): per group (GroupKey: the law with its
-// parameters and what the scenario groups by) the success rate with its 95% Wilson
-// interval and, over converged episodes, the median, quartiles, interquartile mean and a
-// 95% bootstrap interval of the median of every metric they measured, with metadata.
+// summary.json of a sweep (servobench.summary/3), documented in the README:
+// - groups (GroupKey: the law with its parameters and what the scenario groups by): the
+//   success rate with its 95% Wilson interval and, over converged episodes, the median,
+//   quartiles, interquartile mean and a 95% bootstrap interval of the median of every
+//   metric they measured;
+// - episodes: each episode's outcome and key metrics, what compare pairs episode by
+//   episode;
+// - comparisons: for two groups that ran the same episodes (the same start, seed and
+//   noise, another law), the probability that the first beats the second, per metric.
 
+#include <map>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -16,12 +24,50 @@ namespace servobench {
 /// statistics (Hyndman and Fan's type 7, numpy's default); null quartiles without values.
 nlohmann::json Quartiles(std::vector<double> values);
 
-/// Quartiles plus the interquartile mean ("iqm") and a 95% bootstrap interval of the
-/// median ("median_ci95", seeded from seed_text: deterministic).
-nlohmann::json Distribution(const std::vector<double>& values, const std::string& seed_text);
+/// Quartiles plus the interquartile mean ("iqm") and the 95% bootstrap interval of the
+/// median ("median_ci95").
+nlohmann::json Distribution(const std::vector<double>& values);
 
-/// Records that are not episodes of this spec (another spec, another code version) are
-/// left out; episodes without a record are counted as missing.
+/// Whether more of a metric is better ("task.NAME": the scenario's own metric NAME);
+/// nullopt for a metric with no better direction (a count of sub-steps, say).
+std::optional<bool> HigherIsBetter(const std::string& metric);
+
+/// Builds a summary one record at a time, keeping only what it reports: 10^5 records
+/// need not be in memory at once. Records that are not episodes of this spec (another
+/// spec, another code version) are left out; episodes without a record count as missing.
+class SummaryBuilder {
+ public:
+  explicit SummaryBuilder(const SweepSpec& spec);
+  /// where names the record (a file, a line) in errors: a second record of one episode
+  /// whose outcome differs from the first is an EnvironmentError naming both.
+  void Add(const nlohmann::json& record, const std::string& where);
+  nlohmann::json Finish() const;
+
+ private:
+  struct Outcome {
+    bool recorded = false, converged = false;
+    std::string reason, where;
+    std::vector<std::pair<int, double>> values;   // (MetricId, value) of what it measured
+    const double* Find(int metric) const;
+  };
+  int MetricId(const std::string& name);
+  nlohmann::json Comparisons(const std::vector<std::string>& group_order, const std::vector<int>& group_of) const;
+  // groups a and b over their paired episodes, per metric (MetricId, higher is better;
+  // -1: success)
+  nlohmann::json ComparisonJson(const std::string& a, const std::string& b,
+                                const std::vector<std::pair<int, int>>& pairs,
+                                const std::vector<std::pair<int, bool>>& metrics) const;
+
+  const SweepSpec& spec_;
+  std::map<std::string, int> index_of_id_;
+  std::vector<Outcome> outcomes_;          // per spec episode
+  std::vector<std::string> metric_names_;  // metric (task.NAME for the scenario's) by id
+  std::map<std::string, int> metric_ids_;
+  std::map<std::string, int> builds_;      // every build whose records were summarised
+  nlohmann::json metadata_;                // the first record's
+};
+
+/// The summary of these records (SummaryBuilder over them).
 nlohmann::json Summarize(const SweepSpec& spec, const std::vector<nlohmann::json>& records);
 
 }  // namespace servobench

@@ -1,6 +1,7 @@
 #include "bench/sweep.h"
 
 #include <poll.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -12,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <thread>
 
 #include "bench/run_record.h"
@@ -25,25 +27,6 @@ namespace fs = std::filesystem;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-fs::path RecordPath(const fs::path& dir, const SweepEpisode& e) {
-  return dir / "episodes" / (e.id + ".json");
-}
-
-// a record is there and whole: it parses and carries its metrics; *build is the build
-// that wrote it
-bool RecordComplete(const fs::path& path, std::string* build) {
-  std::ifstream in(path);
-  if (!in) return false;
-  try {
-    const nlohmann::json j = nlohmann::json::parse(in);
-    if (!j.contains("metrics") || !j["metrics"].contains("reason")) return false;
-    *build = RecordBuild(j);
-    return true;
-  } catch (const std::exception&) {
-    return false;
-  }
-}
 
 nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* record,
                                  const Renderer* renderer, const std::string& failure) {
@@ -66,9 +49,17 @@ nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* rec
 }
 
 // the worker: says "ready\n" once its renderer works (or "error <why>\n" and exits), then
-// reads episode indices from fd_in and writes "done <index>\n" to fd_out for each
-[[noreturn]] void Worker(const SweepSpec& spec, const fs::path& dir, int fd_in, int fd_out) {
-  auto say = [&](const std::string& line) { return write(fd_out, line.data(), line.size()) >= 0; };
+// reads episode indices from fd_in and answers "record <index> <record JSON>\n" for each;
+// the coordinator writes the records, so that one process appends to a task's file
+[[noreturn]] void Worker(const SweepSpec& spec, int fd_in, int fd_out) {
+  auto say = [&](const std::string& line) {
+    for (size_t done = 0; done < line.size();) {
+      const ssize_t n = write(fd_out, line.data() + done, line.size() - done);
+      if (n <= 0) return false;
+      done += static_cast<size_t>(n);
+    }
+    return true;
+  };
   std::unique_ptr<Renderer> renderer_holder;
   try {
     RenderOptions render_options;
@@ -99,8 +90,7 @@ nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* rec
       } catch (const std::exception& ex) {
         j = EpisodeRecordJson(e, nullptr, nullptr, std::string("error: ") + ex.what());
       }
-      WriteFileAtomically(RecordPath(dir, e).string(), j.dump(1) + "\n");
-      if (!say("done " + std::to_string(index) + "\n")) break;
+      if (!say("record " + std::to_string(index) + " " + j.dump() + "\n")) break;
     }
   } catch (const std::exception& ex) {
     std::fprintf(stderr, "servobench sweep worker: %s\n", ex.what());
@@ -117,7 +107,7 @@ struct WorkerProcess {
   std::string buffer;
 };
 
-WorkerProcess Spawn(const SweepSpec& spec, const fs::path& dir) {
+WorkerProcess Spawn(const SweepSpec& spec) {
   int down[2], up[2];
   if (pipe(down) != 0 || pipe(up) != 0) throw EnvironmentError("sweep: pipe failed");
   std::fflush(nullptr);
@@ -126,7 +116,7 @@ WorkerProcess Spawn(const SweepSpec& spec, const fs::path& dir) {
   if (pid == 0) {
     close(down[1]);
     close(up[0]);
-    Worker(spec, dir, down[0], up[1]);
+    Worker(spec, down[0], up[1]);
   }
   close(down[0]);
   close(up[1]);
@@ -139,13 +129,15 @@ WorkerProcess Spawn(const SweepSpec& spec, const fs::path& dir) {
 
 class Progress {
  public:
-  Progress(int total, bool quiet) : total_(total), quiet_(quiet), tty_(isatty(2)), start_(Clock::now()) {}
+  // already: episodes that had their record before this run (not in its rate)
+  Progress(int total, int already, bool quiet)
+      : total_(total), already_(already), quiet_(quiet), tty_(isatty(2)), start_(Clock::now()) {}
   void Update(int done, bool final = false) {
     if (quiet_) return;
     const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
     if (!final && !tty_ && elapsed - last_print_ < 5.0) return;
     last_print_ = elapsed;
-    const double rate = elapsed > 0 ? done / elapsed : 0;
+    const double rate = elapsed > 0 ? (done - already_) / elapsed : 0;
     const double eta = rate > 0 ? (total_ - done) / rate : 0;
     std::fprintf(stderr, "%ssweep: %d/%d episodes, %.2f/s, ETA %.0f s%s", tty_ ? "\r" : "", done,
                  total_, rate, eta, tty_ && !final ? "" : "\n");
@@ -153,7 +145,7 @@ class Progress {
   }
 
  private:
-  int total_;
+  int total_, already_;
   bool quiet_, tty_;
   Clock::time_point start_;
   double last_print_ = -1e9;
@@ -164,7 +156,7 @@ class Progress {
 // reason "crashed") and a fresh one takes over. Throws EnvironmentError when a worker
 // cannot render at all. One poll loop, kept whole (a little over 80 lines) so that every
 // way a worker can answer or end is handled in one place.
-void RunWorkers(const SweepSpec& spec, const fs::path& dir, const std::vector<int>& todo, int jobs,
+void RunWorkers(const SweepSpec& spec, RecordWriter& writer, const std::vector<int>& todo, int jobs,
                 Progress* progress, int* done) {
   signal(SIGPIPE, SIG_IGN);
   std::vector<WorkerProcess> workers;
@@ -180,7 +172,7 @@ void RunWorkers(const SweepSpec& spec, const fs::path& dir, const std::vector<in
     if (write(w.to_worker, line.data(), line.size()) < 0) { /* noticed at EOF */ }
   };
   if (!todo.empty()) {
-    for (int i = 0; i < jobs; ++i) workers.push_back(Spawn(spec, dir));
+    for (int i = 0; i < jobs; ++i) workers.push_back(Spawn(spec));
     for (WorkerProcess& w : workers) dispatch(w);
   }
   while (!workers.empty()) {
@@ -190,7 +182,7 @@ void RunWorkers(const SweepSpec& spec, const fs::path& dir, const std::vector<in
     for (size_t i = 0; i < workers.size(); ++i) {
       if (!(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
       WorkerProcess& w = workers[i];
-      char buf[256];
+      char buf[1 << 16];
       const ssize_t n = read(w.from_worker, buf, sizeof(buf));
       if (n > 0) {
         w.buffer.append(buf, n);
@@ -208,6 +200,13 @@ void RunWorkers(const SweepSpec& spec, const fs::path& dir, const std::vector<in
             for (WorkerProcess& other : workers) waitpid(other.pid, nullptr, 0);
             throw EnvironmentError("sweep worker: " + line.substr(6));
           }
+          // "record <index> <json>"
+          const size_t space = line.find(' ', 7);
+          if (line.rfind("record ", 0) != 0 || space == std::string::npos) {
+            throw std::runtime_error("sweep: a worker said '" + line.substr(0, 40) + "'");
+          }
+          const SweepEpisode& e = spec.episodes[std::stoi(line.substr(7, space - 7))];
+          writer.Write(e.id, nlohmann::json::parse(line.substr(space + 1)));
           w.in_flight = -1;
           ++*done;
           progress->Update(*done);
@@ -228,16 +227,24 @@ void RunWorkers(const SweepSpec& spec, const fs::path& dir, const std::vector<in
         for (WorkerProcess& other : workers) waitpid(other.pid, nullptr, 0);
         throw EnvironmentError("sweep: a worker died before its renderer was ready");
       }
+      if (WIFSIGNALED(status) && (WTERMSIG(status) == SIGTERM || WTERMSIG(status) == SIGINT ||
+                                  WTERMSIG(status) == SIGHUP)) {
+        // stopped from outside (scancel, Ctrl-C), not by its episode: no record, so that a
+        // resume runs the episode again
+        for (WorkerProcess& other : workers) kill(other.pid, SIGKILL);
+        for (WorkerProcess& other : workers) waitpid(other.pid, nullptr, 0);
+        throw EnvironmentError("sweep: interrupted (a worker got signal " + std::to_string(WTERMSIG(status)) +
+                               "); episodes without a record run on resume");
+      }
       if (lost >= 0) {
         const SweepEpisode& e = spec.episodes[lost];
         const std::string why = WIFSIGNALED(status) ? "worker killed by signal " + std::to_string(WTERMSIG(status))
                                                     : "worker exited with status " + std::to_string(WEXITSTATUS(status));
-        WriteFileAtomically(RecordPath(dir, e).string(),
-                            EpisodeRecordJson(e, nullptr, nullptr, why).dump(1) + "\n");
+        writer.Write(e.id, EpisodeRecordJson(e, nullptr, nullptr, why));
         ++*done;
         progress->Update(*done);
         if (next < todo.size()) {   // a fresh worker takes over the rest
-          workers.push_back(Spawn(spec, dir));
+          workers.push_back(Spawn(spec));
           dispatch(workers.back());
         }
       }
@@ -274,6 +281,16 @@ void ParseShard(const std::string& text, int* index, int* count) {
   }
 }
 
+int DefaultJobs() {
+  if (const char* slurm = std::getenv("SLURM_CPUS_PER_TASK")) {
+    const int n = std::atoi(slurm);
+    if (n > 0) return n;
+  }
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof(set), &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
 void RunSweep(const SweepOptions& options) {
   if (options.out_dir.empty()) throw UsageError("--out is required");
   if (options.jobs < 0 || options.jobs > 256) throw UsageError("-j must be in 1..256");
@@ -286,27 +303,41 @@ void RunSweep(const SweepOptions& options) {
   const fs::path dir(options.out_dir);
   const bool created = !fs::exists(dir);
   std::error_code ec;
-  fs::create_directories(dir / "episodes", ec);
-  if (ec) throw EnvironmentError("cannot create '" + (dir / "episodes").string() + "': " + ec.message());
+  fs::create_directories(dir, ec);
+  if (ec) throw EnvironmentError("cannot create '" + dir.string() + "': " + ec.message());
   // leftovers of a killed run: temporary files that never got their rename
-  for (const auto& entry : fs::directory_iterator(dir / "episodes")) {
-    if (entry.path().filename().string().rfind(".tmp-", 0) == 0) fs::remove(entry.path(), ec);
+  for (const char* folder : {"episodes", "records"}) {
+    if (!fs::is_directory(dir / folder)) continue;
+    for (const auto& entry : fs::directory_iterator(dir / folder)) {
+      if (entry.path().filename().string().rfind(".tmp-", 0) == 0) fs::remove(entry.path(), ec);
+    }
   }
 
   // what is left to run; records of another build are not silently taken as this one's
-  std::vector<int> todo;
-  int in_shard = 0;
+  std::map<std::string, int> in_shard;   // id → episode index
+  for (const SweepEpisode& e : spec.episodes) {
+    if (e.index % options.shard_count == options.shard_index) in_shard[e.id] = e.index;
+  }
+  std::set<std::string> recorded;
   std::map<std::string, int> other_builds;
   const std::string this_build = BuildInfo()["id"].get<std::string>();
+  if (options.force) {
+    std::set<std::string> ids;
+    for (const auto& [id, index] : in_shard) ids.insert(id);
+    RemoveRecords(dir, ids);
+  } else {
+    static const std::set<std::string> kept_for_resume = {"id", "metrics", "metadata"};
+    ForEachRecord(dir, [&](nlohmann::json&& r, const std::string&) {
+      if (!r.contains("id") || !r["id"].is_string() || !in_shard.count(r["id"].get<std::string>())) return;
+      if (!r.contains("metrics") || !r["metrics"].contains("reason")) return;
+      if (recorded.insert(r["id"].get<std::string>()).second && RecordBuild(r) != this_build) {
+        ++other_builds[RecordBuild(r)];
+      }
+    }, &kept_for_resume);
+  }
+  std::vector<int> todo;
   for (const SweepEpisode& e : spec.episodes) {
-    if (e.index % options.shard_count != options.shard_index) continue;
-    ++in_shard;
-    std::string build;
-    if (!options.force && RecordComplete(RecordPath(dir, e), &build)) {
-      if (build != this_build) ++other_builds[build];
-      continue;
-    }
-    todo.push_back(e.index);
+    if (in_shard.count(e.id) && !recorded.count(e.id)) todo.push_back(e.index);
   }
   if (!other_builds.empty() && !options.reuse_other_builds) {
     const auto& [build, count] = *other_builds.begin();
@@ -316,57 +347,50 @@ void RunSweep(const SweepOptions& options) {
   }
   WriteFileAtomically((dir / "spec.json").string(), spec.source.dump(2) + "\n");
   const auto wall_start = Clock::now();
-  Progress progress(in_shard, options.quiet);
-  int done = in_shard - static_cast<int>(todo.size());
+  const int total = static_cast<int>(in_shard.size());
+  int done = total - static_cast<int>(todo.size());
+  Progress progress(total, done, options.quiet);
   progress.Update(done);
 
-  const int jobs = std::max(1, std::min<int>(options.jobs > 0 ? options.jobs
-                                                              : std::max(1u, std::thread::hardware_concurrency()),
+  const int jobs = std::max(1, std::min<int>(options.jobs > 0 ? options.jobs : DefaultJobs(),
                                              static_cast<int>(todo.size())));
+  if (!options.quiet && !todo.empty()) {
+    std::fprintf(stderr, "sweep: %zu episodes to run in %d worker%s\n", todo.size(), jobs, jobs == 1 ? "" : "s");
+  }
   try {
-    RunWorkers(spec, dir, todo, jobs, &progress, &done);
+    RecordWriter writer(dir, options.layout, ShardTaskName(options.shard_index, options.shard_count));
+    RunWorkers(spec, writer, todo, jobs, &progress, &done);
   } catch (const EnvironmentError&) {
     // nothing ran: leave no folder behind that the user did not have
     if (created && done == 0) fs::remove_all(dir, ec);
     throw;
   }
   progress.Update(done, true);
+  if (!options.write_summary) return;
   nlohmann::json summary = RebuildSummary(dir.string());
   summary["metadata"]["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
   summary["metadata"]["shard"] = std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);
   WriteFileAtomically((dir / "summary.json").string(), summary.dump(2) + "\n");
 }
 
-nlohmann::json RebuildSummary(const std::string& dir_text) {
-  const fs::path dir(dir_text);
-  std::ifstream spec_in(dir / "spec.json");
-  if (!spec_in) throw EnvironmentError("no sweep spec at '" + (dir / "spec.json").string() + "'");
-  nlohmann::json spec;
+nlohmann::json LoadSweepFolderSpec(const std::string& dir_text) {
+  const fs::path path = fs::path(dir_text) / "spec.json";
+  std::ifstream spec_in(path);
+  if (!spec_in) throw EnvironmentError("no sweep spec at '" + path.string() + "'");
   try {
-    spec = nlohmann::json::parse(spec_in);
+    return nlohmann::json::parse(spec_in);
   } catch (const std::exception&) {
-    throw EnvironmentError("'" + (dir / "spec.json").string() + "' is not valid JSON");
+    throw EnvironmentError("'" + path.string() + "' is not valid JSON");
   }
-  std::vector<nlohmann::json> records;
-  if (fs::is_directory(dir / "episodes")) {
-    std::vector<fs::path> paths;
-    for (const auto& entry : fs::directory_iterator(dir / "episodes")) {
-      const std::string name = entry.path().filename().string();
-      if (name.rfind(".tmp-", 0) != 0 && entry.path().extension() == ".json") paths.push_back(entry.path());
-    }
-    std::sort(paths.begin(), paths.end());
-    for (const fs::path& p : paths) {
-      std::ifstream in(p);
-      try {
-        records.push_back(nlohmann::json::parse(in));
-      } catch (const std::exception&) {
-        throw EnvironmentError("corrupt episode record '" + p.string() + "'");
-      }
-    }
-  }
-  const SweepSpec parsed = ParseSweepSpec(spec, CodeVersion());
-  nlohmann::json summary = Summarize(parsed, records);
-  WriteFileAtomically((dir / "summary.json").string(), summary.dump(2) + "\n");
+}
+
+nlohmann::json RebuildSummary(const std::string& dir) {
+  const SweepSpec parsed = ParseSweepSpec(LoadSweepFolderSpec(dir), CodeVersion());
+  SummaryBuilder builder(parsed);
+  static const std::set<std::string> kept = {"id", "metrics", "metadata"};   // what a summary reads
+  ForEachRecord(dir, [&](nlohmann::json&& r, const std::string& where) { builder.Add(r, where); }, &kept);
+  const nlohmann::json summary = builder.Finish();
+  WriteFileAtomically((fs::path(dir) / "summary.json").string(), summary.dump(2) + "\n");
   return summary;
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 // `servobench sweep`: every episode of a spec, in N worker processes (each with its own
-// renderer), one record file per episode named by the hash of its resolved configuration,
-// written through a temporary file and a rename. Records that exist are skipped, so a
+// renderer, started once), one record per episode named by the hash of its resolved
+// configuration, in either layout of record_store.h. Records that exist are skipped, so a
 // killed sweep resumes; --force recomputes. A resume onto records of another build (see
 // BuildInfo) is refused unless reuse_other_builds. `--shard i/N` runs a deterministic slice.
 
@@ -9,28 +9,39 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench/record_store.h"
+
 namespace servobench {
 
 struct SweepOptions {
   std::string spec;          // path; empty: the embedded default spec
   std::string out_dir;
-  int jobs = 0;              // worker processes; 0: the number of cores
+  int jobs = 0;              // worker processes; 0: DefaultJobs()
   int shard_index = 0;       // --shard i/N: episodes with index % N == i
   int shard_count = 1;
   bool force = false;
   bool reuse_other_builds = false;   // resume onto records another build wrote
   bool quiet = false;        // no progress lines
+  RecordLayout layout = RecordLayout::kFiles;
+  bool write_summary = true;   // false: the records only (a cluster task; one job summarises)
 };
+
+/// The CPUs this process may use: inside a Slurm allocation the task's
+/// (SLURM_CPUS_PER_TASK), else those of its CPU affinity mask, not the node's core count.
+int DefaultJobs();
 
 /// Parses "i/N" (0 ≤ i < N); throws UsageError.
 void ParseShard(const std::string& text, int* index, int* count);
 
-/// Runs the sweep and writes DIR/spec.json, DIR/episodes/<id>.json and DIR/summary.json.
+/// Runs the sweep and writes DIR/spec.json, the records and DIR/summary.json.
 void RunSweep(const SweepOptions& options);
 
-/// Rebuilds DIR/summary.json from DIR/spec.json and the records under DIR/episodes
-/// (also after merging the folders of several shards). Returns the summary.
+/// Rebuilds DIR/summary.json from DIR/spec.json and the records in either layout (also
+/// after the shards of a cluster run). Returns the summary.
 nlohmann::json RebuildSummary(const std::string& dir);
+
+/// DIR/spec.json of a sweep folder; EnvironmentError when missing or not JSON.
+nlohmann::json LoadSweepFolderSpec(const std::string& dir);
 
 /// The build that wrote a record: metadata.build.id, or for records older than it the
 /// git commit they name ("unknown" when they name none).

@@ -367,35 +367,52 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
   spec.multisamples = loop.multisamples;
 
   const std::vector<json> variants = ScenarioVariants(j, *scenario, static_cast<int>(seeds.size()));
-  std::set<std::string> seen;   // episodes by what they run: the seed left out where it draws nothing
+  std::set<std::string> seen;   // hashes of episodes by what they run: the seed left out where it draws nothing
   if (!j.contains("controllers")) Fail("$", "missing 'controllers'");
   const json& controllers = NonEmptyArray(j["controllers"], "$.controllers");
   for (size_t c = 0; c < controllers.size(); ++c) {
     const std::string p = "$.controllers[" + std::to_string(c) + "]";
     for (const json& controller : ControllerVariants(controllers[c], p, scenario_name, *scenario, episode)) {
-      for (const json& variant : variants) {
-        for (uint64_t seed : seeds) {
-          json params = variant;
-          // a sampled start draws from its own stream and the episode's seed (the start's
-          // fields as resolved: the variant was checked, its defaults filled in)
-          const json start = scenario->resolve(variant, "$.scenario_params").value("start", json::object());
-          if (start.value("sampled", false)) params["start"]["seed"] = start["seed"].get<uint64_t>() * 7919 + seed;
+      for (size_t v = 0; v < variants.size(); ++v) {
+        // resolved and validated once; the seeds only patch it
+        EpisodeConfig base;
+        try {
+          base = EpisodeConfigFromJson({{"scenario", scenario_name}, {"controller", controller}, {"seed", seeds[0]},
+                                        {"episode", episode}, {"scenario_params", variants[v]}});
+        } catch (const ConfigError& ex) {
+          Fail(p, ex.what());
+        }
+        const std::string group_key = GroupKey(base);
+        const json start = base.scenario_params.value("start", json::object());
+        const bool sampled = start.value("sampled", false);
+        const bool draws_from_seed = scenario->draws_from_seed(base.scenario_params);
+        json identity = EpisodeConfigToJson(base);   // patched per seed rather than rebuilt
+        for (size_t s = 0; s < seeds.size(); ++s) {
           SweepEpisode e;
           e.index = static_cast<int>(spec.episodes.size());
-          try {
-            e.config = EpisodeConfigFromJson({{"scenario", scenario_name}, {"controller", controller}, {"seed", seed},
-                                              {"episode", episode}, {"scenario_params", params}});
-          } catch (const ConfigError& ex) {
-            Fail(p, ex.what());
+          e.config = base;
+          e.config.seed = seeds[s];
+          identity["seed"] = seeds[s];
+          // a sampled start draws from its own stream and the episode's seed
+          if (sampled) {
+            const uint64_t start_seed = start["seed"].get<uint64_t>() * 7919 + seeds[s];
+            e.config.scenario_params["start"]["seed"] = start_seed;
+            identity["scenario_params"]["start"]["seed"] = start_seed;
           }
-          json identity = EpisodeConfigToJson(e.config);
-          if (!scenario->draws_from_seed(e.config.scenario_params)) identity.erase("seed");
-          if (!seen.insert(identity.dump()).second) {
+          const std::string full = identity.dump();
+          std::string what_it_runs = full;
+          if (!draws_from_seed) {
+            identity.erase("seed");
+            what_it_runs = identity.dump();
+          }
+          if (!seen.insert(StableHash(what_it_runs)).second) {
             ++spec.collapsed;
             continue;
           }
-          e.id = StableHash(EpisodeConfigToJson(e.config).dump() + "\n" + code_version);
-          spec.episodes.push_back(e);
+          e.id = StableHash(full + "\n" + code_version);
+          e.group_key = group_key;
+          e.setting = static_cast<int>(v * seeds.size() + s);
+          spec.episodes.push_back(std::move(e));
         }
       }
     }

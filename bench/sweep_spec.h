@@ -17,6 +17,8 @@ struct SweepEpisode {
   int index = 0;             // position in the expansion (controller, gain, calibration, start, seed)
   EpisodeConfig config;
   std::string id;            // hash of the resolved configuration and the code version
+  std::string group_key;     // GroupKey(config)
+  int setting = 0;           // the scenario variant and seed: episodes of one setting differ only by their law
 };
 
 struct SweepSpec {

@@ -56,3 +56,10 @@ servobench_test(bench_test bench/compare_test.cc bench/extension_test.cc bench/r
 target_compile_definitions(bench_test PRIVATE SERVOBENCH_EXECUTABLE="$<TARGET_FILE:servobench>"
   SERVOBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_test servobench)
+
+# a real single-node Slurm, started by the test itself (as root; see tests/slurm/): the
+# job array equals a local sweep, and a cancelled task's rerun completes its episodes
+add_test(NAME slurm.ArrayEqualsLocalAndACancelledTaskReruns
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh $<TARGET_FILE:servobench>
+          ${SERVOBENCH_TEST_TMPDIR}slurm)
+set_tests_properties(slurm.ArrayEqualsLocalAndACancelledTaskReruns PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)

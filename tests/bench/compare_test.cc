@@ -1,5 +1,7 @@
-// Every gate compare applies can fail: each gated metric of the committed CI baselines,
-// pushed just past its tolerance, is a regression (exit 1), and just inside it is not.
+// Every gate compare applies can fail. Paired: each gated metric of one episode of the
+// committed CI baselines, pushed just past its tolerance, is a regression (exit 1), and
+// just inside it is not; so is an episode that no longer converges, and a lost group.
+// Population: a shift beyond tolerance is a regression only where it is significant.
 
 #include "bench/compare.h"
 
@@ -29,62 +31,117 @@ std::string Write(const json& j, const std::string& name) {
   return p.string();
 }
 
-// the value compare reads for a metric of a group, or null
-json* Value(json& group, const std::string& metric) {
-  json* holder = &group;
-  std::string key = metric;
-  if (metric.rfind("task.", 0) == 0) {
-    if (!group.contains("task")) return nullptr;
-    holder = &group["task"];
-    key = metric.substr(5);
-  }
-  if (!holder->contains(key)) return nullptr;
-  json& v = (*holder)[key];
-  if (v.is_number()) return &v;
-  if (v.is_object() && v.contains("median") && v["median"].is_number()) return &v["median"];
-  return nullptr;
-}
+fs::path Baseline(const char* name) { return fs::path(SERVOBENCH_SOURCE_DIR) / "results" / name / "summary.json"; }
 
-TEST(CompareTest, EveryGatedMetricPushedPastItsToleranceIsARegression) {
+double Allowed(const Tolerance& t, double base) { return std::max(t.abs, t.rel * std::abs(base)); }
+
+TEST(CompareTest, EveryGatedMetricOfOneEpisodePushedPastItsToleranceIsARegression) {
   std::set<std::string> exercised;
   for (const char* baseline : {"baseline", "baseline_pauli"}) {
-    const fs::path base_path = fs::path(SERVOBENCH_SOURCE_DIR) / "results" / baseline / "summary.json";
+    const fs::path base_path = Baseline(baseline);
     const json base = Read(base_path);
-    EXPECT_EQ(RunCompareCommand(base_path.string(), base_path.string(), ""), 0) << baseline;
+    ASSERT_EQ(base["schema"], "servobench.summary/3") << "re-record with bash bench/update_baseline.sh";
+    EXPECT_EQ(RunCompareCommand(base_path.string(), base_path.string(), {}), 0) << baseline;
     for (const Tolerance& t : DefaultTolerances()) {
-      for (size_t g = 0; g < base["groups"].size(); ++g) {
+      std::set<std::string> groups;   // one episode of each group
+      for (size_t e = 0; e < base["episodes"].size(); ++e) {
+        const json& episode = base["episodes"][e];
+        if (!episode["converged"].get<bool>() || !episode["metrics"].contains(t.metric)) continue;
+        if (!groups.insert(episode["group"].get<std::string>()).second) continue;
         json pushed = base;
-        json* v = Value(pushed["groups"][g], t.metric);
-        if (!v) continue;
-        const double b = v->get<double>();
-        const double allowed = std::max(t.abs, t.rel * std::abs(b));
+        json& v = pushed["episodes"][e]["metrics"][t.metric];
+        const double b = v.get<double>();
         const double worse = t.higher_is_better ? -1 : 1;
-        *v = b + worse * (allowed * 1.01 + 1e-6);
-        EXPECT_EQ(RunCompareCommand(base_path.string(), Write(pushed, "pushed.json"), ""), 1)
-            << baseline << " group " << g << " " << t.metric;
-        *v = b + worse * allowed * 0.99;
-        EXPECT_EQ(RunCompareCommand(base_path.string(), Write(pushed, "inside.json"), ""), 0)
-            << baseline << " group " << g << " " << t.metric;
+        v = b + worse * (Allowed(t, b) * 1.01 + 1e-6);
+        EXPECT_EQ(RunCompareCommand(base_path.string(), Write(pushed, "pushed.json"), {}), 1)
+            << baseline << " episode " << e << " " << t.metric;
+        v = b + worse * Allowed(t, b) * 0.99;
+        EXPECT_EQ(RunCompareCommand(base_path.string(), Write(pushed, "inside.json"), {}), 0)
+            << baseline << " episode " << e << " " << t.metric;
         exercised.insert(t.metric);
       }
     }
+    // an episode that no longer converges; a group that is gone
+    json failed = base;
+    for (json& episode : failed["episodes"]) {
+      if (!episode["converged"].get<bool>()) continue;
+      episode["converged"] = false;
+      episode["reason"] = "diverged";
+      break;
+    }
+    EXPECT_EQ(RunCompareCommand(base_path.string(), Write(failed, "failed.json"), {}), 1) << baseline;
+    json lost = base;
+    lost["groups"].erase(0);
+    EXPECT_EQ(RunCompareCommand(base_path.string(), Write(lost, "lost.json"), {}), 1) << baseline;
   }
-  // no gate that the CI baselines never exercise
-  for (const Tolerance& t : DefaultTolerances()) EXPECT_TRUE(exercised.count(t.metric)) << t.metric;
+  // every gate but the success rate (a population's) is exercised per episode
+  for (const Tolerance& t : DefaultTolerances()) {
+    if (std::string(t.metric) != "success_rate") EXPECT_TRUE(exercised.count(t.metric)) << t.metric;
+  }
+}
+
+// A group's every converged episode and its median shifted by delta.
+json Shifted(const json& base, size_t group, const Tolerance& t, double delta) {
+  json s = base;
+  const std::string key = s["groups"][group]["key"];
+  s["groups"][group][t.metric]["median"] = s["groups"][group][t.metric]["median"].get<double>() + delta;
+  for (json& episode : s["episodes"]) {
+    if (episode["group"] == key && episode["metrics"].contains(t.metric)) {
+      episode["metrics"][t.metric] = episode["metrics"][t.metric].get<double>() + delta;
+    }
+  }
+  return s;
+}
+
+TEST(CompareTest, APopulationRegressionIsBeyondToleranceAndSignificant) {
+  const fs::path base_path = Baseline("baseline");
+  const json base = Read(base_path);
+  CompareOptions population;
+  population.population = true;
+  EXPECT_EQ(RunCompareCommand(base_path.string(), base_path.string(), population), 0);
+  const Tolerance position = *std::find_if(DefaultTolerances().begin(), DefaultTolerances().end(), [](const Tolerance& t) {
+    return std::string(t.metric) == "final_position_error_mm";
+  });
+  const json& g = base["groups"][0];
+  ASSERT_GE(g["converged"].get<int>(), 5) << "a baseline group needs episodes enough for a test";
+  const double allowed = Allowed(position, g["final_position_error_mm"]["median"].get<double>());
+  // every episode worse: significant (Mann-Whitney p < 0.05 with 5 or more a side)
+  EXPECT_EQ(RunCompareCommand(base_path.string(), Write(Shifted(base, 0, position, 1000 * allowed), "all.json"),
+                              population), 1);
+  // within tolerance: not a regression however significant
+  EXPECT_EQ(RunCompareCommand(base_path.string(), Write(Shifted(base, 0, position, 0.9 * allowed), "within.json"),
+                              population), 0);
+  // beyond tolerance but at a level no test of this n reaches
+  CompareOptions strict = population;
+  strict.alpha = 1e-9;
+  EXPECT_EQ(RunCompareCommand(base_path.string(), Write(Shifted(base, 0, position, 1000 * allowed), "strict.json"),
+                              strict), 0);
+  // success rates: every episode of a group failing is significant (Fisher)
+  json failing = base;
+  failing["groups"][0]["converged"] = 0;
+  failing["groups"][0]["success_rate"] = 0.0;
+  EXPECT_EQ(RunCompareCommand(base_path.string(), Write(failing, "failing.json"), population), 1);
+  strict.alpha = 1e-9;
+  EXPECT_EQ(RunCompareCommand(base_path.string(), Write(failing, "failing.json"), strict), 0);
 }
 
 TEST(CompareTest, SummariesOfDifferentSpecsAreRefusedUnlessAllowed) {
-  const fs::path base_path = fs::path(SERVOBENCH_SOURCE_DIR) / "results" / "baseline" / "summary.json";
+  const fs::path base_path = Baseline("baseline");
   json other = Read(base_path);
   other["metadata"]["spec"]["repetitions"] = 5;
   const std::string path = Write(other, "other_spec.json");
   try {
-    RunCompareCommand(base_path.string(), path, "");
+    RunCompareCommand(base_path.string(), path, {});
     FAIL() << "another spec was compared";
   } catch (const UsageError& e) {
     EXPECT_NE(std::string(e.what()).find("repetitions: 2 -> 5"), std::string::npos) << e.what();
   }
-  EXPECT_EQ(RunCompareCommand(base_path.string(), path, "", true), 0);
+  CompareOptions allow;
+  allow.allow_spec_change = true;
+  EXPECT_EQ(RunCompareCommand(base_path.string(), path, allow), 0);
+  CompareOptions bad;
+  bad.alpha = 0;
+  EXPECT_THROW(RunCompareCommand(base_path.string(), base_path.string(), bad), UsageError);
 }
 
 }  // namespace

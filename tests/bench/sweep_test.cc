@@ -191,10 +191,14 @@ TEST(SweepTest, CompareFlagsAnInjectedRegressionAndPassesTheBaselineItself) {
   EXPECT_TRUE(fs::exists(dir / "figs" / "success_rate.png"));
   EXPECT_TRUE(fs::exists(dir / "figs" / "convergence.png"));
 
+  // paired: one episode that no longer converges, one whose final pose is far worse
   std::ifstream in(base);
   json worse = json::parse(in);
-  worse["groups"][0]["success_rate"] = worse["groups"][0]["success_rate"].get<double>() - 0.5;
-  worse["groups"][1]["final_position_error_mm"]["median"] = 50.0;
+  ASSERT_GE(worse["episodes"].size(), 2u);
+  for (json& e : worse["episodes"]) ASSERT_TRUE(e["converged"].get<bool>()) << e.dump();
+  worse["episodes"][0]["converged"] = false;
+  worse["episodes"][0]["reason"] = "diverged";
+  worse["episodes"][1]["metrics"]["final_position_error_mm"] = 50.0;
   std::ofstream(dir / "worse.json") << worse.dump();
   const Result r = Servobench("compare " + base.string() + " " + (dir / "worse.json").string());
   EXPECT_EQ(r.exit_code, 1);
@@ -301,4 +305,113 @@ TEST(SweepTest, EveryEpisodeReplaysExactlyFromItsRecord) {
   EXPECT_EQ(starts.size(), 4u);   // two sampled starts x two seeds: four distinct starts
 }
 
+// the records of a sweep folder in either layout, read as `servobench summary` lists them
+std::map<std::string, json> SummaryEpisodes(const fs::path& dir) {
+  std::ifstream in(dir / "summary.json");
+  const json summary = json::parse(in);
+  std::map<std::string, json> out;
+  for (const json& e : summary["episodes"]) out[e["id"].get<std::string>()] = e;
+  return out;
+}
+
+int Lines(const fs::path& p) {
+  std::ifstream in(p);
+  return static_cast<int>(std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n'));
+}
+
+TEST(SweepTest, JsonLinesLayoutEqualsFilesAndATornLastLineRunsAgain) {
+  const fs::path dir = Scratch("jsonl");
+  const fs::path spec = WriteSpec(dir, kSpec);
+  ASSERT_EQ(Servobench("sweep " + spec.string() + " --out " + (dir / "files").string() + " --quiet").exit_code, 0);
+  ASSERT_EQ(Servobench("sweep " + spec.string() + " --out " + (dir / "lines").string() + " --layout jsonl --quiet")
+                .exit_code, 0);
+  const fs::path file = dir / "lines" / "records" / "shard-0-of-1.jsonl";
+  EXPECT_FALSE(fs::exists(dir / "lines" / "episodes"));
+  ASSERT_EQ(Lines(file), 8);
+  const auto whole = SummaryEpisodes(dir / "files");
+  EXPECT_EQ(SummaryEpisodes(dir / "lines"), whole);
+
+  // a task killed mid-write: the last line loses its end
+  const auto size = fs::file_size(file);
+  fs::resize_file(file, size - 200);
+  ASSERT_EQ(Servobench("summary " + (dir / "lines").string()).exit_code, 0);
+  EXPECT_EQ(SummaryEpisodes(dir / "lines").size(), 7u);   // the torn line is not a record
+  const Result resume = Servobench("sweep " + spec.string() + " --out " + (dir / "lines").string() + " --layout jsonl");
+  ASSERT_EQ(resume.exit_code, 0) << resume.err;
+  EXPECT_NE(resume.err.find("sweep: 7/8 episodes"), std::string::npos) << resume.err;   // one episode ran
+  EXPECT_EQ(Lines(file), 8);
+  EXPECT_EQ(SummaryEpisodes(dir / "lines"), whole);
+  // --force reruns every episode without leaving a second line for any
+  ASSERT_EQ(Servobench("sweep " + spec.string() + " --out " + (dir / "lines").string() + " --layout jsonl --force --quiet")
+                .exit_code, 0);
+  EXPECT_EQ(Lines(file), 8);
+  EXPECT_EQ(Servobench("sweep " + spec.string() + " --out " + (dir / "x").string() + " --layout csv").exit_code, 2);
+}
+
+TEST(SweepTest, MergeIsTheUnionOfShardsAndRefusesRecordsThatDisagree) {
+  const fs::path dir = Scratch("merge");
+  const fs::path spec = WriteSpec(dir, kSpec);
+  ASSERT_EQ(Servobench("sweep " + spec.string() + " --out " + (dir / "a").string() + " --shard 0/2 --quiet").exit_code, 0);
+  ASSERT_EQ(Servobench("sweep " + spec.string() + " --out " + (dir / "b").string() +
+                       " --shard 1/2 --layout jsonl --quiet").exit_code, 0);
+  ASSERT_EQ(Servobench("sweep " + spec.string() + " --out " + (dir / "whole").string() + " --quiet").exit_code, 0);
+  // b twice: records of one episode that agree are kept once
+  const Result merged = Servobench("merge " + (dir / "a").string() + " " + (dir / "b").string() + " " +
+                                   (dir / "b").string() + " --out " + (dir / "m").string());
+  ASSERT_EQ(merged.exit_code, 0) << merged.err;
+  EXPECT_NE(merged.out.find("merged 8 records"), std::string::npos) << merged.out;
+  EXPECT_EQ(SummaryEpisodes(dir / "m"), SummaryEpisodes(dir / "whole"));
+
+  // one record of a changed, with another outcome: refused, and nothing is written
+  fs::copy(dir / "a", dir / "c", fs::copy_options::recursive);
+  const fs::path record = fs::directory_iterator(dir / "c" / "episodes")->path();
+  std::ifstream in(record);
+  json changed = json::parse(in);
+  in.close();
+  changed["metrics"]["iterations"] = changed["metrics"]["iterations"].get<int>() + 1;
+  std::ofstream(record) << changed.dump();
+  const Result refused = Servobench("merge " + (dir / "a").string() + " " + (dir / "c").string() + " --out " +
+                                    (dir / "m2").string());
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("differ"), std::string::npos) << refused.err;
+  EXPECT_EQ(std::count(refused.err.begin(), refused.err.end(), '\n'), 1) << refused.err;
+  EXPECT_FALSE(fs::exists(dir / "m2"));
+  for (const auto& e : fs::directory_iterator(dir)) EXPECT_NE(e.path().filename().string().rfind(".tmp-", 0), 0u);
+  // into a folder that holds something, or across specs
+  EXPECT_EQ(Servobench("merge " + (dir / "a").string() + " --out " + (dir / "b").string()).exit_code, 2);
+  fs::create_directories(dir / "other");
+  std::ofstream(dir / "other" / "spec.json") << R"({"format": 1, "controllers": [{"name": "blob2d", "gains": [0.5]}]})";
+  EXPECT_EQ(Servobench("merge " + (dir / "a").string() + " " + (dir / "other").string() + " --out " +
+                       (dir / "m3").string()).exit_code, 2);
+}
+
+TEST(SweepTest, SlurmDryRunPrintsTheArrayAndTheSummaryJobAndWritesNothing) {
+  const fs::path dir = Scratch("slurm_dry");
+  const fs::path spec = WriteSpec(dir, kSpec);
+  const Result r = Servobench("slurm " + spec.string() + " --out " + (dir / "out").string() +
+                              " --tasks 3 --max-concurrent 2 --partition debug --time 10:00 --dry-run");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* line : {"#SBATCH --array=0,1,2%2", "#SBATCH --partition=debug", "#SBATCH --time=10:00",
+                           "--shard \"${SLURM_ARRAY_TASK_ID}/3\" --layout jsonl --no-summary",
+                           "--dependency=afterany", " summary '"}) {
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+  }
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  EXPECT_EQ(Servobench("slurm " + spec.string() + " --out " + (dir / "out").string() + " --time '1 0' --dry-run")
+                .exit_code, 2);
+}
+
+TEST(SweepTest, WorkersDefaultToTheCpusOfTheSlurmTask) {
+  const fs::path dir = Scratch("slurm_cpus");
+  // one worker per CPU given: a sweep of 8 episodes with 1 CPU starts one worker
+  const Result one = Servobench("sweep " + WriteSpec(dir, kSpec).string() + " --out " + (dir / "one").string(),
+                                "SLURM_CPUS_PER_TASK=1");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_NE(one.err.find("sweep: 8 episodes to run in 1 worker\n"), std::string::npos) << one.err;
+  const Result three = Servobench("sweep " + WriteSpec(dir, kSpec).string() + " --out " + (dir / "three").string(),
+                                  "SLURM_CPUS_PER_TASK=3");
+  EXPECT_NE(three.err.find("in 3 workers"), std::string::npos) << three.err;
+}
+
 }  // namespace
+

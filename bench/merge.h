@@ -1,0 +1,18 @@
+#pragma once
+// `servobench merge DIR... --out OUT [--layout files|jsonl]`: the union of several sweep
+// folders of one spec (the shards of a cluster run, say) into a new folder, with its
+// summary. Folders of different specs, or two records of one episode whose outcomes differ
+// (RecordOutcome: another build, another machine), are refused with one line, and nothing
+// is left behind. Records of one episode that agree are kept once.
+
+#include <string>
+#include <vector>
+
+#include "bench/record_store.h"
+
+namespace servobench {
+
+/// Returns the number of records written.
+int RunMergeCommand(const std::vector<std::string>& dirs, const std::string& out_dir, RecordLayout layout);
+
+}  // namespace servobench

@@ -1,0 +1,145 @@
+#include "bench/slurm.h"
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "bench/record_store.h"
+#include "bench/run_record.h"
+#include "bench/sweep.h"
+#include "bench/sweep_spec.h"
+#include "harness/errors.h"
+
+namespace servobench {
+namespace fs = std::filesystem;
+namespace {
+
+// a word for bash: single-quoted, its own single quotes closed and escaped
+std::string Quote(const std::string& word) {
+  std::string q = "'";
+  for (char c : word) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string Join(const std::set<int>& shards) {
+  std::string s;
+  for (int i : shards) s += (s.empty() ? "" : ",") + std::to_string(i);
+  return s;
+}
+
+std::string Header(const std::string& job_name, const std::string& log, const SlurmOptions& o) {
+  std::string h = "#!/bin/bash\n#SBATCH --job-name=" + job_name + "\n#SBATCH --output=" + log + "\n";
+  if (!o.partition.empty()) h += "#SBATCH --partition=" + o.partition + "\n";
+  if (!o.time.empty()) h += "#SBATCH --time=" + o.time + "\n";
+  return h;
+}
+
+// runs sbatch on a script and returns the job id it prints (--parsable: "id[;cluster]")
+std::string Submit(const fs::path& script, const std::string& extra) {
+  const std::string command = "sbatch --parsable " + extra + Quote(script.string()) + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) throw EnvironmentError("slurm: cannot run sbatch");
+  std::string out;
+  char buffer[256];
+  while (std::fgets(buffer, sizeof(buffer), pipe)) out += buffer;
+  const int status = pclose(pipe);
+  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 127) {
+    throw EnvironmentError("slurm: sbatch not found (is this a Slurm submit host?)");
+  }
+  if (status != 0 || out.empty()) {
+    const std::string last = out.substr(out.rfind('\n') == std::string::npos ? 0 : out.rfind('\n') + 1);
+    throw EnvironmentError("slurm: sbatch refused " + script.string() + ": " + last);
+  }
+  return out.substr(0, out.find(';'));
+}
+
+}  // namespace
+
+void RunSlurmCommand(const SlurmOptions& o) {
+  if (o.out_dir.empty()) throw UsageError("slurm: --out is required");
+  if (o.tasks < 0 || o.max_concurrent < 0) throw UsageError("slurm: --tasks and --max-concurrent must be >= 0");
+  if (o.cpus_per_task < 1 || o.cpus_per_task > 256) throw UsageError("slurm: --cpus-per-task must be in 1..256");
+  for (const std::string* field : {&o.partition, &o.time}) {
+    if (field->find_first_of(" \n'\"\\$`") != std::string::npos) throw UsageError("slurm: '" + *field + "' is not one word");
+  }
+  const SweepSpec spec = o.spec.empty() ? ParseSweepSpec(nlohmann::json::parse(DefaultSweepSpec()), CodeVersion())
+                                        : LoadSweepSpec(o.spec, CodeVersion());
+  const fs::path dir = fs::absolute(o.out_dir).lexically_normal();
+  const fs::path slurm = dir / "slurm";
+  // a rerun: the same spec, the same shards
+  int tasks = o.tasks;
+  if (fs::exists(dir / "spec.json")) {
+    if (LoadSweepFolderSpec(dir.string()) != spec.source) {
+      throw UsageError("slurm: '" + dir.string() + "' holds a sweep of another spec");
+    }
+    std::ifstream in(slurm / "tasks");
+    int before = 0;
+    if (in >> before) {
+      if (tasks && tasks != before) {
+        throw UsageError("slurm: '" + dir.string() + "' was submitted as " + std::to_string(before) +
+                         " tasks; rerun with --tasks " + std::to_string(before) + " or into a new folder");
+      }
+      tasks = before;
+    }
+  }
+  if (!tasks) tasks = std::max<int>(1, std::min<int>(32, spec.episodes.size()));
+  tasks = std::min<int>(tasks, std::max<size_t>(1, spec.episodes.size()));
+
+  std::set<std::string> recorded;
+  if (fs::exists(dir)) {
+    ForEachRecord(dir, [&](nlohmann::json&& r, const std::string&) {
+      if (r.contains("id") && r["id"].is_string() && r.contains("metrics")) recorded.insert(r["id"].get<std::string>());
+    });
+  }
+  std::set<int> shards;
+  int missing = 0;
+  for (const SweepEpisode& e : spec.episodes) {
+    if (recorded.count(e.id)) continue;
+    shards.insert(e.index % tasks);
+    ++missing;
+  }
+  if (shards.empty() && !o.dry_run) {
+    RebuildSummary(dir.string());
+    std::printf("slurm: every episode of '%s' has a record; nothing to submit (wrote %s)\n", dir.c_str(),
+                (dir / "summary.json").c_str());
+    return;
+  }
+
+  const std::string exe = fs::read_symlink("/proc/self/exe").string();
+  const std::string name = "servobench-" + (spec.name.empty() ? std::string("sweep") : spec.name);
+  std::string array = Header(name, (slurm / "logs" / "task-%a.job-%A.out").string(), o);
+  array += "#SBATCH --array=" + Join(shards) + (o.max_concurrent ? "%" + std::to_string(o.max_concurrent) : "") + "\n";
+  array += "#SBATCH --cpus-per-task=" + std::to_string(o.cpus_per_task) + "\n";
+  array += "# task i of " + std::to_string(tasks) + ": the episodes whose index % " + std::to_string(tasks) +
+           " == i, appended to records/shard-i-of-" + std::to_string(tasks) + ".jsonl\n";
+  array += "exec " + Quote(exe) + " sweep " + Quote((dir / "spec.json").string()) + " --out " + Quote(dir.string()) +
+           " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(tasks) + "\" --layout jsonl --no-summary\n";
+  std::string summary = Header(name + "-summary", (slurm / "logs" / "summary-%j.out").string(), o);
+  summary += "exec " + Quote(exe) + " summary " + Quote(dir.string()) + "\n";
+
+  if (o.dry_run) {
+    std::printf("# %s (%d episodes without a record, shards %s of %d)\n%s\n# %s (sbatch --dependency=afterany:<array job>)\n%s",
+                (slurm / "array.sbatch").c_str(), missing, Join(shards).c_str(), tasks, array.c_str(),
+                (slurm / "summary.sbatch").c_str(), summary.c_str());
+    return;
+  }
+  std::error_code ec;
+  fs::create_directories(slurm / "logs", ec);
+  if (ec) throw EnvironmentError("slurm: cannot create '" + (slurm / "logs").string() + "': " + ec.message());
+  WriteFileAtomically((dir / "spec.json").string(), spec.source.dump(2) + "\n");
+  WriteFileAtomically((slurm / "tasks").string(), std::to_string(tasks) + "\n");
+  WriteFileAtomically((slurm / "array.sbatch").string(), array);
+  WriteFileAtomically((slurm / "summary.sbatch").string(), summary);
+  const std::string array_job = Submit(slurm / "array.sbatch", "");
+  const std::string summary_job = Submit(slurm / "summary.sbatch", "--dependency=afterany:" + array_job + " ");
+  std::printf("slurm: submitted job array %s (shards %s of %d: %d episodes without a record) and summary job %s\n",
+              array_job.c_str(), Join(shards).c_str(), tasks, missing, summary_job.c_str());
+  std::printf("slurm: records in %s/records, logs in %s/logs; %s/summary.json once job %s has run\n", dir.c_str(),
+              slurm.c_str(), dir.c_str(), summary_job.c_str());
+}
+
+}  // namespace servobench

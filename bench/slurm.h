@@ -1,0 +1,28 @@
+#pragma once
+// `servobench slurm SPEC --out DIR [--tasks N] [--max-concurrent M] [--cpus-per-task C]
+// [--partition P] [--time T] [--dry-run]`: runs a sweep on a Slurm cluster. It writes two
+// sbatch scripts under DIR/slurm/: a job array whose task i runs
+// `servobench sweep DIR/spec.json --out DIR --shard i/N --layout jsonl --no-summary`
+// (SLURM_ARRAY_TASK_ID; at most M at once, "%M"; a log per task in DIR/slurm/logs), and a
+// summary job that runs `servobench summary DIR` once every task has ended
+// (--dependency=afterany). It submits both unless --dry-run, which prints them.
+// A rerun into the same DIR submits only the shards that still have episodes without a
+// record, with the same N; when none has, it only rebuilds the summary.
+
+#include <string>
+
+namespace servobench {
+
+struct SlurmOptions {
+  std::string spec;            // path; empty: the embedded default spec
+  std::string out_dir;         // shared by every node: records, logs, scripts
+  int tasks = 0;               // array tasks (shards); 0: as before in DIR, else min(episodes, 32)
+  int max_concurrent = 0;      // "%M": tasks running at once; 0: no limit
+  int cpus_per_task = 1;       // each task's workers (-j follows SLURM_CPUS_PER_TASK)
+  std::string partition, time; // passed to sbatch when given
+  bool dry_run = false;
+};
+
+void RunSlurmCommand(const SlurmOptions& options);
+
+}  // namespace servobench
