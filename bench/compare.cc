@@ -126,11 +126,21 @@ struct Episodes {
   bool listed = false;   // the summary lists its episodes (summary/3)
 };
 
-Episodes IndexEpisodes(const json& summary) {
+Episodes IndexEpisodes(const json& summary, const std::string& path) {
   Episodes e;
-  if (!summary.contains("episodes") || !summary["episodes"].is_array()) return e;
+  if (!summary.contains("episodes")) return e;
+  const json& list = summary["episodes"];
+  if (!list.is_array()) throw UsageError("'" + path + "': episodes is not a list");
   e.listed = true;
-  for (const json& episode : summary["episodes"]) {
+  for (size_t i = 0; i < list.size(); ++i) {
+    const json& episode = list[i];
+    if (!episode.is_object() || !episode.contains("id") || !episode["id"].is_string() || !episode.contains("group") ||
+        !episode["group"].is_string() || !episode.contains("converged") || !episode["converged"].is_boolean() ||
+        !episode.contains("reason") || !episode["reason"].is_string() || !episode.contains("metrics") ||
+        !episode["metrics"].is_object() || !episode.contains("seed")) {
+      throw UsageError("'" + path + "': episodes[" + std::to_string(i) +
+                       "] needs id, group, seed, converged, reason and metrics");
+    }
     e.by_id[episode["id"].get<std::string>()] = &episode;
     if (!episode.value("converged", false)) continue;
     for (const auto& [k, v] : episode["metrics"].items()) {
@@ -171,6 +181,7 @@ int ComparePaired(const Episodes& base, const Episodes& now, const std::set<std:
     for (const Tolerance& t : tolerances) {
       const std::string metric = t.metric;
       if (metric == "success_rate" || !(*b)["metrics"].contains(metric) || !n["metrics"].contains(metric)) continue;
+      if (!(*b)["metrics"][metric].is_number() || !n["metrics"][metric].is_number()) continue;
       const double bv = (*b)["metrics"][metric].get<double>(), nv = n["metrics"][metric].get<double>();
       if (Excess(t, bv, nv) <= 0) continue;
       ++regressions;
@@ -214,8 +225,8 @@ int ComparePopulations(const json& base, const json& now, const Episodes& base_e
       const double bx = bv->get<double>(), nx = nv->get<double>();
       double p = -1;   // -1: no test possible (a summary without its episodes)
       if (std::string(t.metric) == "success_rate") {
-        p = FisherExactTest(b["converged"].get<int>(), b["recorded"].get<int>(), n["converged"].get<int>(),
-                            n["recorded"].get<int>());
+        p = FisherExactTest(b.value("converged", 0), b.value("recorded", 0), n.value("converged", 0),
+                            n.value("recorded", 0));
       } else if (base_episodes.listed && new_episodes.listed) {
         auto values = [&](const Episodes& e) {
           const auto g = e.values.find(key);
@@ -248,9 +259,15 @@ int RunCompareCommand(const std::string& base_path, const std::string& new_path,
     // was measured; /3 adds the episodes: either side's missing metric is not compared
     const std::set<std::string> known = {"servobench.summary/1", "servobench.summary/2", "servobench.summary/3"};
     if (!s->is_object() || !s->contains("schema") || !(*s)["schema"].is_string() ||
-        !known.count((*s)["schema"].get<std::string>()) || !s->contains("groups")) {
+        !known.count((*s)["schema"].get<std::string>()) || !s->contains("groups") || !(*s)["groups"].is_array() ||
+        !s->contains("metadata") || !(*s)["metadata"].is_object()) {
       throw UsageError("'" + std::string(s == &base ? base_path : new_path) +
                        "' is not a servobench.summary/1, /2 or /3 file");
+    }
+    for (const json& g : (*s)["groups"]) {
+      if (!g.is_object() || !g.contains("key") || !g["key"].is_string()) {
+        throw UsageError("'" + std::string(s == &base ? base_path : new_path) + "': a group without its key");
+      }
     }
   }
   // the same episodes? a summary of another spec compares other things
@@ -283,7 +300,7 @@ int RunCompareCommand(const std::string& base_path, const std::string& new_path,
     }
   }
 
-  const Episodes base_episodes = IndexEpisodes(base), new_episodes = IndexEpisodes(now);
+  const Episodes base_episodes = IndexEpisodes(base, base_path), new_episodes = IndexEpisodes(now, new_path);
   bool common = false;
   for (const auto& [id, e] : base_episodes.by_id) common |= new_episodes.by_id.count(id) > 0;
   if (!options.population && common) {

@@ -142,6 +142,8 @@ int main(int argc, char** argv) {
   slurm_cmd->add_option("--partition", slurm.partition, "sbatch --partition");
   slurm_cmd->add_option("--time", slurm.time, "sbatch --time, per task");
   slurm_cmd->add_flag("--dry-run", slurm.dry_run, "print the scripts, submit nothing");
+  slurm_cmd->add_flag("--reuse-other-builds", slurm.reuse_other_builds,
+                      "rerun onto records that another build wrote (passed on to the tasks)");
 
   std::vector<std::string> merge_dirs;
   std::string merge_out, merge_layout = "files";

@@ -50,7 +50,7 @@ int RunMergeCommand(const std::vector<std::string>& dirs, const std::string& out
   try {
     fs::create_directories(tmp);
     WriteFileAtomically((tmp / "spec.json").string(), spec.dump(2) + "\n");
-    RecordWriter writer(tmp, layout, "merged");
+    RecordWriter writer(tmp, layout, "merged", /*durable=*/false);   // the rename below is what commits it
     std::map<std::string, bool> done;
     for (const std::string& d : dirs) {
       ForEachRecord(d, [&](nlohmann::json&& r, const std::string&) {

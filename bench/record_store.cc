@@ -187,6 +187,9 @@ RecordWriter::RecordWriter(const fs::path& dir, RecordLayout layout, const std::
   if (ec) throw EnvironmentError("cannot create '" + folder.string() + "': " + ec.message());
   if (layout == RecordLayout::kFiles) return;
   path_ = folder / (task + ".jsonl");
+}
+
+void RecordWriter::Open() {
   fd_ = open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0) throw EnvironmentError("cannot open '" + path_.string() + "': " + std::strerror(errno));
   // a torn last line (this task was killed mid-write) goes: its episode runs again
@@ -207,6 +210,7 @@ void RecordWriter::Write(const std::string& id, const nlohmann::json& record) {
     WriteFileAtomically((dir_ / "episodes" / (id + ".json")).string(), RecordText(record, 1) + "\n");
     return;
   }
+  if (fd_ < 0) Open();
   const std::string line = RecordText(record, -1) + "\n";   // compact JSON escapes newlines: one line
   size_t written = 0;
   while (written < line.size()) {

@@ -46,8 +46,9 @@ nlohmann::json RecordOutcome(const nlohmann::json& record);
 /// Appends (jsonl) or writes (files) records into dir.
 class RecordWriter {
  public:
-  /// jsonl: opens DIR/records/<task>.jsonl for appending, first cutting off a torn last
-  /// line. Throws EnvironmentError when the folder or file cannot be written.
+  /// jsonl: DIR/records/<task>.jsonl, opened for appending at the first Write (after
+  /// whatever rewrote it, --force's removals), first cutting off a torn last line.
+  /// Throws EnvironmentError when the folder or file cannot be written.
   /// durable: each jsonl line is also fdatasync'ed (a sweep's default; a synthetic
   /// benchmark's many tiny records skip it).
   RecordWriter(const std::filesystem::path& dir, RecordLayout layout, const std::string& task, bool durable = true);
@@ -60,6 +61,8 @@ class RecordWriter {
   void Write(const std::string& id, const nlohmann::json& record);
 
  private:
+  void Open();
+
   std::filesystem::path dir_;
   RecordLayout layout_;
   bool durable_;

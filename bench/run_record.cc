@@ -177,7 +177,10 @@ nlohmann::json RunRecordJson(const EpisodeConfig& config, const EpisodeRecord& r
 void WriteFileAtomically(const std::string& path, const std::string& text) {
   namespace fs = std::filesystem;
   const fs::path target(path);
-  const fs::path tmp = target.parent_path() / (".tmp-" + target.filename().string() + "-" +
+  // the host too: tasks on two nodes of a shared file system may have one pid
+  char host[256] = "";
+  gethostname(host, sizeof(host) - 1);
+  const fs::path tmp = target.parent_path() / (".tmp-" + target.filename().string() + "-" + host + "-" +
                                                std::to_string(getpid()));
   FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw EnvironmentError("cannot write '" + tmp.string() + "'");

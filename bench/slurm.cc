@@ -2,10 +2,13 @@
 
 #include <sys/wait.h>
 
+#include <cctype>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <sstream>
 
 #include "bench/record_store.h"
 #include "bench/run_record.h"
@@ -37,24 +40,34 @@ std::string Header(const std::string& job_name, const std::string& log, const Sl
   return h;
 }
 
-// runs sbatch on a script and returns the job id it prints (--parsable: "id[;cluster]")
+// runs sbatch on a script and returns the job id it prints on stdout (--parsable:
+// "id[;cluster]"); its warnings on stderr stay out of the id
 std::string Submit(const fs::path& script, const std::string& extra) {
-  const std::string command = "sbatch --parsable " + extra + Quote(script.string()) + " 2>&1";
+  const fs::path errors = script.string() + ".stderr";
+  const std::string command = "sbatch --parsable " + extra + Quote(script.string()) + " 2>" + Quote(errors.string());
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) throw EnvironmentError("slurm: cannot run sbatch");
-  std::string out;
+  std::string out, line;
   char buffer[256];
   while (std::fgets(buffer, sizeof(buffer), pipe)) out += buffer;
   const int status = pclose(pipe);
-  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+  std::ifstream err_in(errors);
+  std::string last_error;
+  while (std::getline(err_in, line)) last_error = line.empty() ? last_error : line;
+  std::error_code ec;
+  fs::remove(errors, ec);
   if (WIFEXITED(status) && WEXITSTATUS(status) == 127) {
     throw EnvironmentError("slurm: sbatch not found (is this a Slurm submit host?)");
   }
-  if (status != 0 || out.empty()) {
-    const std::string last = out.substr(out.rfind('\n') == std::string::npos ? 0 : out.rfind('\n') + 1);
-    throw EnvironmentError("slurm: sbatch refused " + script.string() + ": " + last);
+  std::istringstream lines(out);
+  std::string id;
+  while (std::getline(lines, line)) id = line.empty() ? id : line;
+  id = id.substr(0, id.find(';'));
+  if (status != 0 || id.empty() || id.find_first_not_of("0123456789") != std::string::npos) {
+    throw EnvironmentError("slurm: sbatch refused " + script.filename().string() + ": " +
+                           (last_error.empty() ? out : last_error));
   }
-  return out.substr(0, out.find(';'));
+  return id;
 }
 
 }  // namespace
@@ -89,11 +102,21 @@ void RunSlurmCommand(const SlurmOptions& o) {
   if (!tasks) tasks = std::max<int>(1, std::min<int>(32, spec.episodes.size()));
   tasks = std::min<int>(tasks, std::max<size_t>(1, spec.episodes.size()));
 
+  // what is recorded, and by which build: the tasks would refuse another build's records
   std::set<std::string> recorded;
+  std::string other_build;
+  const std::string this_build = BuildInfo()["id"].get<std::string>();
   if (fs::exists(dir)) {
+    static const std::set<std::string> kept = {"id", "metrics", "metadata"};
     ForEachRecord(dir, [&](nlohmann::json&& r, const std::string&) {
-      if (r.contains("id") && r["id"].is_string() && r.contains("metrics")) recorded.insert(r["id"].get<std::string>());
-    });
+      if (!r.contains("id") || !r["id"].is_string() || !r.contains("metrics")) return;
+      recorded.insert(r["id"].get<std::string>());
+      if (RecordBuild(r) != this_build) other_build = RecordBuild(r);
+    }, &kept);
+  }
+  if (!other_build.empty() && !o.reuse_other_builds) {
+    throw UsageError("slurm: '" + dir.string() + "' holds records of build " + other_build + ", this is build " +
+                     this_build + " (--reuse-other-builds keeps them)");
   }
   std::set<int> shards;
   int missing = 0;
@@ -110,14 +133,17 @@ void RunSlurmCommand(const SlurmOptions& o) {
   }
 
   const std::string exe = fs::read_symlink("/proc/self/exe").string();
-  const std::string name = "servobench-" + (spec.name.empty() ? std::string("sweep") : spec.name);
+  // a job name of the spec's name, in the characters sbatch and a shell take as one word
+  std::string name = "servobench-" + (spec.name.empty() ? std::string("sweep") : spec.name);
+  for (char& c : name) c = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_' ? c : '_';
   std::string array = Header(name, (slurm / "logs" / "task-%a.job-%A.out").string(), o);
   array += "#SBATCH --array=" + Join(shards) + (o.max_concurrent ? "%" + std::to_string(o.max_concurrent) : "") + "\n";
   array += "#SBATCH --cpus-per-task=" + std::to_string(o.cpus_per_task) + "\n";
   array += "# task i of " + std::to_string(tasks) + ": the episodes whose index % " + std::to_string(tasks) +
            " == i, appended to records/shard-i-of-" + std::to_string(tasks) + ".jsonl\n";
   array += "exec " + Quote(exe) + " sweep " + Quote((dir / "spec.json").string()) + " --out " + Quote(dir.string()) +
-           " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(tasks) + "\" --layout jsonl --no-summary\n";
+           " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(tasks) + "\" --layout jsonl --no-summary" +
+           (o.reuse_other_builds ? " --reuse-other-builds" : "") + "\n";
   std::string summary = Header(name + "-summary", (slurm / "logs" / "summary-%j.out").string(), o);
   summary += "exec " + Quote(exe) + " summary " + Quote(dir.string()) + "\n";
 
@@ -127,15 +153,41 @@ void RunSlurmCommand(const SlurmOptions& o) {
                 (slurm / "summary.sbatch").c_str(), summary.c_str());
     return;
   }
+  // written, then submitted; a refusal takes back what this call wrote
+  const bool created = !fs::exists(dir);
+  const bool had_spec = fs::exists(dir / "spec.json");
   std::error_code ec;
+  auto take_back = [&] {
+    if (created) {
+      fs::remove_all(dir, ec);
+      return;
+    }
+    fs::remove(slurm / "array.sbatch", ec);
+    fs::remove(slurm / "summary.sbatch", ec);
+    if (!had_spec) fs::remove(dir / "spec.json", ec);
+  };
   fs::create_directories(slurm / "logs", ec);
   if (ec) throw EnvironmentError("slurm: cannot create '" + (slurm / "logs").string() + "': " + ec.message());
-  WriteFileAtomically((dir / "spec.json").string(), spec.source.dump(2) + "\n");
+  std::string array_job, summary_job;
+  try {
+    WriteFileAtomically((dir / "spec.json").string(), spec.source.dump(2) + "\n");
+    WriteFileAtomically((slurm / "array.sbatch").string(), array);
+    WriteFileAtomically((slurm / "summary.sbatch").string(), summary);
+    array_job = Submit(slurm / "array.sbatch", "");
+  } catch (...) {
+    take_back();
+    throw;
+  }
+  try {
+    summary_job = Submit(slurm / "summary.sbatch", "--dependency=afterany:" + array_job + " ");
+  } catch (const EnvironmentError& e) {
+    // an array without its summary job is not what was asked for: cancel it
+    const int cancelled = std::system(("scancel " + array_job + " >/dev/null 2>&1").c_str());
+    take_back();
+    throw EnvironmentError(std::string(e.what()) + (cancelled == 0 ? "; cancelled" : "; could not cancel") +
+                           " job array " + array_job);
+  }
   WriteFileAtomically((slurm / "tasks").string(), std::to_string(tasks) + "\n");
-  WriteFileAtomically((slurm / "array.sbatch").string(), array);
-  WriteFileAtomically((slurm / "summary.sbatch").string(), summary);
-  const std::string array_job = Submit(slurm / "array.sbatch", "");
-  const std::string summary_job = Submit(slurm / "summary.sbatch", "--dependency=afterany:" + array_job + " ");
   std::printf("slurm: submitted job array %s (shards %s of %d: %d episodes without a record) and summary job %s\n",
               array_job.c_str(), Join(shards).c_str(), tasks, missing, summary_job.c_str());
   std::printf("slurm: records in %s/records, logs in %s/logs; %s/summary.json once job %s has run\n", dir.c_str(),

@@ -21,6 +21,7 @@ struct SlurmOptions {
   int cpus_per_task = 1;       // each task's workers (-j follows SLURM_CPUS_PER_TASK)
   std::string partition, time; // passed to sbatch when given
   bool dry_run = false;
+  bool reuse_other_builds = false;   // rerun onto records of another build (the tasks' sweep too)
 };
 
 void RunSlurmCommand(const SlurmOptions& options);

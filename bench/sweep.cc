@@ -12,6 +12,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <iterator>
 #include <map>
 #include <set>
 #include <thread>
@@ -154,10 +156,12 @@ class Progress {
 // Runs the episodes of todo in `jobs` worker processes, each with its own renderer,
 // until every one has a record; a worker that dies costs its one episode (a record with
 // reason "crashed") and a fresh one takes over. Throws EnvironmentError when a worker
-// cannot render at all. One poll loop, kept whole (a little over 80 lines) so that every
-// way a worker can answer or end is handled in one place.
+// cannot render at all. on_ready runs once, when the first worker's renderer works (what
+// --force removes goes only then). Whatever ends it early, every worker is killed and
+// reaped. One poll loop, kept whole (a little over 80 lines) so that every way a worker
+// can answer or end is handled in one place.
 void RunWorkers(const SweepSpec& spec, RecordWriter& writer, const std::vector<int>& todo, int jobs,
-                Progress* progress, int* done) {
+                const std::function<void()>& on_ready, Progress* progress, int* done) {
   signal(SIGPIPE, SIG_IGN);
   std::vector<WorkerProcess> workers;
   size_t next = 0;
@@ -171,6 +175,8 @@ void RunWorkers(const SweepSpec& spec, RecordWriter& writer, const std::vector<i
     const std::string line = std::to_string(w.in_flight) + "\n";
     if (write(w.to_worker, line.data(), line.size()) < 0) { /* noticed at EOF */ }
   };
+  bool any_ready = false;
+  try {
   if (!todo.empty()) {
     for (int i = 0; i < jobs; ++i) workers.push_back(Spawn(spec));
     for (WorkerProcess& w : workers) dispatch(w);
@@ -192,12 +198,12 @@ void RunWorkers(const SweepSpec& spec, RecordWriter& writer, const std::vector<i
           w.buffer.erase(0, eol + 1);
           if (line == "ready") {
             w.ready = true;
+            if (!any_ready) on_ready();
+            any_ready = true;
             continue;
           }
           if (line.rfind("error ", 0) == 0) {
             // the environment, not the episode: stop the sweep, record nothing
-            for (WorkerProcess& other : workers) kill(other.pid, SIGKILL);
-            for (WorkerProcess& other : workers) waitpid(other.pid, nullptr, 0);
             throw EnvironmentError("sweep worker: " + line.substr(6));
           }
           // "record <index> <json>"
@@ -222,17 +228,11 @@ void RunWorkers(const SweepSpec& spec, RecordWriter& writer, const std::vector<i
       const int lost = w.in_flight;
       const bool was_ready = w.ready;
       workers.erase(workers.begin() + i);
-      if (!was_ready) {
-        for (WorkerProcess& other : workers) kill(other.pid, SIGKILL);
-        for (WorkerProcess& other : workers) waitpid(other.pid, nullptr, 0);
-        throw EnvironmentError("sweep: a worker died before its renderer was ready");
-      }
+      if (!was_ready) throw EnvironmentError("sweep: a worker died before its renderer was ready");
       if (WIFSIGNALED(status) && (WTERMSIG(status) == SIGTERM || WTERMSIG(status) == SIGINT ||
                                   WTERMSIG(status) == SIGHUP)) {
         // stopped from outside (scancel, Ctrl-C), not by its episode: no record, so that a
         // resume runs the episode again
-        for (WorkerProcess& other : workers) kill(other.pid, SIGKILL);
-        for (WorkerProcess& other : workers) waitpid(other.pid, nullptr, 0);
         throw EnvironmentError("sweep: interrupted (a worker got signal " + std::to_string(WTERMSIG(status)) +
                                "); episodes without a record run on resume");
       }
@@ -250,6 +250,12 @@ void RunWorkers(const SweepSpec& spec, RecordWriter& writer, const std::vector<i
       }
       break;   // fds no longer matches workers
     }
+  }
+  } catch (...) {
+    // no worker outlives the sweep: it would finish its episode with nobody to record it
+    for (WorkerProcess& w : workers) kill(w.pid, SIGKILL);
+    for (WorkerProcess& w : workers) waitpid(w.pid, nullptr, 0);
+    throw;
   }
 }
 
@@ -321,10 +327,9 @@ void RunSweep(const SweepOptions& options) {
   std::set<std::string> recorded;
   std::map<std::string, int> other_builds;
   const std::string this_build = BuildInfo()["id"].get<std::string>();
+  std::set<std::string> superseded;   // --force: removed once a worker can render
   if (options.force) {
-    std::set<std::string> ids;
-    for (const auto& [id, index] : in_shard) ids.insert(id);
-    RemoveRecords(dir, ids);
+    for (const auto& [id, index] : in_shard) superseded.insert(id);
   } else {
     static const std::set<std::string> kept_for_resume = {"id", "metrics", "metadata"};
     ForEachRecord(dir, [&](nlohmann::json&& r, const std::string&) {
@@ -345,7 +350,11 @@ void RunSweep(const SweepOptions& options) {
                      (count == 1 ? "" : "s") + " of build " + build + ", this is build " + this_build +
                      " (--reuse-other-builds keeps them, --force reruns them)");
   }
-  WriteFileAtomically((dir / "spec.json").string(), spec.source.dump(2) + "\n");
+  // every task of a cluster run writes the same spec: only the first needs to
+  const std::string spec_text = spec.source.dump(2) + "\n";
+  std::ifstream existing(dir / "spec.json");
+  const std::string before((std::istreambuf_iterator<char>(existing)), std::istreambuf_iterator<char>());
+  if (before != spec_text) WriteFileAtomically((dir / "spec.json").string(), spec_text);
   const auto wall_start = Clock::now();
   const int total = static_cast<int>(in_shard.size());
   int done = total - static_cast<int>(todo.size());
@@ -359,7 +368,7 @@ void RunSweep(const SweepOptions& options) {
   }
   try {
     RecordWriter writer(dir, options.layout, ShardTaskName(options.shard_index, options.shard_count));
-    RunWorkers(spec, writer, todo, jobs, &progress, &done);
+    RunWorkers(spec, writer, todo, jobs, [&] { RemoveRecords(dir, superseded); }, &progress, &done);
   } catch (const EnvironmentError&) {
     // nothing ran: leave no folder behind that the user did not have
     if (created && done == 0) fs::remove_all(dir, ec);

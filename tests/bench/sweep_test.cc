@@ -413,5 +413,39 @@ TEST(SweepTest, WorkersDefaultToTheCpusOfTheSlurmTask) {
   EXPECT_NE(three.err.find("in 3 workers"), std::string::npos) << three.err;
 }
 
+TEST(SweepTest, ForceWithoutEglKeepsTheRecordsItWouldHaveReplaced) {
+  const fs::path dir = Scratch("force_noegl");
+  const fs::path spec = WriteSpec(dir, kSpec);
+  ASSERT_EQ(Servobench("sweep " + spec.string() + " --out " + (dir / "out").string() + " --layout jsonl --quiet")
+                .exit_code, 0);
+  const fs::path file = dir / "out" / "records" / "shard-0-of-1.jsonl";
+  ASSERT_EQ(Lines(file), 8);
+  const Result r = Servobench("sweep " + spec.string() + " --out " + (dir / "out").string() + " --layout jsonl --force",
+                              "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json __EGL_VENDOR_LIBRARY_DIRS=/nonexistent");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(Lines(file), 8);   // removed only once a worker can render
+}
+
+TEST(SweepTest, SlurmRefusedBySbatchLeavesNothingBehind) {
+  const fs::path dir = Scratch("slurm_refused");
+  const fs::path spec = WriteSpec(dir, kSpec);
+  // an sbatch that warns on stderr and refuses
+  fs::create_directories(dir / "bin");
+  std::ofstream(dir / "bin" / "sbatch") << "#!/bin/sh\necho 'sbatch: warning: something' >&2\n"
+                                            "echo 'sbatch: error: Batch job submission failed: Invalid partition' >&2\nexit 1\n";
+  fs::permissions(dir / "bin" / "sbatch", fs::perms::owner_all);
+  const Result r = Servobench("slurm " + spec.string() + " --out " + (dir / "out").string(),
+                              "PATH=" + (dir / "bin").string() + ":$PATH");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("Invalid partition"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  // no sbatch at all
+  const Result none = Servobench("slurm " + spec.string() + " --out " + (dir / "out").string(), "PATH=/nonexistent");
+  EXPECT_EQ(none.exit_code, 3);
+  EXPECT_NE(none.err.find("sbatch not found"), std::string::npos) << none.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
 }  // namespace
 
