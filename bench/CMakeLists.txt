@@ -4,6 +4,7 @@ add_library(servobench_bench
   figures_command.cc
   merge.cc
   microbenchmarks.cc
+  plugins.cc
   render_command.cc
   run_command.cc
   run_record.cc
@@ -21,7 +22,9 @@ add_library(servobench::bench ALIAS servobench_bench)
 target_include_directories(servobench_bench PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(servobench_bench
   PUBLIC servobench::harness nlohmann_json::nlohmann_json ${OpenCV_LIBS}
-  PRIVATE benchmark::benchmark)
+  PRIVATE benchmark::benchmark ${CMAKE_DL_LIBS})
 
 add_executable(servobench main.cc)
 target_link_libraries(servobench PRIVATE servobench::bench CLI11::CLI11)
+# plug-ins (harness/plugin.h) resolve the registries and laws against the executable
+set_target_properties(servobench PROPERTIES ENABLE_EXPORTS ON)

@@ -11,6 +11,7 @@
 #include "bench/compare.h"
 #include "bench/figures_command.h"
 #include "bench/merge.h"
+#include "bench/plugins.h"
 #include "bench/microbenchmarks.h"
 #include "bench/render_command.h"
 #include "bench/run_command.h"
@@ -39,6 +40,11 @@ std::string SceneNames() {
 int main(int argc, char** argv) {
   CLI::App app{"servobench: a benchmark harness for stereo visual servoing on MuJoCo"};
   app.require_subcommand(1);
+  app.fallthrough();   // the options below also after the subcommand
+  std::vector<std::string> plugins;
+  bool allow_plugins = false;
+  app.add_option("--plugin", plugins, "load a plug-in (a shared library, harness/plugin.h) first (repeatable)");
+  app.add_flag("--allow-plugins", allow_plugins, "load the plug-ins a spec or sweep folder names");
 
   servobench::RenderCommandOptions render;
   CLI::App* render_cmd = app.add_subcommand(
@@ -191,6 +197,8 @@ int main(int argc, char** argv) {
   }
 
   try {
+    servobench::SetPluginPolicy(plugins, allow_plugins);
+    for (const std::string& p : plugins) servobench::LoadPlugin(p);
     if (render_cmd->parsed()) servobench::RunRenderCommand(render);
     if (run_cmd->parsed()) servobench::RunRunCommand(run);
     if (figures_cmd->parsed()) return servobench::RunFiguresCommand(figure_runs, figures_out);

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <thread>
 
+#include "bench/plugins.h"
 #include "bench/sweep_spec.h"
 #include "harness/errors.h"
 #include "harness/renderer.h"
@@ -142,7 +143,7 @@ nlohmann::json RunMetadata(const Renderer& renderer) {
   char started[32];
   const std::time_t now = std::time(nullptr);
   std::strftime(started, sizeof(started), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  return {
+  Json metadata = {
       {"git_commit", commit},
       {"build", build},
       {"servobench_version", SERVOBENCH_VERSION},
@@ -156,6 +157,9 @@ nlohmann::json RunMetadata(const Renderer& renderer) {
        {{"hostname", host}, {"cpu", CpuModel()}, {"cores", std::thread::hardware_concurrency()}}},
       {"started_utc", started},
   };
+  // every plug-in that was loaded, and which file exactly
+  if (!LoadedPlugins().empty()) metadata["plugins"] = LoadedPlugins();
+  return metadata;
 }
 
 nlohmann::json RunRecordJson(const EpisodeConfig& config, const EpisodeRecord& record,

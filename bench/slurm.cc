@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "bench/plugins.h"
 #include "bench/record_store.h"
 #include "bench/run_record.h"
 #include "bench/sweep.h"
@@ -68,6 +69,13 @@ std::string Submit(const fs::path& script, const std::string& extra) {
                            (last_error.empty() ? out : last_error));
   }
   return id;
+}
+
+// the plug-ins this command loaded, allowed again for the tasks (the spec names them)
+std::string PluginArguments() {
+  std::string args;
+  for (const nlohmann::json& p : LoadedPlugins()) args += " --plugin " + Quote(p["path"].get<std::string>());
+  return args;
 }
 
 }  // namespace
@@ -143,9 +151,9 @@ void RunSlurmCommand(const SlurmOptions& o) {
            " == i, appended to records/shard-i-of-" + std::to_string(tasks) + ".jsonl\n";
   array += "exec " + Quote(exe) + " sweep " + Quote((dir / "spec.json").string()) + " --out " + Quote(dir.string()) +
            " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(tasks) + "\" --layout jsonl --no-summary" +
-           (o.reuse_other_builds ? " --reuse-other-builds" : "") + "\n";
+           (o.reuse_other_builds ? " --reuse-other-builds" : "") + PluginArguments() + "\n";
   std::string summary = Header(name + "-summary", (slurm / "logs" / "summary-%j.out").string(), o);
-  summary += "exec " + Quote(exe) + " summary " + Quote(dir.string()) + "\n";
+  summary += "exec " + Quote(exe) + " summary " + Quote(dir.string()) + PluginArguments() + "\n";
 
   if (o.dry_run) {
     std::printf("# %s (%d episodes without a record, shards %s of %d)\n%s\n# %s (sbatch --dependency=afterany:<array job>)\n%s",

@@ -18,6 +18,7 @@
 #include <set>
 #include <thread>
 
+#include "bench/plugins.h"
 #include "bench/run_record.h"
 #include "bench/summary.h"
 #include "bench/sweep_spec.h"
@@ -386,11 +387,14 @@ nlohmann::json LoadSweepFolderSpec(const std::string& dir_text) {
   const fs::path path = fs::path(dir_text) / "spec.json";
   std::ifstream spec_in(path);
   if (!spec_in) throw EnvironmentError("no sweep spec at '" + path.string() + "'");
+  nlohmann::json spec;
   try {
-    return nlohmann::json::parse(spec_in);
+    spec = nlohmann::json::parse(spec_in);
   } catch (const std::exception&) {
     throw EnvironmentError("'" + path.string() + "' is not valid JSON");
   }
+  LoadSpecPlugins(spec, dir_text);   // a folder is data too: its plug-ins run only when allowed
+  return spec;
 }
 
 nlohmann::json RebuildSummary(const std::string& dir) {

@@ -1,5 +1,9 @@
 #include "bench/sweep_spec.h"
 
+#include <filesystem>
+
+#include "bench/plugins.h"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -344,7 +348,9 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
     Fail("$.scenario", e.what());
   }
   // the keys: the sweep's own, the scenario's axes, and its parameters by name
-  std::set<std::string> allowed = {"format", "name", "scenario", "controllers", "seeds", "repetitions", "episode"};
+  // "plugins" were loaded before (LoadSweepSpec, LoadSpecPlugins): their laws are known here
+  std::set<std::string> allowed = {"format", "name",  "scenario", "controllers",
+                                   "seeds",  "repetitions", "episode", "plugins"};
   for (const SpecAxis& a : scenario->axes) allowed.insert(a.key);
   for (auto it = scenario->defaults.begin(); it != scenario->defaults.end(); ++it) allowed.insert(it.key());
   OnlyKeys(j, "$", allowed);
@@ -431,6 +437,11 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& code_version
     std::string what = e.what();
     throw UsageError("sweep spec '" + path + "' is not valid JSON: " + what.substr(what.find(' ') + 1));
   }
+  // the plug-ins first (their laws are named below), by absolute path from here on: the
+  // sweep folder's copy of the spec lives elsewhere
+  const std::string spec_dir = std::filesystem::absolute(path).parent_path().string();
+  LoadSpecPlugins(j, spec_dir);
+  if (j.is_object() && j.contains("plugins")) j["plugins"] = AbsolutePluginPaths(j["plugins"], spec_dir);
   return ParseSweepSpec(j, code_version);
 }
 

@@ -51,7 +51,7 @@ servobench_test(harness_test
   harness/renderer_test.cc)
 
 set(SERVOBENCH_TEST_LIBS servobench::bench nlohmann_json::nlohmann_json)
-servobench_test(bench_test bench/compare_test.cc bench/extension_test.cc bench/render_cli_test.cc
+servobench_test(bench_test bench/compare_test.cc bench/extension_test.cc bench/plugin_test.cc bench/render_cli_test.cc
   bench/run_cli_test.cc bench/summary_test.cc bench/sweep_test.cc)
 target_compile_definitions(bench_test PRIVATE SERVOBENCH_EXECUTABLE="$<TARGET_FILE:servobench>"
   SERVOBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -63,3 +63,16 @@ add_test(NAME slurm.ArrayEqualsLocalAndACancelledTaskReruns
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh $<TARGET_FILE:servobench>
           ${SERVOBENCH_TEST_TMPDIR}slurm)
 set_tests_properties(slurm.ArrayEqualsLocalAndACancelledTaskReruns PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+
+# plug-ins for the --plugin tests: symbols resolve against the servobench executable
+set(test_plugin_kinds good wrong_abi clash not_a_plugin)
+foreach(kind IN LISTS test_plugin_kinds)
+  list(FIND test_plugin_kinds ${kind} index)
+  math(EXPR number "${index} + 1")
+  add_library(test_plugin_${kind} MODULE plugins/test_plugins.cc)
+  target_compile_definitions(test_plugin_${kind} PRIVATE TEST_PLUGIN=${number})
+  target_include_directories(test_plugin_${kind} PRIVATE ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(test_plugin_${kind} PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
+  add_dependencies(bench_test test_plugin_${kind})
+endforeach()
+target_compile_definitions(bench_test PRIVATE SERVOBENCH_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}")

@@ -76,7 +76,9 @@ TEST(CompareTest, EveryGatedMetricOfOneEpisodePushedPastItsToleranceIsARegressio
   }
   // every gate but the success rate (a population's) is exercised per episode
   for (const Tolerance& t : DefaultTolerances()) {
-    if (std::string(t.metric) != "success_rate") EXPECT_TRUE(exercised.count(t.metric)) << t.metric;
+    if (std::string(t.metric) != "success_rate") {
+      EXPECT_TRUE(exercised.count(t.metric)) << t.metric;
+    }
   }
 }
 

@@ -1,0 +1,113 @@
+// `--plugin`: a plug-in's law runs like a built-in one and is named in every record; a
+// spec that names a plug-in runs it only when the command line allows it; a missing
+// file, a library without the entry point, another ABI and a name clash are one line
+// and exit 2, with nothing written.
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Result {
+  int exit_code;
+  std::string err;
+};
+
+Result Servobench(const std::string& args) {
+  const std::string err = ::testing::TempDir() + "/plugin_" +
+                          ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".err";
+  const int status = std::system((std::string(SERVOBENCH_EXECUTABLE) + " " + args + " >/dev/null 2>" + err).c_str());
+  std::ifstream in(err);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+          std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>())};
+}
+
+std::string Plugin(const std::string& kind) {
+  return fs::canonical(fs::path(SERVOBENCH_TEST_PLUGIN_DIR) / ("libtest_plugin_" + kind + ".so")).string();
+}
+
+fs::path Scratch(const std::string& name) {
+  const fs::path p = fs::path(::testing::TempDir()) / ("plugin_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+std::string Spec(const std::string& law, const std::string& plugins = "") {
+  return R"({"format": 1, "name": "plugin", "controllers": [{"name": ")" + law +
+         R"(", "gains": [0.2]}], "calibration": ["exact"], "start": {"poses": [{"rotation_deg": 15}]},
+             "episode": {"timeout_s": 10, "perception": "ideal"})" + plugins + "}";
+}
+
+json OnlyRecord(const fs::path& dir) {
+  const fs::path path = fs::directory_iterator(dir / "episodes")->path();
+  std::ifstream in(path);
+  return json::parse(in);
+}
+
+TEST(PluginTest, APluginsLawRunsLikeTheBuiltInOneAndIsNamedInItsRecords) {
+  const fs::path dir = Scratch("good");
+  std::ofstream(dir / "plugin.json") << Spec("test_plugin_blob2d");
+  std::ofstream(dir / "builtin.json") << Spec("blob2d");
+  const Result r = Servobench("sweep " + (dir / "plugin.json").string() + " --out " + (dir / "p").string() +
+                              " --quiet --plugin " + Plugin("good"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(Servobench("sweep " + (dir / "builtin.json").string() + " --out " + (dir / "b").string() + " --quiet")
+                .exit_code, 0);
+  const json p = OnlyRecord(dir / "p"), b = OnlyRecord(dir / "b");
+  EXPECT_EQ(p["config"]["controller"]["name"], "test_plugin_blob2d");
+  EXPECT_EQ(p["metrics"], b["metrics"]);   // the same law under another name
+  ASSERT_EQ(p["metadata"]["plugins"].size(), 1u);
+  EXPECT_EQ(p["metadata"]["plugins"][0]["path"], Plugin("good"));
+  EXPECT_EQ(p["metadata"]["plugins"][0]["hash"].get<std::string>().size(), 16u);
+  EXPECT_FALSE(b["metadata"].contains("plugins"));
+  // and in the summary like any other law
+  std::ifstream in(dir / "p" / "summary.json");
+  EXPECT_EQ(json::parse(in)["groups"][0]["controller"], "test_plugin_blob2d");
+}
+
+TEST(PluginTest, ASpecsPluginRunsOnlyWhenTheCommandLineAllowsIt) {
+  const fs::path dir = Scratch("spec");
+  std::ofstream(dir / "spec.json") << Spec("test_plugin_blob2d", R"(, "plugins": [")" + Plugin("good") + R"("])");
+  const Result refused = Servobench("sweep " + (dir / "spec.json").string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("names the plug-in '" + Plugin("good") + "'"), std::string::npos) << refused.err;
+  EXPECT_EQ(std::count(refused.err.begin(), refused.err.end(), '\n'), 1) << refused.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  EXPECT_EQ(Servobench("sweep " + (dir / "spec.json").string() + " --out " + (dir / "a").string() +
+                       " --quiet --allow-plugins").exit_code, 0);
+  EXPECT_EQ(Servobench("sweep " + (dir / "spec.json").string() + " --out " + (dir / "b").string() +
+                       " --quiet --plugin " + Plugin("good")).exit_code, 0);
+  // the folder's spec names it too: summarising it is allowed the same way
+  EXPECT_EQ(Servobench("summary " + (dir / "a").string()).exit_code, 2);
+  EXPECT_EQ(Servobench("summary " + (dir / "a").string() + " --allow-plugins").exit_code, 0);
+}
+
+TEST(PluginTest, BrokenPluginsAreOneLineAndExitTwo) {
+  const fs::path dir = Scratch("broken");
+  std::ofstream(dir / "spec.json") << Spec("blob2d");
+  const std::string sweep = "sweep " + (dir / "spec.json").string() + " --out " + (dir / "out").string();
+  for (const auto& [plugin, message] : std::vector<std::pair<std::string, std::string>>{
+           {(dir / "missing.so").string(), "no such file"},
+           {(dir / "spec.json").string(), "plugin '"},   // not a shared library: dlopen's own words
+           {Plugin("not_a_plugin"), "not a servobench plug-in"},
+           {Plugin("wrong_abi"), "was built for plug-in ABI 1001, this servobench has ABI 1"},
+           {Plugin("clash"), "registered twice"}}) {
+    const Result r = Servobench(sweep + " --plugin " + plugin);
+    EXPECT_EQ(r.exit_code, 2) << plugin << ": " << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << plugin << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out")) << plugin;
+  }
+}
+
+}  // namespace

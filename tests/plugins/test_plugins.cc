@@ -1,0 +1,22 @@
+// Test plug-ins, one per TEST_PLUGIN value: a working one (blob2d under another name, so
+// that its episodes must equal blob2d's), one built for another ABI, one whose name
+// clashes with a built-in law, and one without the entry point.
+
+#include "controllers/blob2d.h"
+#include "harness/plugin.h"
+
+#if TEST_PLUGIN == 1
+SERVOBENCH_PLUGIN(registries) {
+  registries.controllers.Register(servobench::LawEntryFor<servobench::Blob2dController>(
+      "test_plugin_blob2d", "test only: blob2d registered by a plug-in"));
+}
+#elif TEST_PLUGIN == 2
+extern "C" int servobench_plugin_abi() { return servobench::kPluginAbiVersion + 1000; }
+extern "C" void servobench_plugin_register(servobench::PluginRegistries&) {}
+#elif TEST_PLUGIN == 3
+SERVOBENCH_PLUGIN(registries) {
+  registries.controllers.Register(servobench::LawEntryFor<servobench::Blob2dController>("blob2d", "a clash"));
+}
+#else
+extern "C" int not_a_servobench_plugin() { return 0; }
+#endif
