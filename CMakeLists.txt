@@ -33,6 +33,40 @@ add_subdirectory(perception)
 add_subdirectory(harness)
 add_subdirectory(bench)
 
+# what a plug-in builds against (harness/plugin.h): the headers and the header-only
+# libraries they use, nothing to link, since the servobench executable that loads the
+# plug-in already has every symbol and the one set of registries
+add_library(servobench_plugin INTERFACE)
+add_library(servobench::plugin ALIAS servobench_plugin)
+target_include_directories(servobench_plugin INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/servobench> ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(servobench_plugin INTERFACE Eigen3::Eigen nlohmann_json::nlohmann_json)
+set_target_properties(servobench_plugin PROPERTIES EXPORT_NAME plugin)
+
+# cmake --install build --prefix P: the libraries and their headers, the executable, the
+# models and figures.py, and a package: find_package(servobench CONFIG) gives
+# servobench::geometry, ::config, ::controllers, ::perception, ::harness and ::plugin
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS servobench_geometry servobench_config servobench_controllers servobench_perception
+                servobench_harness servobench_plugin
+        EXPORT servobenchTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+foreach(folder IN ITEMS geometry config controllers perception harness)
+  install(DIRECTORY ${folder}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/servobench/${folder}
+          FILES_MATCHING PATTERN "*.h")
+endforeach()
+install(TARGETS servobench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/servobench/models)
+install(FILES bench/figures.py DESTINATION ${CMAKE_INSTALL_DATADIR}/servobench)
+install(EXPORT servobenchTargets NAMESPACE servobench:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/servobench)
+configure_package_config_file(cmake/servobenchConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/servobenchConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/servobench)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/servobenchConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/servobenchConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/servobenchConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/servobench)
+
 if(SERVOBENCH_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()

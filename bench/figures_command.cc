@@ -1,5 +1,7 @@
 #include "bench/figures_command.h"
 
+#include <filesystem>
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -14,7 +16,12 @@ int RunFiguresCommand(const std::vector<std::string>& runs, const std::string& o
   if (runs.empty()) throw UsageError("figures: give at least one run record");
   // Debian's interpreter, where python3-matplotlib lives (not a virtualenv's python3)
   const std::string python = "/usr/bin/python3";
-  const std::string script = std::string(SERVOBENCH_SOURCE_DIR) + "/bench/figures.py";
+  // an installed executable's PREFIX/share/servobench/figures.py, else the source tree's
+  std::string script = std::string(SERVOBENCH_SOURCE_DIR) + "/bench/figures.py";
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::filesystem::path installed = exe.parent_path().parent_path() / "share" / "servobench" / "figures.py";
+  if (!ec && std::filesystem::is_regular_file(installed, ec)) script = installed.string();
   std::vector<std::string> args = {python, script, "--out", out_dir};
   args.insert(args.end(), runs.begin(), runs.end());
   std::vector<char*> argv;

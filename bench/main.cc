@@ -40,11 +40,13 @@ std::string SceneNames() {
 int main(int argc, char** argv) {
   CLI::App app{"servobench: a benchmark harness for stereo visual servoing on MuJoCo"};
   app.require_subcommand(1);
-  app.fallthrough();   // the options below also after the subcommand
+  // plug-ins, for every command that may meet a law from one
   std::vector<std::string> plugins;
   bool allow_plugins = false;
-  app.add_option("--plugin", plugins, "load a plug-in (a shared library, harness/plugin.h) first (repeatable)");
-  app.add_flag("--allow-plugins", allow_plugins, "load the plug-ins a spec or sweep folder names");
+  auto plugin_options = [&](CLI::App* command) {
+    command->add_option("--plugin", plugins, "load a plug-in (a shared library, harness/plugin.h) first (repeatable)");
+    command->add_flag("--allow-plugins", allow_plugins, "load the plug-ins a spec or sweep folder names");
+  };
 
   servobench::RenderCommandOptions render;
   CLI::App* render_cmd = app.add_subcommand(
@@ -184,6 +186,8 @@ int main(int argc, char** argv) {
 
   CLI::App* scenes_cmd =
       app.add_subcommand("scenes", "List every scene and its stereo rigs, one 'scene rig' a line");
+
+  for (CLI::App* command : {run_cmd, sweep_cmd, summary_cmd, merge_cmd, slurm_cmd}) plugin_options(command);
 
   try {
     app.parse(argc, argv);

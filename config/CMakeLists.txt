@@ -2,5 +2,7 @@
 # registry template and the one configuration exception
 add_library(servobench_config json_archive.cc)
 add_library(servobench::config ALIAS servobench_config)
-target_include_directories(servobench_config PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(servobench_config PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/servobench>)
+set_target_properties(servobench_config PROPERTIES EXPORT_NAME config)
 target_link_libraries(servobench_config PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)

@@ -9,6 +9,8 @@ add_library(servobench_controllers
   tcp_servo.cc
 )
 add_library(servobench::controllers ALIAS servobench_controllers)
-target_include_directories(servobench_controllers PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(servobench_controllers PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/servobench>)
+set_target_properties(servobench_controllers PROPERTIES EXPORT_NAME controllers)
 target_link_libraries(servobench_controllers
   PUBLIC servobench::geometry servobench::config Eigen3::Eigen)

@@ -2,5 +2,7 @@
 # calibration types; Eigen only
 add_library(servobench_geometry pinhole.cc projection.cc spatial.cc)
 add_library(servobench::geometry ALIAS servobench_geometry)
-target_include_directories(servobench_geometry PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(servobench_geometry PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/servobench>)
+set_target_properties(servobench_geometry PROPERTIES EXPORT_NAME geometry)
 target_link_libraries(servobench_geometry PUBLIC Eigen3::Eigen)

@@ -20,7 +20,9 @@ add_library(servobench_harness
   scenarios/register.cc
 )
 add_library(servobench::harness ALIAS servobench_harness)
-target_include_directories(servobench_harness PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(servobench_harness PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/servobench>)
+set_target_properties(servobench_harness PROPERTIES EXPORT_NAME harness)
 target_compile_definitions(servobench_harness
   PRIVATE SERVOBENCH_MODELS_DIR="${SERVOBENCH_MODELS_DIR}")
 target_link_libraries(servobench_harness

@@ -1,5 +1,7 @@
 #include "harness/scenes.h"
 
+#include <filesystem>
+
 #include <cstdlib>
 
 #include "harness/errors.h"
@@ -38,7 +40,15 @@ const RigInfo& FindRig(const SceneInfo& scene, const std::string& rig) {
 
 std::string ModelsDir() {
   const char* env = std::getenv("SERVOBENCH_MODELS");
-  return env && *env ? std::string(env) : std::string(SERVOBENCH_MODELS_DIR);
+  if (env && *env) return env;
+  // an installed executable: PREFIX/bin/servobench with PREFIX/share/servobench/models
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const std::filesystem::path installed = exe.parent_path().parent_path() / "share" / "servobench" / "models";
+    if (std::filesystem::is_directory(installed, ec)) return installed.string();
+  }
+  return SERVOBENCH_MODELS_DIR;
 }
 
 std::string ModelPath(const SceneInfo& scene) { return ModelsDir() + "/" + scene.model; }

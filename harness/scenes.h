@@ -27,7 +27,8 @@ const SceneInfo& FindScene(const std::string& name);
 /// Throws UsageError listing the scene's rigs.
 const RigInfo& FindRig(const SceneInfo& scene, const std::string& rig);
 
-/// The models folder: $SERVOBENCH_MODELS if set, else the source tree's models/.
+/// The models folder: $SERVOBENCH_MODELS if set, else an installed executable's
+/// PREFIX/share/servobench/models, else the source tree's models/.
 std::string ModelsDir();
 /// Absolute path of a scene's MJCF file.
 std::string ModelPath(const SceneInfo& scene);

@@ -11,6 +11,8 @@ add_library(servobench_perception
   board.cc
 )
 add_library(servobench::perception ALIAS servobench_perception)
-target_include_directories(servobench_perception PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
+target_include_directories(servobench_perception PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/servobench> ${OpenCV_INCLUDE_DIRS})
+set_target_properties(servobench_perception PROPERTIES EXPORT_NAME perception)
 target_link_libraries(servobench_perception
   PUBLIC servobench::geometry servobench::config Eigen3::Eigen ${OpenCV_LIBS})

@@ -76,3 +76,8 @@ foreach(kind IN LISTS test_plugin_kinds)
   add_dependencies(bench_test test_plugin_${kind})
 endforeach()
 target_compile_definitions(bench_test PRIVATE SERVOBENCH_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+
+# the installed package and the out-of-tree example controller built against it
+add_test(NAME install.AnOutOfTreePluginBuildsAgainstThePackageAndRuns
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR} ${SERVOBENCH_TEST_TMPDIR}install)
+set_tests_properties(install.AnOutOfTreePluginBuildsAgainstThePackageAndRuns PROPERTIES TIMEOUT 300)
