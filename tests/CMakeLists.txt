@@ -62,7 +62,7 @@ add_dependencies(bench_test servobench)
 add_test(NAME slurm.ArrayEqualsLocalAndACancelledTaskReruns
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh $<TARGET_FILE:servobench>
           ${SERVOBENCH_TEST_TMPDIR}slurm)
-set_tests_properties(slurm.ArrayEqualsLocalAndACancelledTaskReruns PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+set_tests_properties(slurm.ArrayEqualsLocalAndACancelledTaskReruns PROPERTIES TIMEOUT 600)
 
 # plug-ins for the --plugin tests: symbols resolve against the servobench executable
 set(test_plugin_kinds good wrong_abi clash not_a_plugin)

@@ -2,8 +2,10 @@
 // that its episodes must equal blob2d's), one built for another ABI, one whose name
 // clashes with a built-in law, and one without the entry point.
 
+#if TEST_PLUGIN == 1 || TEST_PLUGIN == 3   // the others include nothing: quick to build
 #include "controllers/blob2d.h"
 #include "harness/plugin.h"
+#endif
 
 #if TEST_PLUGIN == 1
 SERVOBENCH_PLUGIN(registries) {
@@ -11,8 +13,9 @@ SERVOBENCH_PLUGIN(registries) {
       "test_plugin_blob2d", "test only: blob2d registered by a plug-in"));
 }
 #elif TEST_PLUGIN == 2
-extern "C" int servobench_plugin_abi() { return servobench::kPluginAbiVersion + 1000; }
-extern "C" void servobench_plugin_register(servobench::PluginRegistries&) {}
+// kPluginAbiVersion + 1000, by hand: this one is compiled without the headers
+extern "C" int servobench_plugin_abi() { return 1001; }
+extern "C" void servobench_plugin_register(void*) {}
 #elif TEST_PLUGIN == 3
 SERVOBENCH_PLUGIN(registries) {
   registries.controllers.Register(servobench::LawEntryFor<servobench::Blob2dController>("blob2d", "a clash"));
