@@ -47,6 +47,14 @@ int main(int argc, char** argv) {
     command->add_option("--plugin", plugins, "load a plug-in (a shared library, harness/plugin.h) first (repeatable)");
     command->add_flag("--allow-plugins", allow_plugins, "load the plug-ins a spec or sweep folder names");
   };
+  // external laws' commands, for every command that may start one
+  std::vector<std::string> commands;
+  bool allow_commands = false;
+  auto command_options = [&](CLI::App* command) {
+    command->add_option("--command", commands,
+                        "the external law's command (run: sets it; sweep, slurm: allows the spec's)");
+    command->add_flag("--allow-commands", allow_commands, "run the external laws' commands a spec or record names");
+  };
 
   servobench::RenderCommandOptions render;
   CLI::App* render_cmd = app.add_subcommand(
@@ -67,7 +75,7 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--scenario", run.scenario,
                       "pliers (default) | optical_axis | inspection | peg_in_hole");
   run_cmd->add_option("--controller", run.controller,
-                      "pliers: blob2d|blob3d (required); head scenarios: projection_jacobian "
+                      "pliers: blob2d|blob3d|external (required); head scenarios: projection_jacobian "
                       "(default) | initial_jacobian | broyden");
   run_cmd->add_option("--param", run.params,
                       "PATH=VALUE: set any field of the configuration, e.g. controller.angle_unit=rad, "
@@ -188,6 +196,7 @@ int main(int argc, char** argv) {
       app.add_subcommand("scenes", "List every scene and its stereo rigs, one 'scene rig' a line");
 
   for (CLI::App* command : {run_cmd, sweep_cmd, summary_cmd, merge_cmd, slurm_cmd}) plugin_options(command);
+  for (CLI::App* command : {run_cmd, sweep_cmd, slurm_cmd}) command_options(command);
 
   try {
     app.parse(argc, argv);
@@ -202,6 +211,11 @@ int main(int argc, char** argv) {
 
   try {
     servobench::SetPluginPolicy(plugins, allow_plugins);
+    servobench::SetCommandPolicy(commands, allow_commands);
+    if (run_cmd->parsed()) {
+      if (commands.size() > 1) throw servobench::UsageError("run: give --command once");
+      if (!commands.empty()) run.command = commands.front();
+    }
     for (const std::string& p : plugins) servobench::LoadPlugin(p);
     if (render_cmd->parsed()) servobench::RunRenderCommand(render);
     if (run_cmd->parsed()) servobench::RunRunCommand(run);

@@ -18,6 +18,7 @@
 #include "bench/run_record.h"
 #include "bench/sweep.h"
 #include "bench/sweep_spec.h"
+#include "controllers/external.h"
 #include "controllers/registry.h"
 #include "harness/blob_observation.h"
 #include "harness/calibration.h"
@@ -96,6 +97,27 @@ void BM_ControlLaw(benchmark::State& state) {
   state.SetLabel(name + ", stereo estimates included");
 }
 BENCHMARK(BM_ControlLaw)->Arg(2)->Arg(3)->Unit(benchmark::kMicrosecond);
+
+// an external law's round trip per cycle: the observation line out, the twist line back,
+// against a trivial Python controller that parses each line and answers a zero twist
+void BM_ExternalRoundTrip(benchmark::State& state) {
+  std::unique_ptr<World> world = Pliers();
+  Renderer& renderer = RendererOfSize(320, 240);
+  const RigInfo& rig = FindRig(FindScene("pliers"), "eye_in_hand");
+  const std::vector<Blob> l = CanonicalOrder(DetectBlobs(renderer.Render(*world, world->CameraId(rig.left_camera)).bgr, {}));
+  const std::vector<Blob> r = CanonicalOrder(DetectBlobs(renderer.Render(*world, world->CameraId(rig.right_camera)).bgr, {}));
+  const StereoCalibration cal = TrueCalibration(*world, rig, "eye_in_hand_E", 320, 240);
+  const StereoBlobObservation o = MakeStereoBlobObservation(l, r, cal);
+  ExternalController::Params params;
+  params.command =
+      "/usr/bin/python3 -c 'import json, sys\n"
+      "sys.stdin.readline(); print(json.dumps({\"protocol\": \"servobench.controller/1\"}), flush=True)\n"
+      "for line in sys.stdin: json.loads(line); print(\"{\\\"twist_E\\\": [0, 0, 0, 0, 0, 0]}\", flush=True)'";
+  ExternalController law(params, 1.0 / 30);
+  for (auto _ : state) benchmark::DoNotOptimize(law.Compute(o, o, cal).twist_E);
+  state.SetLabel("trivial Python controller (json.loads per line), 2 blobs");
+}
+BENCHMARK(BM_ExternalRoundTrip)->Unit(benchmark::kMicrosecond);
 
 void BM_PhysicsStep(benchmark::State& state) {
   std::unique_ptr<World> world = World::Load(ModelPath(FindScene(state.range(0) ? "peg_in_hole" : "pliers")));

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "bench/plugins.h"
 #include "bench/run_record.h"
 #include "bench/video.h"
 #include "harness/calibration.h"
@@ -88,6 +89,7 @@ EpisodeConfig EpisodeConfigFromOptions(const RunCommandOptions& o) {
     if (controller.value("name", "") != o.controller) controller = Json::object();   // another law: its defaults
     controller["name"] = o.controller;
   }
+  if (!o.command.empty()) controller["command"] = o.command;
   if (kind == CommandKind::kTwist) {
     if (o.gain != 0 && !o.gains.empty()) throw UsageError("give --gain or --gains, not both");
     if (o.gain != 0) controller["gains"] = std::vector<double>(6, o.gain);
@@ -142,6 +144,10 @@ EpisodeConfig EpisodeConfigFromOptions(const RunCommandOptions& o) {
 void RunRunCommand(const RunCommandOptions& options) {
   if (options.out.empty()) throw UsageError("--out is required");
   const EpisodeConfig config = EpisodeConfigFromOptions(options);
+  if (config.controller.name == "external" || config.controller.params.contains("command")) {
+    CheckCommandAllowed(config.controller.params.value("command", ""),
+                        options.from.empty() ? "the configuration" : "the record '" + options.from + "'");
+  }
   if (config.episode.perception == "ideal" && !options.video.empty()) {
     throw UsageError("--video needs rendered perception (there are no images with --perception ideal)");
   }

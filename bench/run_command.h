@@ -16,6 +16,7 @@ struct RunCommandOptions {
   std::string from;              // a record (run or sweep episode) whose configuration to replay
   std::string scenario;          // empty: pliers (or the record's)
   std::string controller;
+  std::string command;           // external: the law's command (allowed: it is on the command line)
   double gain = 0;               // > 0: every diagonal entry of Λ
   std::string gains;             // "g1,...,g6"
   std::string calibration;       // pliers: a preset or "preset,field=value,…"

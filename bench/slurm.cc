@@ -71,10 +71,16 @@ std::string Submit(const fs::path& script, const std::string& extra) {
   return id;
 }
 
-// the plug-ins this command loaded, allowed again for the tasks (the spec names them)
-std::string PluginArguments() {
+// the plug-ins this command loaded and the external laws' commands it allowed, allowed
+// again for the tasks (the spec names them)
+std::string AllowedArguments(const SweepSpec& spec) {
   std::string args;
   for (const nlohmann::json& p : LoadedPlugins()) args += " --plugin " + Quote(p["path"].get<std::string>());
+  std::set<std::string> commands;
+  for (const SweepEpisode& e : spec.episodes) {
+    if (e.config.controller.params.contains("command")) commands.insert(e.config.controller.params["command"]);
+  }
+  for (const std::string& c : commands) args += " --command " + Quote(c);
   return args;
 }
 
@@ -151,9 +157,9 @@ void RunSlurmCommand(const SlurmOptions& o) {
            " == i, appended to records/shard-i-of-" + std::to_string(tasks) + ".jsonl\n";
   array += "exec " + Quote(exe) + " sweep " + Quote((dir / "spec.json").string()) + " --out " + Quote(dir.string()) +
            " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(tasks) + "\" --layout jsonl --no-summary" +
-           (o.reuse_other_builds ? " --reuse-other-builds" : "") + PluginArguments() + "\n";
+           (o.reuse_other_builds ? " --reuse-other-builds" : "") + AllowedArguments(spec) + "\n";
   std::string summary = Header(name + "-summary", (slurm / "logs" / "summary-%j.out").string(), o);
-  summary += "exec " + Quote(exe) + " summary " + Quote(dir.string()) + PluginArguments() + "\n";
+  summary += "exec " + Quote(exe) + " summary " + Quote(dir.string()) + AllowedArguments(spec) + "\n";
 
   if (o.dry_run) {
     std::printf("# %s (%d episodes without a record, shards %s of %d)\n%s\n# %s (sbatch --dependency=afterany:<array job>)\n%s",

@@ -442,7 +442,14 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& code_version
   const std::string spec_dir = std::filesystem::absolute(path).parent_path().string();
   LoadSpecPlugins(j, spec_dir);
   if (j.is_object() && j.contains("plugins")) j["plugins"] = AbsolutePluginPaths(j["plugins"], spec_dir);
-  return ParseSweepSpec(j, code_version);
+  SweepSpec spec = ParseSweepSpec(j, code_version);
+  // an external law's command runs only where the command line allows it
+  for (const SweepEpisode& e : spec.episodes) {
+    if (e.config.controller.name == "external" || e.config.controller.params.contains("command")) {
+      CheckCommandAllowed(e.config.controller.params.value("command", ""), "sweep spec '" + path + "'");
+    }
+  }
+  return spec;
 }
 
 const char* DefaultSweepSpec() {

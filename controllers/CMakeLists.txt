@@ -4,6 +4,7 @@ add_library(servobench_controllers
   blob2d.cc
   blob3d.cc
   controller.cc
+  external.cc
   projection_servo.cc
   register.cc
   tcp_servo.cc

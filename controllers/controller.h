@@ -64,8 +64,9 @@ class Controller {
   virtual void Align(StereoBlobObservation* current, const StereoBlobObservation& desired) const;
 
   /// One cycle of the law: T = −Λ L⁺ e / Δt, L⁺ with the rank cut-off the step reports.
-  ControlStep Compute(const StereoBlobObservation& current, const StereoBlobObservation& desired,
-                      const StereoCalibration& calibration) const;
+  /// A law that computes its twist otherwise (another process: external.h) overrides it.
+  virtual ControlStep Compute(const StereoBlobObservation& current, const StereoBlobObservation& desired,
+                              const StereoCalibration& calibration) const;
 
  private:
   TwistLawParams params_;

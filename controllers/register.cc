@@ -2,6 +2,7 @@
 
 #include "controllers/blob2d.h"
 #include "controllers/blob3d.h"
+#include "controllers/external.h"
 #include "controllers/registry.h"
 
 namespace servobench {
@@ -13,6 +14,8 @@ ControllerRegistry BuildTwistLaws() {
       "blob2d", "Cervera et al. 2D: (u, v, θ) per blob and camera, eq. 11–13"));
   r.Register(LawEntryFor<Blob3dController>(
       "blob3d", "Cervera et al. 3D: stereo point and axis direction per blob, eq. 18"));
+  r.Register(LawEntryFor<ExternalController>(
+      "external", "a twist law in another process, any language: JSON Lines on its stdin/stdout"));
   return r;
 }
 

@@ -5,6 +5,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "controllers/external.h"
 #include "harness/errors.h"
 #include "harness/renderer.h"
 #include "harness/scenario.h"
@@ -182,6 +183,10 @@ EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer* renderer, const 
     detail = end.detail;
   } catch (const EnvironmentError&) {
     throw;   // the machine, not the episode: a missing model, a dead renderer
+  } catch (const ControllerProcessError& e) {
+    // an external law that is late, malformed or gone: this episode's, the sweep goes on
+    reason = "controller_error";
+    detail = e.what();
   } catch (const std::exception& e) {
     // anything else that goes wrong inside an episode ends it, with what it said
     reason = "error";

@@ -51,7 +51,7 @@ servobench_test(harness_test
   harness/renderer_test.cc)
 
 set(SERVOBENCH_TEST_LIBS servobench::bench nlohmann_json::nlohmann_json)
-servobench_test(bench_test bench/compare_test.cc bench/extension_test.cc bench/plugin_test.cc bench/render_cli_test.cc
+servobench_test(bench_test bench/compare_test.cc bench/extension_test.cc bench/external_test.cc bench/plugin_test.cc bench/render_cli_test.cc
   bench/run_cli_test.cc bench/summary_test.cc bench/sweep_test.cc)
 target_compile_definitions(bench_test PRIVATE SERVOBENCH_EXECUTABLE="$<TARGET_FILE:servobench>"
   SERVOBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
