@@ -6,9 +6,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
+
+#include <Eigen/SVD>
 
 #include "config/json_archive.h"
 #include "controllers/blob2d.h"
@@ -22,6 +24,12 @@ nlohmann::json Vector(const Eigen::VectorXd& v) {
   nlohmann::json a = nlohmann::json::array();
   for (int i = 0; i < v.size(); ++i) a.push_back(v[i]);
   return a;
+}
+
+nlohmann::json Rows(const Eigen::MatrixXd& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int i = 0; i < m.rows(); ++i) rows.push_back(Vector(m.row(i)));
+  return rows;
 }
 
 nlohmann::json Stereo(const StereoBlobObservation& o) {
@@ -40,15 +48,12 @@ nlohmann::json CalibrationJson(const StereoCalibration& calibration) {
   nlohmann::json cameras = nlohmann::json::array();
   for (int c = 0; c < 2; ++c) {
     const CameraCalibration& cam = calibration.camera[c];
-    const Eigen::Matrix3d R = cam.X_EC.linear();
     cameras.push_back({{"fu", cam.intrinsics.fu}, {"fv", cam.intrinsics.fv}, {"u0", cam.intrinsics.u0},
                        {"v0", cam.intrinsics.v0}, {"width", cam.intrinsics.width}, {"height", cam.intrinsics.height},
-                       {"X_EC", {{"rotation", {Vector(R.row(0)), Vector(R.row(1)), Vector(R.row(2))}},
-                                 {"translation", Vector(cam.X_EC.translation())}}}});
+                       {"X_EC", {{"rotation", Rows(cam.X_EC.linear())}, {"translation", Vector(cam.X_EC.translation())}}}});
   }
   return cameras;
 }
-
 
 bool SameCalibration(const StereoCalibration& a, const StereoCalibration& b) {
   for (int c = 0; c < 2; ++c) {
@@ -63,16 +68,15 @@ bool SameCalibration(const StereoCalibration& a, const StereoCalibration& b) {
 
 }  // namespace
 
-void ExternalController::Params::Validate() const {
-  TwistLawParams::Validate();
+void ExternalCommand::Validate() const {
   Require(timeout_s > 0 && timeout_s <= 60, "timeout_s " + std::to_string(timeout_s) + " is out of range (0, 60]");
 }
 
-ExternalController::ExternalController(const Params& params, double control_period_s)
-    : Controller(params, control_period_s), params_(params) {
-  params.Validate();
+ExternalProcess::ExternalProcess(const ExternalCommand& command, const char* law, const nlohmann::json& params,
+                                 double period_s)
+    : command_(command) {
   // not in Validate: a spec validates each swept field on its own, command or not
-  Require(!params.command.empty(), "external: no command (the program that computes the twist)");
+  Require(!command.command.empty(), "external: no command (the program that computes the law)");
   int in[2], out[2], err[2];
   if (pipe2(in, O_CLOEXEC) != 0 || pipe2(out, O_CLOEXEC) != 0 || pipe2(err, O_CLOEXEC) != 0) {
     throw ControllerProcessError("external: pipe failed");
@@ -83,7 +87,7 @@ ExternalController::ExternalController(const Params& params, double control_peri
     dup2(in[0], 0);
     dup2(out[1], 1);
     dup2(err[1], 2);
-    execl("/bin/sh", "sh", "-c", params.command.c_str(), static_cast<char*>(nullptr));
+    execl("/bin/sh", "sh", "-c", command.command.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
   close(in[0]);
@@ -94,15 +98,14 @@ ExternalController::ExternalController(const Params& params, double control_peri
   errors_ = err[0];
   fcntl(errors_, F_SETFL, O_NONBLOCK);
   signal(SIGPIPE, SIG_IGN);   // a process that died is noticed as such, not as a signal
-  const nlohmann::json params_json = ToJson(params_);
-  const nlohmann::json hello = {{"protocol", kProtocol}, {"params", params_json}, {"period_s", control_period_s}};
+  const nlohmann::json hello = {{"protocol", kProtocol}, {"law", law}, {"params", params}, {"period_s", period_s}};
   const nlohmann::json reply = Exchange(hello.dump() + "\n", "handshake");
   if (!reply.is_object() || reply.value("protocol", "") != kProtocol) {
     Fail("the handshake answered " + reply.dump().substr(0, 80) + ", not {\"protocol\": \"" + kProtocol + "\"}");
   }
 }
 
-ExternalController::~ExternalController() {
+ExternalProcess::~ExternalProcess() {
   if (to_ >= 0) close(to_);   // EOF: a well-behaved process exits
   if (pid_ > 0) {
     for (int i = 0; i < 50 && waitpid(pid_, nullptr, WNOHANG) == 0; ++i) usleep(2000);
@@ -115,38 +118,35 @@ ExternalController::~ExternalController() {
   if (errors_ >= 0) close(errors_);
 }
 
-void ExternalController::Fail(const std::string& why) const {
+void ExternalProcess::Fail(const std::string& why) {
   // the process's last line on stderr says what it thought went wrong
   std::string text, last;
   char buf[4096];
   ssize_t n;
   while ((n = read(errors_, buf, sizeof(buf))) > 0) text.append(buf, n);
-  for (size_t end = text.size(); end > 0;) {
-    const size_t start = text.rfind('\n', end - 1);
-    const std::string line = text.substr(start == std::string::npos ? 0 : start + 1,
-                                         end - (start == std::string::npos ? 0 : start + 1));
-    if (!line.empty()) {
-      last = line;
-      break;
-    }
-    if (start == std::string::npos) break;
-    end = start;
+  size_t end = text.size();
+  while (last.empty() && end > 0) {
+    const size_t newline = text.rfind('\n', end - 1);
+    const size_t start = newline == std::string::npos ? 0 : newline + 1;
+    last = text.substr(start, end - start);
+    if (newline == std::string::npos) break;
+    end = newline;
   }
-  throw ControllerProcessError("external '" + params_.command + "': " + why +
+  throw ControllerProcessError("external '" + command_.command + "': " + why +
                                (last.empty() ? "" : " (its stderr: " + last + ")"));
 }
 
-nlohmann::json ExternalController::Exchange(const std::string& line, const char* what) const {
+nlohmann::json ExternalProcess::Exchange(const std::string& line, const char* what) {
   for (size_t done = 0; done < line.size();) {
     const ssize_t n = write(to_, line.data() + done, line.size() - done);
     if (n <= 0) Fail(std::string("the process is gone (") + what + " not delivered)");
     done += static_cast<size_t>(n);
   }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(params_.timeout_s);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(command_.timeout_s);
   size_t eol;
   while ((eol = buffer_.find('\n')) == std::string::npos) {
     const double left = std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
-    if (left <= 0) Fail(std::string("no ") + what + " reply within " + std::to_string(params_.timeout_s) + " s");
+    if (left <= 0) Fail(std::string("no ") + what + " reply within " + std::to_string(command_.timeout_s) + " s");
     pollfd p{from_, POLLIN, 0};
     if (poll(&p, 1, static_cast<int>(std::ceil(left * 1000))) <= 0) continue;
     char buf[65536];
@@ -154,7 +154,7 @@ nlohmann::json ExternalController::Exchange(const std::string& line, const char*
     if (n <= 0) {
       int status = 0;
       waitpid(pid_, &status, 0);
-      const_cast<ExternalController*>(this)->pid_ = -1;
+      pid_ = -1;
       Fail(WIFEXITED(status) ? "the process exited with status " + std::to_string(WEXITSTATUS(status))
                              : "the process was killed by signal " + std::to_string(WTERMSIG(status)));
     }
@@ -167,6 +167,28 @@ nlohmann::json ExternalController::Exchange(const std::string& line, const char*
   } catch (const std::exception&) {
     Fail(std::string("its ") + what + " reply is not JSON: " + reply.substr(0, 80));
   }
+}
+
+Eigen::VectorXd ExternalProcess::Numbers(const nlohmann::json& reply, const char* name, int n) {
+  if (!reply.is_object() || !reply.contains(name) || !reply[name].is_array() || static_cast<int>(reply[name].size()) != n) {
+    Fail("its reply is not {\"" + std::string(name) + "\": [" + std::to_string(n) + " numbers]}: " +
+         reply.dump().substr(0, 80));
+  }
+  Eigen::VectorXd v(n);
+  for (int i = 0; i < n; ++i) {
+    if (!reply[name][i].is_number()) Fail(std::string(name) + "[" + std::to_string(i) + "] is not a number");
+    v[i] = reply[name][i].get<double>();
+  }
+  if (!v.allFinite()) Fail(std::string("its ") + name + " is not finite");
+  return v;
+}
+
+// --- twist laws ---------------------------------------------------------------------
+
+ExternalController::ExternalController(const Params& params, double control_period_s)
+    : Controller(params, control_period_s) {
+  params.Validate();
+  process_ = std::make_unique<ExternalProcess>(params, "twist", ToJson(params), control_period_s);
 }
 
 Eigen::VectorXd ExternalController::Features(const StereoBlobObservation& o) const { return StackImageFeatures(o); }
@@ -186,8 +208,8 @@ ControlStep ExternalController::Compute(const StereoBlobObservation& current, co
   step.error = Error(step.features, Features(desired));
   step.interaction = Eigen::MatrixXd(0, 6);
   step.rank = 6;   // not the harness's to know
-  // the line ObservationJson makes, with the calibration's text kept while it stays the
-  // same (it is most of the line, and the same every cycle of an episode)
+  // the calibration's text is kept while it stays the same: most of the line, and the
+  // same every cycle of an episode
   if (calibration_text_.empty() || !SameCalibration(calibration, calibration_)) {
     calibration_ = calibration;
     calibration_text_ = CalibrationJson(calibration).dump();
@@ -195,16 +217,39 @@ ControlStep ExternalController::Compute(const StereoBlobObservation& current, co
   const std::string line = "{\"blobs\":" + Stereo(current).dump() + ",\"calibration\":" + calibration_text_ +
                            ",\"cycle\":" + std::to_string(cycle_++) + ",\"desired\":" + Stereo(desired).dump() +
                            ",\"period_s\":" + nlohmann::json(control_period_s()).dump() + "}\n";
-  const nlohmann::json reply = Exchange(line, "cycle");
-  if (!reply.is_object() || !reply.contains("twist_E") || !reply["twist_E"].is_array() ||
-      reply["twist_E"].size() != 6) {
-    Fail("its reply is not {\"twist_E\": [6 numbers]}: " + reply.dump().substr(0, 80));
+  step.twist_E = process_->Numbers(process_->Exchange(line, "cycle"), "twist_E", 6);
+  return step;
+}
+
+// --- TCP-increment laws -------------------------------------------------------------
+
+ExternalTcpLaw::ExternalTcpLaw(const Params& params) : TcpServoLaw(params) {
+  params.Validate();
+  process_ = std::make_unique<ExternalProcess>(params, "tcp_increment", ToJson(params), 0.0);
+}
+
+TcpServoStep ExternalTcpLaw::Step(const Eigen::VectorXd& Q, const Eigen::VectorXd& Q_star, const Eigen::VectorXd& Sv,
+                                  const Eigen::MatrixXd& J_model, const std::vector<bool>& rotational) {
+  nlohmann::json flags = nlohmann::json::array();
+  for (size_t i = 0; i < static_cast<size_t>(Sv.size()); ++i) flags.push_back(i < rotational.size() && rotational[i]);
+  const nlohmann::json observation = {{"Q", Vector(Q)},        {"Q_star", Vector(Q_star)}, {"Sv", Vector(Sv)},
+                                      {"J_model", Rows(J_model)}, {"rotational", flags},    {"cycle", cycle_++}};
+  const nlohmann::json reply = process_->Exchange(observation.dump() + "\n", "cycle");
+  TcpServoStep step;
+  step.C = process_->Numbers(reply, "C", static_cast<int>(Sv.size()));
+  if (!reply.contains("done") || !reply["done"].is_boolean()) process_->Fail("its reply has no \"done\": true|false");
+  step.within_eta = reply["done"].get<bool>();
+  step.error = Q_star - Q;
+  step.J = J_model;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J_model);
+  const Eigen::VectorXd& sigma = svd.singularValues();
+  step.condition = sigma[sigma.size() - 1] > 0 ? sigma[0] / sigma[sigma.size() - 1] : INFINITY;
+  for (int i = 0; i < sigma.size(); ++i) step.rank += sigma[i] > 1e-12 * sigma[0];
+  for (int i = 0; i < step.C.size(); ++i) {   // the same limits as every TCP law's
+    const double limit = i < static_cast<int>(rotational.size()) && rotational[i] ? config().max_step_rad
+                                                                                     : config().max_step_m;
+    step.C[i] = std::max(-limit, std::min(limit, step.C[i]));
   }
-  for (int i = 0; i < 6; ++i) {
-    if (!reply["twist_E"][i].is_number()) Fail("twist_E[" + std::to_string(i) + "] is not a number");
-    step.twist_E[i] = reply["twist_E"][i].get<double>();
-  }
-  if (!step.twist_E.allFinite()) Fail("its twist is not finite");
   return step;
 }
 

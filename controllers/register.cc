@@ -27,6 +27,8 @@ TcpServoRegistry BuildTcpLaws() {
       "initial_jacobian", "baseline: the first cycle's J, kept constant"));
   r.Register(LawEntryFor<BroydenLaw>(
       "broyden", "baseline: uncalibrated, Broyden rank-one updates of the first J"));
+  r.Register(LawEntryFor<ExternalTcpLaw>(
+      "external", "a TCP-increment law in another process, any language: JSON Lines on its stdin/stdout"));
   return r;
 }
 

@@ -53,7 +53,8 @@ class TcpServoLaw {
   /// One cycle. J_model: ∂Q/∂Sv from the projection matrices at the current Sv (m × n,
   /// m ≥ n); rotational components of Sv are those flagged in rotational (may be empty).
   /// Throws std::domain_error when the Jacobian used is rank deficient.
-  TcpServoStep Step(const Eigen::VectorXd& Q, const Eigen::VectorXd& Q_star,
+  /// A law that computes its increment otherwise (another process: external.h) overrides it.
+  virtual TcpServoStep Step(const Eigen::VectorXd& Q, const Eigen::VectorXd& Q_star,
                     const Eigen::VectorXd& Sv, const Eigen::MatrixXd& J_model,
                     const std::vector<bool>& rotational = {});
   const TcpServoConfig& config() const { return config_; }

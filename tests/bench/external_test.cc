@@ -1,10 +1,12 @@
 // `--controller external`: examples/python_controller/blob2d.py (numpy) gives blob2d's
-// twist within 1e-9 per component on every cycle of an ideal-perception episode; a late,
+// twist within 1e-9 per component on every cycle of an ideal-perception episode, and
+// projection_jacobian.py the head law's increment for the same measurement; a late,
 // malformed, wrong-size or dead process ends its episode with reason controller_error and
 // its last stderr line, and the sweep goes on; a spec's command runs only when allowed.
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -65,6 +67,33 @@ TEST(ExternalTest, ThePythonBlob2dGivesTheBuiltInTwistOnEveryCycle) {
     }
   }
   EXPECT_LT(worst, 1e-9) << "over " << a["trace"].size() << " cycles";
+}
+
+// The head's TCP-increment law in Python: on rendered images a 1e-12 difference in a
+// command can move a pixel, so the runs are compared where their measurements are the same
+TEST(ExternalTest, ThePythonProjectionJacobianGivesTheBuiltInIncrementForTheSameMeasurement) {
+  const fs::path dir = Scratch("tcp");
+  const std::string python = "/usr/bin/python3 " + std::string(SERVOBENCH_SOURCE_DIR) +
+                             "/examples/python_controller/projection_jacobian.py";
+  const std::string episode = "--scenario optical_axis --width 640 --height 480";
+  ASSERT_EQ(Servobench("run --controller projection_jacobian " + episode + " --out " + (dir / "builtin.json").string())
+                .exit_code, 0);
+  const Result r = Servobench("run --controller external --command '" + python + "' " + episode + " --out " +
+                              (dir / "python.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json a = Read(dir / "builtin.json"), b = Read(dir / "python.json");
+  EXPECT_EQ(a["metrics"]["reason"], "converged");
+  EXPECT_EQ(b["metrics"]["reason"], "converged") << b["metrics"];
+  int same = 0;
+  for (size_t k = 0; k < std::min(a["trace"].size(), b["trace"].size()); ++k) {
+    const json &x = a["trace"][k], &y = b["trace"][k];
+    if (x["image_features"] != y["image_features"] || x["phase"] != y["phase"]) break;
+    ++same;
+    for (size_t i = 0; i < x["tcp_step"].size(); ++i) {
+      EXPECT_NEAR(x["tcp_step"][i].get<double>(), y["tcp_step"][i].get<double>(), 1e-9) << "cycle " << k;
+    }
+  }
+  EXPECT_GE(same, 30) << "the runs part after " << same << " cycles";
 }
 
 TEST(ExternalTest, ABrokenProcessEndsItsEpisodeWithControllerError) {
