@@ -80,13 +80,26 @@ void BM_DetectBlobs(benchmark::State& state) {
 }
 BENCHMARK(BM_DetectBlobs)->Arg(320)->Arg(640)->Unit(benchmark::kMicrosecond);
 
-void BM_ControlLaw(benchmark::State& state) {
+// what the blob laws see at the pliers' home pose: both views' blobs, stereo estimates
+struct HomeView {
+  StereoCalibration calibration;
+  std::vector<Blob> left, right;
+};
+HomeView PliersHomeView() {
   std::unique_ptr<World> world = Pliers();
   Renderer& renderer = RendererOfSize(320, 240);
   const RigInfo& rig = FindRig(FindScene("pliers"), "eye_in_hand");
-  const std::vector<Blob> l = CanonicalOrder(DetectBlobs(renderer.Render(*world, world->CameraId(rig.left_camera)).bgr, {}));
-  const std::vector<Blob> r = CanonicalOrder(DetectBlobs(renderer.Render(*world, world->CameraId(rig.right_camera)).bgr, {}));
-  const StereoCalibration cal = TrueCalibration(*world, rig, "eye_in_hand_E", 320, 240);
+  HomeView v;
+  v.left = CanonicalOrder(DetectBlobs(renderer.Render(*world, world->CameraId(rig.left_camera)).bgr, {}));
+  v.right = CanonicalOrder(DetectBlobs(renderer.Render(*world, world->CameraId(rig.right_camera)).bgr, {}));
+  v.calibration = TrueCalibration(*world, rig, "eye_in_hand_E", 320, 240);
+  return v;
+}
+
+void BM_ControlLaw(benchmark::State& state) {
+  const HomeView view = PliersHomeView();
+  const std::vector<Blob>&l = view.left, &r = view.right;
+  const StereoCalibration& cal = view.calibration;
   const std::string name = state.range(0) == 2 ? "blob2d" : "blob3d";
   const auto& law = Controllers().Find(name);
   const std::unique_ptr<Controller> controller = law.make(law.defaults, 1.0 / 30);
@@ -101,13 +114,9 @@ BENCHMARK(BM_ControlLaw)->Arg(2)->Arg(3)->Unit(benchmark::kMicrosecond);
 // an external law's round trip per cycle: the observation line out, the twist line back,
 // against a trivial Python controller that parses each line and answers a zero twist
 void BM_ExternalRoundTrip(benchmark::State& state) {
-  std::unique_ptr<World> world = Pliers();
-  Renderer& renderer = RendererOfSize(320, 240);
-  const RigInfo& rig = FindRig(FindScene("pliers"), "eye_in_hand");
-  const std::vector<Blob> l = CanonicalOrder(DetectBlobs(renderer.Render(*world, world->CameraId(rig.left_camera)).bgr, {}));
-  const std::vector<Blob> r = CanonicalOrder(DetectBlobs(renderer.Render(*world, world->CameraId(rig.right_camera)).bgr, {}));
-  const StereoCalibration cal = TrueCalibration(*world, rig, "eye_in_hand_E", 320, 240);
-  const StereoBlobObservation o = MakeStereoBlobObservation(l, r, cal);
+  const HomeView view = PliersHomeView();
+  const StereoCalibration& cal = view.calibration;
+  const StereoBlobObservation o = MakeStereoBlobObservation(view.left, view.right, cal);
   ExternalController::Params params;
   params.command =
       "/usr/bin/python3 -c 'import json, sys\n"

@@ -84,90 +84,12 @@ std::string AllowedArguments(const SweepSpec& spec) {
   return args;
 }
 
-}  // namespace
-
-void RunSlurmCommand(const SlurmOptions& o) {
-  if (o.out_dir.empty()) throw UsageError("slurm: --out is required");
-  if (o.tasks < 0 || o.max_concurrent < 0) throw UsageError("slurm: --tasks and --max-concurrent must be >= 0");
-  if (o.cpus_per_task < 1 || o.cpus_per_task > 256) throw UsageError("slurm: --cpus-per-task must be in 1..256");
-  for (const std::string* field : {&o.partition, &o.time}) {
-    if (field->find_first_of(" \n'\"\\$`") != std::string::npos) throw UsageError("slurm: '" + *field + "' is not one word");
-  }
-  const SweepSpec spec = o.spec.empty() ? ParseSweepSpec(nlohmann::json::parse(DefaultSweepSpec()), CodeVersion())
-                                        : LoadSweepSpec(o.spec, CodeVersion());
-  const fs::path dir = fs::absolute(o.out_dir).lexically_normal();
+// Writes the spec and both scripts under DIR, submits the array and then the summary job
+// after it; a refusal takes back what this call wrote (and cancels an array whose summary
+// job was refused). Returns the two job ids.
+std::pair<std::string, std::string> SubmitJobs(const fs::path& dir, const SweepSpec& spec, const std::string& array,
+                                               const std::string& summary) {
   const fs::path slurm = dir / "slurm";
-  // a rerun: the same spec, the same shards
-  int tasks = o.tasks;
-  if (fs::exists(dir / "spec.json")) {
-    if (LoadSweepFolderSpec(dir.string()) != spec.source) {
-      throw UsageError("slurm: '" + dir.string() + "' holds a sweep of another spec");
-    }
-    std::ifstream in(slurm / "tasks");
-    int before = 0;
-    if (in >> before) {
-      if (tasks && tasks != before) {
-        throw UsageError("slurm: '" + dir.string() + "' was submitted as " + std::to_string(before) +
-                         " tasks; rerun with --tasks " + std::to_string(before) + " or into a new folder");
-      }
-      tasks = before;
-    }
-  }
-  if (!tasks) tasks = std::max<int>(1, std::min<int>(32, spec.episodes.size()));
-  tasks = std::min<int>(tasks, std::max<size_t>(1, spec.episodes.size()));
-
-  // what is recorded, and by which build: the tasks would refuse another build's records
-  std::set<std::string> recorded;
-  std::string other_build;
-  const std::string this_build = BuildInfo()["id"].get<std::string>();
-  if (fs::exists(dir)) {
-    static const std::set<std::string> kept = {"id", "metrics", "metadata"};
-    ForEachRecord(dir, [&](nlohmann::json&& r, const std::string&) {
-      if (!r.contains("id") || !r["id"].is_string() || !r.contains("metrics")) return;
-      recorded.insert(r["id"].get<std::string>());
-      if (RecordBuild(r) != this_build) other_build = RecordBuild(r);
-    }, &kept);
-  }
-  if (!other_build.empty() && !o.reuse_other_builds) {
-    throw UsageError("slurm: '" + dir.string() + "' holds records of build " + other_build + ", this is build " +
-                     this_build + " (--reuse-other-builds keeps them)");
-  }
-  std::set<int> shards;
-  int missing = 0;
-  for (const SweepEpisode& e : spec.episodes) {
-    if (recorded.count(e.id)) continue;
-    shards.insert(e.index % tasks);
-    ++missing;
-  }
-  if (shards.empty() && !o.dry_run) {
-    RebuildSummary(dir.string());
-    std::printf("slurm: every episode of '%s' has a record; nothing to submit (wrote %s)\n", dir.c_str(),
-                (dir / "summary.json").c_str());
-    return;
-  }
-
-  const std::string exe = fs::read_symlink("/proc/self/exe").string();
-  // a job name of the spec's name, in the characters sbatch and a shell take as one word
-  std::string name = "servobench-" + (spec.name.empty() ? std::string("sweep") : spec.name);
-  for (char& c : name) c = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_' ? c : '_';
-  std::string array = Header(name, (slurm / "logs" / "task-%a.job-%A.out").string(), o);
-  array += "#SBATCH --array=" + Join(shards) + (o.max_concurrent ? "%" + std::to_string(o.max_concurrent) : "") + "\n";
-  array += "#SBATCH --cpus-per-task=" + std::to_string(o.cpus_per_task) + "\n";
-  array += "# task i of " + std::to_string(tasks) + ": the episodes whose index % " + std::to_string(tasks) +
-           " == i, appended to records/shard-i-of-" + std::to_string(tasks) + ".jsonl\n";
-  array += "exec " + Quote(exe) + " sweep " + Quote((dir / "spec.json").string()) + " --out " + Quote(dir.string()) +
-           " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(tasks) + "\" --layout jsonl --no-summary" +
-           (o.reuse_other_builds ? " --reuse-other-builds" : "") + AllowedArguments(spec) + "\n";
-  std::string summary = Header(name + "-summary", (slurm / "logs" / "summary-%j.out").string(), o);
-  summary += "exec " + Quote(exe) + " summary " + Quote(dir.string()) + AllowedArguments(spec) + "\n";
-
-  if (o.dry_run) {
-    std::printf("# %s (%d episodes without a record, shards %s of %d)\n%s\n# %s (sbatch --dependency=afterany:<array job>)\n%s",
-                (slurm / "array.sbatch").c_str(), missing, Join(shards).c_str(), tasks, array.c_str(),
-                (slurm / "summary.sbatch").c_str(), summary.c_str());
-    return;
-  }
-  // written, then submitted; a refusal takes back what this call wrote
   const bool created = !fs::exists(dir);
   const bool had_spec = fs::exists(dir / "spec.json");
   std::error_code ec;
@@ -201,6 +123,84 @@ void RunSlurmCommand(const SlurmOptions& o) {
     throw EnvironmentError(std::string(e.what()) + (cancelled == 0 ? "; cancelled" : "; could not cancel") +
                            " job array " + array_job);
   }
+  return {array_job, summary_job};
+}
+
+// The number of array tasks (shards): a rerun into DIR keeps what it was submitted with
+// (DIR/slurm/tasks), and must be of the same spec; else --tasks, else min(episodes, 32).
+int TaskCount(const SlurmOptions& o, const SweepSpec& spec, const fs::path& dir) {
+  int tasks = o.tasks;
+  if (fs::exists(dir / "spec.json")) {
+    if (LoadSweepFolderSpec(dir.string()) != spec.source) {
+      throw UsageError("slurm: '" + dir.string() + "' holds a sweep of another spec");
+    }
+    std::ifstream in(dir / "slurm" / "tasks");
+    int before = 0;
+    if (in >> before) {
+      if (tasks && tasks != before) {
+        throw UsageError("slurm: '" + dir.string() + "' was submitted as " + std::to_string(before) +
+                         " tasks; rerun with --tasks " + std::to_string(before) + " or into a new folder");
+      }
+      tasks = before;
+    }
+  }
+  if (!tasks) tasks = std::max<int>(1, std::min<int>(32, spec.episodes.size()));
+  return std::min<int>(tasks, std::max<size_t>(1, spec.episodes.size()));
+}
+
+}  // namespace
+
+void RunSlurmCommand(const SlurmOptions& o) {
+  if (o.out_dir.empty()) throw UsageError("slurm: --out is required");
+  if (o.tasks < 0 || o.max_concurrent < 0) throw UsageError("slurm: --tasks and --max-concurrent must be >= 0");
+  if (o.cpus_per_task < 1 || o.cpus_per_task > 256) throw UsageError("slurm: --cpus-per-task must be in 1..256");
+  for (const std::string* field : {&o.partition, &o.time}) {
+    if (field->find_first_of(" \n'\"\\$`") != std::string::npos) throw UsageError("slurm: '" + *field + "' is not one word");
+  }
+  const SweepSpec spec = o.spec.empty() ? ParseSweepSpec(nlohmann::json::parse(DefaultSweepSpec()), CodeVersion())
+                                        : LoadSweepSpec(o.spec, CodeVersion());
+  const fs::path dir = fs::absolute(o.out_dir).lexically_normal();
+  const fs::path slurm = dir / "slurm";
+  const int tasks = TaskCount(o, spec, dir);
+  // what is recorded, and by which build: the tasks would refuse another build's records
+  const RecordedEpisodes recorded = ScanRecords(dir.string());
+  if (!o.reuse_other_builds) RefuseOtherBuilds(recorded, dir.string(), "slurm");
+  std::set<int> shards;
+  int missing = 0;
+  for (const SweepEpisode& e : spec.episodes) {
+    if (recorded.ids.count(e.id)) continue;
+    shards.insert(e.index % tasks);
+    ++missing;
+  }
+  if (shards.empty() && !o.dry_run) {
+    RebuildSummary(dir.string());
+    std::printf("slurm: every episode of '%s' has a record; nothing to submit (wrote %s)\n", dir.c_str(),
+                (dir / "summary.json").c_str());
+    return;
+  }
+
+  const std::string exe = fs::read_symlink("/proc/self/exe").string();
+  // a job name of the spec's name, in the characters sbatch and a shell take as one word
+  std::string name = "servobench-" + (spec.name.empty() ? std::string("sweep") : spec.name);
+  for (char& c : name) c = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_' ? c : '_';
+  std::string array = Header(name, (slurm / "logs" / "task-%a.job-%A.out").string(), o);
+  array += "#SBATCH --array=" + Join(shards) + (o.max_concurrent ? "%" + std::to_string(o.max_concurrent) : "") + "\n";
+  array += "#SBATCH --cpus-per-task=" + std::to_string(o.cpus_per_task) + "\n";
+  array += "# task i of " + std::to_string(tasks) + ": the episodes whose index % " + std::to_string(tasks) +
+           " == i, appended to records/shard-i-of-" + std::to_string(tasks) + ".jsonl\n";
+  array += "exec " + Quote(exe) + " sweep " + Quote((dir / "spec.json").string()) + " --out " + Quote(dir.string()) +
+           " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(tasks) + "\" --layout jsonl --no-summary" +
+           (o.reuse_other_builds ? " --reuse-other-builds" : "") + AllowedArguments(spec) + "\n";
+  std::string summary = Header(name + "-summary", (slurm / "logs" / "summary-%j.out").string(), o);
+  summary += "exec " + Quote(exe) + " summary " + Quote(dir.string()) + AllowedArguments(spec) + "\n";
+
+  if (o.dry_run) {
+    std::printf("# %s (%d episodes without a record, shards %s of %d)\n%s\n# %s (sbatch --dependency=afterany:<array job>)\n%s",
+                (slurm / "array.sbatch").c_str(), missing, Join(shards).c_str(), tasks, array.c_str(),
+                (slurm / "summary.sbatch").c_str(), summary.c_str());
+    return;
+  }
+  const auto [array_job, summary_job] = SubmitJobs(dir, spec, array, summary);
   WriteFileAtomically((slurm / "tasks").string(), std::to_string(tasks) + "\n");
   std::printf("slurm: submitted job array %s (shards %s of %d: %d episodes without a record) and summary job %s\n",
               array_job.c_str(), Join(shards).c_str(), tasks, missing, summary_job.c_str());

@@ -288,6 +288,28 @@ void ParseShard(const std::string& text, int* index, int* count) {
   }
 }
 
+RecordedEpisodes ScanRecords(const std::string& dir, const std::function<bool(const std::string&)>& wanted) {
+  RecordedEpisodes out;
+  if (!fs::exists(dir)) return out;
+  static const std::set<std::string> kept = {"id", "metrics", "metadata"};
+  const std::string this_build = BuildInfo()["id"].get<std::string>();
+  ForEachRecord(dir, [&](nlohmann::json&& r, const std::string&) {
+    if (!r.contains("id") || !r["id"].is_string() || !r.contains("metrics") || !r["metrics"].contains("reason")) return;
+    const std::string id = r["id"].get<std::string>();
+    if (wanted && !wanted(id)) return;
+    if (out.ids.insert(id).second && RecordBuild(r) != this_build) ++out.other_builds[RecordBuild(r)];
+  }, &kept);
+  return out;
+}
+
+void RefuseOtherBuilds(const RecordedEpisodes& recorded, const std::string& dir, const std::string& command) {
+  if (recorded.other_builds.empty()) return;
+  const auto& [build, count] = *recorded.other_builds.begin();
+  throw UsageError(command + ": '" + dir + "' holds " + std::to_string(count) + " record" + (count == 1 ? "" : "s") +
+                   " of build " + build + ", this is build " + BuildInfo()["id"].get<std::string>() +
+                   " (--reuse-other-builds keeps them" + (command == "sweep" ? ", --force reruns them)" : ")"));
+}
+
 int DefaultJobs() {
   if (const char* slurm = std::getenv("SLURM_CPUS_PER_TASK")) {
     const int n = std::atoi(slurm);
@@ -325,31 +347,17 @@ void RunSweep(const SweepOptions& options) {
   for (const SweepEpisode& e : spec.episodes) {
     if (e.index % options.shard_count == options.shard_index) in_shard[e.id] = e.index;
   }
-  std::set<std::string> recorded;
-  std::map<std::string, int> other_builds;
-  const std::string this_build = BuildInfo()["id"].get<std::string>();
   std::set<std::string> superseded;   // --force: removed once a worker can render
+  RecordedEpisodes recorded;
   if (options.force) {
     for (const auto& [id, index] : in_shard) superseded.insert(id);
   } else {
-    static const std::set<std::string> kept_for_resume = {"id", "metrics", "metadata"};
-    ForEachRecord(dir, [&](nlohmann::json&& r, const std::string&) {
-      if (!r.contains("id") || !r["id"].is_string() || !in_shard.count(r["id"].get<std::string>())) return;
-      if (!r.contains("metrics") || !r["metrics"].contains("reason")) return;
-      if (recorded.insert(r["id"].get<std::string>()).second && RecordBuild(r) != this_build) {
-        ++other_builds[RecordBuild(r)];
-      }
-    }, &kept_for_resume);
+    recorded = ScanRecords(dir.string(), [&](const std::string& id) { return in_shard.count(id) > 0; });
+    if (!options.reuse_other_builds) RefuseOtherBuilds(recorded, dir.string(), "sweep");
   }
   std::vector<int> todo;
   for (const SweepEpisode& e : spec.episodes) {
-    if (in_shard.count(e.id) && !recorded.count(e.id)) todo.push_back(e.index);
-  }
-  if (!other_builds.empty() && !options.reuse_other_builds) {
-    const auto& [build, count] = *other_builds.begin();
-    throw UsageError("sweep: '" + dir.string() + "' holds " + std::to_string(count) + " record" +
-                     (count == 1 ? "" : "s") + " of build " + build + ", this is build " + this_build +
-                     " (--reuse-other-builds keeps them, --force reruns them)");
+    if (in_shard.count(e.id) && !recorded.ids.count(e.id)) todo.push_back(e.index);
   }
   // every task of a cluster run writes the same spec: only the first needs to
   const std::string spec_text = spec.source.dump(2) + "\n";

@@ -5,6 +5,9 @@
 // killed sweep resumes; --force recomputes. A resume onto records of another build (see
 // BuildInfo) is refused unless reuse_other_builds. `--shard i/N` runs a deterministic slice.
 
+#include <functional>
+#include <map>
+#include <set>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -39,6 +42,18 @@ void RunSweep(const SweepOptions& options);
 /// Rebuilds DIR/summary.json from DIR/spec.json and the records in either layout (also
 /// after the shards of a cluster run). Returns the summary.
 nlohmann::json RebuildSummary(const std::string& dir);
+
+/// The episodes with a whole record in a sweep folder (either layout), those wanted
+/// (all without a filter), and how many of them each build other than this one wrote.
+struct RecordedEpisodes {
+  std::set<std::string> ids;
+  std::map<std::string, int> other_builds;
+};
+RecordedEpisodes ScanRecords(const std::string& dir, const std::function<bool(const std::string&)>& wanted = {});
+
+/// A sweep never silently mixes builds: records of another build are a UsageError
+/// naming both (command: "sweep", "slurm").
+void RefuseOtherBuilds(const RecordedEpisodes& recorded, const std::string& dir, const std::string& command);
 
 /// DIR/spec.json of a sweep folder; EnvironmentError when missing or not JSON.
 nlohmann::json LoadSweepFolderSpec(const std::string& dir);

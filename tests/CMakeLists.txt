@@ -5,6 +5,7 @@ include(GoogleTest)
 add_library(servobench_test_util INTERFACE)
 target_include_directories(servobench_test_util INTERFACE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(servobench_test_util INTERFACE
+  SERVOBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SERVOBENCH_TEST_MODELS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models"
   SERVOBENCH_MODELS_DIR="${SERVOBENCH_MODELS_DIR}")
 
@@ -53,8 +54,7 @@ servobench_test(harness_test
 set(SERVOBENCH_TEST_LIBS servobench::bench nlohmann_json::nlohmann_json)
 servobench_test(bench_test bench/compare_test.cc bench/extension_test.cc bench/external_test.cc bench/plugin_test.cc bench/render_cli_test.cc
   bench/run_cli_test.cc bench/summary_test.cc bench/sweep_test.cc)
-target_compile_definitions(bench_test PRIVATE SERVOBENCH_EXECUTABLE="$<TARGET_FILE:servobench>"
-  SERVOBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(bench_test PRIVATE SERVOBENCH_EXECUTABLE="$<TARGET_FILE:servobench>")
 add_dependencies(bench_test servobench)
 
 # a real single-node Slurm, started by the test itself (as root; see tests/slurm/): the

@@ -16,30 +16,15 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/bench/cli.h"
+
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
+using servobench_test::Result;
+using servobench_test::Servobench;
 
-struct Result {
-  int exit_code;
-  std::string err;
-};
-
-Result Servobench(const std::string& args) {
-  const std::string err = ::testing::TempDir() + "/external_" +
-                          ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".err";
-  const int status = std::system((std::string(SERVOBENCH_EXECUTABLE) + " " + args + " >/dev/null 2>" + err).c_str());
-  std::ifstream in(err);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1,
-          std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>())};
-}
-
-fs::path Scratch(const std::string& name) {
-  const fs::path p = fs::path(::testing::TempDir()) / ("external_" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path Scratch(const std::string& name) { return servobench_test::ScratchDir("external_" + name); }
 
 json Read(const fs::path& p) {
   std::ifstream in(p);

@@ -13,34 +13,19 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/bench/cli.h"
+
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-struct Result {
-  int exit_code;
-  std::string err;
-};
-
-Result Servobench(const std::string& args) {
-  const std::string err = ::testing::TempDir() + "/plugin_" +
-                          ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".err";
-  const int status = std::system((std::string(SERVOBENCH_EXECUTABLE) + " " + args + " >/dev/null 2>" + err).c_str());
-  std::ifstream in(err);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1,
-          std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>())};
-}
+using servobench_test::Result;
+using servobench_test::Servobench;
 
 std::string Plugin(const std::string& kind) {
   return fs::canonical(fs::path(SERVOBENCH_TEST_PLUGIN_DIR) / ("libtest_plugin_" + kind + ".so")).string();
 }
 
-fs::path Scratch(const std::string& name) {
-  const fs::path p = fs::path(::testing::TempDir()) / ("plugin_" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path Scratch(const std::string& name) { return servobench_test::ScratchDir("plugin_" + name); }
 
 std::string Spec(const std::string& law, const std::string& plugins = "") {
   return R"({"format": 1, "name": "plugin", "controllers": [{"name": ")" + law +

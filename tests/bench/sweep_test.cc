@@ -17,9 +17,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/bench/cli.h"
+
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
+using servobench_test::Result;
+using servobench_test::Servobench;
 
 constexpr const char* kSpec = R"({
   "format": 1, "name": "test",
@@ -41,23 +45,6 @@ fs::path WriteSpec(const fs::path& dir, const std::string& text) {
   const fs::path p = dir / "spec_in.json";
   std::ofstream(p) << text;
   return p;
-}
-
-struct Result {
-  int exit_code;
-  std::string err, out;
-};
-
-Result Servobench(const std::string& args, const std::string& env = "") {
-  const std::string stem = ::testing::TempDir() + "/sweep_" +
-                           ::testing::UnitTest::GetInstance()->current_test_info()->name();
-  const int status = std::system((env + " " + SERVOBENCH_EXECUTABLE + " " + args + " 2>" + stem +
-                                  ".err >" + stem + ".out").c_str());
-  auto slurp = [](const std::string& p) {
-    std::ifstream in(p);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  };
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(stem + ".err"), slurp(stem + ".out")};
 }
 
 // id → the deterministic part of each record (configuration and metrics)

@@ -39,7 +39,13 @@ int RunLaw(TcpServoLaw& law, const Eigen::VectorXd& Q_star, Eigen::Vector3d* P) 
 TEST(TcpServoTest, EveryRegisteredLawBringsThePointToItsGoal) {
   const Eigen::Vector3d goal(0.62, -0.15, 0.27);
   for (const auto& entry : TcpServoLaws().entries()) {
-    const auto law = MakeTcpServoLaw(entry.name, {{"eta_px", 0.05}});
+    Json params = {{"eta_px", 0.05}};
+    // the external law, with the numpy port of the paper's law as its process
+    if (entry.name == "external") {
+      params["command"] = "/usr/bin/python3 " + std::string(SERVOBENCH_SOURCE_DIR) +
+                          "/examples/python_controller/projection_jacobian.py";
+    }
+    const auto law = MakeTcpServoLaw(entry.name, params);
     Eigen::Vector3d P(0.55, -0.05, 0.40);
     const int cycles = RunLaw(*law, Stereo(goal), &P);
     EXPECT_LT(cycles, 200) << entry.name;

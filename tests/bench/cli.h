@@ -1,0 +1,43 @@
+#pragma once
+// Running the servobench executable from a test: its exit code, stderr and stdout (kept in
+// the test's scratch folder, named after the test), and a scratch folder of its own.
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace servobench_test {
+
+struct Result {
+  int exit_code;
+  std::string err, out;
+};
+
+/// `env servobench args`: env is a shell prefix of VAR=value words.
+inline Result Servobench(const std::string& args, const std::string& env = "") {
+  const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string stem = ::testing::TempDir() + "/cli_" + test->test_suite_name() + "_" + test->name();
+  const int status = std::system((env + " " + SERVOBENCH_EXECUTABLE + " " + args + " 2>" + stem + ".err >" + stem +
+                                  ".out").c_str());
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(stem + ".err"), slurp(stem + ".out")};
+}
+
+/// TempDir()/name, empty.
+inline std::filesystem::path ScratchDir(const std::string& name) {
+  const std::filesystem::path p = std::filesystem::path(::testing::TempDir()) / name;
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p;
+}
+
+}  // namespace servobench_test
