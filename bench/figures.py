@@ -188,7 +188,8 @@ def performance_profiles(summary, out_dir):
     finite = [c for v in by_group.values() for c in v if c != math.inf]
     if not finite:
         return []
-    taus = np.linspace(0, max(finite) * 1.05, 200)
+    # cycles to converge span decades (20 for a fast law, 2000 for a slow one): log tau
+    taus = np.geomspace(max(1.0, 0.9 * min(finite)), 1.1 * max(finite), 300)
     rng = np.random.default_rng(12345)
     fig, axes = plt.subplots(1, len(settings), figsize=(6 * len(settings), 4.2), squeeze=False)
     for ax, setting in zip(axes[0], settings):
@@ -198,8 +199,10 @@ def performance_profiles(summary, out_dir):
             resamples = rng.choice(v, size=(1000, len(v)), replace=True)
             bands = np.stack([(resamples <= t).mean(axis=1) for t in taus])   # tau x resample
             lo, hi = np.percentile(bands, 2.5, axis=1), np.percentile(bands, 97.5, axis=1)
-            ax.step(taus, profile, where="post", color=f"C{i % 10}", label=f"{g['key']} (n={len(v)})")
-            ax.fill_between(taus, lo, hi, step="post", color=f"C{i % 10}", alpha=0.15)
+            color = plt.cm.tab20(i % 20)   # 12 laws a setting in the default sweep
+            ax.step(taus, profile, where="post", color=color, label=f"{g['key']} (n={len(v)})")
+            ax.fill_between(taus, lo, hi, step="post", color=color, alpha=0.15)
+        ax.set_xscale("log")
         ax.set_xlabel("tau: control cycles")
         ax.set_ylabel("fraction converged within tau")
         ax.set_ylim(-0.02, 1.02)
