@@ -159,8 +159,8 @@ class Progress {
 // reason "crashed") and a fresh one takes over. Throws EnvironmentError when a worker
 // cannot render at all. on_ready runs once, when the first worker's renderer works (what
 // --force removes goes only then). Whatever ends it early, every worker is killed and
-// reaped. One poll loop, kept whole (a little over 80 lines) so that every way a worker
-// can answer or end is handled in one place.
+// reaped. One poll loop, kept whole (about 100 lines) so that every way a worker can
+// answer (ready, error, record) or end (crash, outside signal, EOF) is handled in one place.
 void RunWorkers(const SweepSpec& spec, RecordWriter& writer, const std::vector<int>& todo, int jobs,
                 const std::function<void()>& on_ready, Progress* progress, int* done) {
   signal(SIGPIPE, SIG_IGN);

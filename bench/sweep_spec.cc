@@ -309,6 +309,46 @@ std::vector<json> ControllerVariants(const json& cj, const std::string& p, const
   return out;
 }
 
+// The episodes of one resolved law × scenario variant, one per seed, the configuration
+// patched per seed rather than resolved again (10^5 episodes expand in about a second);
+// one that repeats an earlier episode (its seed draws nothing) is collapsed.
+void AddSeedEpisodes(const EpisodeConfig& base, size_t variant, const std::vector<uint64_t>& seeds,
+                     const ScenarioEntry& scenario, const std::string& code_version, std::set<std::string>* seen,
+                     SweepSpec* spec) {
+  const std::string group_key = GroupKey(base);
+  const json start = base.scenario_params.value("start", json::object());
+  const bool sampled = start.value("sampled", false);
+  const bool draws_from_seed = scenario.draws_from_seed(base.scenario_params);
+  json identity = EpisodeConfigToJson(base);
+  for (size_t s = 0; s < seeds.size(); ++s) {
+    SweepEpisode e;
+    e.index = static_cast<int>(spec->episodes.size());
+    e.config = base;
+    e.config.seed = seeds[s];
+    identity["seed"] = seeds[s];
+    // a sampled start draws from its own stream and the episode's seed
+    if (sampled) {
+      const uint64_t start_seed = start["seed"].get<uint64_t>() * 7919 + seeds[s];
+      e.config.scenario_params["start"]["seed"] = start_seed;
+      identity["scenario_params"]["start"]["seed"] = start_seed;
+    }
+    const std::string full = identity.dump();
+    std::string what_it_runs = full;
+    if (!draws_from_seed) {
+      identity.erase("seed");
+      what_it_runs = identity.dump();
+    }
+    if (!seen->insert(StableHash(what_it_runs)).second) {
+      ++spec->collapsed;
+      continue;
+    }
+    e.id = StableHash(full + "\n" + code_version);
+    e.group_key = group_key;
+    e.setting = static_cast<int>(variant * seeds.size() + s);
+    spec->episodes.push_back(std::move(e));
+  }
+}
+
 // What the user should know of an expansion: repeats left out, one noise draw shared by
 // every sampled start.
 void Warn(const json& j, const ScenarioEntry& scenario, const std::vector<uint64_t>& seeds, SweepSpec* out) {
@@ -388,38 +428,7 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
         } catch (const ConfigError& ex) {
           Fail(p, ex.what());
         }
-        const std::string group_key = GroupKey(base);
-        const json start = base.scenario_params.value("start", json::object());
-        const bool sampled = start.value("sampled", false);
-        const bool draws_from_seed = scenario->draws_from_seed(base.scenario_params);
-        json identity = EpisodeConfigToJson(base);   // patched per seed rather than rebuilt
-        for (size_t s = 0; s < seeds.size(); ++s) {
-          SweepEpisode e;
-          e.index = static_cast<int>(spec.episodes.size());
-          e.config = base;
-          e.config.seed = seeds[s];
-          identity["seed"] = seeds[s];
-          // a sampled start draws from its own stream and the episode's seed
-          if (sampled) {
-            const uint64_t start_seed = start["seed"].get<uint64_t>() * 7919 + seeds[s];
-            e.config.scenario_params["start"]["seed"] = start_seed;
-            identity["scenario_params"]["start"]["seed"] = start_seed;
-          }
-          const std::string full = identity.dump();
-          std::string what_it_runs = full;
-          if (!draws_from_seed) {
-            identity.erase("seed");
-            what_it_runs = identity.dump();
-          }
-          if (!seen.insert(StableHash(what_it_runs)).second) {
-            ++spec.collapsed;
-            continue;
-          }
-          e.id = StableHash(full + "\n" + code_version);
-          e.group_key = group_key;
-          e.setting = static_cast<int>(v * seeds.size() + s);
-          spec.episodes.push_back(std::move(e));
-        }
+        AddSeedEpisodes(base, v, seeds, *scenario, code_version, &seen, &spec);
       }
     }
   }

@@ -68,20 +68,24 @@ class ExternalProcess {
   std::string buffer_;   // stdout read but not yet a whole line
 };
 
+/// A law's own parameters and the command's: what an external law of either kind takes.
+template <typename LawParams>
+struct ExternalParams : LawParams, ExternalCommand {
+  template <typename V>
+  void Describe(V& v) {
+    LawParams::Describe(v);
+    ExternalCommand::Describe(v);
+  }
+  void Validate() const {
+    LawParams::Validate();
+    ExternalCommand::Validate();
+  }
+};
+
 /// A twist law in another process (the pliers).
 class ExternalController : public Controller {
  public:
-  struct Params : TwistLawParams, ExternalCommand {
-    template <typename V>
-    void Describe(V& v) {
-      TwistLawParams::Describe(v);
-      ExternalCommand::Describe(v);
-    }
-    void Validate() const {
-      TwistLawParams::Validate();
-      ExternalCommand::Validate();
-    }
-  };
+  using Params = ExternalParams<TwistLawParams>;
   ExternalController(const Params& params, double control_period_s);
 
   /// (u, v, θ) per blob, left camera then right (θ in rad), for the trace.
@@ -104,17 +108,7 @@ class ExternalController : public Controller {
 /// max_step_m / max_step_rad like every TCP law's.
 class ExternalTcpLaw : public TcpServoLaw {
  public:
-  struct Params : TcpServoConfig, ExternalCommand {
-    template <typename V>
-    void Describe(V& v) {
-      TcpServoConfig::Describe(v);
-      ExternalCommand::Describe(v);
-    }
-    void Validate() const {
-      TcpServoConfig::Validate();
-      ExternalCommand::Validate();
-    }
-  };
+  using Params = ExternalParams<TcpServoConfig>;
   explicit ExternalTcpLaw(const Params& params);
 
   TcpServoStep Step(const Eigen::VectorXd& Q, const Eigen::VectorXd& Q_star, const Eigen::VectorXd& Sv,
