@@ -73,7 +73,8 @@ nlohmann::json TimingsToJson(const EpisodeMetrics& m) {
        {{"render", m.mean_times.render_ms},
         {"perception", m.mean_times.perception_ms},
         {"control", m.mean_times.control_ms},
-        {"physics", m.mean_times.physics_ms}}},
+        {"physics", m.mean_times.physics_ms},
+        {"raw_render", m.mean_times.raw_render_ms}}},   // of render: MuJoCo's own part
       {"wall_time_s", m.wall_time_s},
   };
 }

@@ -6,6 +6,7 @@
 #include <mujoco/mujoco.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "harness/errors.h"
 #include "harness/world.h"
@@ -231,11 +233,27 @@ void Renderer::PrepareFor(World& world) {
 }
 
 RenderedView Renderer::Render(World& world, int camera_id, bool with_depth) {
+  return Draw(world, camera_id, cv::Rect(0, 0, options_.width, options_.height), with_depth);
+}
+
+RenderedView Renderer::RenderWindow(World& world, int camera_id, const cv::Rect& window) {
+  if (window.width < 1 || window.height < 1 || window.x < 0 || window.y < 0 ||
+      window.x + window.width > options_.width || window.y + window.height > options_.height) {
+    throw std::out_of_range("render window " + std::to_string(window.width) + "x" +
+                            std::to_string(window.height) + " at (" + std::to_string(window.x) + ", " +
+                            std::to_string(window.y) + ") leaves the " + std::to_string(options_.width) +
+                            "x" + std::to_string(options_.height) + " image");
+  }
+  return Draw(world, camera_id, window, /*with_depth=*/false);
+}
+
+RenderedView Renderer::Draw(World& world, int camera_id, const cv::Rect& window, bool with_depth) {
   PrepareFor(world);
   const mjModel* m = world.model();
   if (camera_id < 0 || camera_id >= m->ncam) {
     throw std::out_of_range("camera id " + std::to_string(camera_id) + " out of range");
   }
+  const auto t0 = std::chrono::steady_clock::now();
   mjvCamera camera;
   mjv_defaultCamera(&camera);
   camera.type = mjCAMERA_FIXED;
@@ -243,24 +261,35 @@ RenderedView Renderer::Render(World& world, int camera_id, bool with_depth) {
   mjv_updateScene(m, world.mutable_data(), &impl_->option, nullptr, &camera, mjCAT_ALL,
                   &impl_->scene);
   impl_->scene.flags[mjRND_SHADOW] = options_.shadows ? 1 : 0;
-  const int w = options_.width, h = options_.height;
+  const int W = options_.width, H = options_.height;
+  const int w = window.width, h = window.height;
+  if (w != W || h != H) {
+    // the window's own frustum: rows y0..y0+h and columns x0..x0+w of the full one, whose
+    // pixels are (top − bottom)/H frustum units wide; mjr_render takes the frustum's width
+    // from the viewport's aspect, about frustum_center
+    for (mjvGLCamera& gl : impl_->scene.camera) {
+      const double pixel = (gl.frustum_top - gl.frustum_bottom) / H;
+      const double left = gl.frustum_center - 0.5 * W * pixel;
+      const double top = gl.frustum_top;
+      gl.frustum_center = static_cast<float>(left + (window.x + 0.5 * w) * pixel);
+      gl.frustum_top = static_cast<float>(top - window.y * pixel);
+      gl.frustum_bottom = static_cast<float>(top - (window.y + h) * pixel);
+    }
+  }
   const mjrRect viewport = {0, 0, w, h};
   mjr_render(viewport, &impl_->scene, &impl_->gpu);
   mjr_readPixels(impl_->rgb.data(), with_depth ? impl_->depth.data() : nullptr, viewport,
                  &impl_->gpu);
+  raw_render_ms_ +=
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
-  // GL rows run bottom-up: flip once here so every image is top row first
+  // GL rows run bottom-up and RGB: flip and swap once here so every image is top row
+  // first, in OpenCV's BGR
   RenderedView view;
-  view.bgr.create(h, w, CV_8UC3);
-  for (int r = 0; r < h; ++r) {
-    const unsigned char* src = impl_->rgb.data() + 3 * w * (h - 1 - r);
-    unsigned char* dst = view.bgr.ptr<unsigned char>(r);
-    for (int c = 0; c < w; ++c) {
-      dst[3 * c + 0] = src[3 * c + 2];
-      dst[3 * c + 1] = src[3 * c + 1];
-      dst[3 * c + 2] = src[3 * c + 0];
-    }
-  }
+  const cv::Mat rgb(h, w, CV_8UC3, impl_->rgb.data());
+  cv::Mat flipped;
+  cv::flip(rgb, flipped, 0);
+  cv::cvtColor(flipped, view.bgr, cv::COLOR_RGB2BGR);
   if (with_depth) {
     // the depth buffer is non-linear in [0, 1]: z = near / (1 − d (1 − near/far))
     const double extent = m->stat.extent;

@@ -9,6 +9,7 @@
 #include <string>
 
 #include <opencv2/core.hpp>
+#include <opencv2/core/types.hpp>
 
 namespace servobench {
 
@@ -42,6 +43,16 @@ class Renderer {
   /// to date: World::Step and World::Forward leave them so).
   RenderedView Render(World& world, int camera_id, bool with_depth = false);
 
+  /// Renders only `window` (pixels of the options' full image, top-left origin) of camera
+  /// camera_id's image, at full resolution: the same pixels as the crop of Render's image
+  /// (an off-axis frustum, DESIGN.md), at the cost of the window's fill. Throws
+  /// std::out_of_range when the window is empty or leaves the image.
+  RenderedView RenderWindow(World& world, int camera_id, const cv::Rect& window);
+
+  /// Milliseconds spent so far in MuJoCo's own part of the renders (scene update, draw,
+  /// readback), without the conversion to an OpenCV image: what a raw render costs.
+  double raw_render_ms() const { return raw_render_ms_; }
+
   const RenderOptions& options() const { return options_; }
   const std::string& egl_platform() const { return egl_platform_; }  // "device" / "surfaceless"
   const std::string& gl_vendor() const { return gl_vendor_; }
@@ -51,10 +62,12 @@ class Renderer {
  private:
   struct Impl;
   void PrepareFor(World& world);
+  RenderedView Draw(World& world, int camera_id, const cv::Rect& window, bool with_depth);
 
   RenderOptions options_;
   std::unique_ptr<Impl> impl_;
   std::string egl_platform_, gl_vendor_, gl_renderer_, gl_version_;
+  double raw_render_ms_ = 0;
 };
 
 }  // namespace servobench

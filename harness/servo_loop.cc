@@ -65,9 +65,18 @@ Arm& ServoLoop::MakeArm(const ArmConfig& arm_config) {
 
 cv::Mat ServoLoop::Render(int camera_id) {
   if (!renderer_) throw std::logic_error("rendering without a renderer (ideal perception renders nothing)");
+  return RenderWindow(camera_id, cv::Rect(0, 0, renderer_->options().width, renderer_->options().height));
+}
+
+cv::Mat ServoLoop::RenderWindow(int camera_id, const cv::Rect& window) {
+  if (!renderer_) throw std::logic_error("rendering without a renderer (ideal perception renders nothing)");
   const auto t0 = Clock::now();
-  cv::Mat view = renderer_->Render(*world_, camera_id).bgr;
-  if (cycle_times_) cycle_times_->render_ms += MsSince(t0);
+  const double raw0 = renderer_->raw_render_ms();
+  cv::Mat view = renderer_->RenderWindow(*world_, camera_id, window).bgr;
+  if (cycle_times_) {
+    cycle_times_->render_ms += MsSince(t0);
+    cycle_times_->raw_render_ms += renderer_->raw_render_ms() - raw0;
+  }
   return view;
 }
 
@@ -249,6 +258,7 @@ void ServoLoop::Push(const CycleRecord& cycle) {
   sum_.perception_ms += cycle.times.perception_ms;
   sum_.control_ms += cycle.times.control_ms;
   sum_.physics_ms += cycle.times.physics_ms;
+  sum_.raw_render_ms += cycle.times.raw_render_ms;
 }
 
 EpisodeRecord ServoLoop::Finish(const std::string& reason, const std::string& detail) {
@@ -259,7 +269,8 @@ EpisodeRecord ServoLoop::Finish(const std::string& reason, const std::string& de
   m.iterations = static_cast<int>(record_.trace.size());
   m.sim_time_s = world_ ? world_->time() : 0;
   const double n = std::max<double>(1, record_.trace.size());
-  m.mean_times = {sum_.render_ms / n, sum_.perception_ms / n, sum_.control_ms / n, sum_.physics_ms / n};
+  m.mean_times = {sum_.render_ms / n, sum_.perception_ms / n, sum_.control_ms / n, sum_.physics_ms / n,
+                  sum_.raw_render_ms / n};
   if (config_.episode.perturbation.dropout > 0) m.values.emplace("dropped_frames", 0);   // measured: none lost
   if (twist_commands_) {
     m.values["peak_linear_velocity_mps"] = peak_v_;

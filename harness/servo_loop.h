@@ -93,6 +93,8 @@ class ServoLoop {
 
   /// Renders a camera of the world; the time counts as this cycle's render time.
   cv::Mat Render(int camera_id);
+  /// Renders only a window of a camera's image (Renderer::RenderWindow), as Render counts it.
+  cv::Mat RenderWindow(int camera_id, const cv::Rect& window);
   /// Shows a frame to the video sink (if any and when rendered).
   void Show(const FrameView& frame) const;
   bool has_sink() const { return static_cast<bool>(sink_); }

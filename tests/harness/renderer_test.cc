@@ -48,6 +48,42 @@ TEST(RendererTest, RejectsOutOfRangeOptions) {
   EXPECT_THROW(o.Validate(), UsageError);
 }
 
+// a window rendered through its own off-axis frustum is the crop of the full image, with
+// the head's 4x MSAA too: windows inside, at the edges, of odd sizes. Not always bit for
+// bit: the frustum is single precision in mjvGLCamera, so a few edge pixels whose
+// coverage is a rounding away from a sample can differ (measured: at most 28 channel
+// values of a 640x960 window, 1 in 65000)
+TEST(RendererTest, AWindowIsTheCropOfTheFullImage) {
+  RenderOptions o = Options(1280, 960);
+  o.multisamples = 4;
+  Renderer& renderer = testing::SharedRenderer(o);
+  std::unique_ptr<World> world = World::Load(testing::ModelsDir() + "/scenes/peg_in_hole/scene.xml");
+  world->ResetToKeyframe("home");
+  for (const char* name : {"head_left", "head_right"}) {
+    const int camera = world->CameraId(name);
+    const cv::Mat full = renderer.Render(*world, camera).bgr.clone();
+    ASSERT_GT(cv::norm(full, cv::NORM_L1), 0);
+    for (const cv::Rect& window : {cv::Rect(480, 360, 320, 240), cv::Rect(7, 901, 123, 59),
+                                   cv::Rect(0, 0, 64, 48), cv::Rect(1279, 0, 1, 960),
+                                   cv::Rect(640, 0, 640, 960)}) {
+      const cv::Mat part = renderer.RenderWindow(*world, camera, window).bgr;
+      ASSERT_EQ(part.size(), window.size());
+      cv::Mat differ;
+      cv::compare(part, full(window), differ, cv::CMP_NE);
+      const int values = window.area() * 3;
+      EXPECT_LE(cv::countNonZero(differ.reshape(1)), values / 5000 + 1)
+          << name << " window " << window.width << "x" << window.height << " at " << window.x << ", " << window.y;
+    }
+    // and a window is not any crop: one shifted by a pixel differs everywhere there are edges
+    const cv::Rect window(480, 360, 320, 240);
+    cv::Mat differ;
+    cv::compare(renderer.RenderWindow(*world, camera, window + cv::Point(1, 0)).bgr, full(window), differ, cv::CMP_NE);
+    EXPECT_GT(cv::countNonZero(differ.reshape(1)), window.area() * 3 / 100);
+  }
+  EXPECT_THROW(renderer.RenderWindow(*world, 0, cv::Rect(1200, 0, 100, 10)), std::out_of_range);
+  EXPECT_THROW(renderer.RenderWindow(*world, 0, cv::Rect(0, 0, 0, 10)), std::out_of_range);
+}
+
 // depth along the optical axis at each marker's centre equals the distance to the sphere's
 // near surface, from the true camera pose: checks the depth linearisation and the flip
 TEST(RendererTest, DepthIsMetricAlongTheOpticalAxis) {
