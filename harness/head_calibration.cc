@@ -2,6 +2,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -30,15 +31,60 @@ void HeadCalibrationConfig::Validate() const {
   }
 }
 
-Eigen::Vector3d HandTipPoint(const World& world) {
+std::array<Eigen::Vector3d, 2> HandTipMarkerPoints(const World& world) {
   const mjModel* m = world.model();
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (const char* name : {"finger_left_tip", "finger_right_tip"}) {
-    const int g = mj_name2id(m, mjOBJ_GEOM, name);
-    if (g < 0) throw std::invalid_argument(std::string("the model has no geom ") + name);
-    sum += Eigen::Map<const Eigen::Vector3d>(world.data()->geom_xpos + 3 * g);
+  std::array<Eigen::Vector3d, 2> points;
+  const char* names[2] = {"finger_left_tip", "finger_right_tip"};
+  for (int i = 0; i < 2; ++i) {
+    const int g = mj_name2id(m, mjOBJ_GEOM, names[i]);
+    if (g < 0) throw std::invalid_argument(std::string("the model has no geom ") + names[i]);
+    points[i] = Eigen::Map<const Eigen::Vector3d>(world.data()->geom_xpos + 3 * g);
   }
-  return sum / 2;
+  return points;
+}
+
+Eigen::Vector3d HandTipPoint(const World& world) {
+  const std::array<Eigen::Vector3d, 2> markers = HandTipMarkerPoints(world);
+  return (markers[0] + markers[1]) / 2;
+}
+
+cv::Rect WindowAround(const Matrix34d& M, const std::vector<Eigen::Vector3d>& points_W, double margin_px,
+                      const cv::Size& image) {
+  if (M.isZero() || points_W.empty()) return {};
+  double u0 = 1e18, v0 = 1e18, u1 = -1e18, v1 = -1e18;
+  for (const Eigen::Vector3d& P : points_W) {
+    const Eigen::Vector2d p = ProjectWithMatrix(M, P);
+    if (!(M.row(2).dot(P.homogeneous()) > 0 && p.allFinite())) return {};
+    u0 = std::min(u0, p.x()), u1 = std::max(u1, p.x());
+    v0 = std::min(v0, p.y()), v1 = std::max(v1, p.y());
+  }
+  // far off the image the corners would overflow an int; such a window is empty anyway
+  const double limit = 4.0 * (image.width + image.height);
+  if (std::max({std::abs(u0), std::abs(u1), std::abs(v0), std::abs(v1)}) > limit) return {};
+  const cv::Point top_left(static_cast<int>(std::floor(u0 - margin_px)), static_cast<int>(std::floor(v0 - margin_px)));
+  const cv::Point bottom_right(static_cast<int>(std::ceil(u1 + margin_px)) + 1,
+                               static_cast<int>(std::ceil(v1 + margin_px)) + 1);
+  const cv::Rect window = cv::Rect(top_left, bottom_right) & cv::Rect(cv::Point(0, 0), image);
+  if (window.empty() || window.area() >= image.area() / 2) return {};
+  return window;
+}
+
+HandTip MeasureHandTip(const HeadRender& render, int c, const World& world, const Matrix34d& M,
+                       const cv::Size& image, const HandTipOptions& options, ViewCounts* counts) {
+  const std::array<Eigen::Vector3d, 2> markers = HandTipMarkerPoints(world);
+  // the markers are a few pixels across; the margin takes the calibration's error and the
+  // hand's tracking error
+  constexpr double kMarginPx = 48;
+  const cv::Rect window = WindowAround(M, {markers[0], markers[1]}, kMarginPx, image);
+  if (!window.empty()) {
+    ++counts->windows;
+    const HandTip tip = Translated(DetectHandTip(render(c, window), options), Eigen::Vector2d(window.x, window.y));
+    // on a window, touching the border means touching the window's edge: maybe cut
+    if (tip.found && !tip.touches_border) return tip;
+    ++counts->fallbacks;
+  }
+  ++counts->whole;
+  return DetectHandTip(render(c, cv::Rect(cv::Point(0, 0), image)), options);
 }
 
 Matrix34d TrueProjectionMatrix(const CameraModel& camera) {
@@ -48,8 +94,9 @@ Matrix34d TrueProjectionMatrix(const CameraModel& camera) {
   return camera.intrinsics.K() * Rt;
 }
 
-HeadCalibration CalibrateHead(World& world, Arm& arm, Renderer& renderer,
-                              const Eigen::Matrix3d& R_WE, const HeadCalibrationConfig& config) {
+HeadCalibration CalibrateHead(World& world, Arm& arm, const HeadRender& render, const cv::Size& image,
+                              const Eigen::Matrix3d& R_WE, const HeadCalibrationConfig& config,
+                              const HeadCalibration* prior, ViewCounts* counts) {
   config.Validate();
   if (!config.centre_W.allFinite() || !config.half_extent_m.allFinite()) {
     throw std::invalid_argument("CalibrateHead needs the grid's centre and half extent");
@@ -58,6 +105,11 @@ HeadCalibration CalibrateHead(World& world, Arm& arm, Renderer& renderer,
   std::vector<Eigen::Vector3d> P[2];
   std::vector<Eigen::Vector2d> p[2];
   HeadCalibration result;
+  // where each camera is believed to look: the prior's M, then a provisional one from this
+  // calibration's own sightings once they are enough for a well-posed DLT
+  constexpr size_t kProvisionalPairs = 12;
+  Matrix34d believed[2] = {Matrix34d::Zero(), Matrix34d::Zero()};
+  if (prior) for (int c = 0; c < 2; ++c) believed[c] = prior->cameras[c].M;
   Eigen::VectorXd q = arm.JointPositions(), q_next;
   const int n = config.points_per_axis;
   for (int i = 0; i < n; ++i) {
@@ -77,11 +129,11 @@ HeadCalibration CalibrateHead(World& world, Arm& arm, Renderer& renderer,
         ++result.positions;
         const Eigen::Vector3d tip_W = HandTipPoint(world);
         for (int c = 0; c < 2; ++c) {
-          const HandTip tip = DetectHandTip(renderer.Render(world, world.CameraId(names[c])).bgr,
-                                            config.hand_tip);
+          const HandTip tip = MeasureHandTip(render, c, world, believed[c], image, config.hand_tip, counts);
           if (!tip.found || tip.touches_border) continue;
           P[c].push_back(tip_W);
           p[c].push_back(tip.tip);
+          if (!prior && P[c].size() >= kProvisionalPairs) believed[c] = EstimateProjectionMatrix(P[c], p[c]).M;
         }
       }
     }

@@ -5,12 +5,15 @@
 // pairs by the normalised DLT. The manipulator frame is the world frame (the arm's base
 // stands at the world origin).
 
+#include <array>
+#include <functional>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <opencv2/core.hpp>
 
 #include "geometry/projection.h"
 #include "perception/hand_tip.h"
@@ -54,15 +57,45 @@ struct HeadCalibration {
 /// The hand-tip point: midway between the centres of the two finger-tip markers (what
 /// DetectHandTip reports), in the world frame, from the arm's kinematics.
 Eigen::Vector3d HandTipPoint(const World& world);
+/// The centres of the two finger-tip markers (world frame), left finger first.
+std::array<Eigen::Vector3d, 2> HandTipMarkerPoints(const World& world);
 
 /// The projection matrix (world → pixels) of a true camera model: K [R | t].
 Matrix34d TrueProjectionMatrix(const CameraModel& camera);
 
+/// Renders head camera c (0 left, 1 right) in the world's current state: the window of
+/// its image given (the whole image, or part of it at full resolution).
+using HeadRender = std::function<cv::Mat(int c, const cv::Rect& window)>;
+
+/// The window of an image of `image` size around where M projects the points, grown by
+/// margin_px and clipped to the image; empty where M is not known (zero), a point lies
+/// behind the camera, or the window would cover half the image or more (then the whole
+/// image is as cheap).
+cv::Rect WindowAround(const Matrix34d& M, const std::vector<Eigen::Vector3d>& points_W, double margin_px,
+                      const cv::Size& image);
+
+/// How a measurement's views were rendered.
+struct ViewCounts {
+  int whole = 0, windows = 0;
+  int fallbacks = 0;   // windows whose result was measured again on the whole image
+};
+
+/// The hand tip in camera c: in the window around where M says the two finger-tip
+/// markers are, and again in the whole image unless the window holds both markers whole
+/// (found, not touching its edge): where it does, the same as the whole image's result
+/// (Renderer::RenderWindow). Without M (zero) the whole image.
+HandTip MeasureHandTip(const HeadRender& render, int c, const World& world, const Matrix34d& M,
+                       const cv::Size& image, const HandTipOptions& options, ViewCounts* counts);
+
 /// Visits the grid (centre and half extent must be given) with the hand at orientation R_WE (kinematically: the arm is placed by
 /// inverse kinematics, the scene rendered at rest), detects the tip in both head
 /// cameras' images and estimates both M. Leaves the arm at the last grid position.
-/// Throws std::runtime_error naming the camera when fewer than 8 sightings remain.
-HeadCalibration CalibrateHead(World& world, Arm& arm, Renderer& renderer,
-                              const Eigen::Matrix3d& R_WE, const HeadCalibrationConfig& config);
+/// The tip is looked for where `prior` (an earlier calibration of the same head, or
+/// none) says it is, or once a camera has 12 sightings where they say it is; whole images
+/// before that. Throws std::runtime_error naming the camera when fewer than 8 sightings
+/// remain.
+HeadCalibration CalibrateHead(World& world, Arm& arm, const HeadRender& render, const cv::Size& image,
+                              const Eigen::Matrix3d& R_WE, const HeadCalibrationConfig& config,
+                              const HeadCalibration* prior, ViewCounts* counts);
 
 }  // namespace servobench

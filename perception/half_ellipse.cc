@@ -301,4 +301,16 @@ LowerHalfEllipse MeasureLowerHalfEllipse(const cv::Mat& mask, const cv::Mat& gra
   return r;
 }
 
+Ellipse Translated(Ellipse e, const Eigen::Vector2d& d) {
+  e.centre += d;
+  return e;
+}
+
+LowerHalfEllipse Translated(LowerHalfEllipse h, const Eigen::Vector2d& d) {
+  h.ellipse = Translated(h.ellipse, d);
+  h.tangent += d;
+  for (Eigen::Vector2d& p : h.points) p += d;
+  return h;
+}
+
 }  // namespace servobench

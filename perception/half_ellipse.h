@@ -99,4 +99,9 @@ LowerHalfEllipse MeasureLowerHalfEllipse(const cv::Mat& mask, const cv::Mat& gra
                                          const HalfEllipseOptions& options = {},
                                          const Ellipse& shape = {});
 
+/// The same in coordinates whose origin lies at −d (a window's result in the full image
+/// when d is the window's top-left corner).
+Ellipse Translated(Ellipse e, const Eigen::Vector2d& d);
+LowerHalfEllipse Translated(LowerHalfEllipse h, const Eigen::Vector2d& d);
+
 }  // namespace servobench

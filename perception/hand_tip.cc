@@ -35,4 +35,10 @@ HandTip DetectHandTip(const cv::Mat& bgr, const HandTipOptions& options) {
   return result;
 }
 
+HandTip Translated(HandTip tip, const Eigen::Vector2d& d) {
+  tip.tip += d;
+  for (Eigen::Vector2d& m : tip.markers) m += d;
+  return tip;
+}
+
 }  // namespace servobench

@@ -39,4 +39,8 @@ struct HandTip {
 /// Finds the two finger-tip markers in a BGR image.
 HandTip DetectHandTip(const cv::Mat& bgr, const HandTipOptions& options = {});
 
+/// The same detection in coordinates whose origin lies at −d: a window's result in the
+/// full image when d is the window's top-left corner.
+HandTip Translated(HandTip tip, const Eigen::Vector2d& d);
+
 }  // namespace servobench

@@ -183,4 +183,17 @@ Quadrilateral FindMaskQuadrilateral(const cv::Mat& mask, const cv::Mat& gray) {
   return q;
 }
 
+ImageLine Translated(ImageLine line, const Eigen::Vector2d& d) {
+  line.point += d;          // direction and the extent along it are the same
+  line.mean_v += d.y();
+  return line;
+}
+
+BottomEdge Translated(BottomEdge edge, const Eigen::Vector2d& d) {
+  edge.line = Translated(edge.line, d);
+  for (Eigen::Vector2d& c : edge.corners) c += d;
+  edge.midpoint += d;
+  return edge;
+}
+
 }  // namespace servobench

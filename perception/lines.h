@@ -54,6 +54,11 @@ ImageLine FitDominantLine(const std::vector<Eigen::Vector2d>& points, double inl
 /// steps of 2°.
 BottomEdge FindMaskBottomEdge(const cv::Mat& mask, const cv::Mat& gray, double min_length = 8);
 
+/// The same in coordinates whose origin lies at −d (a window's result in the full image
+/// when d is the window's top-left corner).
+ImageLine Translated(ImageLine line, const Eigen::Vector2d& d);
+BottomEdge Translated(BottomEdge edge, const Eigen::Vector2d& d);
+
 struct Quadrilateral {
   bool found = false;
   std::string detail;

@@ -97,7 +97,15 @@ void HeadTask::Calibrate(const Eigen::Matrix3d& R_WE, const Eigen::Vector3d& cen
   if (!c.centre_W.allFinite()) c.centre_W = centre_W;
   if (!c.half_extent_m.allFinite()) c.half_extent_m = half_extent_m;
   try {
-    calibration_ = CalibrateHead(world(), arm(), *loop_.renderer(), R_WE, c);
+    // the head does not move within an episode: a second calibration looks for the hand
+    // where the first says it is
+    ViewCounts counts;
+    const HeadCalibration prior = calibration_;
+    calibration_ = CalibrateHead(
+        world(), arm(), [&](int camera, const cv::Rect& window) { return loop_.RenderWindow(camera_ids_[camera], window); },
+        cv::Size(width(), height()), R_WE, c, prior.positions > 0 ? &prior : nullptr, &counts);
+    Count(counts);
+
   } catch (const std::runtime_error& e) {
     throw EpisodeEnd{"calibration_failed", e.what()};
   }
@@ -114,6 +122,45 @@ void HeadTask::Calibrate(const Eigen::Matrix3d& R_WE, const Eigen::Vector3d& cen
     Metric(std::string("calibration_pairs_") + kSideNames[c], p.pairs);
     Metric(std::string("calibration_rms_px_") + kSideNames[c], p.rms_reprojection_px);
   }
+}
+
+bool HeadView::MayCut(const cv::Rect& box, int guard_px, const cv::Size& image) const {
+  if (whole) return false;
+  const bool left = window.x > 0 && box.x - guard_px <= 0;
+  const bool top = window.y > 0 && box.y - guard_px <= 0;
+  const bool right = window.x + window.width < image.width && box.br().x + guard_px >= window.width;
+  const bool bottom = window.y + window.height < image.height && box.br().y + guard_px >= window.height;
+  return left || top || right || bottom;
+}
+
+HeadView HeadTask::RenderAround(int c, const std::vector<Eigen::Vector3d>& points_W, double margin_px) {
+  HeadView view;
+  view.window = WindowAround(calibration_.cameras[c].M, points_W, margin_px, cv::Size(width(), height()));
+  view.whole = view.window.empty();
+  if (view.whole) {
+    view.window = cv::Rect(0, 0, width(), height());
+    view.bgr = Render(c);
+    return view;
+  }
+  view.bgr = RenderWindow(c, view.window);
+  return view;
+}
+
+cv::Mat HeadTask::RenderWindow(int c, const cv::Rect& window) {
+  if (window == cv::Rect(0, 0, width(), height())) return Render(c);
+  last_views_[c] = cv::Mat();   // the video renders the whole view
+  ++views_.windows;
+  return loop_.RenderWindow(camera_ids_[c], window);
+}
+
+HandTip HeadTask::MeasureHandTip(int c) {
+  // MeasureHandTip counts its views itself: through the counting renders they would count twice
+  ViewCounts counts;
+  const HandTip tip = servobench::MeasureHandTip(
+      [&](int camera, const cv::Rect& window) { return loop_.RenderWindow(camera_ids_[camera], window); }, c,
+      world(), calibration_.cameras[c].M, cv::Size(width(), height()), {}, &counts);
+  Count(counts);
+  return tip;
 }
 
 void HeadTask::Show(const std::vector<Eigen::Vector2d> points[2], const std::vector<Eigen::Vector2d> goals[2]) {

@@ -171,7 +171,7 @@ std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis
   double distance = start;
   HandTip last_tip;
   auto measure_tip = [&](const std::string& phase) {
-    const HandTip tip = DetectHandTip(t.Render(c));
+    const HandTip tip = t.MeasureHandTip(c);
     if (!tip.found) throw EpisodeEnd{"features_lost", phase + ": " + tip.detail};
     last_tip = tip;
     return tip;

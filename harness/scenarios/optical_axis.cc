@@ -53,7 +53,7 @@ AxisEstimate EstimateOpticalAxis(HeadTask& t, int c) {
     const int cycles = t.Servo(
         phase,
         [&]() {
-          const HandTip tip = DetectHandTip(t.Render(c));
+          const HandTip tip = t.MeasureHandTip(c);
           if (!tip.found) throw EpisodeEnd{"features_lost", phase + ": " + tip.detail};
           if (tip.touches_border) throw EpisodeEnd{"features_lost", phase + ": the hand tip touches the image border"};
           HeadMeasurement m{tip.tip, centre, {}, {}, {}};

@@ -1,6 +1,8 @@
 // §6 and §7 of Pauli et al.: the pegs and their grasp, the board and its holes seen by
 // the head, the cylinder's and the cuboid's alignment over their holes, and insertion.
 
+#include <optional>
+
 #include <Eigen/LU>
 #include <opencv2/imgproc.hpp>
 
@@ -79,6 +81,38 @@ cv::Mat PegMask(const cv::Mat& bgr, const PegInfo& peg, const Eigen::Vector2d& e
     return cv::Mat();
   }
   return labels == best;
+}
+
+// Where the grasp holds the peg: the corners of a box around it, from its bottom
+// kGraspDepth below the TCP up to its top (the tool points down), wide enough for the
+// cuboid turned any way about the vertical.
+std::vector<Eigen::Vector3d> PegBox(HeadTask& t, const PegInfo& peg) {
+  const Eigen::Vector3d bottom = t.arm().ToolPose().translation() - Eigen::Vector3d(0, 0, kGraspDepth);
+  const double r = std::sqrt(2.0) * peg.grasp_half_width;
+  std::vector<Eigen::Vector3d> corners;
+  for (double z : {0.0, 2 * peg.half_length}) {
+    for (double x : {-r, r}) {
+      for (double y : {-r, r}) corners.push_back(bottom + Eigen::Vector3d(x, y, z));
+    }
+  }
+  return corners;
+}
+
+// Camera c's peg region and its measurement, in the window around the peg: measure(mask,
+// view) returns the result in the view's (window) pixels. Trusted where the region lies whole in the
+// window, guard_px from its edges (how far the measurement looks around the region).
+template <typename Result, typename Measure>
+std::optional<Result> MeasurePegRegion(HeadTask& t, int c, const PegInfo& peg, const Matrix34d& M, int guard_px,
+                        std::string* detail, Measure measure) {
+  constexpr double kMarginPx = 24;   // the calibration's error and the peg's settling in the grasp
+  const Eigen::Vector3d bottom = t.arm().ToolPose().translation() - Eigen::Vector3d(0, 0, kGraspDepth);
+  const cv::Size image(t.width(), t.height());
+  return t.MeasureAround(c, PegBox(t, peg), kMarginPx, [&](const HeadView& view, bool* trusted) {
+    const cv::Mat mask = PegMask(view.bgr, peg, ProjectWithMatrix(M, bottom) - view.origin(), detail);
+    *trusted = !mask.empty() && !view.MayCut(cv::boundingRect(mask), guard_px, image);
+    if (mask.empty()) return std::optional<Result>();
+    return std::optional<Result>(Translated(measure(mask, view), view.origin()));
+  });
 }
 
 cv::Mat Gray(const cv::Mat& bgr) {
@@ -322,16 +356,19 @@ void RunCylinderInsertion(HeadTask& t, const std::string& hole) {
   auto bottom_point = [&] { return Eigen::Vector3d(t.arm().ToolPose().translation() + bottom_from_tcp); };
 
   LowerHalfEllipse last_peg[2];
-  auto measure_peg = [&](const std::string& phase, cv::Mat views[2]) {
-    for (int c = 0; c < 2; ++c) views[c] = t.Render(c);
+  auto measure_peg = [&](const std::string& phase) {
     for (int c = 0; c < 2; ++c) {
       std::string detail;
-      const Eigen::Vector2d expected = ProjectWithMatrix(*M[c], bottom_point());
-      const cv::Mat mask = PegMask(views[c], peg, expected, &detail);
-      if (mask.empty()) throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
       // the peg's face is the rim's shape, scaled: fit that, not a free ellipse; its edge
-      // is sharpest in saturation (the peg is coloured, the board and table are not)
-      last_peg[c] = MeasureLowerHalfEllipse(mask, Saturation(views[c]), goal.normal[c], {}, goal.outline[c]);
+      // is sharpest in saturation (the peg is coloured, the board and table are not). The
+      // fit looks 3 px around the region's bounding box.
+      const std::optional<LowerHalfEllipse> found = MeasurePegRegion<LowerHalfEllipse>(
+          t, c, peg, *M[c], 4, &detail, [&](const cv::Mat& mask, const HeadView& view) {
+            return MeasureLowerHalfEllipse(mask, Saturation(view.bgr), goal.normal[c], {},
+                                           Translated(goal.outline[c], -view.origin()));
+          });
+      if (!found) throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
+      last_peg[c] = *found;
       if (!last_peg[c].found) {
         throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera, peg bottom: " +
                                                last_peg[c].detail};
@@ -347,8 +384,7 @@ void RunCylinderInsertion(HeadTask& t, const std::string& hole) {
     return t.Servo(
         phase,
         [&]() {
-          cv::Mat views[2];
-          measure_peg(phase, views);
+          measure_peg(phase);
           Eigen::Vector2d q_star[2];
           for (int c = 0; c < 2; ++c) q_star[c] = CentredGoal(goal, c, last_peg[c]);
           if (height > 0) {
@@ -449,13 +485,13 @@ Eigen::Matrix<double, 6, 4> CuboidEdgeJacobian(const Matrix34d M[2], const Eigen
 void MeasureCuboidEdges(HeadTask& t, const PegInfo& peg, const Matrix34d M[2], const std::string& phase,
                         BottomEdge edges[2], Eigen::Vector3d corner_from_tcp[2]) {
   for (int c = 0; c < 2; ++c) {
-    const cv::Mat view = t.Render(c);
     std::string detail;
-    const Eigen::Vector2d expected =
-        ProjectWithMatrix(M[c], t.arm().ToolPose().translation() - Eigen::Vector3d(0, 0, kGraspDepth));
-    const cv::Mat mask = PegMask(view, peg, expected, &detail);
-    if (mask.empty()) throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
-    edges[c] = FindMaskBottomEdge(mask, Gray(view));
+    // the edge is fitted to the region's lower boundary, looked for a few pixels around it
+    const std::optional<BottomEdge> found = MeasurePegRegion<BottomEdge>(
+        t, c, peg, M[c], 4, &detail,
+        [&](const cv::Mat& mask, const HeadView& view) { return FindMaskBottomEdge(mask, Gray(view.bgr)); });
+    if (!found) throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
+    edges[c] = *found;
     if (!edges[c].found) {
       throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera, peg bottom edge: " + edges[c].detail};
     }
