@@ -53,8 +53,9 @@ cv::Rect WindowAround(const Matrix34d& M, const std::vector<Eigen::Vector3d>& po
   if (M.isZero() || points_W.empty()) return {};
   double u0 = 1e18, v0 = 1e18, u1 = -1e18, v1 = -1e18;
   for (const Eigen::Vector3d& P : points_W) {
+    if (!(M.row(2).dot(P.homogeneous()) > 0)) return {};   // behind the camera
     const Eigen::Vector2d p = ProjectWithMatrix(M, P);
-    if (!(M.row(2).dot(P.homogeneous()) > 0 && p.allFinite())) return {};
+    if (!p.allFinite()) return {};
     u0 = std::min(u0, p.x()), u1 = std::max(u1, p.x());
     v0 = std::min(v0, p.y()), v1 = std::max(v1, p.y());
   }

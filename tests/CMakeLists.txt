@@ -47,6 +47,7 @@ servobench_test(harness_test
   harness/dots_test.cc
   harness/episode_test.cc
   harness/head_tasks_test.cc
+  harness/head_windows_test.cc
   harness/head_test.cc
   harness/model_test.cc
   harness/peg_perception_test.cc

@@ -72,6 +72,10 @@ TEST(HeadTasksTest, ACylinderIsInsertedIntoTheRoundHole) {
   // the tangent points the servo used agree with the projected true circles
   EXPECT_LT(Task(r, "peg_tangent_error_px_left"), 1.0);
   EXPECT_LT(Task(r, "goal_error_px_left"), 1.0);
+  // each servo cycle measured both cameras in windows around the peg, none cut
+  ASSERT_TRUE(r.details.contains("views"));
+  EXPECT_GE(r.details["views"]["windows"].get<int>(), 2 * (Task(r, "cycles_approach") + Task(r, "cycles_align")));
+  EXPECT_EQ(r.details["views"]["window_fallbacks"].get<int>(), 0);
 }
 
 TEST(HeadTasksTest, ACuboidIsTurnedAndInsertedIntoTheRectangularHole) {
@@ -81,6 +85,8 @@ TEST(HeadTasksTest, ACuboidIsTurnedAndInsertedIntoTheRectangularHole) {
   EXPECT_EQ(Task(r, "inserted"), 1);
   EXPECT_LT(Task(r, "yaw_misalignment_deg"), 2.0);      // from 12°
   EXPECT_LT(Task(r, "lateral_misalignment_mm"), 2.0);
+  ASSERT_TRUE(r.details.contains("views"));
+  EXPECT_GT(r.details["views"]["windows"].get<int>(), r.details["views"]["whole"].get<int>());
 }
 
 TEST(HeadTasksTest, InspectionPicksTheRectangleForTheCuboid) {
