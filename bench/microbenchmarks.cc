@@ -22,6 +22,7 @@
 #include "controllers/registry.h"
 #include "harness/blob_observation.h"
 #include "harness/calibration.h"
+#include "harness/episode.h"
 #include "harness/renderer.h"
 #include "harness/scenes.h"
 #include "harness/world.h"
@@ -177,6 +178,68 @@ void BM_HeadPerception(benchmark::State& state) {
   state.SetLabel(stage == 0 ? "board and holes" : stage == 1 ? "rim half ellipse + tangent point" : "cuboid bottom edge");
 }
 BENCHMARK(BM_HeadPerception)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// A whole rendered episode of each scenario through the one loop, as a sweep runs it: the
+// cycle's wall time and its stages per cycle, and the cycle over the raw renders (MuJoCo's
+// scene update, draw and readback) of the views that cycle rendered, measured in the same
+// cycles. One episode first, untimed, so llvmpipe's shaders are compiled.
+struct CycleCase {
+  const char* label;
+  Json config;
+};
+const std::vector<CycleCase>& CycleCases() {
+  static const std::vector<CycleCase> cases = {
+      {"pliers, blob3d at the paper's gains, coarse calibration",
+       {{"scenario", "pliers"},
+        {"controller", {{"name", "blob3d"}, {"gains", {0.025, 0.025, 0.025, 0.0025, 0.0025, 0.0025}}}}}},
+      {"dots, point_ibvs, stereo rig on the arm", {{"scenario", "dots"}, {"controller", {{"name", "point_ibvs"}}}}},
+      {"free_camera, point_ibvs, mono", {{"scenario", "free_camera"}, {"controller", {{"name", "point_ibvs"}}}}},
+      {"optical_axis, both cameras", {{"scenario", "optical_axis"}}},
+      {"inspection, cylinder", {{"scenario", "inspection"}}},
+      {"peg_in_hole, cylinder into the circle", {{"scenario", "peg_in_hole"}, {"scenario_params", {{"peg", "cylinder"}, {"hole", "circle"}}}}},
+      {"peg_in_hole, cuboid into the rectangle", {{"scenario", "peg_in_hole"}, {"scenario_params", {{"peg", "cuboid"}, {"hole", "rectangle"}}}}},
+  };
+  return cases;
+}
+
+void BM_ScenarioCycle(benchmark::State& state) {
+  const CycleCase& c = CycleCases().at(state.range(0));
+  const EpisodeConfig config = EpisodeConfigFromJson(c.config);
+  const LoopConfig& L = config.episode;
+  Renderer& renderer = RendererOfSize(L.width, L.height, L.multisamples);
+  RunEpisode(config, renderer);   // warm-up
+  StageTimes sum;
+  double cycles = 0, episodes = 0;
+  std::string reason;
+  for (auto _ : state) {
+    const EpisodeRecord r = RunEpisode(config, renderer);
+    for (const CycleRecord& k : r.trace) {
+      sum.cycle_ms += k.times.cycle_ms;
+      sum.render_ms += k.times.render_ms;
+      sum.raw_render_ms += k.times.raw_render_ms;
+      sum.perception_ms += k.times.perception_ms;
+      sum.control_ms += k.times.control_ms;
+      sum.physics_ms += k.times.physics_ms;
+    }
+    cycles += r.trace.size();
+    episodes += 1;
+    reason = r.metrics.reason;
+  }
+  const double n = std::max(1.0, cycles);
+  state.counters["cycles"] = cycles / std::max(1.0, episodes);
+  state.counters["cycle_ms"] = sum.cycle_ms / n;
+  state.counters["render_ms"] = sum.render_ms / n;
+  state.counters["raw_render_ms"] = sum.raw_render_ms / n;
+  state.counters["perception_ms"] = sum.perception_ms / n;
+  state.counters["control_ms"] = sum.control_ms / n;
+  state.counters["physics_ms"] = sum.physics_ms / n;
+  state.counters["cycles_per_s"] = sum.cycle_ms > 0 ? 1e3 * cycles / sum.cycle_ms : 0;
+  state.counters["cycle_over_raw_render"] = sum.raw_render_ms > 0 ? sum.cycle_ms / sum.raw_render_ms : 0;
+  state.SetLabel(std::string(c.label) + ", " + std::to_string(L.width) + "x" + std::to_string(L.height) +
+                 (L.multisamples ? " " + std::to_string(L.multisamples) + "x MSAA" : "") + ", " + reason + ", " +
+                 renderer.gl_renderer());
+}
+BENCHMARK(BM_ScenarioCycle)->DenseRange(0, 6)->Iterations(1)->Unit(benchmark::kSecond);
 
 // `servobench summary` over N synthetic records of a 40-group pliers spec (20 laws x 2
 // noise levels x 50 sampled starts x N/2000 seeds), in either layout: what a cluster-scale sweep costs to

@@ -74,7 +74,8 @@ nlohmann::json TimingsToJson(const EpisodeMetrics& m) {
         {"perception", m.mean_times.perception_ms},
         {"control", m.mean_times.control_ms},
         {"physics", m.mean_times.physics_ms},
-        {"raw_render", m.mean_times.raw_render_ms}}},   // of render: MuJoCo's own part
+        {"raw_render", m.mean_times.raw_render_ms},   // of render: MuJoCo's own part
+        {"cycle", m.mean_times.cycle_ms}}},           // all of it, the loop's bookkeeping too
       {"wall_time_s", m.wall_time_s},
   };
 }

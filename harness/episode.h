@@ -122,6 +122,7 @@ std::string GroupKey(const EpisodeConfig& config);
 struct StageTimes {
   double render_ms = 0, perception_ms = 0, control_ms = 0, physics_ms = 0;
   double raw_render_ms = 0;   // of render_ms, MuJoCo's own scene update, draw and readback
+  double cycle_ms = 0;        // the whole cycle: the stages and the loop's bookkeeping
 };
 
 /// One control cycle. Image features and their errors are pixels, except angles, which

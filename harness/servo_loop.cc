@@ -94,6 +94,7 @@ int ServoLoop::Run(ServoPhase& phase) {
   LawStep last_carried;
   Measurement last_seen;
   for (int k = 0;; ++k) {
+    cycle_start_ = Clock::now();
     CheckTime(prefix, k);
     CycleRecord cycle;
     cycle.k = static_cast<int>(record_.trace.size());
@@ -254,6 +255,8 @@ void ServoLoop::Push(const CycleRecord& cycle) {
     record_.metrics.values["path_length_m"] = 0;
   }
   record_.trace.push_back(cycle);
+  record_.trace.back().times.cycle_ms = MsSince(cycle_start_);
+  sum_.cycle_ms += record_.trace.back().times.cycle_ms;
   sum_.render_ms += cycle.times.render_ms;
   sum_.perception_ms += cycle.times.perception_ms;
   sum_.control_ms += cycle.times.control_ms;
@@ -269,8 +272,8 @@ EpisodeRecord ServoLoop::Finish(const std::string& reason, const std::string& de
   m.iterations = static_cast<int>(record_.trace.size());
   m.sim_time_s = world_ ? world_->time() : 0;
   const double n = std::max<double>(1, record_.trace.size());
-  m.mean_times = {sum_.render_ms / n, sum_.perception_ms / n, sum_.control_ms / n, sum_.physics_ms / n,
-                  sum_.raw_render_ms / n};
+  m.mean_times = {sum_.render_ms / n,  sum_.perception_ms / n,   sum_.control_ms / n,
+                  sum_.physics_ms / n, sum_.raw_render_ms / n, sum_.cycle_ms / n};
   if (config_.episode.perturbation.dropout > 0) m.values.emplace("dropped_frames", 0);   // measured: none lost
   if (twist_commands_) {
     m.values["peak_linear_velocity_mps"] = peak_v_;

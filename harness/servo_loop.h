@@ -152,6 +152,7 @@ class ServoLoop {
   double peak_v_ = 0, peak_w_ = 0;
   bool twist_commands_ = false;
   Clock::time_point wall_start_;
+  Clock::time_point cycle_start_;   // of the cycle being run
 };
 
 /// A phase whose law is a twist law (Controllers()): each cycle the scenario's blob
