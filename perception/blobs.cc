@@ -63,28 +63,46 @@ cv::Mat Saturation(const cv::Mat& bgr) {
   return channels[1];
 }
 
-std::vector<Blob> FindBlobs(const cv::Mat& mask, const BlobOptions& options) {
+namespace {
+
+// the components of `mask`, which holds the pixels of `window` of an image of size
+// `image`, in the image's coordinates. The moment sums run over absolute pixel
+// coordinates in row-major order, as for the whole image, so that a component's sums (and
+// all that follows from them) are the same bits whichever window holds it.
+WindowBlobs FindBlobsInWindow(const cv::Mat& mask, const cv::Rect& window, const cv::Size& image,
+                              const BlobOptions& options) {
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  const int x0 = window.x, y0 = window.y;
   // raw moments up to second order per label, accumulated in one pass
   struct Sums { double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m11 = 0, m02 = 0; };
   std::vector<Sums> sums(n);
   for (int r = 0; r < labels.rows; ++r) {
     const int* row = labels.ptr<int>(r);
+    const double y = r + y0;
     for (int c = 0; c < labels.cols; ++c) {
       const int l = row[c];
       if (l == 0) continue;
+      const double x = c + x0;
       Sums& s = sums[l];
       s.m00 += 1;
-      s.m10 += c;
-      s.m01 += r;
-      s.m20 += double(c) * c;
-      s.m11 += double(c) * r;
-      s.m02 += double(r) * r;
+      s.m10 += x;
+      s.m01 += y;
+      s.m20 += x * x;
+      s.m11 += x * y;
+      s.m02 += y * y;
     }
   }
-  std::vector<Blob> blobs;
+  WindowBlobs found;
   for (int l = 1; l < n; ++l) {
+    const cv::Rect box(stats.at<int>(l, cv::CC_STAT_LEFT) + x0, stats.at<int>(l, cv::CC_STAT_TOP) + y0,
+                       stats.at<int>(l, cv::CC_STAT_WIDTH), stats.at<int>(l, cv::CC_STAT_HEIGHT));
+    // an edge of the window that is not the image's own: what reaches it may go on beyond
+    if ((box.x == window.x && window.x > 0) || (box.y == window.y && window.y > 0) ||
+        (box.br().x == window.br().x && window.br().x < image.width) ||
+        (box.br().y == window.br().y && window.br().y < image.height)) {
+      found.cut_by_window = true;
+    }
     const Sums& s = sums[l];
     if (s.m00 < options.min_area_px) continue;
     Blob b;
@@ -101,20 +119,40 @@ std::vector<Blob> FindBlobs(const cv::Mat& mask, const BlobOptions& options) {
     const double major = half_trace + root, minor = std::max(half_trace - root, 1e-12);
     b.elongation = std::sqrt(major / minor);
     b.axis_reliable = b.elongation >= options.min_elongation;
-    b.bounding_box = cv::Rect(stats.at<int>(l, cv::CC_STAT_LEFT), stats.at<int>(l, cv::CC_STAT_TOP),
-                              stats.at<int>(l, cv::CC_STAT_WIDTH),
-                              stats.at<int>(l, cv::CC_STAT_HEIGHT));
-    b.touches_border = b.bounding_box.x == 0 || b.bounding_box.y == 0 ||
-                       b.bounding_box.br().x == mask.cols || b.bounding_box.br().y == mask.rows;
-    blobs.push_back(b);
+    b.bounding_box = box;
+    b.touches_border = box.x == 0 || box.y == 0 || box.br().x == image.width || box.br().y == image.height;
+    found.blobs.push_back(b);
   }
-  std::sort(blobs.begin(), blobs.end(),
-            [](const Blob& a, const Blob& b) { return a.area_px > b.area_px; });
-  return blobs;
+  // largest first; equal areas by position, so that the order depends on the blobs alone
+  // and not on how the labelling numbered them (a window numbers them differently)
+  std::sort(found.blobs.begin(), found.blobs.end(), [](const Blob& a, const Blob& b) {
+    if (a.area_px != b.area_px) return a.area_px > b.area_px;
+    if (a.centroid.y() != b.centroid.y()) return a.centroid.y() < b.centroid.y();
+    return a.centroid.x() < b.centroid.x();
+  });
+  return found;
+}
+
+}  // namespace
+
+std::vector<Blob> FindBlobs(const cv::Mat& mask, const BlobOptions& options) {
+  return FindBlobsInWindow(mask, cv::Rect(0, 0, mask.cols, mask.rows), mask.size(), options).blobs;
 }
 
 std::vector<Blob> DetectBlobs(const cv::Mat& bgr, const BlobOptions& options) {
   return FindBlobs(SegmentColor(bgr, options.color), options);
+}
+
+WindowBlobs DetectBlobsInWindow(const cv::Mat& bgr, const cv::Rect& window, const BlobOptions& options) {
+  const cv::Rect clipped = window & cv::Rect(0, 0, bgr.cols, bgr.rows);
+  if (clipped.empty()) {
+    throw std::out_of_range("blob window (" + std::to_string(window.x) + ", " + std::to_string(window.y) + ", " +
+                            std::to_string(window.width) + " x " + std::to_string(window.height) +
+                            ") does not overlap the image");
+  }
+  // colour conversion and thresholds are per pixel: the window's mask is the crop of the
+  // whole image's
+  return FindBlobsInWindow(SegmentColor(bgr(clipped), options.color), clipped, bgr.size(), options);
 }
 
 }  // namespace servobench

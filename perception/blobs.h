@@ -63,7 +63,7 @@ struct Blob {
 cv::Mat SegmentColor(const cv::Mat& bgr, const ColorThresholds& thresholds);
 
 /// Every connected component of the mask with at least min_area_px pixels, largest
-/// first, with its moments.
+/// first (equal areas by centroid v, then u), with its moments.
 std::vector<Blob> FindBlobs(const cv::Mat& mask, const BlobOptions& options);
 
 /// The HSV saturation channel (CV_8U): where a colour-segmented region's edge is sharpest
@@ -72,5 +72,19 @@ cv::Mat Saturation(const cv::Mat& bgr);
 
 /// SegmentColor then FindBlobs.
 std::vector<Blob> DetectBlobs(const cv::Mat& bgr, const BlobOptions& options);
+
+/// The blobs of one window of an image.
+struct WindowBlobs {
+  std::vector<Blob> blobs;      // in the image's pixel coordinates, ordered as FindBlobs
+  // some component (of any area) reaches an edge of the window that lies inside the
+  // image: it may go on outside the window, so it (or one of its pieces) is untrustworthy
+  bool cut_by_window = false;
+};
+
+/// DetectBlobs on the pixels of `window` only (clipped to the image; it must overlap it).
+/// A component that lies wholly inside the window comes out bit for bit as DetectBlobs
+/// reports it: the same area, centroid, axis, bounding box and touches_border (the
+/// image's border, not the window's). DetectBlobs is the case window = the whole image.
+WindowBlobs DetectBlobsInWindow(const cv::Mat& bgr, const cv::Rect& window, const BlobOptions& options);
 
 }  // namespace servobench

@@ -1,14 +1,17 @@
-// Blob moments and labels on images drawn with known geometry.
+// Blob moments and labels on images drawn with known geometry; detection in a window
+// against detection in the whole image.
 
 #include "perception/blobs.h"
 
 #include <cmath>
+#include <random>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
 #include "config/config_error.h"
 #include "perception/blob_tracker.h"
+#include "tests/perception/same_blobs.h"
 
 namespace servobench {
 namespace {
@@ -65,6 +68,116 @@ TEST(BlobsTest, ThresholdsRejectOtherColoursAndBadRanges) {
   ColorThresholds t;
   t.value_min = 300;
   EXPECT_THROW(t.Validate(), ConfigError);
+}
+
+// bars hard-edged and antialiased (their edge pixels' colours straddle the thresholds),
+// discs, specks below the smallest area, and blobs cut by the image border
+cv::Mat Clutter() {
+  cv::Mat image(240, 320, CV_8UC3, cv::Scalar(5, 5, 5));
+  DrawBar(image, {100.25f, 120.5f}, 80, 10, 30);
+  DrawBar(image, {220.0f, 100.0f}, 60, 12, -70);
+  DrawBar(image, {5.0f, 30.0f}, 50, 9, 80);   // cut by the left border
+  cv::ellipse(image, cv::Point(250 * 16, 200 * 16), cv::Size(30 * 16, 7 * 16), 20, 0, 360, cv::Scalar(0, 107, 255),
+              cv::FILLED, cv::LINE_AA, 4);
+  cv::ellipse(image, cv::Point(160 * 16 + 5, 40 * 16 + 11), cv::Size(12 * 16, 12 * 16), 0, 0, 360,
+              cv::Scalar(0, 107, 255), cv::FILLED, cv::LINE_AA, 4);
+  cv::circle(image, {300, 235}, 12, cv::Scalar(0, 120, 240), cv::FILLED);   // cut by the bottom border
+  cv::rectangle(image, cv::Rect(60, 200, 3, 3), cv::Scalar(0, 107, 255), cv::FILLED);   // a speck: 9 px
+  cv::rectangle(image, cv::Rect(140, 180, 2, 4), cv::Scalar(0, 107, 255), cv::FILLED);  // and another
+  return image;
+}
+
+// whether any pixel of the mask lies on an edge of the window that is inside the image
+bool MaskReachesInnerEdge(const cv::Mat& mask, const cv::Rect& w) {
+  auto any = [&](const cv::Rect& line) { return cv::countNonZero(mask(line)) > 0; };
+  return (w.x > 0 && any({w.x, w.y, 1, w.height})) || (w.y > 0 && any({w.x, w.y, w.width, 1})) ||
+         (w.br().x < mask.cols && any({w.br().x - 1, w.y, 1, w.height})) ||
+         (w.br().y < mask.rows && any({w.x, w.br().y - 1, w.width, 1}));
+}
+
+// the whole image's blobs whose bounding box lies in the window and keeps off its edges
+// inside the image: those the window must report bit for bit
+std::vector<Blob> WhollyInside(const std::vector<Blob>& blobs, const cv::Rect& w, const cv::Size& image) {
+  const cv::Rect inner(w.x > 0 ? w.x + 1 : 0, w.y > 0 ? w.y + 1 : 0, 0, 0);
+  const int right = w.br().x < image.width ? w.br().x - 1 : image.width;
+  const int bottom = w.br().y < image.height ? w.br().y - 1 : image.height;
+  const cv::Rect keep(inner.x, inner.y, right - inner.x, bottom - inner.y);
+  std::vector<Blob> inside;
+  for (const Blob& b : blobs) {
+    if ((b.bounding_box & keep) == b.bounding_box) inside.push_back(b);
+  }
+  return inside;
+}
+
+TEST(BlobWindowTest, AWindowReportsTheWholeImagesBlobsInsideItBitForBit) {
+  const cv::Mat image = Clutter();
+  const BlobOptions options;
+  const std::vector<Blob> whole = DetectBlobs(image, options);
+  ASSERT_EQ(whole.size(), 6u);
+  const cv::Mat mask = SegmentColor(image, options.color);
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> x(-40, 320), y(-40, 240), size(1, 360);
+  int clean = 0, cut = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const cv::Rect asked(x(rng), y(rng), size(rng), size(rng));
+    const cv::Rect w = asked & cv::Rect(0, 0, image.cols, image.rows);
+    if (w.empty()) continue;
+    const std::string where = "window (" + std::to_string(w.x) + ", " + std::to_string(w.y) + ") " +
+                              std::to_string(w.width) + " x " + std::to_string(w.height);
+    // per pixel: the window's mask is the crop of the whole image's
+    EXPECT_EQ(cv::countNonZero(SegmentColor(image(w), options.color) != mask(w)), 0) << where;
+    const WindowBlobs found = DetectBlobsInWindow(image, asked, options);
+    EXPECT_EQ(found.cut_by_window, MaskReachesInnerEdge(mask, w)) << where;
+    const std::vector<Blob> inside = WhollyInside(whole, w, image.size());
+    if (!found.cut_by_window) {
+      ++clean;
+      testing::ExpectSameBlobs(found.blobs, inside, where);
+    } else {
+      ++cut;
+      // what lies wholly inside is still exact; the cut pieces come besides
+      for (const Blob& b : inside) {
+        const auto same = std::find_if(found.blobs.begin(), found.blobs.end(),
+                                       [&](const Blob& f) { return f.bounding_box == b.bounding_box; });
+        ASSERT_NE(same, found.blobs.end()) << where;
+        testing::ExpectSameBlob(*same, b, where);
+      }
+    }
+  }
+  EXPECT_GT(clean, 40);   // both kinds of window were tried
+  EXPECT_GT(cut, 40);
+  // the whole image as a window is DetectBlobs
+  const WindowBlobs all = DetectBlobsInWindow(image, cv::Rect(0, 0, 320, 240), options);
+  EXPECT_FALSE(all.cut_by_window);
+  testing::ExpectSameBlobs(all.blobs, whole, "the whole image");
+}
+
+TEST(BlobWindowTest, AComponentCutByTheWindowIsFlaggedButTheImageBorderIsNoCut) {
+  cv::Mat image(240, 320, CV_8UC3, cv::Scalar(5, 5, 5));
+  DrawBar(image, {100.0f, 120.0f}, 80, 10, 0);   // u from 60 to 140
+  const Blob bar = DetectBlobs(image, BlobOptions()).at(0);
+  // the window's left edge through the bar: a piece of it, flagged
+  const WindowBlobs cut = DetectBlobsInWindow(image, cv::Rect(100, 80, 100, 80), BlobOptions());
+  EXPECT_TRUE(cut.cut_by_window);
+  ASSERT_EQ(cut.blobs.size(), 1u);
+  EXPECT_LT(cut.blobs[0].area_px, 0.6 * bar.area_px);
+  EXPECT_EQ(cut.blobs[0].bounding_box.x, 100);
+  // a speck too small to be a blob, on the window's edge, still flags it: it may be the
+  // end of a large blob outside
+  cv::rectangle(image, cv::Rect(200, 30, 2, 2), cv::Scalar(0, 107, 255), cv::FILLED);
+  const WindowBlobs speck = DetectBlobsInWindow(image, cv::Rect(40, 31, 200, 150), BlobOptions());
+  EXPECT_TRUE(speck.cut_by_window);
+  ASSERT_EQ(speck.blobs.size(), 1u);
+  testing::ExpectSameBlob(speck.blobs[0], bar, "bar beside the speck");
+  // a bar cut by the image's border, in a window along that border: not cut by the window,
+  // and touches_border as in the whole image
+  DrawBar(image, {10.0f, 200.0f}, 60, 10, 0);
+  const Blob at_border = DetectBlobs(image, BlobOptions()).at(1);
+  ASSERT_TRUE(at_border.touches_border);
+  const WindowBlobs along = DetectBlobsInWindow(image, cv::Rect(-10, 180, 70, 40), BlobOptions());
+  EXPECT_FALSE(along.cut_by_window);
+  ASSERT_EQ(along.blobs.size(), 1u);
+  testing::ExpectSameBlob(along.blobs[0], at_border, "bar at the border");
+  EXPECT_THROW(DetectBlobsInWindow(image, cv::Rect(320, 0, 10, 10), BlobOptions()), std::out_of_range);
 }
 
 // two handles of a V, drawn at any rotation: the canonical order follows the object

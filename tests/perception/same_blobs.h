@@ -1,0 +1,30 @@
+#pragma once
+// Blob equality, bit for bit: what detection in a window promises against the whole image.
+
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "perception/blobs.h"
+
+namespace servobench::testing {
+
+inline void ExpectSameBlob(const Blob& got, const Blob& want, const std::string& where) {
+  EXPECT_EQ(got.area_px, want.area_px) << where;
+  EXPECT_EQ(got.centroid.x(), want.centroid.x()) << where;
+  EXPECT_EQ(got.centroid.y(), want.centroid.y()) << where;
+  EXPECT_EQ(got.axis_angle, want.axis_angle) << where;
+  EXPECT_EQ(got.theta, want.theta) << where;
+  EXPECT_EQ(got.elongation, want.elongation) << where;
+  EXPECT_EQ(got.axis_reliable, want.axis_reliable) << where;
+  EXPECT_EQ(got.touches_border, want.touches_border) << where;
+  EXPECT_EQ(got.bounding_box, want.bounding_box) << where;
+}
+
+inline void ExpectSameBlobs(const std::vector<Blob>& got, const std::vector<Blob>& want, const std::string& where) {
+  ASSERT_EQ(got.size(), want.size()) << where;
+  for (size_t i = 0; i < got.size(); ++i) ExpectSameBlob(got[i], want[i], where + ", blob " + std::to_string(i));
+}
+
+}  // namespace servobench::testing
