@@ -11,6 +11,7 @@ add_library(servobench_perception
   lines.cc
   pose.cc
   board.cc
+  windowed_blobs.cc
 )
 add_library(servobench::perception ALIAS servobench_perception)
 target_include_directories(servobench_perception PUBLIC

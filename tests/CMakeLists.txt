@@ -36,7 +36,8 @@ servobench_test(controllers_test
 
 set(SERVOBENCH_TEST_LIBS servobench::perception)
 servobench_test(perception_test perception/blobs_test.cc perception/dlt_test.cc
-  perception/dots_test.cc perception/half_ellipse_test.cc perception/pose_test.cc perception/shape_ar_test.cc perception/stereo_test.cc)
+  perception/dots_test.cc perception/half_ellipse_test.cc perception/pose_test.cc perception/shape_ar_test.cc perception/stereo_test.cc
+  perception/windowed_blobs_test.cc)
 
 set(SERVOBENCH_TEST_LIBS servobench::harness mujoco::mujoco)
 servobench_test(harness_test
