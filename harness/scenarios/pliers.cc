@@ -17,6 +17,7 @@
 #include "harness/scenes.h"
 #include "harness/servo_loop.h"
 #include "perception/blob_tracker.h"
+#include "perception/windowed_blobs.h"
 
 namespace servobench {
 namespace {
@@ -148,7 +149,7 @@ class PliersScenario : public Scenario {
  private:
   class Phase;
   Eigen::Isometry3d StartPose(const Eigen::Isometry3d& X_WT) const;
-  std::vector<Blob> Perceive(ServoLoop& loop, int c, cv::Mat* view) const;
+  std::vector<Blob> Perceive(ServoLoop& loop, int c, cv::Mat* view, WindowedBlobDetector* detector = nullptr) const;
   void Judge(ServoLoop& loop, const Eigen::Isometry3d& X_WE_goal) const;
 
   const EpisodeConfig& config_;
@@ -178,15 +179,18 @@ Eigen::Isometry3d PliersScenario::StartPose(const Eigen::Isometry3d& X_WT) const
   return X;
 }
 
-// one camera's blobs in the world's current state (and the view, when rendered)
-std::vector<Blob> PliersScenario::Perceive(ServoLoop& loop, int c, cv::Mat* view) const {
+// one camera's blobs in the world's current state (and the view, when rendered): through
+// the detector where one is given (its window around the last frame's blobs gives the same
+// blobs as the whole image, faster), else from the whole image
+std::vector<Blob> PliersScenario::Perceive(ServoLoop& loop, int c, cv::Mat* view,
+                                           WindowedBlobDetector* detector) const {
   const LoopConfig& L = loop.loop();
   if (!loop.rendered()) {
     return IdealBlobs(loop.world(), ReadCamera(loop.world(), c == kLeft ? rig_->left_camera : rig_->right_camera,
                                                L.width, L.height));
   }
   *view = loop.Render(cameras_[c]);
-  return DetectBlobs(*view, params_.blobs);
+  return detector ? detector->Detect(*view) : DetectBlobs(*view, params_.blobs);
 }
 
 // each cycle: both cameras' blobs, tracked and labelled, as the twist law sees them
@@ -198,13 +202,14 @@ class PliersScenario::Phase : public TwistPhase {
         scenario_(s),
         desired_rad_(desired_rad),
         desired_blobs_(desired_blobs),
+        detectors_{WindowedBlobDetector(s.params_.blobs), WindowedBlobDetector(s.params_.blobs)},
         trackers_{BlobTracker(2, s.params_.max_blob_jump_px), BlobTracker(2, s.params_.max_blob_jump_px)} {}
 
   StereoBlobObservation ObserveBlobs(Measurement* m) override {
     cv::Mat views[2];
     TrackResult tracked[2];
     for (int c = 0; c < 2; ++c) {
-      tracked[c] = trackers_[c].Update(scenario_.Perceive(loop_, c, &views[c]));
+      tracked[c] = trackers_[c].Update(scenario_.Perceive(loop_, c, &views[c], &detectors_[c]));
     }
     loop_.Show({&views[0], &views[1], {&tracked[0].blobs, &tracked[1].blobs},
                 {&desired_blobs_[0], &desired_blobs_[1]}, static_cast<int>(loop_.record().trace.size()), {}, {}});
@@ -225,6 +230,7 @@ class PliersScenario::Phase : public TwistPhase {
   PliersScenario& scenario_;
   const Eigen::VectorXd& desired_rad_;
   const std::vector<Blob>* desired_blobs_;
+  WindowedBlobDetector detectors_[2];   // each camera's blobs near where they were last cycle
   BlobTracker trackers_[2];
 };
 

@@ -1,10 +1,13 @@
 // Perception on rendered images of the pliers: blob centroids and axes against the
-// projected geometry of the handles, labels consistent between the cameras, and the stereo
-// estimates against the true 3D handles.
+// projected geometry of the handles, labels consistent between the cameras, the stereo
+// estimates against the true 3D handles, and the windowed detector against the whole image
+// along a moving arm's views.
 
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -13,9 +16,12 @@
 #include "harness/calibration.h"
 #include "harness/camera.h"
 #include "harness/scenes.h"
+#include "harness/arm.h"
 #include "harness/world.h"
 #include "perception/blob_tracker.h"
+#include "perception/windowed_blobs.h"
 #include "tests/harness/shared_renderer.h"
+#include "tests/perception/same_blobs.h"
 #include "tests/test_util.h"
 
 namespace servobench {
@@ -93,6 +99,89 @@ TEST_F(PliersPerceptionTest, StereoRecoversTheHandlesIn3D) {
     const double angle = std::acos(std::min(1.0, std::abs(blob.d_E.dot(X_EW.linear() * match->axis_W))));
     EXPECT_LT(angle * 180 / M_PI, 5.0);
   }
+}
+
+// windows around the handles and anywhere: what lies wholly inside comes out bit for bit
+TEST_F(PliersPerceptionTest, AWindowOfARenderedViewReportsItsHandlesBitForBit) {
+  Renderer& renderer = testing::SharedRenderer();
+  const RigInfo& rig = FindRig(FindScene("pliers"), "eye_in_hand");
+  const BlobOptions options;
+  std::mt19937 rng(5);
+  int clean = 0;
+  for (const std::string& name : {rig.left_camera, rig.right_camera}) {
+    const cv::Mat image = renderer.Render(*world_, world_->CameraId(name)).bgr;
+    const std::vector<Blob> whole = DetectBlobs(image, options);
+    ASSERT_EQ(whole.size(), 2u) << name;
+    const cv::Rect around = whole[0].bounding_box | whole[1].bounding_box;
+    std::uniform_int_distribution<int> grow(1, 40);
+    for (int trial = 0; trial < 50; ++trial) {
+      const int left = grow(rng), top = grow(rng), right = grow(rng), bottom = grow(rng);
+      const cv::Rect w(around.x - left, around.y - top, around.width + left + right, around.height + top + bottom);
+      const WindowBlobs found = DetectBlobsInWindow(image, w, options);
+      if (found.cut_by_window) continue;   // a stray pixel of the floor's colour on its edge
+      ++clean;
+      testing::ExpectSameBlobs(found.blobs, whole, name + " window " + std::to_string(trial));
+    }
+    // the window cutting one handle in two: flagged
+    const cv::Rect half = whole[0].bounding_box;
+    EXPECT_TRUE(DetectBlobsInWindow(image, cv::Rect(half.x + half.width / 2, 0, 320, 240), options).cut_by_window)
+        << name;
+  }
+  EXPECT_GT(clean, 80);
+}
+
+// the arm moves along a smooth joint path (with one jump of the camera on the way), and
+// each frame's windowed blobs are those of the whole image, within the features'
+// tolerance (0.05 px, 0.05 degrees); most frames were searched in a window only
+TEST_F(PliersPerceptionTest, TheWindowedDetectorAgreesWithTheWholeImageAlongAMovingArmsViews) {
+  Renderer& renderer = testing::SharedRenderer();
+  const RigInfo& rig = FindRig(FindScene("pliers"), "eye_in_hand");
+  const BlobOptions options;
+  const std::vector<std::string> joints = ArmConfig().joints;
+  Eigen::VectorXd q_home(7), dq(7), jump(7);
+  for (int j = 0; j < 7; ++j) q_home[j] = world_->JointPosition(world_->JointId(joints[j]));
+  dq << 0.25, 0.12, -0.1, 0.05, 0.1, -0.15, 1.0;   // across the image, nearer, and turning
+  jump << 0.06, 0, 0, 0, 0, 0, 0;                     // the camera swings aside for one frame
+  const int frames = 60, jump_frame = 35;
+  const std::string names[2] = {rig.left_camera, rig.right_camera};
+  WindowedBlobDetector detectors[2] = {WindowedBlobDetector(options), WindowedBlobDetector(options)};
+  int windowed = 0, after_jump_windowed = 0;
+  double largest_motion_px = 0;
+  std::vector<Blob> before[2];
+  for (int k = 0; k < frames; ++k) {
+    const double s = 0.5 * (1 - std::cos(M_PI * k / (frames - 1)));
+    world_->SetJointPositions(joints, q_home + s * dq + (k == jump_frame ? jump : Eigen::VectorXd::Zero(7)));
+    for (int c = 0; c < 2; ++c) {
+      const cv::Mat image = renderer.Render(*world_, world_->CameraId(names[c])).bgr;
+      const std::vector<Blob> whole = DetectBlobs(image, options);
+      const std::vector<Blob> tracked = detectors[c].Detect(image);
+      const std::string where = names[c] + " frame " + std::to_string(k);
+      ASSERT_EQ(whole.size(), 2u) << where;
+      ASSERT_EQ(tracked.size(), 2u) << where;
+      for (int i = 0; i < 2; ++i) {
+        EXPECT_LT((tracked[i].centroid - whole[i].centroid).norm(), 0.05) << where;
+        EXPECT_LT(std::abs(WrapLineAngle(tracked[i].theta - whole[i].theta)) * 180 / M_PI, 0.05) << where;
+        EXPECT_EQ(tracked[i].touches_border, whole[i].touches_border) << where;
+        EXPECT_FALSE(whole[i].touches_border) << where << ": the path leaves the image";
+      }
+      if (!before[c].empty() && k != jump_frame && k != jump_frame + 1) {
+        for (int i = 0; i < 2; ++i) {
+          double nearest = INFINITY;
+          for (const Blob& b : before[c]) nearest = std::min(nearest, (whole[i].centroid - b.centroid).norm());
+          largest_motion_px = std::max(largest_motion_px, nearest);
+        }
+      }
+      before[c] = whole;
+      if (k == jump_frame) {
+        EXPECT_FALSE(detectors[c].windowed()) << where << ": the jump leaves the window";
+      }
+      if (detectors[c].windowed()) ++windowed;
+      if (k == jump_frame + 2 && detectors[c].windowed()) ++after_jump_windowed;
+    }
+  }
+  EXPECT_GT(largest_motion_px, 2.0) << "the handles hardly move along the path";
+  EXPECT_GE(windowed, 2 * (frames - 4) * 9 / 10) << "the window is hardly ever trusted";
+  EXPECT_EQ(after_jump_windowed, 2) << "two frames after the jump, the window is back";
 }
 
 }  // namespace
