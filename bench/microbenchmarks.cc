@@ -30,6 +30,7 @@
 #include "perception/board.h"
 #include "perception/half_ellipse.h"
 #include "perception/lines.h"
+#include "perception/windowed_blobs.h"
 
 namespace servobench {
 namespace {
@@ -80,6 +81,25 @@ void BM_DetectBlobs(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(DetectBlobs(image, options));
 }
 BENCHMARK(BM_DetectBlobs)->Arg(320)->Arg(640)->Unit(benchmark::kMicrosecond);
+
+// the same view through the windowed detector, primed with one frame: a servo cycle's
+// perception while the blobs stay in their window (its size in the label)
+void BM_TrackBlobsWindowed(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = w * 3 / 4;
+  std::unique_ptr<World> world = Pliers();
+  const cv::Mat image = RendererOfSize(w, h).Render(*world, world->CameraId("eye_in_hand_left")).bgr;
+  WindowedBlobDetector detector{BlobOptions()};
+  detector.Detect(image);
+  for (auto _ : state) benchmark::DoNotOptimize(detector.Detect(image));
+  if (!detector.windowed()) {
+    state.SkipWithError("the detector searched the whole image");
+    return;
+  }
+  const cv::Rect& window = detector.window();
+  state.SetLabel("window " + std::to_string(window.width) + "x" + std::to_string(window.height) + ", " +
+                 std::to_string(100 * window.area() / (w * h)) + "% of the image");
+}
+BENCHMARK(BM_TrackBlobsWindowed)->Arg(320)->Arg(640)->Unit(benchmark::kMicrosecond);
 
 // what the blob laws see at the pliers' home pose: both views' blobs, stereo estimates
 struct HomeView {
