@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include "perception/blobs.h"
+#include "perception/windowed_blobs.h"
 
 namespace servobench {
 
@@ -42,6 +43,22 @@ struct DotDetection {
 
 /// The first `count` dots (1 ≤ count ≤ kMaxDots) of a BGR image.
 DotDetection DetectDots(const cv::Mat& bgr, int count, const DotOptions& options);
+
+/// DetectDots frame after frame, each hue searched near its last frame's components by a
+/// WindowedBlobDetector of its own (the whole image where its window cannot be trusted):
+/// the same detection as DetectDots but for a component of a dot's hue that appears
+/// wholly outside that hue's window.
+class WindowedDotDetector {
+ public:
+  WindowedDotDetector(int count, const DotOptions& options);
+  DotDetection Detect(const cv::Mat& bgr);
+  void Reset();   // the next Detect searches whole images
+  /// How many hues the last Detect found in their windows alone.
+  int windowed_hues() const;
+
+ private:
+  std::vector<WindowedBlobDetector> hues_;   // hues_[i]: dot i's
+};
 
 /// "red", "yellow", …
 const char* DotColorName(int label);

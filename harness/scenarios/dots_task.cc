@@ -190,7 +190,7 @@ void PerceiveGoal(ServoLoop& loop, const EpisodeConfig& config, DotsEpisode* e) 
 }
 
 StereoBlobObservation ObserveDots(ServoLoop& loop, const DotsEpisode& e, bool perturbed, std::vector<Blob> blobs[2],
-                                  cv::Mat views[2]) {
+                                  cv::Mat views[2], WindowedDotDetector* detectors) {
   const LoopConfig& L = loop.loop();
   const World& world = loop.world();
   const TargetLayout& layout = e.params->target;
@@ -225,7 +225,8 @@ StereoBlobObservation ObserveDots(ServoLoop& loop, const DotsEpisode& e, bool pe
     }
     if (loop.rendered()) {
       views[c] = loop.Render(e.cameras.ids[c]);
-      const DotDetection detected = DetectDots(views[c], layout.count, layout.detection);
+      const DotDetection detected =
+          detectors ? detectors[c].Detect(views[c]) : DetectDots(views[c], layout.count, layout.detection);
       if (!detected.all_found()) throw EpisodeEnd{"features_lost", which + " does not find " + detected.Missing()};
       blobs[c] = detected.dots;
     }
@@ -262,12 +263,15 @@ Measurement DotsMeasurement(const StereoBlobObservation& o, const Eigen::VectorX
 
 DotsPhase::DotsPhase(ServoLoop& loop, const Controller& law, const DotsEpisode& episode,
                      std::function<ArmCommand(const Vector6d&)> move)
-    : TwistPhase("", loop, law, episode.desired, episode.believed), episode_(episode), move_(std::move(move)) {}
+    : TwistPhase("", loop, law, episode.desired, episode.believed),
+      episode_(episode),
+      move_(std::move(move)),
+      detectors_(2, WindowedDotDetector(episode.params->target.count, episode.params->target.detection)) {}
 
 StereoBlobObservation DotsPhase::ObserveBlobs(Measurement* m) {
   std::vector<Blob> blobs[2];
   cv::Mat views[2];
-  const StereoBlobObservation o = ObserveDots(loop_, episode_, true, blobs, views);
+  const StereoBlobObservation o = ObserveDots(loop_, episode_, true, blobs, views, detectors_.data());
   const int right = episode_.cameras.count == 2 ? kRight : kLeft;
   loop_.Show({&views[kLeft], &views[right], {&blobs[kLeft], &blobs[right]},
               {&episode_.desired_blobs[kLeft], &episode_.desired_blobs[right]},

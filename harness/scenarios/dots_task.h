@@ -168,8 +168,11 @@ void PerceiveGoal(ServoLoop& loop, const EpisodeConfig& config, DotsEpisode* epi
 /// ideal perception), perturbed, with the stereo estimates of the believed calibration,
 /// the true points and the target's model. A dot whose true centre is outside an image
 /// ends the episode as features_left_image; one the detector misses, features_lost.
+/// detectors: one per camera, each searching near the dots of its last frame; null: the
+/// whole images.
 StereoBlobObservation ObserveDots(ServoLoop& loop, const DotsEpisode& episode, bool perturbed,
-                                  std::vector<Blob> blobs[2], cv::Mat views[2]);
+                                  std::vector<Blob> blobs[2], cv::Mat views[2],
+                                  WindowedDotDetector* detectors = nullptr);
 
 /// (u, v) per dot of each camera, left then right, and their error against the goal's.
 Measurement DotsMeasurement(const StereoBlobObservation& o, const Eigen::VectorXd& desired_features);
@@ -185,6 +188,7 @@ class DotsPhase : public TwistPhase {
  private:
   const DotsEpisode& episode_;
   std::function<ArmCommand(const Vector6d&)> move_;
+  std::vector<WindowedDotDetector> detectors_;   // each camera's dots near where they were last cycle
 };
 
 /// The metrics of the performance tests, from the trace: the final pose error, the

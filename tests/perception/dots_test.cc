@@ -1,5 +1,6 @@
 // The dots detector on synthetic images: each disc found by its hue at its centre, a
-// missing colour named, a disc cut by the image edge flagged.
+// missing colour named, a disc cut by the image edge flagged; the windowed detector the
+// same as the whole image's along a moving target.
 
 #include "perception/dots.h"
 
@@ -7,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "config/config_error.h"
+#include "tests/perception/same_blobs.h"
 
 namespace servobench {
 namespace {
@@ -46,6 +48,38 @@ TEST(DotDetectionTest, AMissingDotIsNamedAndOneAtTheEdgeIsFlagged) {
   EXPECT_TRUE(d.dots[1].touches_border);
   EXPECT_TRUE(d.any_at_border());
   EXPECT_THROW(DetectDots(image, 7, DotOptions{}), ConfigError);
+}
+
+// the six dots on a square turning and sliding across the image, 3 px a frame or less,
+// with dot 2 (green) leaping across the image at frame 12
+cv::Mat TargetFrame(int k) {
+  cv::Mat image(240, 320, CV_8UC3, cv::Scalar(5, 5, 5));
+  const double turn = 0.04 * k;
+  for (int i = 0; i < kMaxDots; ++i) {
+    const double a = turn + 2 * M_PI * i / kMaxDots;
+    cv::Point2d centre(100 + 2.5 * k + 40 * std::cos(a), 90 + 1.5 * k + 40 * std::sin(a));
+    if (i == 2 && k >= 12) centre += cv::Point2d(120, 60);
+    Disc(&image, i, centre, 5 + 0.05 * k);
+  }
+  return image;
+}
+
+TEST(DotDetectionTest, TheWindowedDetectorFindsWhatTheWholeImageShows) {
+  WindowedDotDetector detector(kMaxDots, DotOptions{});
+  for (int k = 0; k < 24; ++k) {
+    const cv::Mat image = TargetFrame(k);
+    const DotDetection whole = DetectDots(image, kMaxDots, DotOptions{});
+    const DotDetection windowed = detector.Detect(image);
+    ASSERT_TRUE(whole.all_found()) << "frame " << k;
+    EXPECT_EQ(windowed.found, whole.found) << "frame " << k;
+    testing::ExpectSameBlobs(windowed.dots, whole.dots, "frame " + std::to_string(k));
+    // every hue in its window but on the first frame and where green leaps
+    EXPECT_EQ(detector.windowed_hues(), k == 0 ? 0 : k == 12 ? kMaxDots - 1 : kMaxDots) << "frame " << k;
+  }
+  detector.Reset();
+  detector.Detect(TargetFrame(0));
+  EXPECT_EQ(detector.windowed_hues(), 0);
+  EXPECT_THROW(WindowedDotDetector(0, DotOptions{}), ConfigError);
 }
 
 }  // namespace
