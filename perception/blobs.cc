@@ -1,8 +1,10 @@
 #include "perception/blobs.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -40,19 +42,41 @@ void ColorThresholds::Validate() const {
 }
 
 cv::Mat SegmentColor(const cv::Mat& bgr, const ColorThresholds& t) {
-  cv::Mat hsv, mask;
-  cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
+  // HSV's V is the largest channel, so a pixel whose largest channel lies outside
+  // [value_min, value_max] is outside the box whatever its hue; most of a view is such
+  // background (the pliers' black floor). Only the others go through OpenCV's conversion,
+  // gathered into one row: the same per-pixel conversion, so the same mask.
+  CV_Assert(bgr.type() == CV_8UC3);
+  cv::Mat mask = cv::Mat::zeros(bgr.size(), CV_8U);
+  std::vector<cv::Vec3b> candidates;
+  std::vector<int> where;   // each candidate's offset in the mask
+  for (int r = 0; r < bgr.rows; ++r) {
+    const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(r);
+    for (int c = 0; c < bgr.cols; ++c) {
+      const int v = std::max({row[c][0], row[c][1], row[c][2]});
+      if (v < t.value_min || v > t.value_max) continue;
+      candidates.push_back(row[c]);
+      where.push_back(r * bgr.cols + c);
+    }
+  }
+  if (candidates.empty()) return mask;
+  const cv::Mat packed(1, static_cast<int>(candidates.size()), CV_8UC3, candidates.data());
+  cv::Mat hsv, inside;
+  cv::cvtColor(packed, hsv, cv::COLOR_BGR2HSV);
   if (t.hue_min <= t.hue_max) {
     cv::inRange(hsv, cv::Scalar(t.hue_min, t.saturation_min, t.value_min),
-                cv::Scalar(t.hue_max, t.saturation_max, t.value_max), mask);
+                cv::Scalar(t.hue_max, t.saturation_max, t.value_max), inside);
   } else {  // wraps through red
     cv::Mat low, high;
     cv::inRange(hsv, cv::Scalar(0, t.saturation_min, t.value_min),
                 cv::Scalar(t.hue_max, t.saturation_max, t.value_max), low);
     cv::inRange(hsv, cv::Scalar(t.hue_min, t.saturation_min, t.value_min),
                 cv::Scalar(179, t.saturation_max, t.value_max), high);
-    mask = low | high;
+    inside = low | high;
   }
+  const uchar* in = inside.ptr<uchar>(0);
+  uchar* out = mask.ptr<uchar>(0);
+  for (size_t i = 0; i < where.size(); ++i) out[where[i]] = in[i];
   return mask;
 }
 
@@ -71,11 +95,22 @@ namespace {
 // all that follows from them) are the same bits whichever window holds it.
 WindowBlobs FindBlobsInWindow(const cv::Mat& mask, const cv::Rect& window, const cv::Size& image,
                               const BlobOptions& options) {
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-  const int x0 = window.x, y0 = window.y;
-  // raw moments up to second order per label, accumulated in one pass
-  struct Sums { double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m11 = 0, m02 = 0; };
+  WindowBlobs found;
+  // label only the rectangle around the mask's pixels (the labelling costs per pixel and
+  // most of a window is empty), and take each component's box from the moments' pass,
+  // not from connectedComponentsWithStats (half the labelling's cost again)
+  const cv::Rect tight = cv::boundingRect(mask);
+  if (tight.empty()) return found;
+  cv::Mat labels;
+  const int n = cv::connectedComponents(mask(tight), labels, 8, CV_32S);
+  const int x0 = window.x + tight.x, y0 = window.y + tight.y;
+  // raw moments up to second order per label, accumulated in one pass over absolute
+  // coordinates in row-major order (the same sums, in the same order, as the whole
+  // image's), and each label's bounding box
+  struct Sums {
+    double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m11 = 0, m02 = 0;
+    int left = INT_MAX, top = INT_MAX, right = INT_MIN, bottom = INT_MIN;   // inclusive
+  };
   std::vector<Sums> sums(n);
   for (int r = 0; r < labels.rows; ++r) {
     const int* row = labels.ptr<int>(r);
@@ -91,12 +126,12 @@ WindowBlobs FindBlobsInWindow(const cv::Mat& mask, const cv::Rect& window, const
       s.m20 += x * x;
       s.m11 += x * y;
       s.m02 += y * y;
+      s.left = std::min(s.left, c + x0), s.right = std::max(s.right, c + x0);
+      s.top = std::min(s.top, r + y0), s.bottom = std::max(s.bottom, r + y0);
     }
   }
-  WindowBlobs found;
   for (int l = 1; l < n; ++l) {
-    const cv::Rect box(stats.at<int>(l, cv::CC_STAT_LEFT) + x0, stats.at<int>(l, cv::CC_STAT_TOP) + y0,
-                       stats.at<int>(l, cv::CC_STAT_WIDTH), stats.at<int>(l, cv::CC_STAT_HEIGHT));
+    const cv::Rect box(cv::Point(sums[l].left, sums[l].top), cv::Point(sums[l].right + 1, sums[l].bottom + 1));
     // an edge of the window that is not the image's own: what reaches it may go on beyond
     if ((box.x == window.x && window.x > 0) || (box.y == window.y && window.y > 0) ||
         (box.br().x == window.br().x && window.br().x < image.width) ||

@@ -109,6 +109,44 @@ std::vector<Blob> WhollyInside(const std::vector<Blob>& blobs, const cv::Rect& w
   return inside;
 }
 
+// SegmentColor converts only the pixels whose largest channel (HSV's V) can be inside
+// the box: against OpenCV's whole conversion and inRange, over every one of the 2^24
+// colours, for boxes with hue ranges plain and wrapping, and value limits at both ends
+TEST(BlobsTest, SegmentColorIsOpenCvsHsvBoxForEveryColour) {
+  cv::Mat every(4096, 4096, CV_8UC3);
+  for (int i = 0; i < (1 << 24); ++i) {
+    every.at<cv::Vec3b>(i >> 12, i & 4095) = cv::Vec3b(i & 255, (i >> 8) & 255, i >> 16);
+  }
+  cv::Mat hsv;
+  cv::cvtColor(every, hsv, cv::COLOR_BGR2HSV);
+  auto reference = [&](const ColorThresholds& t) {
+    cv::Mat low, high;
+    if (t.hue_min <= t.hue_max) {
+      cv::inRange(hsv, cv::Scalar(t.hue_min, t.saturation_min, t.value_min),
+                  cv::Scalar(t.hue_max, t.saturation_max, t.value_max), low);
+      return low;
+    }
+    cv::inRange(hsv, cv::Scalar(0, t.saturation_min, t.value_min), cv::Scalar(t.hue_max, t.saturation_max, t.value_max), low);
+    cv::inRange(hsv, cv::Scalar(t.hue_min, t.saturation_min, t.value_min), cv::Scalar(179, t.saturation_max, t.value_max), high);
+    return cv::Mat(low | high);
+  };
+  for (const ColorThresholds& t : {ColorThresholds{},                          // the pliers' orange
+                                   ColorThresholds{170, 8, 120, 255, 60, 255},  // the hand tip's red, wrapping
+                                   ColorThresholds{55, 78, 100, 255, 40, 255},  // the cylinder's green
+                                   ColorThresholds{0, 179, 0, 255, 0, 255},     // everything
+                                   ColorThresholds{90, 130, 0, 40, 200, 230},   // pale, a V band
+                                   ColorThresholds{0, 0, 0, 0, 0, 0}}) {        // only black
+    const cv::Mat expected = reference(t);
+    const cv::Mat mask = SegmentColor(every, t);
+    ASSERT_EQ(mask.size(), every.size());
+    EXPECT_EQ(cv::countNonZero(mask != expected), 0) << "hue " << t.hue_min << ".." << t.hue_max;
+    EXPECT_GT(cv::countNonZero(expected), 0);
+  }
+  // a window (not continuous in memory) like the whole
+  const cv::Rect window(100, 200, 777, 555);
+  EXPECT_EQ(cv::countNonZero(SegmentColor(every(window), {}) != reference({})(window)), 0);
+}
+
 TEST(BlobWindowTest, AWindowReportsTheWholeImagesBlobsInsideItBitForBit) {
   const cv::Mat image = Clutter();
   const BlobOptions options;
