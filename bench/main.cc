@@ -3,10 +3,12 @@
 // errors (missing model, no EGL, unwritable output), 4 for anything else (a bug).
 
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <opencv2/core.hpp>
 
 #include "bench/compare.h"
 #include "bench/figures_command.h"
@@ -38,6 +40,10 @@ std::string SceneNames() {
 // One flat list of every subcommand and its options, then one dispatch: longer than a
 // function should be, kept whole so that the whole command line reads in one place.
 int main(int argc, char** argv) {
+  // one episode at a time per process, one process per core: OpenCV's own worker threads
+  // (TBB) only contend with the other workers for the cores (measured: 6% of a rendered
+  // pliers episode in TBB and sched_yield). An explicit OPENCV_FOR_THREADS_NUM wins.
+  if (!std::getenv("OPENCV_FOR_THREADS_NUM")) cv::setNumThreads(0);
   CLI::App app{"servobench: a benchmark harness for stereo visual servoing on MuJoCo"};
   app.require_subcommand(1);
   // plug-ins, for every command that may meet a law from one
