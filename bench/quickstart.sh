@@ -45,12 +45,17 @@ servobench="$build/bench/servobench"
 case "$mode" in
   benchmark)
     # the default sweep (Cervera et al.'s 2D vs 3D across gains and calibration noise),
-    # its figures, and every scene's stereo views
+    # its figures, and every scene's stereo views; each part says how long it took
+    job_start=$SECONDS
+    part_start=$SECONDS
+    took() { echo "quickstart: $1 took $((SECONDS - part_start)) s" >&2; part_start=$SECONDS; }
     "$servobench" sweep --out "$root/results/default"
     "$servobench" figures "$root/results/default/summary.json" --out "$root/results/default/figures"
+    took "the default sweep and its figures"
     echo "quickstart: wrote $root/results/default/summary.json and figures/"
     # Pauli et al.: inspection and insertion of both pegs, several starts and head settings
     "$servobench" sweep "$root/results/specs/pauli_peg_in_hole.json" --out "$root/results/pauli"
+    took "the Pauli sweep"
     echo "quickstart: wrote $root/results/pauli/summary.json"
     out="$root/results/renders"
     "$servobench" scenes | while read -r scene rig; do
@@ -58,6 +63,8 @@ case "$mode" in
         --out "$out/${scene}_${rig}"
       echo "quickstart: wrote $out/${scene}_${rig}"
     done
+    took "the renders"
+    echo "quickstart: the default job took $((SECONDS - job_start)) s after the build ($(nproc) cores)"
     ;;
   test)
     ctest --test-dir "$build" --output-on-failure -j "$jobs"
