@@ -166,3 +166,24 @@ TEST(RunCliTest, FiguresRefuseWhatIsNotARunRecordWithOneLineAndLeaveNothing) {
 }
 
 }  // namespace
+
+// `servobench bench`'s scenario cycles: each a whole rendered episode through the loop,
+// its stages within its cycle and its renders' MuJoCo part within its render time (no
+// timing thresholds: identities of the counters it reports)
+TEST(RunCliTest, BenchReportsAScenarioCycleAgainstItsRawRenders) {
+  const Result r = RunServobench("bench --benchmark_filter=ScenarioCycle/2 --benchmark_format=json");
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  const nlohmann::json out = nlohmann::json::parse(r.stdout_text);
+  ASSERT_EQ(out["benchmarks"].size(), 1u);
+  const nlohmann::json& b = out["benchmarks"][0];
+  EXPECT_NE(b["label"].get<std::string>().find("free_camera"), std::string::npos);
+  EXPECT_NE(b["label"].get<std::string>().find("converged"), std::string::npos);
+  const double cycle = b["cycle_ms"], raw = b["raw_render_ms"], render = b["render_ms"];
+  const double stages = render + b["perception_ms"].get<double>() + b["control_ms"].get<double>() + b["physics_ms"].get<double>();
+  EXPECT_GT(b["cycles"].get<double>(), 10);
+  EXPECT_GT(raw, 0);
+  EXPECT_LE(raw, render);
+  EXPECT_LE(stages, cycle * (1 + 1e-9));
+  EXPECT_NEAR(b["cycle_over_raw_render"].get<double>(), cycle / raw, 1e-9 * cycle / raw);
+  EXPECT_NEAR(b["cycles_per_s"].get<double>(), 1e3 / cycle, 1e-6 * 1e3 / cycle);
+}
