@@ -166,15 +166,20 @@ std::unique_ptr<World> PegBoard() {
   return world;
 }
 
+// the whole view, or (range 0 > 0) a window of that width (3:4) around the board's centre
+// at full resolution, as the head servos render it
 void BM_RenderHeadView(benchmark::State& state) {
   Renderer& renderer = RendererOfSize(1280, 960, 4);
   std::unique_ptr<World> world = PegBoard();
   const int camera = world->CameraId("head_left");
-  for (int i = 0; i < 10; ++i) renderer.Render(*world, camera);
-  for (auto _ : state) benchmark::DoNotOptimize(renderer.Render(*world, camera).bgr.data);
-  state.SetLabel(renderer.gl_renderer() + ", 1280x960, 4x MSAA");
+  const int w = static_cast<int>(state.range(0));
+  const cv::Rect window = w ? cv::Rect(640 - w / 2, 480 - w * 3 / 8, w, w * 3 / 4) : cv::Rect(0, 0, 1280, 960);
+  for (int i = 0; i < 10; ++i) renderer.RenderWindow(*world, camera, window);
+  for (auto _ : state) benchmark::DoNotOptimize(renderer.RenderWindow(*world, camera, window).bgr.data);
+  state.SetLabel(renderer.gl_renderer() + ", 1280x960, 4x MSAA" +
+                 (w ? ", a " + std::to_string(window.width) + "x" + std::to_string(window.height) + " window" : ""));
 }
-BENCHMARK(BM_RenderHeadView)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderHeadView)->Arg(0)->Arg(320)->Arg(160)->Unit(benchmark::kMillisecond);
 
 void BM_HeadPerception(benchmark::State& state) {
   std::unique_ptr<World> world = PegBoard();
