@@ -99,7 +99,9 @@ nlohmann::json TraceToJson(const std::vector<CycleRecord>& trace) {
          {{"render", c.times.render_ms},
           {"perception", c.times.perception_ms},
           {"control", c.times.control_ms},
-          {"physics", c.times.physics_ms}}},
+          {"physics", c.times.physics_ms},
+          {"raw_render", c.times.raw_render_ms},
+          {"cycle", c.times.cycle_ms}}},
     };
     if (!c.phase.empty()) row["phase"] = c.phase;
     if (c.dropped) row["dropped"] = true;   // a lost frame: the features are the last seen

@@ -61,7 +61,7 @@ cv::Rect WindowAround(const Matrix34d& M, const std::vector<Eigen::Vector3d>& po
   }
   // far off the image the corners would overflow an int; such a window is empty anyway
   const double limit = 4.0 * (image.width + image.height);
-  if (std::max({std::abs(u0), std::abs(u1), std::abs(v0), std::abs(v1)}) > limit) return {};
+  if (std::max({std::abs(u0), std::abs(u1), std::abs(v0), std::abs(v1)}) + std::abs(margin_px) > limit) return {};
   const cv::Point top_left(static_cast<int>(std::floor(u0 - margin_px)), static_cast<int>(std::floor(v0 - margin_px)));
   const cv::Point bottom_right(static_cast<int>(std::ceil(u1 + margin_px)) + 1,
                                static_cast<int>(std::ceil(v1 + margin_px)) + 1);
@@ -71,20 +71,20 @@ cv::Rect WindowAround(const Matrix34d& M, const std::vector<Eigen::Vector3d>& po
 }
 
 HandTip MeasureHandTip(const HeadRender& render, int c, const World& world, const Matrix34d& M,
-                       const cv::Size& image, const HandTipOptions& options, ViewCounts* counts) {
+                       const cv::Size& image, const HandTipOptions& options, ViewCounts& counts) {
   const std::array<Eigen::Vector3d, 2> markers = HandTipMarkerPoints(world);
   // the markers are a few pixels across; the margin takes the calibration's error and the
   // hand's tracking error
   constexpr double kMarginPx = 48;
   const cv::Rect window = WindowAround(M, {markers[0], markers[1]}, kMarginPx, image);
   if (!window.empty()) {
-    ++counts->windows;
+    ++counts.windows;
     const HandTip tip = Translated(DetectHandTip(render(c, window), options), Eigen::Vector2d(window.x, window.y));
     // on a window, touching the border means touching the window's edge: maybe cut
     if (tip.found && !tip.touches_border) return tip;
-    ++counts->fallbacks;
+    ++counts.fallbacks;
   }
-  ++counts->whole;
+  ++counts.whole;
   return DetectHandTip(render(c, cv::Rect(cv::Point(0, 0), image)), options);
 }
 
@@ -97,7 +97,7 @@ Matrix34d TrueProjectionMatrix(const CameraModel& camera) {
 
 HeadCalibration CalibrateHead(World& world, Arm& arm, const HeadRender& render, const cv::Size& image,
                               const Eigen::Matrix3d& R_WE, const HeadCalibrationConfig& config,
-                              const HeadCalibration* prior, ViewCounts* counts) {
+                              const HeadCalibration* prior, ViewCounts& counts) {
   config.Validate();
   if (!config.centre_W.allFinite() || !config.half_extent_m.allFinite()) {
     throw std::invalid_argument("CalibrateHead needs the grid's centre and half extent");
@@ -106,8 +106,8 @@ HeadCalibration CalibrateHead(World& world, Arm& arm, const HeadRender& render, 
   std::vector<Eigen::Vector3d> P[2];
   std::vector<Eigen::Vector2d> p[2];
   HeadCalibration result;
-  // where each camera is believed to look: the prior's M, then a provisional one from this
-  // calibration's own sightings once they are enough for a well-posed DLT
+  // where each camera is believed to look: the prior's M, or a provisional one from this
+  // calibration's own sightings once there are 12 of them, not all in one plane
   constexpr size_t kProvisionalPairs = 12;
   Matrix34d believed[2] = {Matrix34d::Zero(), Matrix34d::Zero()};
   if (prior) for (int c = 0; c < 2; ++c) believed[c] = prior->cameras[c].M;
@@ -134,7 +134,14 @@ HeadCalibration CalibrateHead(World& world, Arm& arm, const HeadRender& render, 
           if (!tip.found || tip.touches_border) continue;
           P[c].push_back(tip_W);
           p[c].push_back(tip.tip);
-          if (!prior && P[c].size() >= kProvisionalPairs) believed[c] = EstimateProjectionMatrix(P[c], p[c]).M;
+          if (!prior && P[c].size() >= kProvisionalPairs) {
+            // the grid goes plane by plane: the first sightings may all lie in one, where
+            // the DLT has no unique answer; then keep looking at the whole image
+            try {
+              believed[c] = EstimateProjectionMatrix(P[c], p[c]).M;
+            } catch (const std::domain_error&) {
+            }
+          }
         }
       }
     }

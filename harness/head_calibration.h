@@ -82,10 +82,12 @@ struct ViewCounts {
 
 /// The hand tip in camera c: in the window around where M says the two finger-tip
 /// markers are, and again in the whole image unless the window holds both markers whole
-/// (found, not touching its edge): where it does, the same as the whole image's result
-/// (Renderer::RenderWindow). Without M (zero) the whole image.
+/// (found, not touching its edge). Where it does, the whole image's result within the
+/// window's antialiasing (RendererTest: a few edge pixels), unless a larger red region
+/// lay outside the window (the whole image would have taken it). Without M (zero) the
+/// whole image.
 HandTip MeasureHandTip(const HeadRender& render, int c, const World& world, const Matrix34d& M,
-                       const cv::Size& image, const HandTipOptions& options, ViewCounts* counts);
+                       const cv::Size& image, const HandTipOptions& options, ViewCounts& counts);
 
 /// Visits the grid (centre and half extent must be given) with the hand at orientation R_WE (kinematically: the arm is placed by
 /// inverse kinematics, the scene rendered at rest), detects the tip in both head
@@ -96,6 +98,6 @@ HandTip MeasureHandTip(const HeadRender& render, int c, const World& world, cons
 /// remain.
 HeadCalibration CalibrateHead(World& world, Arm& arm, const HeadRender& render, const cv::Size& image,
                               const Eigen::Matrix3d& R_WE, const HeadCalibrationConfig& config,
-                              const HeadCalibration* prior, ViewCounts* counts);
+                              const HeadCalibration* prior, ViewCounts& counts);
 
 }  // namespace servobench

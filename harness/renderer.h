@@ -44,8 +44,9 @@ class Renderer {
   RenderedView Render(World& world, int camera_id, bool with_depth = false);
 
   /// Renders only `window` (pixels of the options' full image, top-left origin) of camera
-  /// camera_id's image, at full resolution: the same pixels as the crop of Render's image
-  /// (an off-axis frustum: README, Rendering notes), at the cost of the window's fill. Throws
+  /// camera_id's image, at full resolution: the crop of Render's image but for a few
+  /// antialiased edge pixels (an off-axis frustum in single precision: README, Rendering
+  /// notes), at the cost of the window's fill. Throws
   /// std::out_of_range when the window is empty or leaves the image.
   RenderedView RenderWindow(World& world, int camera_id, const cv::Rect& window);
 

@@ -64,6 +64,7 @@ Arm& ServoLoop::MakeArm(const ArmConfig& arm_config) {
 }
 
 cv::Mat ServoLoop::Render(int camera_id) {
+  // the renderer's whole image (its size, which a test's shared renderer may set)
   if (!renderer_) throw std::logic_error("rendering without a renderer (ideal perception renders nothing)");
   return RenderWindow(camera_id, cv::Rect(0, 0, renderer_->options().width, renderer_->options().height));
 }

@@ -36,6 +36,7 @@ HandTip DetectHandTip(const cv::Mat& bgr, const HandTipOptions& options) {
 }
 
 HandTip Translated(HandTip tip, const Eigen::Vector2d& d) {
+  if (!tip.found) return tip;   // no points to move
   tip.tip += d;
   for (Eigen::Vector2d& m : tip.markers) m += d;
   return tip;

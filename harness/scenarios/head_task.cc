@@ -99,13 +99,10 @@ void HeadTask::Calibrate(const Eigen::Matrix3d& R_WE, const Eigen::Vector3d& cen
   try {
     // the head does not move within an episode: a second calibration looks for the hand
     // where the first says it is
-    ViewCounts counts;
     const HeadCalibration prior = calibration_;
     calibration_ = CalibrateHead(
         world(), arm(), [&](int camera, const cv::Rect& window) { return loop_.RenderWindow(camera_ids_[camera], window); },
-        cv::Size(width(), height()), R_WE, c, prior.positions > 0 ? &prior : nullptr, &counts);
-    Count(counts);
-
+        cv::Size(width(), height()), R_WE, c, prior.positions > 0 ? &prior : nullptr, views_);
   } catch (const std::runtime_error& e) {
     throw EpisodeEnd{"calibration_failed", e.what()};
   }
@@ -154,21 +151,20 @@ cv::Mat HeadTask::RenderWindow(int c, const cv::Rect& window) {
 }
 
 HandTip HeadTask::MeasureHandTip(int c) {
-  // MeasureHandTip counts its views itself: through the counting renders they would count twice
-  ViewCounts counts;
-  const HandTip tip = servobench::MeasureHandTip(
+  // it counts its views itself: through the counting renders they would count twice
+  return servobench::MeasureHandTip(
       [&](int camera, const cv::Rect& window) { return loop_.RenderWindow(camera_ids_[camera], window); }, c,
-      world(), calibration_.cameras[c].M, cv::Size(width(), height()), {}, &counts);
-  Count(counts);
-  return tip;
+      world(), calibration_.cameras[c].M, cv::Size(width(), height()), {}, views_);
 }
 
 void HeadTask::Show(const std::vector<Eigen::Vector2d> points[2], const std::vector<Eigen::Vector2d> goals[2]) {
   if (!loop_.has_sink() || !loop_.rendered()) return;
   static const std::vector<Blob> kNone;
   cv::Mat views[2] = {last_views_[0], last_views_[1]};
+  // the views the measurements did not render whole; not counted in views(), so that a
+  // record is the same with and without a video
   for (int c = 0; c < 2; ++c) {
-    if (views[c].empty()) views[c] = Render(c);
+    if (views[c].empty()) views[c] = loop_.Render(camera_ids_[c]);
   }
   FrameView frame{&views[0], &views[1], {&kNone, &kNone}, {&kNone, &kNone},
                   static_cast<int>(loop_.record().trace.size()), {}, {}};

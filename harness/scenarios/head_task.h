@@ -283,12 +283,6 @@ class HeadTask {
   Eigen::Matrix3d R_down_, R_forward_;
   HeadCalibration calibration_;
   std::unique_ptr<std::mt19937_64> rng_;
-  void Count(const ViewCounts& counts) {
-    views_.whole += counts.whole;
-    views_.windows += counts.windows;
-    views_.fallbacks += counts.fallbacks;
-  }
-
   cv::Mat last_views_[2];   // this cycle's whole images (the video shows them)
   ViewCounts views_;
 };
@@ -355,14 +349,17 @@ class HeadScenario : public Scenario, public HeadScenarioTraits {
   void Run(ServoLoop& loop) override {
     HeadTask t(params_, loop);
     // what was rendered, however the task ends
-    struct CountViews {
-      HeadTask& t;
-      ~CountViews() {
-        const ViewCounts& v = t.views();
-        t.loop().record().details["views"] = {{"whole", v.whole}, {"windows", v.windows}, {"window_fallbacks", v.fallbacks}};
-      }
-    } count_views{t};
-    loop.record().metrics.reason_detail = kTask(t);
+    auto record_views = [&] {
+      const ViewCounts& v = t.views();
+      loop.record().details["views"] = {{"whole", v.whole}, {"windows", v.windows}, {"window_fallbacks", v.fallbacks}};
+    };
+    try {
+      loop.record().metrics.reason_detail = kTask(t);
+    } catch (...) {
+      record_views();
+      throw;
+    }
+    record_views();
   }
 
  private:

@@ -59,10 +59,9 @@ void GraspPeg(HeadTask& t, const PegInfo& peg, double yaw_in_hand_rad) {
 // base, to the side
 void ParkHand(HeadTask& t) { t.PlaceTcp(Eigen::Vector3d(0.25, -0.45, 0.45), t.R_down()); }
 
-// The largest region of the peg's paint near where M says its bottom is.
-cv::Mat PegMask(const cv::Mat& bgr, const PegInfo& peg, const Eigen::Vector2d& expected,
-                std::string* detail) {
-  const cv::Mat paint = SegmentColor(bgr, peg.colour);
+// The region of the peg's paint (of 30 px or more) whose centre lies nearest to where M
+// says the peg's bottom is.
+cv::Mat PegMask(const cv::Mat& paint, const PegInfo& peg, const Eigen::Vector2d& expected, std::string* detail) {
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(paint, labels, stats, centroids, 8, CV_32S);
   int best = -1;
@@ -99,8 +98,9 @@ std::vector<Eigen::Vector3d> PegBox(HeadTask& t, const PegInfo& peg) {
 }
 
 // Camera c's peg region and its measurement, in the window around the peg: measure(mask,
-// view) returns the result in the view's (window) pixels. Trusted where the region lies whole in the
-// window, guard_px from its edges (how far the measurement looks around the region).
+// view) returns the result in the view's (window) pixels. Trusted where the window cuts no
+// region of the paint (any of them might have been the whole image's choice) and the chosen
+// one lies guard_px from its edges (how far the measurement looks around the region).
 template <typename Result, typename Measure>
 std::optional<Result> MeasurePegRegion(HeadTask& t, int c, const PegInfo& peg, const Matrix34d& M, int guard_px,
                         std::string* detail, Measure measure) {
@@ -108,8 +108,10 @@ std::optional<Result> MeasurePegRegion(HeadTask& t, int c, const PegInfo& peg, c
   const Eigen::Vector3d bottom = t.arm().ToolPose().translation() - Eigen::Vector3d(0, 0, kGraspDepth);
   const cv::Size image(t.width(), t.height());
   return t.MeasureAround(c, PegBox(t, peg), kMarginPx, [&](const HeadView& view, bool* trusted) {
-    const cv::Mat mask = PegMask(view.bgr, peg, ProjectWithMatrix(M, bottom) - view.origin(), detail);
-    *trusted = !mask.empty() && !view.MayCut(cv::boundingRect(mask), guard_px, image);
+    const cv::Mat paint = SegmentColor(view.bgr, peg.colour);
+    const cv::Mat mask = PegMask(paint, peg, ProjectWithMatrix(M, bottom) - view.origin(), detail);
+    *trusted = !mask.empty() && !view.MayCut(cv::boundingRect(mask), guard_px, image) &&
+               !view.MayCut(cv::boundingRect(paint), 0, image);
     if (mask.empty()) return std::optional<Result>();
     return std::optional<Result>(Translated(measure(mask, view), view.origin()));
   });

@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "harness/arm.h"
 #include "harness/camera.h"
 #include "harness/head.h"
 #include "harness/head_calibration.h"
 #include "harness/renderer.h"
 #include "harness/scenes.h"
+#include "harness/scenarios/head_task.h"
 #include "harness/world.h"
 #include "perception/blobs.h"
 #include "perception/half_ellipse.h"
@@ -56,7 +58,7 @@ TEST(HeadWindowsTest, TheHandTipInItsWindowIsTheWholeImagesHandTip) {
     const HandTip whole = DetectHandTip(s.Whole(c));
     ASSERT_TRUE(whole.found) << whole.detail;
     ViewCounts counts;
-    const HandTip windowed = MeasureHandTip(s.render, c, *s.world, TrueM(*s.world, c), {kWidth, kHeight}, {}, &counts);
+    const HandTip windowed = MeasureHandTip(s.render, c, *s.world, TrueM(*s.world, c), {kWidth, kHeight}, {}, counts);
     EXPECT_EQ(counts.windows, 1);
     EXPECT_EQ(counts.fallbacks, 0);
     EXPECT_EQ(counts.whole, 0);
@@ -74,7 +76,7 @@ TEST(HeadWindowsTest, AWindowThatMissesTheHandFallsBackToTheWholeImage) {
   Matrix34d M = TrueM(*s.world, 0);
   M.row(0) += 300 * M.row(2);   // u shifted by 300 px
   ViewCounts counts;
-  const HandTip tip = MeasureHandTip(s.render, 0, *s.world, M, {kWidth, kHeight}, {}, &counts);
+  const HandTip tip = MeasureHandTip(s.render, 0, *s.world, M, {kWidth, kHeight}, {}, counts);
   EXPECT_EQ(counts.windows, 1);
   EXPECT_EQ(counts.fallbacks, 1);
   EXPECT_EQ(counts.whole, 1);
@@ -83,7 +85,7 @@ TEST(HeadWindowsTest, AWindowThatMissesTheHandFallsBackToTheWholeImage) {
   EXPECT_EQ((tip.tip - whole.tip).norm(), 0);   // the same whole image, measured alike
   // no M (not calibrated yet): the whole image at once
   ViewCounts none;
-  MeasureHandTip(s.render, 0, *s.world, Matrix34d::Zero(), {kWidth, kHeight}, {}, &none);
+  MeasureHandTip(s.render, 0, *s.world, Matrix34d::Zero(), {kWidth, kHeight}, {}, none);
   EXPECT_EQ(none.windows, 0);
   EXPECT_EQ(none.whole, 1);
 }
@@ -113,9 +115,65 @@ TEST(HeadWindowsTest, TheWindowHoldsTheProjectedPointsAndTheMargin) {
   EXPECT_TRUE(WindowAround(Matrix34d::Zero(), {a}, 20, {kWidth, kHeight}).empty());
   EXPECT_TRUE(WindowAround(M, {a, camera.X_WC * Eigen::Vector3d(0, 0, -0.5)}, 20, {kWidth, kHeight}).empty());
   EXPECT_TRUE(WindowAround(M, {a}, 400, {kWidth, kHeight}).empty());
-  // clipped at the image's edges
-  const cv::Rect edge = WindowAround(M, {camera.X_WC * Eigen::Vector3d(0.999 * -0.45, 0, 0.9)}, 30, {kWidth, kHeight});
-  EXPECT_GE(edge.x, 0);
+  // clipped at the image's edge: a point 10 px inside the left edge, a 30 px margin
+  const double u = 10, fu = camera.intrinsics.fu, cu = camera.intrinsics.u0;
+  const cv::Rect edge = WindowAround(M, {camera.X_WC * Eigen::Vector3d((u - cu) / fu * 0.9, 0, 0.9)}, 30, {kWidth, kHeight});
+  ASSERT_FALSE(edge.empty());
+  EXPECT_EQ(edge.x, 0);
+  EXPECT_NEAR(edge.br().x, u + 30, 2);
+}
+
+// what a window may cut: a region within guard_px of a window edge that is not the image's
+TEST(HeadWindowsTest, AWindowMayCutOnlyAtItsEdgesInsideTheImage) {
+  const cv::Size image(1280, 960);
+  head_task::HeadView inside;
+  inside.whole = false;
+  inside.window = cv::Rect(100, 200, 300, 150);
+  // a box (window pixels) 4 px from the left edge: cut with a guard of 4, not of 3
+  EXPECT_TRUE(inside.MayCut(cv::Rect(4, 50, 20, 20), 4, image));
+  EXPECT_FALSE(inside.MayCut(cv::Rect(4, 50, 20, 20), 3, image));
+  // and likewise at the right (its last column is 299), top and bottom edges
+  EXPECT_TRUE(inside.MayCut(cv::Rect(270, 50, 26, 20), 4, image));
+  EXPECT_FALSE(inside.MayCut(cv::Rect(270, 50, 25, 20), 4, image));
+  EXPECT_TRUE(inside.MayCut(cv::Rect(50, 0, 20, 20), 0, image));
+  EXPECT_TRUE(inside.MayCut(cv::Rect(50, 130, 20, 20), 0, image));
+  EXPECT_FALSE(inside.MayCut(cv::Rect(50, 129, 20, 20), 0, image));
+  // a window at the image's corner: its edges there are the image's, nothing is cut there
+  head_task::HeadView corner;
+  corner.whole = false;
+  corner.window = cv::Rect(0, 0, 300, 150);
+  EXPECT_FALSE(corner.MayCut(cv::Rect(0, 0, 20, 20), 4, image));
+  EXPECT_TRUE(corner.MayCut(cv::Rect(0, 0, 300, 20), 0, image));
+  // the whole image cuts nothing
+  head_task::HeadView whole;
+  whole.window = cv::Rect(cv::Point(0, 0), image);
+  EXPECT_FALSE(whole.MayCut(cv::Rect(0, 0, 1280, 960), 4, image));
+}
+
+// the calibration on a 4 x 4 x 4 grid (its first 16 positions in one plane, where no DLT
+// is unique) without a prior: it looks at whole images until its sightings leave that
+// plane, then in windows, and estimates both cameras
+TEST(HeadWindowsTest, CalibrationWindowsOnceItsSightingsFixAProvisionalMatrix) {
+  HeadScene s;
+  Load(s);
+  ArmConfig arm_config;
+  arm_config.tool_site = "tcp";
+  Arm arm(*s.world, arm_config);
+  HeadCalibrationConfig config;
+  config.centre_W = Eigen::Vector3d(0.62, 0, 0.34);
+  config.half_extent_m = Eigen::Vector3d(0.07, 0.17, 0.07);
+  config.points_per_axis = 4;
+  ViewCounts counts;
+  const HeadCalibration cal = CalibrateHead(*s.world, arm, s.render, {kWidth, kHeight}, arm.ToolPose().linear(),
+                                            config, nullptr, counts);
+  EXPECT_EQ(cal.positions, 64);
+  for (int c = 0; c < 2; ++c) {
+    EXPECT_GE(cal.cameras[c].pairs, 60) << c;
+    EXPECT_LT(cal.cameras[c].rms_reprojection_px, 1.0) << c;
+  }
+  EXPECT_GE(counts.whole, 2 * 16);   // the first plane's
+  EXPECT_GT(counts.windows, 2 * 40);
+  EXPECT_LE(counts.fallbacks, 2);
 }
 
 // the pegs' measurements on a window of the image, translated, are those on the whole

@@ -74,6 +74,8 @@ TEST(RendererTest, AWindowIsTheCropOfTheFullImage) {
       EXPECT_LE(cv::countNonZero(differ.reshape(1)), values / 5000 + 1)
           << name << " window " << window.width << "x" << window.height << " at " << window.x << ", " << window.y;
     }
+    // a window leaves nothing behind: the whole view renders as before
+    EXPECT_EQ(cv::norm(renderer.Render(*world, camera).bgr, full, cv::NORM_INF), 0);
     // and a window is not any crop: one shifted by a pixel differs everywhere there are edges
     const cv::Rect window(480, 360, 320, 240);
     cv::Mat differ;
