@@ -48,6 +48,15 @@ Eigen::Vector3d HandTipPoint(const World& world) {
   return (markers[0] + markers[1]) / 2;
 }
 
+bool HeadView::MayCut(const cv::Rect& box, int guard_px, const cv::Size& image) const {
+  if (whole) return false;
+  const bool left = window.x > 0 && box.x - guard_px <= 0;
+  const bool top = window.y > 0 && box.y - guard_px <= 0;
+  const bool right = window.x + window.width < image.width && box.br().x + guard_px >= window.width;
+  const bool bottom = window.y + window.height < image.height && box.br().y + guard_px >= window.height;
+  return left || top || right || bottom;
+}
+
 cv::Rect WindowAround(const Matrix34d& M, const std::vector<Eigen::Vector3d>& points_W, double margin_px,
                       const cv::Size& image) {
   if (M.isZero() || points_W.empty()) return {};
@@ -77,15 +86,12 @@ HandTip MeasureHandTip(const HeadRender& render, int c, const World& world, cons
   // hand's tracking error
   constexpr double kMarginPx = 48;
   const cv::Rect window = WindowAround(M, {markers[0], markers[1]}, kMarginPx, image);
-  if (!window.empty()) {
-    ++counts.windows;
-    const HandTip tip = Translated(DetectHandTip(render(c, window), options), Eigen::Vector2d(window.x, window.y));
+  return MeasureInWindow(render, c, window, image, counts, [&](const HeadView& view, bool* trusted) {
+    const HandTip tip = Translated(DetectHandTip(view.bgr, options), view.origin());
     // on a window, touching the border means touching the window's edge: maybe cut
-    if (tip.found && !tip.touches_border) return tip;
-    ++counts.fallbacks;
-  }
-  ++counts.whole;
-  return DetectHandTip(render(c, cv::Rect(cv::Point(0, 0), image)), options);
+    *trusted = tip.found && !tip.touches_border;
+    return tip;
+  });
 }
 
 Matrix34d TrueProjectionMatrix(const CameraModel& camera) {

@@ -80,6 +80,38 @@ struct ViewCounts {
   int fallbacks = 0;   // windows whose result was measured again on the whole image
 };
 
+// A head camera's image, or the window of it a measurement needs, rendered at full
+// resolution (Renderer::RenderWindow): perception runs on bgr in window pixels and
+// translates its results by origin() into the full image.
+struct HeadView {
+  cv::Mat bgr;
+  cv::Rect window;       // where bgr lies in the full image
+  bool whole = true;     // the full image
+  Eigen::Vector2d origin() const { return Eigen::Vector2d(window.x, window.y); }
+  // whether a region with bounding box `box` (window pixels), grown by guard_px, reaches
+  // an edge of the window that is not an edge of the image: the window may cut it there
+  bool MayCut(const cv::Rect& box, int guard_px, const cv::Size& image) const;
+};
+
+/// measure(view, &trusted) on `window` of camera c's image, and again on the whole image
+/// when the window's result cannot be trusted (nothing found, a region the window may
+/// cut) or there is no window (empty); counts the views. Where the window holds what is
+/// measured whole, the whole image's result within the window's antialiasing.
+template <typename Measure>
+auto MeasureInWindow(const HeadRender& render, int c, const cv::Rect& window, const cv::Size& image,
+                     ViewCounts& counts, Measure measure) {
+  bool trusted = false;
+  if (!window.empty()) {
+    ++counts.windows;
+    auto result = measure(HeadView{render(c, window), window, false}, &trusted);
+    if (trusted) return result;
+    ++counts.fallbacks;
+  }
+  ++counts.whole;
+  const cv::Rect all(cv::Point(0, 0), image);
+  return measure(HeadView{render(c, all), all, true}, &trusted);
+}
+
 /// The hand tip in camera c: in the window around where M says the two finger-tip
 /// markers are, and again in the whole image unless the window holds both markers whole
 /// (found, not touching its edge). Where it does, the whole image's result within the

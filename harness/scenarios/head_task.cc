@@ -101,8 +101,8 @@ void HeadTask::Calibrate(const Eigen::Matrix3d& R_WE, const Eigen::Vector3d& cen
     // where the first says it is
     const HeadCalibration prior = calibration_;
     calibration_ = CalibrateHead(
-        world(), arm(), [&](int camera, const cv::Rect& window) { return loop_.RenderWindow(camera_ids_[camera], window); },
-        cv::Size(width(), height()), R_WE, c, prior.positions > 0 ? &prior : nullptr, views_);
+        world(), arm(), RenderFor(), cv::Size(width(), height()), R_WE, c, prior.positions > 0 ? &prior : nullptr,
+        views_);
   } catch (const std::runtime_error& e) {
     throw EpisodeEnd{"calibration_failed", e.what()};
   }
@@ -121,40 +121,17 @@ void HeadTask::Calibrate(const Eigen::Matrix3d& R_WE, const Eigen::Vector3d& cen
   }
 }
 
-bool HeadView::MayCut(const cv::Rect& box, int guard_px, const cv::Size& image) const {
-  if (whole) return false;
-  const bool left = window.x > 0 && box.x - guard_px <= 0;
-  const bool top = window.y > 0 && box.y - guard_px <= 0;
-  const bool right = window.x + window.width < image.width && box.br().x + guard_px >= window.width;
-  const bool bottom = window.y + window.height < image.height && box.br().y + guard_px >= window.height;
-  return left || top || right || bottom;
-}
-
-HeadView HeadTask::RenderAround(int c, const std::vector<Eigen::Vector3d>& points_W, double margin_px) {
-  HeadView view;
-  view.window = WindowAround(calibration_.cameras[c].M, points_W, margin_px, cv::Size(width(), height()));
-  view.whole = view.window.empty();
-  if (view.whole) {
-    view.window = cv::Rect(0, 0, width(), height());
-    view.bgr = Render(c);
-    return view;
-  }
-  view.bgr = RenderWindow(c, view.window);
-  return view;
-}
-
-cv::Mat HeadTask::RenderWindow(int c, const cv::Rect& window) {
-  if (window == cv::Rect(0, 0, width(), height())) return Render(c);
-  last_views_[c] = cv::Mat();   // the video renders the whole view
-  ++views_.windows;
-  return loop_.RenderWindow(camera_ids_[c], window);
+HeadRender HeadTask::RenderFor() {
+  return [this](int c, const cv::Rect& window) {
+    if (window != cv::Rect(0, 0, width(), height())) return loop_.RenderWindow(camera_ids_[c], window);
+    last_views_[c] = loop_.Render(camera_ids_[c]);   // the video shows it too
+    return last_views_[c];
+  };
 }
 
 HandTip HeadTask::MeasureHandTip(int c) {
-  // it counts its views itself: through the counting renders they would count twice
-  return servobench::MeasureHandTip(
-      [&](int camera, const cv::Rect& window) { return loop_.RenderWindow(camera_ids_[camera], window); }, c,
-      world(), calibration_.cameras[c].M, cv::Size(width(), height()), {}, views_);
+  return servobench::MeasureHandTip(RenderFor(), c, world(), calibration_.cameras[c].M, cv::Size(width(), height()),
+                                    {}, views_);
 }
 
 void HeadTask::Show(const std::vector<Eigen::Vector2d> points[2], const std::vector<Eigen::Vector2d> goals[2]) {

@@ -139,19 +139,6 @@ namespace servobench::head_task {
 inline const char* kCameraNames[2] = {"head_left", "head_right"};
 inline const char* kSideNames[2] = {"left", "right"};
 
-// A head camera's image, or the window of it a measurement needs, rendered at full
-// resolution (Renderer::RenderWindow): perception runs on bgr in window pixels and
-// translates its results by origin() into the full image.
-struct HeadView {
-  cv::Mat bgr;
-  cv::Rect window;       // where bgr lies in the full image
-  bool whole = true;     // the full image
-  Eigen::Vector2d origin() const { return Eigen::Vector2d(window.x, window.y); }
-  // whether a region with bounding box `box` (window pixels), grown by guard_px, reaches
-  // an edge of the window that is not an edge of the image: the window may cut it there
-  bool MayCut(const cv::Rect& box, int guard_px, const cv::Size& image) const;
-};
-
 // One cycle's measurements of a head servo: Q, Q* and what the video draws per camera.
 struct HeadMeasurement {
   Eigen::VectorXd Q, Q_star;
@@ -201,30 +188,15 @@ class HeadTask {
     ++views_.whole;
     return view;
   }
-  // Renders a window of head camera c's image at full resolution.
-  cv::Mat RenderWindow(int c, const cv::Rect& window);
-
-  // The window of camera c's image around where the world points project through its
-  // believed M, grown by margin_px: the servos measure the hand where the arm's kinematics
-  // and the calibration say it is. The whole image when the points leave it or the window
-  // would cover most of it.
-  HeadView RenderAround(int c, const std::vector<Eigen::Vector3d>& points_W, double margin_px);
-
-  // measure(view, &trusted) on the window around points_W, and again on the whole image
-  // when the window's result cannot be trusted (nothing found, or a region the window may
-  // cut): the same result as measuring the whole image wherever the window holds the
-  // region whole.
+  // measure(view, &trusted) in the window of camera c's image around where its believed
+  // M puts the world points, grown by margin_px, and again on the whole image where the
+  // window's result cannot be trusted (MeasureInWindow): the servos measure the hand where
+  // the arm's kinematics and the calibration say it is.
   template <typename Measure>
   auto MeasureAround(int c, const std::vector<Eigen::Vector3d>& points_W, double margin_px, Measure measure) {
-    const HeadView window = RenderAround(c, points_W, margin_px);
-    bool trusted = false;
-    auto result = measure(window, &trusted);
-    if (trusted || window.whole) return result;
-    ++views_.fallbacks;
-    HeadView whole;
-    whole.bgr = Render(c);
-    whole.window = cv::Rect(0, 0, width(), height());
-    return measure(whole, &trusted);
+    const cv::Size image(width(), height());
+    return MeasureInWindow(RenderFor(), c, WindowAround(calibration_.cameras[c].M, points_W, margin_px, image), image,
+                           views_, measure);
   }
 
   // The hand tip in camera c (full-image pixels), measured in the window around the
@@ -283,6 +255,9 @@ class HeadTask {
   Eigen::Matrix3d R_down_, R_forward_;
   HeadCalibration calibration_;
   std::unique_ptr<std::mt19937_64> rng_;
+  // head camera c's image, or a window of it, for MeasureInWindow (which counts them)
+  HeadRender RenderFor();
+
   cv::Mat last_views_[2];   // this cycle's whole images (the video shows them)
   ViewCounts views_;
 };

@@ -126,7 +126,7 @@ TEST(HeadWindowsTest, TheWindowHoldsTheProjectedPointsAndTheMargin) {
 // what a window may cut: a region within guard_px of a window edge that is not the image's
 TEST(HeadWindowsTest, AWindowMayCutOnlyAtItsEdgesInsideTheImage) {
   const cv::Size image(1280, 960);
-  head_task::HeadView inside;
+  HeadView inside;
   inside.whole = false;
   inside.window = cv::Rect(100, 200, 300, 150);
   // a box (window pixels) 4 px from the left edge: cut with a guard of 4, not of 3
@@ -139,13 +139,13 @@ TEST(HeadWindowsTest, AWindowMayCutOnlyAtItsEdgesInsideTheImage) {
   EXPECT_TRUE(inside.MayCut(cv::Rect(50, 130, 20, 20), 0, image));
   EXPECT_FALSE(inside.MayCut(cv::Rect(50, 129, 20, 20), 0, image));
   // a window at the image's corner: its edges there are the image's, nothing is cut there
-  head_task::HeadView corner;
+  HeadView corner;
   corner.whole = false;
   corner.window = cv::Rect(0, 0, 300, 150);
   EXPECT_FALSE(corner.MayCut(cv::Rect(0, 0, 20, 20), 4, image));
   EXPECT_TRUE(corner.MayCut(cv::Rect(0, 0, 300, 20), 0, image));
   // the whole image cuts nothing
-  head_task::HeadView whole;
+  HeadView whole;
   whole.window = cv::Rect(cv::Point(0, 0), image);
   EXPECT_FALSE(whole.MayCut(cv::Rect(0, 0, 1280, 960), 4, image));
 }
