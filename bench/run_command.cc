@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -23,13 +24,13 @@ namespace servobench {
 namespace {
 
 Json ReadRecordConfig(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw EnvironmentError("cannot read record '" + path + "'");
   Json j;
   try {
-    j = Json::parse(in);
-  } catch (const Json::exception&) {
-    throw UsageError("--from: '" + path + "' is not valid JSON");
+    j = ParseJsonStrict(std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()));
+  } catch (const ConfigError& e) {
+    throw UsageError("--from: '" + path + "' is not valid JSON: " + e.what());
   }
   if (!j.is_object() || !j.contains("config") || !j["config"].is_object() || !j["config"].contains("scenario_params")) {
     throw UsageError("--from: '" + path + "' is not a servobench run or episode record (format /2)");

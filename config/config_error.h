@@ -7,9 +7,14 @@
 
 namespace servobench {
 
+/// text as one whole printable line: control characters (NUL, newlines, escapes) and bytes
+/// that are not UTF-8 written as \xNN. Error messages quote input (a key, a value), and a
+/// NUL in it would cut the message short where it is printed, a newline split it in two.
+std::string PrintableText(const std::string& text);
+
 class ConfigError : public std::invalid_argument {
  public:
-  using std::invalid_argument::invalid_argument;
+  explicit ConfigError(const std::string& what) : std::invalid_argument(PrintableText(what)) {}
 };
 
 /// Throws ConfigError(what) unless ok.

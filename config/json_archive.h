@@ -161,7 +161,9 @@ void FromJson(const Json& j, const std::string& path, T* value) {
     *value = j.get<uint64_t>();
   } else if constexpr (std::is_same_v<T, int>) {
     if (!j.is_number_integer()) Fail(path, std::string("expected an integer, got ") + j.dump());
-    const int64_t v = j.get<int64_t>();
+    // an unsigned number above INT64_MAX read as int64_t would wrap to a negative one
+    const bool huge = j.is_number_unsigned() && j.get<uint64_t>() > uint64_t(std::numeric_limits<int>::max());
+    const int64_t v = huge ? std::numeric_limits<int64_t>::max() : j.get<int64_t>();
     if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) {
       Fail(path, j.dump() + " is out of range for an integer");
     }
@@ -178,6 +180,16 @@ T ConfigFromJson(const Json& j, const std::string& path = "$") {
   FromJson(j, path, &value);
   return value;
 }
+
+/// How deep JSON from outside may nest (specs, records, summaries, controller replies):
+/// servobench's own files nest at most about 8 deep, and a limit keeps every recursive
+/// walk of a parsed value (copy, dump, merge) far from the stack's end.
+constexpr int kMaxJsonDepth = 100;
+
+/// Parses JSON that comes from outside. Refuses, with a ConfigError naming the JSON path,
+/// nesting deeper than kMaxJsonDepth and a key given twice in one object (nlohmann would
+/// keep the last one silently); a syntax error is a ConfigError with nlohmann's message.
+Json ParseJsonStrict(const std::string& text);
 
 /// Sets the value at a dotted path ("start.rotation_deg") of a JSON object from text:
 /// JSON if it parses as JSON ("30", "[1,2,3]", "true"), else a string ("rad"). Throws
