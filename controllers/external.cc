@@ -1,14 +1,22 @@
 #include "controllers/external.h"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <vector>
 
 #include <Eigen/SVD>
 
@@ -72,32 +80,131 @@ void ExternalCommand::Validate() const {
   Require(timeout_s > 0 && timeout_s <= 60, "timeout_s " + std::to_string(timeout_s) + " is out of range (0, 60]");
 }
 
-ExternalProcess::ExternalProcess(const ExternalCommand& command, const char* law, const nlohmann::json& params,
-                                 double period_s)
-    : command_(command) {
-  // not in Validate: a spec validates each swept field on its own, command or not
-  Require(!command.command.empty(), "external: no command (the program that computes the law)");
+namespace {
+
+// Kills every process but this one whose environment holds SERVOBENCH_CONTROLLER_TOKEN=token
+// (those of this user: others' environments cannot be read), and reaps those that are this
+// process's children (a subreaper's orphans). Returns how many it killed.
+int KillByToken(const std::string& token) {
+  const std::string needle = "SERVOBENCH_CONTROLLER_TOKEN=" + token;
+  int killed = 0;
+  DIR* proc = opendir("/proc");
+  if (!proc) return 0;
+  std::vector<pid_t> ours;
+  while (const dirent* entry = readdir(proc)) {
+    const pid_t pid = static_cast<pid_t>(std::atoi(entry->d_name));
+    if (pid <= 0 || pid == getpid()) continue;
+    std::ifstream environ("/proc/" + std::string(entry->d_name) + "/environ", std::ios::binary);
+    if (!environ) continue;
+    const std::string text((std::istreambuf_iterator<char>(environ)), std::istreambuf_iterator<char>());
+    // whole entries: NUL-separated
+    size_t at = 0;
+    bool found = false;
+    while (!found && (at = text.find(needle, at)) != std::string::npos) {
+      const size_t end = at + needle.size();
+      found = (at == 0 || text[at - 1] == '\0') && (end == text.size() || text[end] == '\0');
+      at = end;
+    }
+    if (!found || kill(pid, SIGKILL) != 0) continue;
+    ++killed;
+    ours.push_back(pid);
+  }
+  closedir(proc);
+  for (const pid_t pid : ours) waitpid(pid, nullptr, 0);   // ECHILD unless ours: fine
+  return killed;
+}
+
+// not in Validate: a spec validates each swept field on its own, command or not
+const std::string& CheckedCommand(const std::string& command) {
+  Require(!command.empty(), "external: no command (the program that computes the law)");
+  return command;
+}
+
+std::string NewToken() {
+  static int counter = 0;
+  const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
+  return std::to_string(getpid()) + "-" + std::to_string(++counter) + "-" + std::to_string(now);
+}
+
+}  // namespace
+
+ControllerChild::ControllerChild(const std::string& command) : token_(NewToken()) {
+  // orphans of the process (a daemon's parent that exits) come to this process, so that
+  // they are reaped here rather than left to whoever is init
+  prctl(PR_SET_CHILD_SUBREAPER, 1);
   int in[2], out[2], err[2];
   if (pipe2(in, O_CLOEXEC) != 0 || pipe2(out, O_CLOEXEC) != 0 || pipe2(err, O_CLOEXEC) != 0) {
     throw ControllerProcessError("external: pipe failed");
   }
+  // the environment is made before fork: the child only calls what is safe after it
+  std::vector<std::string> variables;
+  for (char** e = environ; *e; ++e) {
+    if (std::strncmp(*e, "SERVOBENCH_CONTROLLER_TOKEN=", 28) != 0) variables.push_back(*e);
+  }
+  variables.push_back("SERVOBENCH_CONTROLLER_TOKEN=" + token_);
+  std::vector<char*> envp;
+  for (std::string& v : variables) envp.push_back(v.data());
+  envp.push_back(nullptr);
   pid_ = fork();
-  if (pid_ < 0) throw ControllerProcessError("external: fork failed");
+  if (pid_ < 0) {
+    for (int fd : {in[0], in[1], out[0], out[1], err[0], err[1]}) close(fd);
+    throw ControllerProcessError("external: fork failed");
+  }
   if (pid_ == 0) {
+    setpgid(0, 0);
     dup2(in[0], 0);
     dup2(out[1], 1);
     dup2(err[1], 2);
-    execl("/bin/sh", "sh", "-c", command.command.c_str(), static_cast<char*>(nullptr));
+    close_range(3, ~0U, 0);   // nothing of the harness's: no pipe, lock or file of a sweep
+    execle("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr), envp.data());
     _exit(127);
   }
+  setpgid(pid_, pid_);   // both sides, so that the group exists before either goes on
   close(in[0]);
   close(out[1]);
   close(err[1]);
-  to_ = in[1];
-  from_ = out[0];
-  errors_ = err[0];
-  fcntl(errors_, F_SETFL, O_NONBLOCK);
+  to = in[1];
+  from = out[0];
+  errors = err[0];
+  for (int fd : {to, from, errors}) fcntl(fd, F_SETFL, O_NONBLOCK);
   signal(SIGPIPE, SIG_IGN);   // a process that died is noticed as such, not as a signal
+}
+
+std::string ControllerChild::Reap() {
+  int status = 0;
+  if (!reaped_ && pid_ > 0) waitpid(pid_, &status, 0);
+  reaped_ = true;
+  return WIFEXITED(status) ? "the process exited with status " + std::to_string(WEXITSTATUS(status))
+                           : "the process was killed by signal " + std::to_string(WTERMSIG(status));
+}
+
+void ControllerChild::Stop() {
+  if (to >= 0) close(to);   // EOF: a well-behaved process exits
+  to = -1;
+  if (pid_ > 0) {
+    for (int i = 0; i < 50 && !reaped_; ++i) {
+      reaped_ = waitpid(pid_, nullptr, WNOHANG) == pid_;
+      if (!reaped_) usleep(2000);
+    }
+    kill(-pid_, SIGKILL);   // its group: the shell, the law, whatever they started in it
+    if (!reaped_) waitpid(pid_, nullptr, 0);
+    reaped_ = true;
+    // what left the group (setsid) but kept the environment; a fork caught mid-way is
+    // found on the next pass
+    for (int pass = 0; pass < 3 && KillByToken(token_) > 0; ++pass) {
+    }
+    pid_ = -1;
+  }
+  for (int* fd : {&from, &errors}) {
+    if (*fd >= 0) close(*fd);
+    *fd = -1;
+  }
+}
+
+ExternalProcess::ExternalProcess(const ExternalCommand& command, const char* law, const nlohmann::json& params,
+                                 double period_s)
+    : command_(command), child_(CheckedCommand(command.command)) {
+  // a failed handshake throws from here: child_ is destroyed, and its processes killed
   const nlohmann::json hello = {{"protocol", kProtocol}, {"law", law}, {"params", params}, {"period_s", period_s}};
   const nlohmann::json reply = Exchange(hello.dump() + "\n", "handshake");
   if (!reply.is_object() || reply.value("protocol", "") != kProtocol) {
@@ -105,65 +212,88 @@ ExternalProcess::ExternalProcess(const ExternalCommand& command, const char* law
   }
 }
 
-ExternalProcess::~ExternalProcess() {
-  if (to_ >= 0) close(to_);   // EOF: a well-behaved process exits
-  if (pid_ > 0) {
-    for (int i = 0; i < 50 && waitpid(pid_, nullptr, WNOHANG) == 0; ++i) usleep(2000);
-    if (kill(pid_, 0) == 0) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
+ExternalProcess::~ExternalProcess() = default;
+
+void ExternalProcess::DrainErrors() {
+  char buf[65536];
+  ssize_t n;
+  while (child_.errors >= 0 && (n = read(child_.errors, buf, sizeof(buf))) != 0) {
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      if (errno != EAGAIN) {
+        close(child_.errors);
+        child_.errors = -1;
+      }
+      return;
     }
+    errors_tail_.append(buf, n);
+    if (errors_tail_.size() > 8192) errors_tail_.erase(0, errors_tail_.size() - 4096);
   }
-  if (from_ >= 0) close(from_);
-  if (errors_ >= 0) close(errors_);
+  if (child_.errors >= 0 && n == 0) {   // its stderr closed
+    close(child_.errors);
+    child_.errors = -1;
+  }
 }
 
 void ExternalProcess::Fail(const std::string& why) {
   // the process's last line on stderr says what it thought went wrong
-  std::string text, last;
-  char buf[4096];
-  ssize_t n;
-  while ((n = read(errors_, buf, sizeof(buf))) > 0) text.append(buf, n);
-  size_t end = text.size();
+  DrainErrors();
+  std::string last;
+  size_t end = errors_tail_.size();
   while (last.empty() && end > 0) {
-    const size_t newline = text.rfind('\n', end - 1);
+    const size_t newline = errors_tail_.rfind('\n', end - 1);
     const size_t start = newline == std::string::npos ? 0 : newline + 1;
-    last = text.substr(start, end - start);
+    last = errors_tail_.substr(start, end - start);
     if (newline == std::string::npos) break;
     end = newline;
   }
+  if (last.size() > 500) last = last.substr(0, 500) + "...";
   throw ControllerProcessError("external '" + command_.command + "': " + why +
                                (last.empty() ? "" : " (its stderr: " + last + ")"));
 }
 
 nlohmann::json ExternalProcess::Exchange(const std::string& line, const char* what) {
+  using Clock = std::chrono::steady_clock;
+  const auto deadline = Clock::now() + std::chrono::duration<double>(command_.timeout_s);
+  auto late = [&] { Fail(std::string("no ") + what + " reply within " + std::to_string(command_.timeout_s) + " s"); };
+  // one wait for stdin to take the line, stdout to answer or stderr to have something:
+  // stderr is read all along, so that a process that logs never blocks on it
+  auto wait = [&](int fd, short events) {
+    const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
+    if (left <= 0) late();
+    pollfd p[2] = {{fd, events, 0}, {child_.errors, POLLIN, 0}};
+    const int n = poll(p, child_.errors >= 0 ? 2 : 1, static_cast<int>(std::ceil(left * 1000)));
+    if (n > 0 && child_.errors >= 0 && p[1].revents) DrainErrors();
+    return n > 0 && p[0].revents != 0;
+  };
   for (size_t done = 0; done < line.size();) {
-    const ssize_t n = write(to_, line.data() + done, line.size() - done);
-    if (n <= 0) Fail(std::string("the process is gone (") + what + " not delivered)");
-    done += static_cast<size_t>(n);
+    if (child_.to < 0) Fail(std::string("the process is gone (") + what + " not delivered)");
+    const ssize_t n = write(child_.to, line.data() + done, line.size() - done);
+    if (n > 0) {
+      done += static_cast<size_t>(n);
+    } else if (n < 0 && (errno == EAGAIN || errno == EINTR)) {
+      wait(child_.to, POLLOUT);
+    } else {
+      Fail(std::string("the process is gone (") + what + " not delivered)");
+    }
   }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(command_.timeout_s);
   size_t eol;
   while ((eol = buffer_.find('\n')) == std::string::npos) {
-    const double left = std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
-    if (left <= 0) Fail(std::string("no ") + what + " reply within " + std::to_string(command_.timeout_s) + " s");
-    pollfd p{from_, POLLIN, 0};
-    if (poll(&p, 1, static_cast<int>(std::ceil(left * 1000))) <= 0) continue;
-    char buf[65536];
-    const ssize_t n = read(from_, buf, sizeof(buf));
-    if (n <= 0) {
-      int status = 0;
-      waitpid(pid_, &status, 0);
-      pid_ = -1;
-      Fail(WIFEXITED(status) ? "the process exited with status " + std::to_string(WEXITSTATUS(status))
-                             : "the process was killed by signal " + std::to_string(WTERMSIG(status)));
+    if (buffer_.size() > kMaxReplyBytes) {
+      Fail(std::string("its ") + what + " reply line is longer than " + std::to_string(kMaxReplyBytes) +
+           " bytes (the protocol's limit)");
     }
+    if (!wait(child_.from, POLLIN)) continue;
+    char buf[65536];
+    const ssize_t n = read(child_.from, buf, sizeof(buf));
+    if (n < 0 && (errno == EAGAIN || errno == EINTR)) continue;
+    if (n <= 0) Fail(child_.Reap());
     buffer_.append(buf, n);
   }
   const std::string reply = buffer_.substr(0, eol);
   buffer_.erase(0, eol + 1);
   try {
-    return nlohmann::json::parse(reply);
+    return ParseJsonStrict(reply);
   } catch (const std::exception&) {
     Fail(std::string("its ") + what + " reply is not JSON: " + reply.substr(0, 80));
   }

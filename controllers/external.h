@@ -15,9 +15,15 @@
 //   harness → {"Q": [...], "Q_star": [...], "Sv": [...], "J_model": [rows], "rotational":
 //              [bools], "cycle": k}
 //   process → {"C": [n numbers], "done": bool}   (done: the error is within the law's η)
-// A reply that is late (timeout_s), not JSON, of the wrong size or not finite, or a
-// process that exits, throws ControllerProcessError with the process's last stderr line:
-// the loop ends the episode with reason controller_error, and a sweep goes on.
+// A reply that is late (timeout_s), not JSON, longer than kMaxReplyBytes, of the wrong size
+// or not finite, or a process that exits, throws ControllerProcessError with the process's
+// last stderr line: the loop ends the episode with reason controller_error, and a sweep
+// goes on. The process runs in a process group of its own, with only stdin, stdout and
+// stderr open and SERVOBENCH_CONTROLLER_TOKEN=<token> in its environment; at the end of its
+// episode (and on every failure, the handshake's included) its group is killed, and so is
+// every process that carries its token (a daemon that left the group), and each is reaped.
+// Its stderr is read all along (the last lines kept for a failure's reason), so a law that
+// logs never blocks on a full pipe.
 
 #include <string>
 
@@ -32,6 +38,32 @@ namespace servobench {
 class ControllerProcessError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+/// The longest reply line a process may send (1 MiB): a reply is a few numbers, and an
+/// endless line would otherwise grow without bound until the timeout.
+constexpr size_t kMaxReplyBytes = 1 << 20;
+
+/// The process of an external law and everything it starts: started in a process group
+/// of its own, with a token in its environment; Stop() (also the destructor) closes its
+/// stdin, gives it 0.1 s to exit, then kills its group and every process with its token,
+/// and reaps them.
+class ControllerChild {
+ public:
+  explicit ControllerChild(const std::string& command);
+  ~ControllerChild() { Stop(); }
+  ControllerChild(const ControllerChild&) = delete;
+  ControllerChild& operator=(const ControllerChild&) = delete;
+  void Stop();
+  /// Reaps the process after its stdout closed: "exited with status N" or "killed by signal N".
+  std::string Reap();
+
+  int to = -1, from = -1, errors = -1;   // its stdin, stdout, stderr (ours non-blocking)
+
+ private:
+  pid_t pid_ = -1;        // also its process group
+  bool reaped_ = false;
+  std::string token_;
 };
 
 /// What an external law takes besides its kind's own parameters.
@@ -63,9 +95,12 @@ class ExternalProcess {
   Eigen::VectorXd Numbers(const nlohmann::json& reply, const char* name, int n);
 
  private:
+  void DrainErrors();      // what stderr holds now, into errors_tail_
+
   ExternalCommand command_;
-  int pid_ = -1, to_ = -1, from_ = -1, errors_ = -1;
-  std::string buffer_;   // stdout read but not yet a whole line
+  ControllerChild child_;
+  std::string buffer_;        // stdout read but not yet a whole line
+  std::string errors_tail_;   // the end of what it wrote on stderr
 };
 
 /// A law's own parameters and the command's: what an external law of either kind takes.
