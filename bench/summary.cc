@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -123,7 +124,10 @@ const double* SummaryBuilder::Outcome::Find(int metric) const {
 void SummaryBuilder::Add(const json& r, const std::string& where) {
   if (!r.contains("id") || !r["id"].is_string()) return;
   const auto it = index_of_id_.find(r["id"].get<std::string>());
-  if (it == index_of_id_.end()) return;
+  if (it == index_of_id_.end()) {   // another spec's, or another code version's: named, left out
+    if (foreign_records_++ == 0) first_foreign_ = where;
+    return;
+  }
   if (!r.contains("metrics") || !r["metrics"].is_object()) {
     throw EnvironmentError("episode record without metrics at '" + where + "'");
   }
@@ -188,6 +192,8 @@ json SummaryBuilder::Finish() const {
   }
   json out_groups = json::array();
   for (size_t g = 0; g < groups.size(); ++g) out_groups.push_back(GroupJson(order[g], groups[g]));
+  int omitted = 0;
+  json comparisons = Comparisons(order, group_of, &omitted);
   json meta = {{"spec_name", spec_.name},
                {"spec", spec_.source},
                {"episodes", spec_.episodes.size()},
@@ -195,6 +201,8 @@ json SummaryBuilder::Finish() const {
                {"missing", static_cast<int>(spec_.episodes.size()) - recorded},
                {"builds", builds_},
                {"collapsed", spec_.collapsed}};
+  if (foreign_records_ > 0) meta["foreign_records"] = {{"count", foreign_records_}, {"first", first_foreign_}};
+  if (omitted > 0) meta["comparisons_omitted"] = omitted;
   char host[256] = "";
   gethostname(host, sizeof(host) - 1);
   meta["summarised_on"] = {{"hostname", host}, {"cores", std::thread::hardware_concurrency()}};
@@ -206,27 +214,40 @@ json SummaryBuilder::Finish() const {
   return {{"schema", "servobench.summary/3"},
           {"metadata", meta},
           {"groups", out_groups},
-          {"comparisons", Comparisons(order, group_of)},
+          {"comparisons", std::move(comparisons)},
           {"episodes", std::move(episodes)}};
 }
 
-json SummaryBuilder::Comparisons(const std::vector<std::string>& order, const std::vector<int>& group_of) const {
+json SummaryBuilder::Comparisons(const std::vector<std::string>& order, const std::vector<int>& group_of,
+                                 int* omitted) const {
   // episodes that differ only by their law pair up: the same scenario, start, seed, noise
   std::map<int, std::vector<int>> by_setting;
   for (size_t i = 0; i < spec_.episodes.size(); ++i) {
     if (outcomes_[i].recorded) by_setting[spec_.episodes[i].setting].push_back(static_cast<int>(i));
   }
-  std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> pairs;   // (group a, group b) → episodes
+  // (group a, group b) → episodes; the first kMaxComparisons pairs of groups met, setting
+  // by setting in the spec's order: 1000 laws of one setting are 499,500 pairs
+  std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> pairs;
+  std::set<std::pair<int, int>> left_out;
   for (const auto& [setting, members] : by_setting) {
     for (size_t x = 0; x < members.size(); ++x) {
       for (size_t y = x + 1; y < members.size(); ++y) {
         int a = members[x], b = members[y];
         if (group_of[a] == group_of[b]) continue;
         if (group_of[a] > group_of[b]) std::swap(a, b);
-        pairs[{group_of[a], group_of[b]}].push_back({a, b});
+        const std::pair<int, int> key = {group_of[a], group_of[b]};
+        const auto it = pairs.find(key);
+        if (it != pairs.end()) {
+          it->second.push_back({a, b});
+        } else if (pairs.size() < static_cast<size_t>(kMaxComparisons)) {
+          pairs[key].push_back({a, b});
+        } else {
+          left_out.insert(key);
+        }
       }
     }
   }
+  *omitted = static_cast<int>(left_out.size());
   // the metrics with a better direction, "success" first
   std::vector<std::pair<int, bool>> metrics = {{-1, true}};
   for (size_t id = 0; id < metric_names_.size(); ++id) {

@@ -7,7 +7,8 @@
 // - episodes: each episode's outcome and key metrics, what compare pairs episode by
 //   episode;
 // - comparisons: for two groups that ran the same episodes (the same start, seed and
-//   noise, another law), the probability that the first beats the second, per metric.
+//   noise, another law), the probability that the first beats the second, per metric; at
+//   most kMaxComparisons pairs of groups (metadata.comparisons_omitted counts the rest).
 
 #include <map>
 #include <optional>
@@ -19,6 +20,10 @@
 #include "bench/sweep_spec.h"
 
 namespace servobench {
+
+/// The most pairs of groups a summary compares: they grow with the square of the groups
+/// (a spec of 1000 laws has 499,500), about 0.1 ms and 300 bytes each.
+constexpr int kMaxComparisons = 2000;
 
 /// {median, q1, q3, n} of the values, quartiles by linear interpolation between order
 /// statistics (Hyndman and Fan's type 7, numpy's default); null quartiles without values.
@@ -51,7 +56,8 @@ class SummaryBuilder {
     const double* Find(int metric) const;
   };
   int MetricId(const std::string& name);
-  nlohmann::json Comparisons(const std::vector<std::string>& group_order, const std::vector<int>& group_of) const;
+  nlohmann::json Comparisons(const std::vector<std::string>& group_order, const std::vector<int>& group_of,
+                             int* omitted) const;
   // groups a and b over their paired episodes, per metric (MetricId, higher is better;
   // -1: success)
   nlohmann::json ComparisonJson(const std::string& a, const std::string& b,
@@ -64,6 +70,8 @@ class SummaryBuilder {
   std::vector<std::string> metric_names_;  // metric (task.NAME for the scenario's) by id
   std::map<std::string, int> metric_ids_;
   std::map<std::string, int> builds_;      // every build whose records were summarised
+  int foreign_records_ = 0;                // records of no episode of the spec
+  std::string first_foreign_;              // where the first of them is
   nlohmann::json metadata_;                // the first record's
 };
 

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -33,9 +35,28 @@ double Number(const json& j, const std::string& path) {
 
 int Integer(const json& j, const std::string& path, int lo, int hi) {
   if (!j.is_number_integer()) Fail(path, std::string("expected an integer, got ") + j.type_name());
-  const int64_t v = j.get<int64_t>();
-  if (v < lo || v > hi) Fail(path, std::to_string(v) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  // an unsigned number above INT64_MAX read as int64_t would wrap to a negative one
+  const bool huge = j.is_number_unsigned() && j.get<uint64_t>() > static_cast<uint64_t>(hi);
+  const int64_t v = huge ? 0 : j.get<int64_t>();
+  if (huge || v < lo || v > hi) {
+    Fail(path, j.dump() + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
   return static_cast<int>(v);
+}
+
+// a * b, saturated at INT64_MAX: counts of episodes a spec asks for, compared to a limit
+int64_t TimesSaturated(int64_t a, int64_t b) {
+  if (a == 0 || b == 0) return 0;
+  return a > std::numeric_limits<int64_t>::max() / b ? std::numeric_limits<int64_t>::max() : a * b;
+}
+
+// What a spec may expand to: checked before a product is built, so that a spec of 10^8
+// episodes is refused in a moment instead of filling the memory
+void CheckEpisodeCount(int64_t count, int64_t limit, const std::string& path) {
+  if (count <= limit) return;
+  const std::string shown = count == std::numeric_limits<int64_t>::max() ? "more than 9.2e18" : std::to_string(count);
+  Fail(path, "the spec expands to at least " + shown + " episodes, more than the limit of " + std::to_string(limit) +
+                 " (--max-episodes N raises it)");
 }
 
 std::string String(const json& j, const std::string& path) {
@@ -136,8 +157,13 @@ std::vector<json> Gains(const json& j, const std::string& path) {
   return out;
 }
 
-// the Cartesian product of several lists of patches, first list outermost
-std::vector<json> Product(const std::vector<std::vector<json>>& axes) {
+// the Cartesian product of several lists of patches, first list outermost; refused when
+// each of its entries makes `episodes_each` episodes and all of them more than limit
+std::vector<json> Product(const std::vector<std::vector<json>>& axes, int64_t limit, int64_t episodes_each,
+                          const std::string& path) {
+  int64_t size = episodes_each;
+  for (const std::vector<json>& axis : axes) size = TimesSaturated(size, static_cast<int64_t>(axis.size()));
+  CheckEpisodeCount(size, limit, path);
   std::vector<json> out = {json::object()};
   for (const std::vector<json>& axis : axes) {
     std::vector<json> next;
@@ -222,7 +248,8 @@ std::vector<uint64_t> Seeds(const json& j) {
 // then the start poses. A patch is checked where the spec gives it, and a refusal names
 // both that place and the field it sets ("$.start.poses[1]:
 // $.scenario_params.start.rotation_deg: expected a number").
-std::vector<json> ScenarioVariants(const json& j, const ScenarioEntry& scenario, int seed_count) {
+std::vector<json> ScenarioVariants(const json& j, const ScenarioEntry& scenario, int seed_count, int64_t limit) {
+  // each variant runs once per seed
   std::vector<std::vector<json>> axes;
   auto checked = [&](std::vector<json> patches, const json& given, const std::string& path) {
     for (size_t i = 0; i < patches.size(); ++i) {
@@ -259,13 +286,14 @@ std::vector<json> ScenarioVariants(const json& j, const ScenarioEntry& scenario,
     axes.push_back(checked(Starts(start, "$.start", seed_count), poses ? start["poses"] : json(),
                            poses ? "$.start.poses" : "$.start.sampled"));
   }
-  return Product(axes);
+  return Product(axes, limit, seed_count, "$");
 }
 
 // Every law configuration one controller entry asks for: its parameters set or swept
 // (the twist laws' gains in their own grammar), each value checked where the spec gives it.
 std::vector<json> ControllerVariants(const json& cj, const std::string& p, const std::string& scenario_name,
-                                     const ScenarioEntry& scenario, const json& episode) {
+                                     const ScenarioEntry& scenario, const json& episode, int64_t limit,
+                                     int64_t episodes_each) {
   if (!cj.is_object()) Fail(p, "expected an object {name, parameters…}");
   if (!cj.contains("name")) Fail(p, "missing 'name'");
   const std::string name = String(cj["name"], p + ".name");
@@ -302,7 +330,7 @@ std::vector<json> ControllerVariants(const json& cj, const std::string& p, const
     params.push_back(patches);
   }
   std::vector<json> out;
-  for (json law : Product(params)) {
+  for (json law : Product(params, limit, episodes_each, p)) {
     law["name"] = name;
     out.push_back(law);
   }
@@ -404,7 +432,8 @@ void Warn(const json& j, const ScenarioEntry& scenario, const std::vector<uint64
 
 }  // namespace
 
-SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
+SweepSpec ParseSweepSpec(const json& j, const std::string& code_version, int64_t max_episodes) {
+  if (max_episodes < 1) throw UsageError("--max-episodes must be at least 1");
   SweepSpec spec;
   spec.source = j;
   if (!j.is_object()) Fail("$", std::string("expected an object, got ") + j.type_name());
@@ -443,14 +472,28 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
   spec.height = loop.height;
   spec.multisamples = loop.multisamples;
 
-  const std::vector<json> variants = ScenarioVariants(j, *scenario, static_cast<int>(seeds.size()));
+  CheckEpisodeCount(static_cast<int64_t>(seeds.size()), max_episodes, "$");
+  const std::vector<json> variants = ScenarioVariants(j, *scenario, static_cast<int>(seeds.size()), max_episodes);
   const std::vector<json> episodes = PerturbationVariants(j, episode);
   std::set<std::string> seen;   // hashes of episodes by what they run: the seed left out where it draws nothing
   if (!j.contains("controllers")) Fail("$", "missing 'controllers'");
   const json& controllers = NonEmptyArray(j["controllers"], "$.controllers");
+  // every law's configurations first: the whole count is known before any episode is made
+  const int64_t per_law = TimesSaturated(TimesSaturated(static_cast<int64_t>(seeds.size()), episodes.size()),
+                                         static_cast<int64_t>(variants.size()));
+  CheckEpisodeCount(per_law, max_episodes, "$");
+  std::vector<std::vector<json>> laws;
+  int64_t count = 0;
   for (size_t c = 0; c < controllers.size(); ++c) {
     const std::string p = "$.controllers[" + std::to_string(c) + "]";
-    for (const json& controller : ControllerVariants(controllers[c], p, scenario_name, *scenario, episode)) {
+    laws.push_back(ControllerVariants(controllers[c], p, scenario_name, *scenario, episode, max_episodes, per_law));
+    count = std::min(std::numeric_limits<int64_t>::max() - 1, count) +
+            TimesSaturated(per_law, static_cast<int64_t>(laws.back().size()));
+    CheckEpisodeCount(count, max_episodes, "$");
+  }
+  for (size_t c = 0; c < controllers.size(); ++c) {
+    const std::string p = "$.controllers[" + std::to_string(c) + "]";
+    for (const json& controller : laws[c]) {
       for (size_t e = 0; e < episodes.size(); ++e) {
         for (size_t v = 0; v < variants.size(); ++v) {
           // resolved and validated once; the seeds only patch it
@@ -471,22 +514,22 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version) {
   return spec;
 }
 
-SweepSpec LoadSweepSpec(const std::string& path, const std::string& code_version) {
-  std::ifstream in(path);
-  if (!in) throw EnvironmentError("cannot read sweep spec '" + path + "'");
+SweepSpec LoadSweepSpec(const std::string& path, const std::string& code_version, int64_t max_episodes) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in || std::filesystem::is_directory(path)) throw EnvironmentError("cannot read sweep spec '" + path + "'");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   json j;
   try {
-    j = json::parse(in);
-  } catch (const json::exception& e) {   // a syntax error, or a number out of range
-    std::string what = e.what();
-    throw UsageError("sweep spec '" + path + "' is not valid JSON: " + what.substr(what.find(' ') + 1));
+    j = ParseJsonStrict(text);
+  } catch (const ConfigError& e) {   // a syntax error, a number out of range, a key twice, too deep
+    throw UsageError("sweep spec '" + path + "' is not valid JSON: " + e.what());
   }
   // the plug-ins first (their laws are named below), by absolute path from here on: the
   // sweep folder's copy of the spec lives elsewhere
   const std::string spec_dir = std::filesystem::absolute(path).parent_path().string();
   LoadSpecPlugins(j, spec_dir);
   if (j.is_object() && j.contains("plugins")) j["plugins"] = AbsolutePluginPaths(j["plugins"], spec_dir);
-  SweepSpec spec = ParseSweepSpec(j, code_version);
+  SweepSpec spec = ParseSweepSpec(j, code_version, max_episodes);
   // an external law's command runs only where the command line allows it
   for (const SweepEpisode& e : spec.episodes) {
     if (e.config.controller.name == "external" || e.config.controller.params.contains("command")) {

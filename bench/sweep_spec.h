@@ -4,6 +4,7 @@
 // scenarios), start poses, seeds and episode limits, expanded as a Cartesian product into
 // fully resolved episode configurations.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,10 @@
 #include "harness/episode.h"
 
 namespace servobench {
+
+/// How many episodes a spec may expand to unless --max-episodes says otherwise: about
+/// 0.6 GB of resolved configurations, and 10^5 episodes are a large cluster sweep.
+constexpr int64_t kDefaultMaxEpisodes = 100000;
 
 struct SweepEpisode {
   int index = 0;             // position in the expansion (controller, gain, calibration, start, seed)
@@ -34,9 +39,14 @@ struct SweepSpec {
 /// that differs from an earlier one only by a seed that draws nothing (no calibration
 /// noise, say) is the same episode and is left out, with a warning. Throws UsageError
 /// naming the JSON path of the first problem ("$.controllers[1].gains[0]: ...").
-SweepSpec ParseSweepSpec(const nlohmann::json& spec, const std::string& code_version);
-/// Reads a spec file; an unreadable file is an EnvironmentError, malformed JSON a UsageError.
-SweepSpec LoadSweepSpec(const std::string& path, const std::string& code_version);
+/// A spec that expands to more than max_episodes episodes (before repeats are left out) is
+/// refused before its episodes are made: a typo of 10^4 x 10^4 would fill the memory.
+SweepSpec ParseSweepSpec(const nlohmann::json& spec, const std::string& code_version,
+                         int64_t max_episodes = kDefaultMaxEpisodes);
+/// Reads a spec file; an unreadable file is an EnvironmentError, malformed JSON (a key
+/// given twice, nesting deeper than kMaxJsonDepth included) a UsageError.
+SweepSpec LoadSweepSpec(const std::string& path, const std::string& code_version,
+                        int64_t max_episodes = kDefaultMaxEpisodes);
 
 /// The embedded default spec: Cervera et al.'s 2D vs 3D comparison across gains and
 /// calibration noise levels.
