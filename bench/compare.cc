@@ -3,12 +3,14 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 
 #include <nlohmann/json.hpp>
 
 #include "bench/statistics.h"
+#include "config/json_archive.h"
 #include "harness/errors.h"
 
 namespace servobench {
@@ -51,12 +53,12 @@ std::vector<std::string> SpecDifferences(const json& a, const json& b) {
 }
 
 json Load(const std::string& path, const char* what) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw EnvironmentError(std::string("cannot read ") + what + " '" + path + "'");
   try {
-    return json::parse(in);
-  } catch (const std::exception&) {
-    throw UsageError(std::string(what) + " '" + path + "' is not valid JSON");
+    return ParseJsonStrict(std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()));
+  } catch (const ConfigError& e) {
+    throw UsageError(std::string(what) + " '" + path + "' is not valid JSON: " + e.what());
   }
 }
 
@@ -141,13 +143,31 @@ Episodes IndexEpisodes(const json& summary, const std::string& path) {
       throw UsageError("'" + path + "': episodes[" + std::to_string(i) +
                        "] needs id, group, seed, converged, reason and metrics");
     }
-    e.by_id[episode["id"].get<std::string>()] = &episode;
+    if (!e.by_id.emplace(episode["id"].get<std::string>(), &episode).second) {
+      throw UsageError("'" + path + "': episode " + episode["id"].get<std::string>() +
+                       " is listed twice (episodes[" + std::to_string(i) + "])");
+    }
+    // a number, or null (what JSON makes of NaN and infinity); anything else is no metric
+    for (const auto& [k, v] : episode["metrics"].items()) {
+      if (!v.is_number() && !v.is_null()) {
+        throw UsageError("'" + path + "': episodes[" + std::to_string(i) + "].metrics." + k + " is a " +
+                         v.type_name() + ", not a number");
+      }
+    }
     if (!episode.value("converged", false)) continue;
     for (const auto& [k, v] : episode["metrics"].items()) {
       if (v.is_number()) e.values[episode["group"].get<std::string>()][k].push_back(v.get<double>());
     }
   }
   return e;
+}
+
+// An episode's metric when it is a finite number, else NaN (absent, null)
+double FiniteMetric(const json& episode, const std::string& metric) {
+  const json& m = episode["metrics"];
+  if (!m.contains(metric) || !m[metric].is_number()) return std::nan("");
+  const double v = m[metric].get<double>();
+  return std::isfinite(v) ? v : std::nan("");
 }
 
 // Paired: every episode of base against the same episode in new. Returns the regressions.
@@ -180,9 +200,17 @@ int ComparePaired(const Episodes& base, const Episodes& now, const std::set<std:
     bool listed = false;
     for (const Tolerance& t : tolerances) {
       const std::string metric = t.metric;
-      if (metric == "success_rate" || !(*b)["metrics"].contains(metric) || !n["metrics"].contains(metric)) continue;
-      if (!(*b)["metrics"][metric].is_number() || !n["metrics"][metric].is_number()) continue;
-      const double bv = (*b)["metrics"][metric].get<double>(), nv = n["metrics"][metric].get<double>();
+      const double bv = FiniteMetric(*b, metric), nv = FiniteMetric(n, metric);
+      if (metric == "success_rate" || std::isnan(bv)) continue;   // not gated, or not measured by base
+      if (std::isnan(nv)) {
+        // finite before and not now: NaN (written as null), missing, infinite
+        ++regressions;
+        if (!listed) ++changed;
+        listed = true;
+        std::printf("%s: %s %s -> %s  REGRESSION\n", what.c_str(), t.metric, Number(bv).c_str(),
+                    n["metrics"].contains(metric) ? "null (not finite)" : "missing");
+        continue;
+      }
       if (Excess(t, bv, nv) <= 0) continue;
       ++regressions;
       if (!listed) ++changed;
@@ -216,9 +244,11 @@ int ComparePopulations(const json& base, const json& now, const Episodes& base_e
       const json* bv = Value(b, t.metric);
       const json* nv = Value(n, t.metric);
       if (!bv || !nv) {
+        // measured by base and not by new: a regression (a metric that went NaN is null)
         if (bv || nv) {
           std::printf("%-56s %-26s %10s %10s %10s %9s  %s\n", key.c_str(), t.metric, Show(bv).c_str(),
-                      Show(nv).c_str(), "-", "-", bv ? "(not measured by new)" : "(not measured by base)");
+                      Show(nv).c_str(), "-", "-", bv ? "REGRESSION (not measured by new)" : "(not measured by base)");
+          regressions += bv != nullptr;
         }
         continue;
       }
@@ -268,6 +298,13 @@ int RunCompareCommand(const std::string& base_path, const std::string& new_path,
       if (!g.is_object() || !g.contains("key") || !g["key"].is_string()) {
         throw UsageError("'" + std::string(s == &base ? base_path : new_path) + "': a group without its key");
       }
+    }
+  }
+  for (const json* s : {&base, &now}) {
+    // /3 always lists its episodes: one without them is damaged, not a population
+    if ((*s)["schema"] == "servobench.summary/3" && !s->contains("episodes")) {
+      throw UsageError("'" + std::string(s == &base ? base_path : new_path) +
+                       "' is a servobench.summary/3 without its episodes; rebuild it with servobench summary DIR");
     }
   }
   // the same episodes? a summary of another spec compares other things
