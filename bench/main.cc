@@ -167,6 +167,11 @@ int main(int argc, char** argv) {
                         "one line per episode: for clusters)");
   bool no_summary = false;
   sweep_cmd->add_flag("--no-summary", no_summary, "write the records only (a cluster task; summary DIR later)");
+  sweep_cmd->add_flag("--retry-crashed", sweep.retry_crashed,
+                      "run crashed episodes again (those a SIGKILL ended, the OOM killer's, run again anyway, once)");
+  int64_t max_episodes = servobench::kDefaultMaxEpisodes;
+  const std::string max_episodes_help = "refuse a spec that expands to more episodes than this (default " +
+                                        std::to_string(servobench::kDefaultMaxEpisodes) + ")";
 
   servobench::SlurmOptions slurm;
   CLI::App* slurm_cmd = app.add_subcommand(
@@ -217,6 +222,9 @@ int main(int argc, char** argv) {
       app.add_subcommand("scenes", "List every scene and its stereo rigs, one 'scene rig' a line");
 
   for (CLI::App* command : {run_cmd, sweep_cmd, summary_cmd, merge_cmd, slurm_cmd}) plugin_options(command);
+  for (CLI::App* command : {sweep_cmd, summary_cmd, merge_cmd, slurm_cmd}) {
+    command->add_option("--max-episodes", max_episodes, max_episodes_help);
+  }
   for (CLI::App* command : {run_cmd, sweep_cmd, slurm_cmd}) command_options(command);
 
   try {
@@ -226,7 +234,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "servobench: %s (see --help)\n", e.what());
+    std::fprintf(stderr, "servobench: %s (see --help)\n", servobench::PrintableText(e.what()).c_str());
     return kExitUsage;
   }
 
@@ -245,15 +253,20 @@ int main(int argc, char** argv) {
       if (!shard.empty()) servobench::ParseShard(shard, &sweep.shard_index, &sweep.shard_count);
       sweep.layout = servobench::ParseRecordLayout(sweep_layout);
       sweep.write_summary = !no_summary;
+      sweep.max_episodes = max_episodes;
       servobench::RunSweep(sweep);
     }
-    if (slurm_cmd->parsed()) servobench::RunSlurmCommand(slurm);
+    if (slurm_cmd->parsed()) {
+      slurm.max_episodes = max_episodes;
+      servobench::RunSlurmCommand(slurm);
+    }
     if (merge_cmd->parsed()) {
-      const int n = servobench::RunMergeCommand(merge_dirs, merge_out, servobench::ParseRecordLayout(merge_layout));
+      const int n =
+          servobench::RunMergeCommand(merge_dirs, merge_out, servobench::ParseRecordLayout(merge_layout), max_episodes);
       std::printf("merged %d records into %s\n", n, merge_out.c_str());
     }
     if (summary_cmd->parsed()) {
-      servobench::RebuildSummary(summary_dir);
+      servobench::RebuildSummary(summary_dir, max_episodes);
       std::printf("wrote %s/summary.json\n", summary_dir.c_str());
     }
     if (compare_cmd->parsed()) {
@@ -278,14 +291,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "servobench: %s\n", e.what());
     return kExitUsage;
   } catch (const std::invalid_argument& e) {   // ConfigError: configuration validated by the libraries
-    std::fprintf(stderr, "servobench: %s\n", e.what());
+    std::fprintf(stderr, "servobench: %s\n", servobench::PrintableText(e.what()).c_str());
     return kExitUsage;
   } catch (const servobench::EnvironmentError& e) {
     std::fprintf(stderr, "servobench: %s\n", e.what());
     return kExitEnvironment;
   } catch (const std::exception& e) {
     // a bug, still one line and an exit code rather than an abort
-    std::fprintf(stderr, "servobench: internal error: %s\n", e.what());
+    std::fprintf(stderr, "servobench: internal error: %s\n", servobench::PrintableText(e.what()).c_str());
     return kExitInternal;
   }
 }

@@ -2,8 +2,10 @@
 
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <map>
+#include <set>
 
 #include "bench/run_record.h"
 #include "bench/sweep.h"
@@ -13,7 +15,8 @@
 namespace servobench {
 namespace fs = std::filesystem;
 
-int RunMergeCommand(const std::vector<std::string>& dirs, const std::string& out_dir, RecordLayout layout) {
+int RunMergeCommand(const std::vector<std::string>& dirs, const std::string& out_dir, RecordLayout layout,
+                    int64_t max_episodes) {
   if (dirs.empty()) throw UsageError("merge: no sweep folders given");
   if (out_dir.empty()) throw UsageError("merge: --out is required");
   const fs::path out(out_dir);
@@ -27,13 +30,22 @@ int RunMergeCommand(const std::vector<std::string>& dirs, const std::string& out
       throw UsageError("merge: '" + d + "' is a sweep of another spec than '" + dirs.front() + "'");
     }
   }
-  ParseSweepSpec(spec, CodeVersion());   // a folder's spec that no longer parses is refused here
+  // a folder's spec that no longer parses is refused here
+  const SweepSpec parsed = ParseSweepSpec(spec, CodeVersion(), max_episodes);
+  std::set<std::string> in_spec;
+  for (const SweepEpisode& e : parsed.episodes) in_spec.insert(e.id);
+  int foreign = 0;
+  std::string first_foreign;
 
   // first pass: every episode's outcome agrees wherever it was recorded
   std::map<std::string, std::pair<std::string, std::string>> seen;   // id → (outcome hash, where)
   for (const std::string& d : dirs) {
     ForEachRecord(d, [&](nlohmann::json&& r, const std::string& where) {
       if (!r.contains("id") || !r["id"].is_string()) throw UsageError("merge: a record without an id at '" + where + "'");
+      if (!in_spec.count(r["id"].get<std::string>())) {   // another spec's: not copied
+        if (foreign++ == 0) first_foreign = where;
+        return;
+      }
       const std::string hash = StableHash(RecordOutcome(r).dump());
       const auto [it, fresh] = seen.emplace(r["id"].get<std::string>(), std::make_pair(hash, where));
       if (!fresh && it->second.first != hash) {
@@ -55,13 +67,13 @@ int RunMergeCommand(const std::vector<std::string>& dirs, const std::string& out
     for (const std::string& d : dirs) {
       ForEachRecord(d, [&](nlohmann::json&& r, const std::string&) {
         const std::string id = r["id"].get<std::string>();
-        if (done[id]) return;
+        if (done[id] || !in_spec.count(id)) return;
         done[id] = true;
         writer.Write(id, r);
         ++written;
       });
     }
-    RebuildSummary(tmp.string());
+    RebuildSummary(tmp.string(), max_episodes);
     if (fs::exists(out)) fs::remove(out);
     fs::rename(tmp, out);
   } catch (const fs::filesystem_error& e) {
@@ -70,6 +82,10 @@ int RunMergeCommand(const std::vector<std::string>& dirs, const std::string& out
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;
+  }
+  if (foreign > 0) {
+    std::fprintf(stderr, "merge: warning: left out %d record%s of no episode of the spec (first: '%s')\n", foreign,
+                 foreign == 1 ? "" : "s", PrintableText(first_foreign).c_str());
   }
   return written;
 }

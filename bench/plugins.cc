@@ -1,8 +1,11 @@
 #include "bench/plugins.h"
 
 #include <dlfcn.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -32,6 +35,21 @@ Policy& TheCommandPolicy() {
 nlohmann::json& Loaded() {
   static nlohmann::json loaded = nlohmann::json::array();
   return loaded;
+}
+
+// A plug-in whose registration calls exit() would end the command with its status (0, say)
+// and nothing run: while a registration runs, an exit handler makes that a one-line
+// failure with the usage exit code instead.
+std::string& Registering() {
+  static std::string path;   // the plug-in whose registration is running, if any
+  return path;
+}
+void RefuseExitDuringRegistration() {
+  if (Registering().empty()) return;
+  std::fprintf(stderr, "servobench: plugin '%s': its registration called exit() instead of returning\n",
+               PrintableText(Registering()).c_str());
+  std::fflush(stderr);
+  _exit(2);
 }
 
 std::string Canonical(const std::string& path) {
@@ -68,13 +86,23 @@ void LoadPlugin(const std::string& given) {
                      ", this servobench has ABI " + std::to_string(kPluginAbiVersion) + ": rebuild it");
   }
   PluginRegistries registries{Controllers(), TcpServoLaws(), Scenarios()};
+  static const bool handlers = std::atexit(RefuseExitDuringRegistration) == 0 &&
+                               std::at_quick_exit(RefuseExitDuringRegistration) == 0;
+  (void)handlers;
+  Registering() = given;
   try {
     registration(registries);
   } catch (const std::logic_error& e) {   // Registry::Register: a name that is taken
+    Registering().clear();
     throw UsageError("plugin '" + given + "': " + e.what() + " (a built-in or another plug-in has that name)");
   } catch (const std::exception& e) {
+    Registering().clear();
     throw UsageError("plugin '" + given + "': its registration failed: " + e.what());
+  } catch (...) {
+    Registering().clear();
+    throw UsageError("plugin '" + given + "': its registration threw something that is not an exception");
   }
+  Registering().clear();
   std::ifstream in(path, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   Loaded().push_back({{"path", path}, {"hash", StableHash(bytes)}});

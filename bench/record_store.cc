@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "bench/run_record.h"
+#include "config/json_archive.h"
 #include "harness/errors.h"
 
 namespace servobench {
@@ -72,9 +74,9 @@ class LeadingKeysParser : public nlohmann::detail::json_sax_dom_parser<nlohmann:
  public:
   using Base = nlohmann::detail::json_sax_dom_parser<nlohmann::json>;
   LeadingKeysParser(nlohmann::json& result, const std::set<std::string>& keep) : Base(result, true), keep_(keep) {}
-  bool start_object(std::size_t n) { ++depth_; return Base::start_object(n); }
+  bool start_object(std::size_t n) { Deeper(); return Base::start_object(n); }
   bool end_object() { --depth_; return Base::end_object(); }
-  bool start_array(std::size_t n) { ++depth_; return Base::start_array(n); }
+  bool start_array(std::size_t n) { Deeper(); return Base::start_array(n); }
   bool end_array() { --depth_; return Base::end_array(); }
   bool key(std::string& k) {
     if (depth_ == 1) {
@@ -85,13 +87,24 @@ class LeadingKeysParser : public nlohmann::detail::json_sax_dom_parser<nlohmann:
   }
 
  private:
+  void Deeper() {
+    if (++depth_ > kMaxJsonDepth) throw std::invalid_argument("nested too deep");
+  }
   const std::set<std::string>& keep_;
   int depth_ = 0;
   size_t found_ = 0;
 };
 
+// A record file as RecordText writes it, indented, ends with its closing brace alone on the
+// last line; a file cut short anywhere (a crash of the machine before it was synced) does
+// not, since every inner brace is indented.
+bool WholeRecordFile(const std::string& text) {
+  const size_t n = text.size();
+  return n >= 2 && text[n - 1] == '\n' && text[n - 2] == '}' && (n == 2 || text[n - 3] == '\n');
+}
+
 nlohmann::json ParseRecord(const std::string& text, const std::set<std::string>* keep) {
-  if (!keep) return nlohmann::json::parse(text);
+  if (!keep) return ParseJsonStrict(text);
   nlohmann::json record;
   LeadingKeysParser parser(record, *keep);
   nlohmann::json::sax_parse(text, &parser);   // false: stopped early; errors throw
@@ -144,7 +157,15 @@ void ForEachRecord(const fs::path& dir,
             std::ifstream in(batch[i].where, std::ios::binary);
             batch[i].text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
           }
-          batch[i].record = ParseRecord(batch[i].text, keep);
+          // parsing stops after the leading keys, which a torn file may still hold: a file
+          // that does not end as RecordText ends one is parsed whole (and fails if torn)
+          const bool whole = !batch[i].from_file || WholeRecordFile(batch[i].text);
+          batch[i].record = ParseRecord(batch[i].text, whole ? keep : nullptr);
+          if (!whole && keep) {
+            nlohmann::json& r = batch[i].record;
+            if (!r.is_object()) throw std::invalid_argument("a record is an object");
+            for (auto it = r.begin(); it != r.end();) it = keep->count(it.key()) ? std::next(it) : r.erase(it);
+          }
         } catch (const std::exception&) {
           batch[i].ok = false;
         }
@@ -156,6 +177,16 @@ void ForEachRecord(const fs::path& dir,
     parse(0);
     for (std::thread& t : pool) t.join();
     for (Item& item : batch) {
+      if (!item.ok && item.from_file) {
+        // a file that is no whole record (written as zero bytes or torn by a crash of the
+        // machine before files were synced): its episode has no record, and runs again
+        std::error_code ec;
+        const auto bytes = fs::file_size(item.where, ec);
+        std::fprintf(stderr, "servobench: warning: '%s' is not a whole record (%s bytes); its episode counts as "
+                     "missing (a resumed sweep runs it again)\n", PrintableText(item.where).c_str(),
+                     ec ? "?" : std::to_string(bytes).c_str());
+        continue;
+      }
       if (!item.ok) throw EnvironmentError("corrupt episode record at '" + item.where + "'");
       visit(std::move(item.record), item.where);
     }
@@ -207,7 +238,7 @@ RecordWriter::~RecordWriter() {
 
 void RecordWriter::Write(const std::string& id, const nlohmann::json& record) {
   if (layout_ == RecordLayout::kFiles) {
-    WriteFileAtomically((dir_ / "episodes" / (id + ".json")).string(), RecordText(record, 1) + "\n");
+    WriteFileAtomically((dir_ / "episodes" / (id + ".json")).string(), RecordText(record, 1) + "\n", durable_);
     return;
   }
   if (fd_ < 0) Open();
@@ -230,8 +261,14 @@ void RemoveRecords(const fs::path& dir, const std::set<std::string>& ids) {
     std::string kept;
     bool changed = false;
     ForEachLine(p, [&](const std::string& line, int) {
-      const nlohmann::json record = nlohmann::json::parse(line, nullptr, false);
-      if (!record.is_discarded() && record.contains("id") && ids.count(record["id"].get<std::string>())) {
+      static const std::set<std::string> kId = {"id"};
+      nlohmann::json record;
+      try {
+        record = ParseRecord(line, &kId);
+      } catch (const std::exception&) {   // not a record: kept as it is
+      }
+      if (record.is_object() && record.contains("id") && record["id"].is_string() &&
+          ids.count(record["id"].get<std::string>())) {
         changed = true;
         return;
       }

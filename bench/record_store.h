@@ -27,8 +27,10 @@ std::string ShardTaskName(int shard_index, int shard_count);
 
 /// Calls visit(record, where) for every record under dir, both layouts, in a fixed order
 /// (episodes/*.json by name, then records/*.jsonl by name, line by line); where names the
-/// file (and line). A torn last line of a .jsonl file is skipped; any other record that is
-/// not valid JSON is an EnvironmentError naming its file and line.
+/// file (and line). A torn last line of a .jsonl file is skipped, and so is a record file
+/// that is not a whole record (zero bytes, torn), with a warning naming it: its episode
+/// counts as missing. Any other record that is not valid JSON is an EnvironmentError
+/// naming its file and line.
 /// keep: the top-level keys to parse into record; a record written by RecordText is read
 /// only up to them (much faster for 10^5 records); nullptr: all.
 void ForEachRecord(const std::filesystem::path& dir,
@@ -49,8 +51,8 @@ class RecordWriter {
   /// jsonl: DIR/records/<task>.jsonl, opened for appending at the first Write (after
   /// whatever rewrote it, --force's removals), first cutting off a torn last line.
   /// Throws EnvironmentError when the folder or file cannot be written.
-  /// durable: each jsonl line is also fdatasync'ed (a sweep's default; a synthetic
-  /// benchmark's many tiny records skip it).
+  /// durable: each jsonl line is also fdatasync'ed, each file synced before its rename (a
+  /// sweep's default; a synthetic benchmark's many tiny records skip it).
   RecordWriter(const std::filesystem::path& dir, RecordLayout layout, const std::string& task, bool durable = true);
   ~RecordWriter();
   RecordWriter(const RecordWriter&) = delete;

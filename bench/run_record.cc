@@ -1,9 +1,12 @@
 #include "bench/run_record.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -183,7 +186,7 @@ nlohmann::json RunRecordJson(const EpisodeConfig& config, const EpisodeRecord& r
   return j;
 }
 
-void WriteFileAtomically(const std::string& path, const std::string& text) {
+void WriteFileAtomically(const std::string& path, const std::string& text, bool durable) {
   namespace fs = std::filesystem;
   const fs::path target(path);
   // the host too: tasks on two nodes of a shared file system may have one pid
@@ -191,18 +194,41 @@ void WriteFileAtomically(const std::string& path, const std::string& text) {
   gethostname(host, sizeof(host) - 1);
   const fs::path tmp = target.parent_path() / (".tmp-" + target.filename().string() + "-" + host + "-" +
                                                std::to_string(getpid()));
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw EnvironmentError("cannot write '" + tmp.string() + "'");
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok) {
+  const int fd = open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw EnvironmentError("cannot write '" + tmp.string() + "': " + std::strerror(errno));
+  auto fail = [&](const char* what) {
+    const int error = errno;
+    close(fd);
     std::remove(tmp.c_str());
-    throw EnvironmentError("cannot write '" + tmp.string() + "'");
+    throw EnvironmentError(std::string("cannot ") + what + " '" + tmp.string() + "': " + std::strerror(error));
+  };
+  for (size_t done = 0; done < text.size();) {
+    const ssize_t n = write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (n == 0) errno = ENOSPC;
+      fail("write");
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (durable && fsync(fd) != 0) fail("sync");
+  if (close(fd) != 0) {
+    const int error = errno;
+    std::remove(tmp.c_str());
+    throw EnvironmentError("cannot write '" + tmp.string() + "': " + std::strerror(error));
   }
   std::error_code ec;
   fs::rename(tmp, target, ec);
   if (ec) {
     std::remove(tmp.c_str());
     throw EnvironmentError("cannot rename '" + tmp.string() + "' to '" + path + "': " + ec.message());
+  }
+  if (durable) {   // the rename itself: the folder's entry
+    const int dir = open(target.parent_path().empty() ? "." : target.parent_path().c_str(), O_RDONLY | O_CLOEXEC);
+    if (dir >= 0) {
+      fsync(dir);
+      close(dir);
+    }
   }
 }
 

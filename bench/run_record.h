@@ -32,7 +32,9 @@ nlohmann::json RunMetadata(const Renderer& renderer);
 nlohmann::json RunRecordJson(const EpisodeConfig& config, const EpisodeRecord& record,
                              const Renderer& renderer, bool with_trace = true);
 
-/// Writes text to path through a temporary file and a rename: all or nothing.
-void WriteFileAtomically(const std::string& path, const std::string& text);
+/// Writes text to path through a temporary file and a rename: all or nothing, and (durable)
+/// on the disk before the rename, so that a crash of the machine leaves the old file or the
+/// new one, never an empty one. Errors name the file and the system's reason (errno).
+void WriteFileAtomically(const std::string& path, const std::string& text, bool durable = true);
 
 }  // namespace servobench

@@ -84,6 +84,11 @@ std::string AllowedArguments(const SweepSpec& spec) {
   return args;
 }
 
+// a raised --max-episodes, passed on to the tasks and the summary job
+std::string MaxEpisodesArgument(const SlurmOptions& o) {
+  return o.max_episodes == kDefaultMaxEpisodes ? "" : " --max-episodes " + std::to_string(o.max_episodes);
+}
+
 // Writes the spec and both scripts under DIR, submits the array and then the summary job
 // after it; a refusal takes back what this call wrote (and cancels an array whose summary
 // job was refused). Returns the two job ids.
@@ -157,14 +162,20 @@ void RunSlurmCommand(const SlurmOptions& o) {
   for (const std::string* field : {&o.partition, &o.time}) {
     if (field->find_first_of(" \n'\"\\$`") != std::string::npos) throw UsageError("slurm: '" + *field + "' is not one word");
   }
-  const SweepSpec spec = o.spec.empty() ? ParseSweepSpec(nlohmann::json::parse(DefaultSweepSpec()), CodeVersion())
-                                        : LoadSweepSpec(o.spec, CodeVersion());
+  const SweepSpec spec = o.spec.empty()
+                             ? ParseSweepSpec(nlohmann::json::parse(DefaultSweepSpec()), CodeVersion(), o.max_episodes)
+                             : LoadSweepSpec(o.spec, CodeVersion(), o.max_episodes);
   const fs::path dir = fs::absolute(o.out_dir).lexically_normal();
   const fs::path slurm = dir / "slurm";
   const int tasks = TaskCount(o, spec, dir);
   // what is recorded, and by which build: the tasks would refuse another build's records
-  const RecordedEpisodes recorded = ScanRecords(dir.string());
+  const RecordedEpisodes recorded = ScanRecords(dir.string(), spec);
   if (!o.reuse_other_builds) RefuseOtherBuilds(recorded, dir.string(), "slurm");
+  if (!recorded.foreign.empty()) {
+    throw UsageError("slurm: '" + dir.string() + "' holds " + std::to_string(recorded.foreign.size()) +
+                     " records of no episode of this spec (first: '" + recorded.foreign_example +
+                     "'); sweep into another --out");
+  }
   std::set<int> shards;
   int missing = 0;
   for (const SweepEpisode& e : spec.episodes) {
@@ -173,7 +184,7 @@ void RunSlurmCommand(const SlurmOptions& o) {
     ++missing;
   }
   if (shards.empty() && !o.dry_run) {
-    RebuildSummary(dir.string());
+    RebuildSummary(dir.string(), o.max_episodes);
     std::printf("slurm: every episode of '%s' has a record; nothing to submit (wrote %s)\n", dir.c_str(),
                 (dir / "summary.json").c_str());
     return;
@@ -190,9 +201,11 @@ void RunSlurmCommand(const SlurmOptions& o) {
            " == i, appended to records/shard-i-of-" + std::to_string(tasks) + ".jsonl\n";
   array += "exec " + Quote(exe) + " sweep " + Quote((dir / "spec.json").string()) + " --out " + Quote(dir.string()) +
            " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(tasks) + "\" --layout jsonl --no-summary" +
-           (o.reuse_other_builds ? " --reuse-other-builds" : "") + AllowedArguments(spec) + "\n";
+           (o.reuse_other_builds ? " --reuse-other-builds" : "") + MaxEpisodesArgument(o) + AllowedArguments(spec) +
+           "\n";
   std::string summary = Header(name + "-summary", (slurm / "logs" / "summary-%j.out").string(), o);
-  summary += "exec " + Quote(exe) + " summary " + Quote(dir.string()) + AllowedArguments(spec) + "\n";
+  summary += "exec " + Quote(exe) + " summary " + Quote(dir.string()) + MaxEpisodesArgument(o) +
+             AllowedArguments(spec) + "\n";
 
   if (o.dry_run) {
     std::printf("# %s (%d episodes without a record, shards %s of %d)\n%s\n# %s (sbatch --dependency=afterany:<array job>)\n%s",

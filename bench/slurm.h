@@ -9,7 +9,10 @@
 // A rerun into the same DIR submits only the shards that still have episodes without a
 // record, with the same N; when none has, it only rebuilds the summary.
 
+#include <cstdint>
 #include <string>
+
+#include "bench/sweep_spec.h"
 
 namespace servobench {
 
@@ -22,6 +25,7 @@ struct SlurmOptions {
   std::string partition, time; // passed to sbatch when given
   bool dry_run = false;
   bool reuse_other_builds = false;   // rerun onto records of another build (the tasks' sweep too)
+  int64_t max_episodes = kDefaultMaxEpisodes;   // passed on to the tasks and the summary job
 };
 
 void RunSlurmCommand(const SlurmOptions& options);

@@ -1,7 +1,9 @@
 #include "bench/sweep.h"
 
+#include <fcntl.h>
 #include <poll.h>
 #include <sched.h>
+#include <sys/file.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -9,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -22,6 +25,7 @@
 #include "bench/run_record.h"
 #include "bench/summary.h"
 #include "bench/sweep_spec.h"
+#include "config/json_archive.h"
 #include "harness/errors.h"
 #include "harness/renderer.h"
 
@@ -31,8 +35,16 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// A crash: what killed the worker (signal, 0 when none did), and whether a resume should
+// run the episode again (retryable: SIGKILL, the OOM killer's, on a first try)
+struct Crash {
+  std::string why;
+  int signal = 0;
+  bool retryable = false;
+};
+
 nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* record,
-                                 const Renderer* renderer, const std::string& failure) {
+                                 const Renderer* renderer, const Crash& crash) {
   nlohmann::json j = {{"schema", "servobench.episode/2"},
                       {"id", e.id},
                       {"index", e.index},
@@ -45,7 +57,9 @@ nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* rec
     for (auto it = record->details.begin(); it != record->details.end(); ++it) j[it.key()] = it.value();
   } else {
     // the episode could not run at all: still a record, with its reason and the build
-    j["metrics"] = {{"converged", false}, {"reason", "crashed"}, {"reason_detail", failure}};
+    j["metrics"] = {{"converged", false}, {"reason", "crashed"}, {"reason_detail", crash.why},
+                    {"retryable", crash.retryable}};
+    if (crash.signal) j["metrics"]["signal"] = crash.signal;
     j["metadata"] = {{"build", BuildInfo()}};
   }
   return j;
@@ -80,18 +94,23 @@ nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* rec
   say("ready\n");
   int code = 0;
   try {
-    const char* crash_id = std::getenv("SERVOBENCH_TEST_CRASH_EPISODE");   // fault injection for tests
+    // fault injection for tests: the worker dies on this episode, by abort() or the signal
+    const char* crash_id = std::getenv("SERVOBENCH_TEST_CRASH_EPISODE");
+    const char* crash_signal = std::getenv("SERVOBENCH_TEST_CRASH_SIGNAL");
     FILE* in = fdopen(fd_in, "r");
     int index;
     while (std::fscanf(in, "%d", &index) == 1) {
       const SweepEpisode& e = spec.episodes[index];
-      if (crash_id && e.id == crash_id) std::abort();
+      if (crash_id && e.id == crash_id) {
+        if (crash_signal) raise(std::atoi(crash_signal));
+        std::abort();
+      }
       nlohmann::json j;
       try {
         const EpisodeRecord record = RunEpisode(e.config, renderer);
-        j = EpisodeRecordJson(e, &record, &renderer, "");
+        j = EpisodeRecordJson(e, &record, &renderer, {});
       } catch (const std::exception& ex) {
-        j = EpisodeRecordJson(e, nullptr, nullptr, std::string("error: ") + ex.what());
+        j = EpisodeRecordJson(e, nullptr, nullptr, {std::string("error: ") + ex.what()});
       }
       if (!say("record " + std::to_string(index) + " " + j.dump() + "\n")) break;
     }
@@ -110,15 +129,30 @@ struct WorkerProcess {
   std::string buffer;
 };
 
+// Closes every descriptor but 0, 1, 2 and keep (ascending).
+void CloseDescriptorsBut(std::vector<int> keep) {
+  keep.insert(keep.begin(), {0, 1, 2});
+  std::sort(keep.begin(), keep.end());
+  unsigned first = 0;
+  for (int fd : keep) {
+    if (static_cast<unsigned>(fd) > first) close_range(first, fd - 1, 0);
+    first = fd + 1;
+  }
+  close_range(first, ~0U, 0);
+}
+
 WorkerProcess Spawn(const SweepSpec& spec) {
   int down[2], up[2];
-  if (pipe(down) != 0 || pipe(up) != 0) throw EnvironmentError("sweep: pipe failed");
+  // close-on-exec: an external law's process, and whatever it forks, must not hold a
+  // worker's pipe open, or the coordinator would wait for its end as long as they live
+  if (pipe2(down, O_CLOEXEC) != 0 || pipe2(up, O_CLOEXEC) != 0) throw EnvironmentError("sweep: pipe failed");
   std::fflush(nullptr);
   const pid_t pid = fork();
   if (pid < 0) throw EnvironmentError("sweep: fork failed");
   if (pid == 0) {
-    close(down[1]);
-    close(up[0]);
+    // only its own pipes: not the other workers' (whose end it would hold back), nor the
+    // folder's lock (which would outlive a killed coordinator)
+    CloseDescriptorsBut({down[0], up[1]});
     Worker(spec, down[0], up[1]);
   }
   close(down[0]);
@@ -161,8 +195,10 @@ class Progress {
 // --force removes goes only then). Whatever ends it early, every worker is killed and
 // reaped. One poll loop, kept whole (about 100 lines) so that every way a worker can
 // answer (ready, error, record) or end (crash, outside signal, EOF) is handled in one place.
-void RunWorkers(const SweepSpec& spec, RecordWriter& writer, const std::vector<int>& todo, int jobs,
-                const std::function<void()>& on_ready, Progress* progress, int* done) {
+// retries: the episodes of todo that run again after a retryable crash (a second SIGKILL
+// is recorded as final).
+void RunWorkers(const SweepSpec& spec, RecordWriter& writer, const std::vector<int>& todo, const std::set<int>& retries,
+                int jobs, const std::function<void()>& on_ready, Progress* progress, int* done) {
   signal(SIGPIPE, SIG_IGN);
   std::vector<WorkerProcess> workers;
   size_t next = 0;
@@ -239,9 +275,17 @@ void RunWorkers(const SweepSpec& spec, RecordWriter& writer, const std::vector<i
       }
       if (lost >= 0) {
         const SweepEpisode& e = spec.episodes[lost];
-        const std::string why = WIFSIGNALED(status) ? "worker killed by signal " + std::to_string(WTERMSIG(status))
-                                                    : "worker exited with status " + std::to_string(WEXITSTATUS(status));
-        writer.Write(e.id, EpisodeRecordJson(e, nullptr, nullptr, why));
+        Crash crash;
+        if (WIFSIGNALED(status)) {
+          crash.signal = WTERMSIG(status);
+          crash.why = "worker killed by signal " + std::to_string(crash.signal) + " (" + strsignal(crash.signal) + ")";
+          // SIGKILL is the OOM killer's (or an operator's), not the episode's own doing
+          crash.retryable = crash.signal == SIGKILL && !retries.count(lost);
+          if (crash.signal == SIGKILL && retries.count(lost)) crash.why += ", again on its retry";
+        } else {
+          crash.why = "worker exited with status " + std::to_string(WEXITSTATUS(status));
+        }
+        writer.Write(e.id, EpisodeRecordJson(e, nullptr, nullptr, crash));
         ++*done;
         progress->Update(*done);
         if (next < todo.size()) {   // a fresh worker takes over the rest
@@ -288,16 +332,29 @@ void ParseShard(const std::string& text, int* index, int* count) {
   }
 }
 
-RecordedEpisodes ScanRecords(const std::string& dir, const std::function<bool(const std::string&)>& wanted) {
+RecordedEpisodes ScanRecords(const std::string& dir, const SweepSpec& spec, int shard_index, int shard_count) {
   RecordedEpisodes out;
   if (!fs::exists(dir)) return out;
+  std::map<std::string, int> index_of;
+  for (const SweepEpisode& e : spec.episodes) index_of[e.id] = e.index;
   static const std::set<std::string> kept = {"id", "metrics", "metadata"};
   const std::string this_build = BuildInfo()["id"].get<std::string>();
-  ForEachRecord(dir, [&](nlohmann::json&& r, const std::string&) {
-    if (!r.contains("id") || !r["id"].is_string() || !r.contains("metrics") || !r["metrics"].contains("reason")) return;
+  ForEachRecord(dir, [&](nlohmann::json&& r, const std::string& where) {
+    if (!r.contains("id") || !r["id"].is_string() || !r.contains("metrics") || !r["metrics"].is_object() ||
+        !r["metrics"].contains("reason")) {
+      return;
+    }
     const std::string id = r["id"].get<std::string>();
-    if (wanted && !wanted(id)) return;
-    if (out.ids.insert(id).second && RecordBuild(r) != this_build) ++out.other_builds[RecordBuild(r)];
+    const auto it = index_of.find(id);
+    if (it == index_of.end()) {
+      if (out.foreign.insert(id).second && out.foreign.size() == 1) out.foreign_example = where;
+      return;
+    }
+    if (it->second % shard_count != shard_index) return;
+    if (!out.ids.insert(id).second) return;
+    if (RecordBuild(r) != this_build) ++out.other_builds[RecordBuild(r)];
+    const nlohmann::json& m = r["metrics"];
+    if (m["reason"] == "crashed") out.crashed[id] = m.value("retryable", false);
   }, &kept);
   return out;
 }
@@ -320,44 +377,166 @@ int DefaultJobs() {
   return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
+namespace {
+
+// DIR/.lock, held while a sweep writes into DIR: exclusively by a whole sweep, shared by
+// the shards of a cluster run, each of which also holds DIR/.lock-shard-i-of-N
+// exclusively. flock(2) locks go with their process, so a killed sweep leaves none.
+class FolderLock {
+ public:
+  FolderLock(const fs::path& dir, int shard_index, int shard_count) {
+    const bool whole = shard_count == 1;
+    whole_ = Take(dir / ".lock", whole ? LOCK_EX : LOCK_SH, dir);
+    if (!whole) shard_ = Take(dir / (".lock-" + ShardTaskName(shard_index, shard_count)), LOCK_EX, dir);
+    exclusive_ = whole;
+  }
+  ~FolderLock() {
+    for (int fd : {shard_, whole_}) {
+      if (fd >= 0) close(fd);
+    }
+  }
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+  bool exclusive() const { return exclusive_; }
+
+ private:
+  int Take(const fs::path& path, int mode, const fs::path& dir) {
+    const int fd = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) throw EnvironmentError("sweep: cannot open '" + path.string() + "': " + std::strerror(errno));
+    if (flock(fd, mode | LOCK_NB) != 0) {
+      const int error = errno;
+      close(fd);
+      if (error == EWOULDBLOCK) {
+        throw EnvironmentError("sweep: another sweep is writing into '" + dir.string() + "' (" +
+                               path.filename().string() + " is locked); wait for it, or sweep into another --out");
+      }
+      throw EnvironmentError("sweep: cannot lock '" + path.string() + "': " + std::strerror(error));
+    }
+    return fd;
+  }
+  int whole_ = -1, shard_ = -1;
+  bool exclusive_ = false;
+};
+
+// Leftovers of a killed run: temporary files that never got their rename. Under the
+// exclusive lock nobody else writes here; a shard removes only those of this host's
+// processes that are gone, since another shard's may be mid-write.
+void RemoveLeftoverTemporaries(const fs::path& dir, bool exclusive) {
+  char host_name[256] = "";
+  gethostname(host_name, sizeof(host_name) - 1);
+  const std::string host = std::string("-") + host_name + "-";
+  std::error_code ec;
+  for (const char* folder : {"episodes", "records"}) {
+    if (!fs::is_directory(dir / folder)) continue;
+    for (const auto& entry : fs::directory_iterator(dir / folder)) {
+      const std::string name = entry.path().filename().string();
+      if (name.rfind(".tmp-", 0) != 0) continue;
+      bool gone = exclusive;
+      const size_t at = name.rfind(host);
+      if (!gone && at != std::string::npos) {
+        const std::string pid = name.substr(at + host.size());
+        gone = !pid.empty() && pid.find_first_not_of("0123456789") == std::string::npos &&
+               kill(std::atoi(pid.c_str()), 0) != 0 && errno == ESRCH;
+      }
+      if (gone) fs::remove(entry.path(), ec);
+    }
+  }
+}
+
+// The first top-level field where two specs differ, for a refusal
+std::string FirstDifference(const nlohmann::json& a, const nlohmann::json& b) {
+  if (!a.is_object() || !b.is_object()) return "the whole spec";
+  nlohmann::json keys = a;
+  keys.update(b);
+  for (auto it = keys.begin(); it != keys.end(); ++it) {
+    if (!a.contains(it.key()) || !b.contains(it.key()) || a[it.key()] != b[it.key()]) return "'" + it.key() + "'";
+  }
+  return "the whole spec";
+}
+
+// A folder holds one spec's records: refuses another spec's folder unless force starts it
+// over. Returns the records to remove before this sweep writes (force: the foreign ones).
+std::set<std::string> CheckFolderHoldsThisSpec(const fs::path& dir, const SweepSpec& spec,
+                                               const RecordedEpisodes& recorded, bool force) {
+  const fs::path spec_path = dir / "spec.json";
+  if (fs::exists(spec_path) && !force) {
+    nlohmann::json before;
+    bool readable = true;
+    try {
+      before = LoadSweepFolderSpec(dir.string());
+    } catch (const std::exception&) {
+      readable = false;
+    }
+    if (!readable || before != spec.source) {
+      throw UsageError("sweep: '" + dir.string() + "' holds a sweep of another spec (its spec.json differs in " +
+                       (readable ? FirstDifference(before, spec.source) : std::string("being unreadable")) +
+                       "); --force starts the folder over with this spec, or sweep into another --out");
+    }
+  }
+  if (!recorded.foreign.empty() && !force) {
+    const size_t n = recorded.foreign.size();
+    throw UsageError("sweep: '" + dir.string() + "' holds " + std::to_string(n) + " record" + (n == 1 ? "" : "s") +
+                     " of no episode of this spec (first: '" + recorded.foreign_example +
+                     "'): another spec's or another version's; --force starts the folder over");
+  }
+  return recorded.foreign;
+}
+
+}  // namespace
+
 void RunSweep(const SweepOptions& options) {
   if (options.out_dir.empty()) throw UsageError("--out is required");
   if (options.jobs < 0 || options.jobs > 256) throw UsageError("-j must be in 1..256");
   // everything is validated before anything is written
   const SweepSpec spec =
       options.spec.empty()
-          ? ParseSweepSpec(nlohmann::json::parse(DefaultSweepSpec()), CodeVersion())
-          : LoadSweepSpec(options.spec, CodeVersion());
+          ? ParseSweepSpec(nlohmann::json::parse(DefaultSweepSpec()), CodeVersion(), options.max_episodes)
+          : LoadSweepSpec(options.spec, CodeVersion(), options.max_episodes);
   for (const std::string& w : spec.warnings) std::fprintf(stderr, "sweep: warning: %s\n", w.c_str());
   const fs::path dir(options.out_dir);
   const bool created = !fs::exists(dir);
+  if (!created && !fs::is_directory(dir)) throw UsageError("sweep: --out '" + dir.string() + "' is not a folder");
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw EnvironmentError("cannot create '" + dir.string() + "': " + ec.message());
-  // leftovers of a killed run: temporary files that never got their rename
-  for (const char* folder : {"episodes", "records"}) {
-    if (!fs::is_directory(dir / folder)) continue;
-    for (const auto& entry : fs::directory_iterator(dir / folder)) {
-      if (entry.path().filename().string().rfind(".tmp-", 0) == 0) fs::remove(entry.path(), ec);
-    }
+  std::unique_ptr<FolderLock> lock;
+  try {
+    lock = std::make_unique<FolderLock>(dir, options.shard_index, options.shard_count);
+  } catch (...) {
+    if (created) fs::remove_all(dir, ec);
+    throw;
   }
+  RemoveLeftoverTemporaries(dir, lock->exclusive());
 
-  // what is left to run; records of another build are not silently taken as this one's
+  // what is left to run; records of another build or spec are not silently taken as this one's
   std::map<std::string, int> in_shard;   // id → episode index
   for (const SweepEpisode& e : spec.episodes) {
     if (e.index % options.shard_count == options.shard_index) in_shard[e.id] = e.index;
   }
-  std::set<std::string> superseded;   // --force: removed once a worker can render
-  RecordedEpisodes recorded;
+  const RecordedEpisodes recorded = ScanRecords(dir.string(), spec, options.shard_index, options.shard_count);
+  std::set<std::string> superseded = CheckFolderHoldsThisSpec(dir, spec, recorded, options.force);
+  std::set<std::string> done_ids;   // episodes whose record stands
   if (options.force) {
     for (const auto& [id, index] : in_shard) superseded.insert(id);
   } else {
-    recorded = ScanRecords(dir.string(), [&](const std::string& id) { return in_shard.count(id) > 0; });
     if (!options.reuse_other_builds) RefuseOtherBuilds(recorded, dir.string(), "sweep");
+    done_ids = recorded.ids;
+    // a crash the OOM killer caused (or, with retry_crashed, any crash) runs once more
+    for (const auto& [id, retryable] : recorded.crashed) {
+      if (!retryable && !options.retry_crashed) continue;
+      done_ids.erase(id);
+      superseded.insert(id);
+    }
   }
   std::vector<int> todo;
+  std::set<int> retries;
   for (const SweepEpisode& e : spec.episodes) {
-    if (in_shard.count(e.id) && !recorded.ids.count(e.id)) todo.push_back(e.index);
+    if (!in_shard.count(e.id) || done_ids.count(e.id)) continue;
+    todo.push_back(e.index);
+    if (recorded.crashed.count(e.id) && !options.force) retries.insert(e.index);
+  }
+  if (!retries.empty() && !options.quiet) {
+    std::fprintf(stderr, "sweep: running %zu crashed episode%s again\n", retries.size(), retries.size() == 1 ? "" : "s");
   }
   // every task of a cluster run writes the same spec: only the first needs to
   const std::string spec_text = spec.source.dump(2) + "\n";
@@ -377,15 +556,16 @@ void RunSweep(const SweepOptions& options) {
   }
   try {
     RecordWriter writer(dir, options.layout, ShardTaskName(options.shard_index, options.shard_count));
-    RunWorkers(spec, writer, todo, jobs, [&] { RemoveRecords(dir, superseded); }, &progress, &done);
+    RunWorkers(spec, writer, todo, retries, jobs, [&] { RemoveRecords(dir, superseded); }, &progress, &done);
   } catch (const EnvironmentError&) {
     // nothing ran: leave no folder behind that the user did not have
+    lock.reset();
     if (created && done == 0) fs::remove_all(dir, ec);
     throw;
   }
   progress.Update(done, true);
   if (!options.write_summary) return;
-  nlohmann::json summary = RebuildSummary(dir.string());
+  nlohmann::json summary = RebuildSummary(dir.string(), options.max_episodes);
   summary["metadata"]["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
   summary["metadata"]["shard"] = std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);
   WriteFileAtomically((dir / "summary.json").string(), summary.dump(2) + "\n");
@@ -393,24 +573,36 @@ void RunSweep(const SweepOptions& options) {
 
 nlohmann::json LoadSweepFolderSpec(const std::string& dir_text) {
   const fs::path path = fs::path(dir_text) / "spec.json";
-  std::ifstream spec_in(path);
+  std::ifstream spec_in(path, std::ios::binary);
   if (!spec_in) throw EnvironmentError("no sweep spec at '" + path.string() + "'");
   nlohmann::json spec;
   try {
-    spec = nlohmann::json::parse(spec_in);
-  } catch (const std::exception&) {
-    throw EnvironmentError("'" + path.string() + "' is not valid JSON");
+    spec = ParseJsonStrict(std::string(std::istreambuf_iterator<char>(spec_in), std::istreambuf_iterator<char>()));
+  } catch (const ConfigError& e) {
+    throw EnvironmentError("'" + path.string() + "' is not valid JSON: " + e.what());
   }
   LoadSpecPlugins(spec, dir_text);   // a folder is data too: its plug-ins run only when allowed
   return spec;
 }
 
-nlohmann::json RebuildSummary(const std::string& dir) {
-  const SweepSpec parsed = ParseSweepSpec(LoadSweepFolderSpec(dir), CodeVersion());
+nlohmann::json RebuildSummary(const std::string& dir, int64_t max_episodes) {
+  const SweepSpec parsed = ParseSweepSpec(LoadSweepFolderSpec(dir), CodeVersion(), max_episodes);
   SummaryBuilder builder(parsed);
   static const std::set<std::string> kept = {"id", "metrics", "metadata"};   // what a summary reads
   ForEachRecord(dir, [&](nlohmann::json&& r, const std::string& where) { builder.Add(r, where); }, &kept);
   const nlohmann::json summary = builder.Finish();
+  if (summary["metadata"].contains("foreign_records")) {
+    const nlohmann::json& foreign = summary["metadata"]["foreign_records"];
+    std::fprintf(stderr, "summary: warning: %d record%s in '%s' belong%s to no episode of its spec.json (first: '%s'): "
+                 "left out\n", foreign["count"].get<int>(), foreign["count"] == 1 ? "" : "s",
+                 PrintableText(dir).c_str(), foreign["count"] == 1 ? "s" : "",
+                 PrintableText(foreign["first"].get<std::string>()).c_str());
+  }
+  if (summary["metadata"].contains("comparisons_omitted")) {
+    std::fprintf(stderr, "summary: warning: compared the first %d pairs of groups, not the %d more the spec's groups "
+                 "make (summary.h, kMaxComparisons)\n", kMaxComparisons,
+                 summary["metadata"]["comparisons_omitted"].get<int>());
+  }
   WriteFileAtomically((fs::path(dir) / "summary.json").string(), summary.dump(2) + "\n");
   return summary;
 }

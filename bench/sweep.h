@@ -3,7 +3,11 @@
 // renderer, started once), one record per episode named by the hash of its resolved
 // configuration, in either layout of record_store.h. Records that exist are skipped, so a
 // killed sweep resumes; --force recomputes. A resume onto records of another build (see
-// BuildInfo) is refused unless reuse_other_builds. `--shard i/N` runs a deterministic slice.
+// BuildInfo) is refused unless reuse_other_builds, and so is a folder of another spec (its
+// spec.json, or records of no episode of this spec) unless --force starts it over.
+// `--shard i/N` runs a deterministic slice. A sweep holds DIR/.lock (exclusively; the
+// shards of one cluster run share it, each holding DIR/.lock-shard-i-of-N), so two sweeps
+// never run one episode into one folder at once.
 
 #include <functional>
 #include <map>
@@ -13,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/record_store.h"
+#include "bench/sweep_spec.h"
 
 namespace servobench {
 
@@ -27,6 +32,8 @@ struct SweepOptions {
   bool quiet = false;        // no progress lines
   RecordLayout layout = RecordLayout::kFiles;
   bool write_summary = true;   // false: the records only (a cluster task; one job summarises)
+  bool retry_crashed = false;  // run every crashed episode again (SIGKILLed ones are anyway, once)
+  int64_t max_episodes = kDefaultMaxEpisodes;   // a larger spec is refused (sweep_spec.h)
 };
 
 /// The CPUs this process may use: inside a Slurm allocation the task's
@@ -40,16 +47,22 @@ void ParseShard(const std::string& text, int* index, int* count);
 void RunSweep(const SweepOptions& options);
 
 /// Rebuilds DIR/summary.json from DIR/spec.json and the records in either layout (also
-/// after the shards of a cluster run). Returns the summary.
-nlohmann::json RebuildSummary(const std::string& dir);
+/// after the shards of a cluster run), with a warning naming records of no episode of the
+/// spec. Returns the summary.
+nlohmann::json RebuildSummary(const std::string& dir, int64_t max_episodes = kDefaultMaxEpisodes);
 
-/// The episodes with a whole record in a sweep folder (either layout), those wanted
-/// (all without a filter), and how many of them each build other than this one wrote.
+/// What a sweep folder (either layout) holds for the episodes of spec's shard i of N: the
+/// episodes with a whole record, how many of them each build other than this one wrote, and
+/// the crashed ones (whether each may run again, a SIGKILL's); besides, the records of no
+/// episode of the spec at all (another spec's, another code version's).
 struct RecordedEpisodes {
   std::set<std::string> ids;
   std::map<std::string, int> other_builds;
+  std::map<std::string, bool> crashed;   // id → retryable
+  std::set<std::string> foreign;
+  std::string foreign_example;           // where the first foreign record is
 };
-RecordedEpisodes ScanRecords(const std::string& dir, const std::function<bool(const std::string&)>& wanted = {});
+RecordedEpisodes ScanRecords(const std::string& dir, const SweepSpec& spec, int shard_index = 0, int shard_count = 1);
 
 /// A sweep never silently mixes builds: records of another build are a UsageError
 /// naming both (command: "sweep", "slurm").
