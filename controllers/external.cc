@@ -171,9 +171,13 @@ ControllerChild::ControllerChild(const std::string& command) : token_(NewToken()
 }
 
 std::string ControllerChild::Reap() {
+  // its stdout closed: it is exiting, or it closed stdout and goes on (then Stop kills it)
   int status = 0;
-  if (!reaped_ && pid_ > 0) waitpid(pid_, &status, 0);
-  reaped_ = true;
+  for (int i = 0; i < 50 && !reaped_ && pid_ > 0; ++i) {
+    reaped_ = waitpid(pid_, &status, WNOHANG) == pid_;
+    if (!reaped_) usleep(2000);
+  }
+  if (!reaped_) return "the process closed its stdout";
   return WIFEXITED(status) ? "the process exited with status " + std::to_string(WEXITSTATUS(status))
                            : "the process was killed by signal " + std::to_string(WTERMSIG(status));
 }

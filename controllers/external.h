@@ -55,7 +55,8 @@ class ControllerChild {
   ControllerChild(const ControllerChild&) = delete;
   ControllerChild& operator=(const ControllerChild&) = delete;
   void Stop();
-  /// Reaps the process after its stdout closed: "exited with status N" or "killed by signal N".
+  /// Reaps the process after its stdout closed, waiting 0.1 s at most: "exited with status
+  /// N", "killed by signal N", or "closed its stdout" when it goes on without it.
   std::string Reap();
 
   int to = -1, from = -1, errors = -1;   // its stdin, stdout, stderr (ours non-blocking)
