@@ -23,6 +23,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy
   slurm-wlm munge                # the cluster test: a real single-node Slurm
+  procps util-linux              # pgrep, setsid: the external-controller tests look for leftovers
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -58,7 +58,7 @@ servobench_test(harness_test
 
 set(SERVOBENCH_TEST_LIBS servobench::bench nlohmann_json::nlohmann_json)
 servobench_test(bench_test bench/compare_test.cc bench/extension_test.cc bench/external_test.cc bench/plugin_test.cc bench/render_cli_test.cc
-  bench/run_cli_test.cc bench/summary_test.cc bench/sweep_test.cc)
+  bench/reliability_test.cc bench/run_cli_test.cc bench/summary_test.cc bench/sweep_test.cc)
 target_compile_definitions(bench_test PRIVATE SERVOBENCH_EXECUTABLE="$<TARGET_FILE:servobench>")
 add_dependencies(bench_test servobench)
 
@@ -69,8 +69,21 @@ add_test(NAME slurm.ArrayEqualsLocalAndACancelledTaskReruns
           ${SERVOBENCH_TEST_TMPDIR}slurm)
 set_tests_properties(slurm.ArrayEqualsLocalAndACancelledTaskReruns PROPERTIES TIMEOUT 600)
 
+# several hundred mutated specs (tests/fuzz/corpus): each refused with one line and exit 2,
+# leaving nothing, or run to completion; none crashes, hangs or leaves partial output
+add_test(NAME fuzz.EveryMutatedSpecIsRefusedInOneLineOrRuns
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_specs.py $<TARGET_FILE:servobench>
+          ${SERVOBENCH_TEST_TMPDIR}fuzz)
+set_tests_properties(fuzz.EveryMutatedSpecIsRefusedInOneLineOrRuns PROPERTIES TIMEOUT 600)
+
+# external controllers that hang, fork, daemonise, log, flood and exit, through one sweep:
+# every episode recorded as it should be, and no process of theirs left (tests/soak/)
+add_test(NAME soak.ExternalControllersLeaveNothingBehind
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/soak/soak_test.sh $<TARGET_FILE:servobench> ${SERVOBENCH_TEST_TMPDIR}soak)
+set_tests_properties(soak.ExternalControllersLeaveNothingBehind PROPERTIES TIMEOUT 400)
+
 # plug-ins for the --plugin tests: symbols resolve against the servobench executable
-set(test_plugin_kinds good wrong_abi clash not_a_plugin)
+set(test_plugin_kinds good wrong_abi clash not_a_plugin exits)
 foreach(kind IN LISTS test_plugin_kinds)
   list(FIND test_plugin_kinds ${kind} index)
   math(EXPR number "${index} + 1")

@@ -1,6 +1,7 @@
 // Test plug-ins, one per TEST_PLUGIN value: a working one (blob2d under another name, so
 // that its episodes must equal blob2d's), one built for another ABI, one whose name
-// clashes with a built-in law, and one without the entry point.
+// clashes with a built-in law, one without the entry point, and one whose registration
+// calls exit(0) instead of returning.
 
 #if TEST_PLUGIN == 1 || TEST_PLUGIN == 3   // the others include nothing: quick to build
 #include "controllers/blob2d.h"
@@ -19,6 +20,14 @@ extern "C" void servobench_plugin_register(void*) {}
 #elif TEST_PLUGIN == 3
 SERVOBENCH_PLUGIN(registries) {
   registries.controllers.Register(servobench::LawEntryFor<servobench::Blob2dController>("blob2d", "a clash"));
+}
+#elif TEST_PLUGIN == 5
+#include <cstdlib>
+
+#include "harness/plugin.h"
+SERVOBENCH_PLUGIN(registries) {
+  (void)registries;
+  std::exit(0);
 }
 #else
 extern "C" int not_a_servobench_plugin() { return 0; }
