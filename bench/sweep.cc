@@ -482,6 +482,46 @@ std::set<std::string> CheckFolderHoldsThisSpec(const fs::path& dir, const SweepS
   return recorded.foreign;
 }
 
+// What a sweep into dir runs: the episodes of its shard without a standing record (a
+// crash the OOM killer caused, or with retry_crashed any crash, runs once more), the
+// records to remove once a worker can render (--force's, another spec's, retried
+// crashes'), after refusing a folder of another spec or build.
+struct SweepPlan {
+  std::vector<int> todo;          // episode indices, in the spec's order
+  std::set<int> retries;          // of those: crashed before
+  std::set<std::string> superseded;
+  int in_shard = 0;               // the shard's episodes
+};
+
+SweepPlan PlanSweep(const fs::path& dir, const SweepSpec& spec, const SweepOptions& options) {
+  SweepPlan plan;
+  std::set<std::string> in_shard;
+  for (const SweepEpisode& e : spec.episodes) {
+    if (e.index % options.shard_count == options.shard_index) in_shard.insert(e.id);
+  }
+  plan.in_shard = static_cast<int>(in_shard.size());
+  const RecordedEpisodes recorded = ScanRecords(dir.string(), spec, options.shard_index, options.shard_count);
+  plan.superseded = CheckFolderHoldsThisSpec(dir, spec, recorded, options.force);
+  std::set<std::string> done_ids;   // episodes whose record stands
+  if (options.force) {
+    plan.superseded.insert(in_shard.begin(), in_shard.end());
+  } else {
+    if (!options.reuse_other_builds) RefuseOtherBuilds(recorded, dir.string(), "sweep");
+    done_ids = recorded.ids;
+    for (const auto& [id, retryable] : recorded.crashed) {
+      if (!retryable && !options.retry_crashed) continue;
+      done_ids.erase(id);
+      plan.superseded.insert(id);
+    }
+  }
+  for (const SweepEpisode& e : spec.episodes) {
+    if (!in_shard.count(e.id) || done_ids.count(e.id)) continue;
+    plan.todo.push_back(e.index);
+    if (recorded.crashed.count(e.id) && !options.force) plan.retries.insert(e.index);
+  }
+  return plan;
+}
+
 }  // namespace
 
 void RunSweep(const SweepOptions& options) {
@@ -508,33 +548,9 @@ void RunSweep(const SweepOptions& options) {
   }
   RemoveLeftoverTemporaries(dir, lock->exclusive());
 
-  // what is left to run; records of another build or spec are not silently taken as this one's
-  std::map<std::string, int> in_shard;   // id → episode index
-  for (const SweepEpisode& e : spec.episodes) {
-    if (e.index % options.shard_count == options.shard_index) in_shard[e.id] = e.index;
-  }
-  const RecordedEpisodes recorded = ScanRecords(dir.string(), spec, options.shard_index, options.shard_count);
-  std::set<std::string> superseded = CheckFolderHoldsThisSpec(dir, spec, recorded, options.force);
-  std::set<std::string> done_ids;   // episodes whose record stands
-  if (options.force) {
-    for (const auto& [id, index] : in_shard) superseded.insert(id);
-  } else {
-    if (!options.reuse_other_builds) RefuseOtherBuilds(recorded, dir.string(), "sweep");
-    done_ids = recorded.ids;
-    // a crash the OOM killer caused (or, with retry_crashed, any crash) runs once more
-    for (const auto& [id, retryable] : recorded.crashed) {
-      if (!retryable && !options.retry_crashed) continue;
-      done_ids.erase(id);
-      superseded.insert(id);
-    }
-  }
-  std::vector<int> todo;
-  std::set<int> retries;
-  for (const SweepEpisode& e : spec.episodes) {
-    if (!in_shard.count(e.id) || done_ids.count(e.id)) continue;
-    todo.push_back(e.index);
-    if (recorded.crashed.count(e.id) && !options.force) retries.insert(e.index);
-  }
+  const SweepPlan plan = PlanSweep(dir, spec, options);
+  const std::vector<int>& todo = plan.todo;
+  const std::set<int>& retries = plan.retries;
   if (!retries.empty() && !options.quiet) {
     std::fprintf(stderr, "sweep: running %zu crashed episode%s again\n", retries.size(), retries.size() == 1 ? "" : "s");
   }
@@ -544,7 +560,7 @@ void RunSweep(const SweepOptions& options) {
   const std::string before((std::istreambuf_iterator<char>(existing)), std::istreambuf_iterator<char>());
   if (before != spec_text) WriteFileAtomically((dir / "spec.json").string(), spec_text);
   const auto wall_start = Clock::now();
-  const int total = static_cast<int>(in_shard.size());
+  const int total = plan.in_shard;
   int done = total - static_cast<int>(todo.size());
   Progress progress(total, done, options.quiet);
   progress.Update(done);
@@ -556,7 +572,7 @@ void RunSweep(const SweepOptions& options) {
   }
   try {
     RecordWriter writer(dir, options.layout, ShardTaskName(options.shard_index, options.shard_count));
-    RunWorkers(spec, writer, todo, retries, jobs, [&] { RemoveRecords(dir, superseded); }, &progress, &done);
+    RunWorkers(spec, writer, todo, retries, jobs, [&] { RemoveRecords(dir, plan.superseded); }, &progress, &done);
   } catch (const EnvironmentError&) {
     // nothing ran: leave no folder behind that the user did not have
     lock.reset();

@@ -337,6 +337,24 @@ std::vector<json> ControllerVariants(const json& cj, const std::string& p, const
   return out;
 }
 
+// Every controller entry's law configurations, each making episodes_each episodes: the
+// whole count is known (and refused above max_episodes) before any episode is made.
+std::vector<std::vector<json>> LawConfigurations(const json& controllers, const std::string& scenario_name,
+                                                 const ScenarioEntry& scenario, const json& episode,
+                                                 int64_t episodes_each, int64_t max_episodes) {
+  CheckEpisodeCount(episodes_each, max_episodes, "$");
+  std::vector<std::vector<json>> laws;
+  int64_t count = 0;
+  for (size_t c = 0; c < controllers.size(); ++c) {
+    const std::string p = "$.controllers[" + std::to_string(c) + "]";
+    laws.push_back(ControllerVariants(controllers[c], p, scenario_name, scenario, episode, max_episodes, episodes_each));
+    count = std::min(std::numeric_limits<int64_t>::max() - 1, count) +
+            TimesSaturated(episodes_each, static_cast<int64_t>(laws.back().size()));
+    CheckEpisodeCount(count, max_episodes, "$");
+  }
+  return laws;
+}
+
 // The "perturbation" axis: each entry a patch of episode.perturbation (fields of
 // PerturbationConfig; {} is none), checked here so that a bad one names its entry.
 std::vector<json> PerturbationVariants(const json& j, const json& episode) {
@@ -478,19 +496,10 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version, int64_t
   std::set<std::string> seen;   // hashes of episodes by what they run: the seed left out where it draws nothing
   if (!j.contains("controllers")) Fail("$", "missing 'controllers'");
   const json& controllers = NonEmptyArray(j["controllers"], "$.controllers");
-  // every law's configurations first: the whole count is known before any episode is made
   const int64_t per_law = TimesSaturated(TimesSaturated(static_cast<int64_t>(seeds.size()), episodes.size()),
                                          static_cast<int64_t>(variants.size()));
-  CheckEpisodeCount(per_law, max_episodes, "$");
-  std::vector<std::vector<json>> laws;
-  int64_t count = 0;
-  for (size_t c = 0; c < controllers.size(); ++c) {
-    const std::string p = "$.controllers[" + std::to_string(c) + "]";
-    laws.push_back(ControllerVariants(controllers[c], p, scenario_name, *scenario, episode, max_episodes, per_law));
-    count = std::min(std::numeric_limits<int64_t>::max() - 1, count) +
-            TimesSaturated(per_law, static_cast<int64_t>(laws.back().size()));
-    CheckEpisodeCount(count, max_episodes, "$");
-  }
+  const std::vector<std::vector<json>> laws =
+      LawConfigurations(controllers, scenario_name, *scenario, episode, per_law, max_episodes);
   for (size_t c = 0; c < controllers.size(); ++c) {
     const std::string p = "$.controllers[" + std::to_string(c) + "]";
     for (const json& controller : laws[c]) {
