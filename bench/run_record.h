@@ -1,5 +1,5 @@
 #pragma once
-// JSON for run records (schema "servobench.run/2", documented in the README): the
+// JSON for run records (schema "servobench.run/2", documented in docs/command-line.md): the
 // episode's configuration (EpisodeConfigToJson), run metadata, metrics, what the scenario
 // recorded of its own and the per-cycle trace.
 

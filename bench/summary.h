@@ -1,5 +1,5 @@
 #pragma once
-// summary.json of a sweep (servobench.summary/3), documented in the README:
+// summary.json of a sweep (servobench.summary/3), documented in docs/sweeps.md:
 // - groups (GroupKey: the law with its parameters and what the scenario groups by): the
 //   success rate with its 95% Wilson interval and, over converged episodes, the median,
 //   quartiles, interquartile mean and a 95% bootstrap interval of the median of every

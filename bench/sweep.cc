@@ -193,7 +193,7 @@ class Progress {
 // reason "crashed") and a fresh one takes over. Throws EnvironmentError when a worker
 // cannot render at all. on_ready runs once, when the first worker's renderer works (what
 // --force removes goes only then). Whatever ends it early, every worker is killed and
-// reaped. One poll loop, kept whole (about 100 lines) so that every way a worker can
+// reaped. One poll loop, kept whole (about 110 lines) so that every way a worker can
 // answer (ready, error, record) or end (crash, outside signal, EOF) is handled in one place.
 // retries: the episodes of todo that run again after a retryable crash (a second SIGKILL
 // is recorded as final).

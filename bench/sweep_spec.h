@@ -1,5 +1,5 @@
 #pragma once
-// Sweep specs (format 1, documented in the README): scenario, controllers with their
+// Sweep specs (format 1, documented in docs/sweeps.md): scenario, controllers with their
 // parameters and gains, calibration noise levels (pliers) or head settings and pegs (head
 // scenarios), start poses, seeds and episode limits, expanded as a Cartesian product into
 // fully resolved episode configurations.

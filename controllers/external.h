@@ -1,7 +1,7 @@
 #pragma once
 // external: a law computed by another process, in any language. The harness starts
 // `command` (through /bin/sh) once per episode and speaks JSON Lines on its stdin and
-// stdout, protocol "servobench.controller/1" (README, "External controllers"):
+// stdout, protocol "servobench.controller/1" (docs/extending.md, "In any language: external controllers"):
 //   harness → {"protocol": "servobench.controller/1", "law": "twist" | "tcp_increment",
 //              "params": {...}, "period_s": Δt}
 //   process → {"protocol": "servobench.controller/1"}

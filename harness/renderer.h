@@ -45,7 +45,7 @@ class Renderer {
 
   /// Renders only `window` (pixels of the options' full image, top-left origin) of camera
   /// camera_id's image, at full resolution: the crop of Render's image but for a few
-  /// antialiased edge pixels (an off-axis frustum in single precision: README, Rendering
+  /// antialiased edge pixels (an off-axis frustum in single precision: docs/performance.md, Rendering
   /// notes), at the cost of the window's fill. Throws
   /// std::out_of_range when the window is empty or leaves the image.
   RenderedView RenderWindow(World& world, int camera_id, const cv::Rect& window);

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """blob2d (Cervera et al., 2D: (u, v, theta) per blob and camera, eqs. 11-13 and 20) as an
 external servobench controller, in Python with numpy (Debian's python3-numpy). It speaks
-protocol servobench.controller/1 on stdin/stdout (README, "External controllers") and
+protocol servobench.controller/1 on stdin/stdout (docs/extending.md, "In any language: external controllers") and
 computes what controllers/blob2d.cc computes, angles in degrees as blob2d's default:
 
   servobench run --controller external --command "/usr/bin/python3 examples/python_controller/blob2d.py" \\

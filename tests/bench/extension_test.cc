@@ -108,7 +108,7 @@ TEST(ExtensionTest, ALawsParameterIsCheckedWhereTheSpecGivesIt) {
 }
 
 // the embedded default spec is a sweep spec, not only JSON: it expands into the 120
-// distinct episodes the README describes (144 in the product: 2 laws x 6 gains x 2
+// distinct episodes docs/sweeps.md describes (144 in the product: 2 laws x 6 gains x 2
 // calibrations x 2 perturbations x 3 seeds; the 24 repeats of exact calibration without
 // perturbation under other seeds collapsed — the perturbation's noise draws from the seed)
 TEST(ExtensionTest, TheDefaultSpecExpandsAsASweepSpec) {
