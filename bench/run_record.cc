@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <iterator>
+#include <sstream>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -121,24 +123,38 @@ nlohmann::json TraceToJson(const std::vector<CycleRecord>& trace) {
 
 namespace {
 
+// what a build is made from (CMake's folders, models, figure scripts, tests)
+constexpr const char* kSourceFolders = "CMakeLists.txt cmake geometry config controllers perception harness bench models tests";
+
 // asked of git once per process: sweeps write many records
 const Json& Build() {
-  static const Json build = [] {
-    const std::string source = SERVOBENCH_SOURCE_DIR;
-    const std::string git = "git -C '" + source + "' ";
-    const std::string commit = Command(git + "rev-parse HEAD 2>/dev/null");
-    if (commit.empty()) return Json{{"commit", "unknown"}, {"dirty", false}, {"diff_hash", ""}, {"id", "unknown"}};
-    // tracked files only: an untracked scratch file is not part of the build
-    const std::string diff = Command(git + "diff HEAD --no-ext-diff 2>/dev/null");
-    const bool dirty = !Command(git + "status --porcelain --untracked-files=no 2>/dev/null").empty();
-    const std::string hash = dirty ? StableHash(diff) : "";
-    return Json{{"commit", commit}, {"dirty", dirty}, {"diff_hash", hash},
-                {"id", dirty ? commit + "-dirty-" + hash : commit}};
-  }();
+  static const Json build = BuildInfoOf(SERVOBENCH_SOURCE_DIR);
   return build;
 }
 
 }  // namespace
+
+Json BuildInfoOf(const std::string& source) {
+  const std::string git = "git -C '" + source + "' ";
+  const std::string commit = Command(git + "rev-parse HEAD 2>/dev/null");
+  if (commit.empty()) return Json{{"commit", "unknown"}, {"dirty", false}, {"diff_hash", ""}, {"id", "unknown"}};
+  // the tracked files' changes, and every untracked, not ignored file in the folders a
+  // build is made from (a new scenario or law is untracked until committed); scratch
+  // files elsewhere (results, notes) are not part of the build
+  std::string state = Command(git + "diff HEAD --no-ext-diff 2>/dev/null");
+  bool dirty = !Command(git + "status --porcelain --untracked-files=no 2>/dev/null").empty();
+  std::istringstream untracked(Command(git + "ls-files --others --exclude-standard -- " + kSourceFolders +
+                                       " 2>/dev/null"));
+  for (std::string file; std::getline(untracked, file);) {
+    std::ifstream in(source + "/" + file, std::ios::binary);
+    state += "\nuntracked " + file + "\n" +
+             std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    dirty = true;
+  }
+  const std::string hash = dirty ? StableHash(state) : "";
+  return Json{{"commit", commit}, {"dirty", dirty}, {"diff_hash", hash},
+              {"id", dirty ? commit + "-dirty-" + hash : commit}};
+}
 
 const Json& BuildInfo() { return Build(); }
 

@@ -19,10 +19,13 @@ nlohmann::json MetricsToJson(const EpisodeMetrics& metrics);
 nlohmann::json TimingsToJson(const EpisodeMetrics& metrics);
 nlohmann::json TraceToJson(const std::vector<CycleRecord>& trace);
 
-/// The build that is running: {commit, dirty, diff_hash (FNV-1a of `git diff HEAD`),
-/// id}: id is the commit, or "<commit>-dirty-<diff_hash>" for a tree with uncommitted
-/// changes to tracked files, so two different uncommitted states are two builds.
+/// The build that is running: {commit, dirty, diff_hash (FNV-1a of `git diff HEAD` and of
+/// every untracked source file, name and content), id}: id is the commit, or
+/// "<commit>-dirty-<diff_hash>" for a tree with uncommitted changes or untracked source
+/// files, so two different uncommitted states are two builds.
 const nlohmann::json& BuildInfo();
+/// The same of any git checkout (BuildInfo: this executable's source folder, once).
+nlohmann::json BuildInfoOf(const std::string& source_dir);
 
 /// Git commit of the source tree (with "-dirty" when it has uncommitted changes), the
 /// build (BuildInfo), the versions, the GL renderer and the machine.
