@@ -94,6 +94,9 @@ Eigen::MatrixXd TruncatedPseudoInverse(const Eigen::MatrixXd& L) {
 
 void Controller::Align(StereoBlobObservation*, const StereoBlobObservation&) const {}
 
+// the same cut-off as the rank: a direction the trace calls missing gets no motion
+Eigen::MatrixXd Controller::Inverse(const Eigen::MatrixXd& L) const { return TruncatedPseudoInverse(L); }
+
 ControlStep Controller::Compute(const StereoBlobObservation& observed,
                                 const StereoBlobObservation& desired,
                                 const StereoCalibration& calibration) const {
@@ -139,8 +142,7 @@ Vector6d Controller::Gains(const Eigen::VectorXd& error) const {
 
 void Controller::SolveTwist(ControlStep* step) const {
   RankAndCondition(step->interaction, &step->rank, &step->condition);
-  // the same cut-off as the rank: a direction the trace calls missing gets no motion
-  const Eigen::MatrixXd L_pinv = TruncatedPseudoInverse(step->interaction);
+  const Eigen::MatrixXd L_pinv = Inverse(step->interaction);
   step->twist_E =
       -(Gains(step->error).asDiagonal() * (L_pinv * step->error)) / control_period_s_;
 }

@@ -39,9 +39,9 @@ struct AdaptiveGain {
 
   template <typename V>
   void Describe(V& v) {
-    v("zero", zero);
-    v("infinity", infinity);
-    v("slope", slope);
+    v("zero", zero, "λ0, the gain at zero error; off (all 0) or (0, 2)");
+    v("infinity", infinity, "λ∞, the gain as the error grows; (0, zero]");
+    v("slope", slope, "λ'0 > 0, the magnitude of λ's slope at zero error");
   }
   void Validate() const;   // off (all 0), or 0 < infinity ≤ zero < 2 and slope > 0
   bool enabled() const { return zero != 0 || infinity != 0 || slope != 0; }
@@ -58,8 +58,8 @@ struct TwistLawParams {
 
   template <typename V>
   void Describe(V& v) {
-    v("gains", gains);
-    v("interaction", interaction);
+    v("gains", gains, "diagonal of Λ, per control cycle; each in (0, 2)");
+    v("interaction", interaction, "L at the current | desired | mean features");
     v("adaptive_gain", adaptive_gain);
   }
   void Validate() const;   // throws ConfigError naming the bad field
@@ -95,7 +95,7 @@ class Controller {
   /// (e.g. the direction of an undirected 3D line); the default changes nothing.
   virtual void Align(StereoBlobObservation* current, const StereoBlobObservation& desired) const;
 
-  /// One cycle of the law: T = −Λ L⁺ e / Δt, L⁺ with the rank cut-off the step reports.
+  /// One cycle of the law: T = −Λ L⁺ e / Δt, L⁺ = Inverse(L).
   /// A law that computes its twist otherwise (another process: external.h) overrides it.
   virtual ControlStep Compute(const StereoBlobObservation& current, const StereoBlobObservation& desired,
                               const StereoCalibration& calibration) const;
@@ -103,6 +103,11 @@ class Controller {
   /// The diagonal of Λ this cycle for error e: the gains, scaled by the adaptive gain
   /// λ(‖e‖∞)/λ0 when that is on.
   Vector6d Gains(const Eigen::VectorXd& error) const;
+
+  /// The inverse of L the twist uses: the pseudo-inverse with the rank cut-off
+  /// (TruncatedPseudoInverse) unless a law changes it, e.g. damped least squares:
+  ///   return (L.transpose() * L + μ² I).inverse() * L.transpose();
+  virtual Eigen::MatrixXd Inverse(const Eigen::MatrixXd& L) const;
 
  protected:
   /// L at the configured choice (current, desired or their mean), from the law's L at one
@@ -114,7 +119,7 @@ class Controller {
   Eigen::MatrixXd ChosenInteraction(const Eigen::MatrixXd& at_current,
                                     const Eigen::MatrixXd& at_desired) const;
   /// The end of every cycle of the law, for a step whose error and interaction are set:
-  /// rank, condition and T = −Λ_eff L⁺ e / Δt.
+  /// rank, condition and T = −Λ_eff Inverse(L) e / Δt.
   void SolveTwist(ControlStep* step) const;
 
  private:

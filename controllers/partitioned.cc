@@ -5,6 +5,8 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "controllers/registry.h"
+
 namespace servobench {
 
 namespace {
@@ -191,7 +193,7 @@ ControlStep PartitionedController::Compute(const StereoBlobObservation& current,
   const std::vector<int> xy = {0, 1, 3, 4};
   const Eigen::MatrixXd L_points = L_C.topRows(2 * n);
   const Eigen::MatrixXd L_xy = L_points(Eigen::all, xy), L_z = L_points(Eigen::all, {2, 5});
-  const Eigen::MatrixXd L_xy_pinv = TruncatedPseudoInverse(L_xy);
+  const Eigen::MatrixXd L_xy_pinv = Inverse(L_xy);
   const Eigen::Vector2d T_z(T_C[2], T_C[5]);
   const Eigen::Vector4d T_xy =
       -(gains(xy).asDiagonal() * (L_xy_pinv * step.error.head(2 * n))) / dt -
@@ -200,5 +202,10 @@ ControlStep PartitionedController::Compute(const StereoBlobObservation& current,
   step.twist_E = TwistTransform(X_EC) * T_C;
   return step;
 }
+
+namespace {
+[[maybe_unused]] const bool kRegistered = Controllers().Register(LawEntryFor<PartitionedController>(
+    "partitioned", "Corke & Hutchinson 2001: v_z, ω_z from area and angle, then −L_xy⁺(λe + L_z T_z)"));
+}  // namespace
 
 }  // namespace servobench
