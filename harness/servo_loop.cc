@@ -44,6 +44,7 @@ LawStep Stopped(const LawStep& s) {
 
 ServoLoop::ServoLoop(const EpisodeConfig& config, Renderer* renderer, const FrameSink& sink)
     : config_(config),
+      scenario_(Scenarios().Find(config.scenario)),
       renderer_(renderer),
       sink_(sink),
       perturbation_(config.episode.perturbation, config.seed),
@@ -79,6 +80,21 @@ cv::Mat ServoLoop::RenderWindow(int camera_id, const cv::Rect& window) {
     cycle_times_->raw_render_ms += renderer_->raw_render_ms() - raw0;
   }
   return view;
+}
+
+void ServoLoop::Metric(const std::string& name, double value) {
+  if (!LoopMetrics().Has(name)) throw std::logic_error("metric '" + name + "' is not declared (harness/metrics.cc)");
+  record_.metrics.values[name] = value;
+}
+
+void ServoLoop::TaskMetric(const std::string& name, double value) {
+  for (const MetricSpec& m : scenario_.metrics) {
+    if (m.name == name) {
+      record_.metrics.task[name] = value;
+      return;
+    }
+  }
+  throw std::logic_error("metric '" + name + "' is not declared in scenario " + scenario_.name + "'s entry");
 }
 
 void ServoLoop::Show(const FrameView& frame) const {
@@ -291,8 +307,12 @@ TwistPhase::TwistPhase(std::string name, ServoLoop& loop, const Controller& law,
     : ServoPhase(std::move(name)), loop_(loop), law_(law), desired_(desired), believed_(believed) {}
 
 Measurement TwistPhase::Observe() {
+  BlobSight sight;
+  SeeBlobs(&sight);
+  // what the law sees is perturbed: noise on the points, quantised angles
+  for (int c = 0; c < sight.cameras; ++c) loop_.perturbation().PerturbBlobs(&sight.blobs[c]);
   Measurement m;
-  current_ = ObserveBlobs(&m);
+  current_ = Observation(sight, &m);
   return m;
 }
 

@@ -83,6 +83,7 @@ class ServoLoop {
   /// Loads a scene at its keyframe (the scenario's world for the episode).
   World& LoadScene(const std::string& scene);
   World& world() { return *world_; }
+  const World& world() const { return *world_; }
   /// The arm whose tool pose the trace records.
   Arm& MakeArm(const ArmConfig& arm_config);
   /// Where the trace's tool pose comes from when there is no arm (a free camera): X_WE now.
@@ -107,9 +108,11 @@ class ServoLoop {
   /// cycles. Every other end throws EpisodeEnd with its reason.
   int Run(ServoPhase& phase);
 
-  /// A metric several scenarios share (EpisodeMetrics::values), a scenario's own, a label.
-  void Metric(const std::string& name, double value) { record_.metrics.values[name] = value; }
-  void TaskMetric(const std::string& name, double value) { record_.metrics.task[name] = value; }
+  /// A metric the loop declares (LoopMetrics(): several scenarios share it), one of the
+  /// scenario's own (its entry's metrics), a label. An undeclared name is a programming
+  /// error (std::logic_error), so that no metric escapes summaries and compare.
+  void Metric(const std::string& name, double value);
+  void TaskMetric(const std::string& name, double value);
   void Label(const std::string& name, const std::string& value) {
     record_.metrics.task_labels[name] = value;
   }
@@ -136,6 +139,7 @@ class ServoLoop {
   void Push(const CycleRecord& cycle);
 
   const EpisodeConfig& config_;
+  const ScenarioEntry& scenario_;
   Renderer* renderer_;
   const FrameSink& sink_;
   FeaturePerturbation perturbation_;
@@ -155,18 +159,31 @@ class ServoLoop {
   Clock::time_point cycle_start_;   // of the cycle being run
 };
 
+/// What a twist phase's perception found in one cycle's images: each camera's blobs, in
+/// the law's order, and the images themselves (for the video; empty when ideal).
+struct BlobSight {
+  int cameras = 2;
+  std::vector<Blob> blobs[2];
+  cv::Mat views[2];
+};
+
 /// A phase whose law is a twist law (Controllers()): each cycle the scenario's blob
 /// observation and the believed calibration go to the law; its twist is carried out by
 /// the arm. The goal is reached when every pixel error is below converged_px and every
 /// angle error below converged_deg; divergence watches the RMS pixel error.
+/// The scenario says what it sees (SeeBlobs) and what the law gets from it (Observation);
+/// between the two the loop perturbs every blob (episode.perturbation), so that no
+/// scenario can leave a perturbation out.
 class TwistPhase : public ServoPhase {
  public:
   TwistPhase(std::string name, ServoLoop& loop, const Controller& law,
              const StereoBlobObservation& desired, const StereoCalibration& believed);
-  /// The current observation, and the measurement the trace keeps (image features).
-  virtual StereoBlobObservation ObserveBlobs(Measurement* m) = 0;
+  /// This cycle's blobs as perception found them; EpisodeEnd when it cannot.
+  virtual void SeeBlobs(BlobSight* sight) = 0;
+  /// The law's observation from the perturbed blobs, and the measurement the trace keeps.
+  virtual StereoBlobObservation Observation(const BlobSight& sight, Measurement* m) = 0;
 
-  Measurement Observe() override;
+  Measurement Observe() final;
   LawStep Control(const Measurement& m) override;
   ArmCommand Apply(const LawStep& step) override;
   double divergence_floor() const override { return 1.0; }

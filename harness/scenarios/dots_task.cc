@@ -181,21 +181,24 @@ void PerceiveGoal(ServoLoop& loop, const EpisodeConfig& config, DotsEpisode* e) 
   const LoopConfig& L = loop.loop();
   e->truth = TrueCalibration(loop.world(), e->cameras.rig, "eye_in_hand_E", L.width, L.height);
   e->believed = PerturbCalibration(e->truth, e->params->calibration_noise, config.seed);
-  cv::Mat views[2];
-  e->desired = ObserveDots(loop, *e, false, e->desired_blobs, views);
+  BlobSight sight;   // the goal's images: unperturbed
+  SeeDots(loop, *e, &sight);
+  e->desired = DotsObservation(loop, *e, sight);
+  for (int c = 0; c < 2; ++c) e->desired_blobs[c] = sight.blobs[c];
   e->desired_features = DotsMeasurement(e->desired, Eigen::VectorXd()).features;
   EpisodeRecord& record = loop.record();
   record.details["desired"] = {{"image_features", ToJson(e->desired_features)}};
   record.details["calibration"] = {{"true", CalibrationToJson(e->truth)}, {"believed", CalibrationToJson(e->believed)}};
 }
 
-StereoBlobObservation ObserveDots(ServoLoop& loop, const DotsEpisode& e, bool perturbed, std::vector<Blob> blobs[2],
-                                  cv::Mat views[2], WindowedDotDetector* detectors) {
+void SeeDots(ServoLoop& loop, const DotsEpisode& e, BlobSight* sight, WindowedDotDetector* detectors) {
   const LoopConfig& L = loop.loop();
   const World& world = loop.world();
   const TargetLayout& layout = e.params->target;
-  const Eigen::Isometry3d X_WE = world.SitePose(world.SiteId("eye_in_hand_E"));
   const std::vector<Eigen::Vector3d> p_T = layout.Points_T();
+  std::vector<Blob>* blobs = sight->blobs;
+  cv::Mat* views = sight->views;
+  sight->cameras = e.cameras.count;
   const std::string names[2] = {e.cameras.rig.left_camera, e.cameras.rig.right_camera};
   for (int c = 0; c < e.cameras.count; ++c) {
     const CameraModel camera = ReadCamera(world, names[c], L.width, L.height);
@@ -230,8 +233,14 @@ StereoBlobObservation ObserveDots(ServoLoop& loop, const DotsEpisode& e, bool pe
       if (!detected.all_found()) throw EpisodeEnd{"features_lost", which + " does not find " + detected.Missing()};
       blobs[c] = detected.dots;
     }
-    if (perturbed) loop.perturbation().PerturbBlobs(&blobs[c]);
   }
+}
+
+StereoBlobObservation DotsObservation(const ServoLoop& loop, const DotsEpisode& e, const BlobSight& sight) {
+  const World& world = loop.world();
+  const Eigen::Isometry3d X_WE = world.SitePose(world.SiteId("eye_in_hand_E"));
+  const std::vector<Eigen::Vector3d> p_T = e.params->target.Points_T();
+  const std::vector<Blob>* blobs = sight.blobs;
   StereoBlobObservation o;
   if (e.cameras.count == 2) {
     o = MakeStereoBlobObservation(blobs[kLeft], blobs[kRight], e.believed);
@@ -268,11 +277,13 @@ DotsPhase::DotsPhase(ServoLoop& loop, const Controller& law, const DotsEpisode& 
       move_(std::move(move)),
       detectors_(2, WindowedDotDetector(episode.params->target.count, episode.params->target.detection)) {}
 
-StereoBlobObservation DotsPhase::ObserveBlobs(Measurement* m) {
-  std::vector<Blob> blobs[2];
-  cv::Mat views[2];
-  const StereoBlobObservation o = ObserveDots(loop_, episode_, true, blobs, views, detectors_.data());
+void DotsPhase::SeeBlobs(BlobSight* sight) { SeeDots(loop_, episode_, sight, detectors_.data()); }
+
+StereoBlobObservation DotsPhase::Observation(const BlobSight& sight, Measurement* m) {
+  const StereoBlobObservation o = DotsObservation(loop_, episode_, sight);
   const int right = episode_.cameras.count == 2 ? kRight : kLeft;
+  const cv::Mat* views = sight.views;
+  const std::vector<Blob>* blobs = sight.blobs;
   loop_.Show({&views[kLeft], &views[right], {&blobs[kLeft], &blobs[right]},
               {&episode_.desired_blobs[kLeft], &episode_.desired_blobs[right]},
               static_cast<int>(loop_.record().trace.size()), {}, {}});

@@ -164,15 +164,14 @@ struct DotsEpisode {
 DotsEpisode MakeEpisode(World& world, const DotsParams& params);
 void PerceiveGoal(ServoLoop& loop, const EpisodeConfig& config, DotsEpisode* episode);
 
-/// One cycle's dots as the laws see them: rendered and detected (or projected, with
-/// ideal perception), perturbed, with the stereo estimates of the believed calibration,
-/// the true points and the target's model. A dot whose true centre is outside an image
-/// ends the episode as features_left_image; one the detector misses, features_lost.
-/// detectors: one per camera, each searching near the dots of its last frame; null: the
-/// whole images.
-StereoBlobObservation ObserveDots(ServoLoop& loop, const DotsEpisode& episode, bool perturbed,
-                                  std::vector<Blob> blobs[2], cv::Mat views[2],
-                                  WindowedDotDetector* detectors = nullptr);
+/// One cycle's dots as perception finds them: rendered and detected (or projected, with
+/// ideal perception). A dot whose true centre is outside an image ends the episode as
+/// features_left_image; one the detector misses, features_lost. detectors: one per
+/// camera, each searching near the dots of its last frame; null: the whole images.
+void SeeDots(ServoLoop& loop, const DotsEpisode& episode, BlobSight* sight, WindowedDotDetector* detectors = nullptr);
+/// The laws' observation of the dots seen: the stereo estimates of the believed
+/// calibration, the true points and the target's model.
+StereoBlobObservation DotsObservation(const ServoLoop& loop, const DotsEpisode& episode, const BlobSight& sight);
 
 /// (u, v) per dot of each camera, left then right, and their error against the goal's.
 Measurement DotsMeasurement(const StereoBlobObservation& o, const Eigen::VectorXd& desired_features);
@@ -182,7 +181,8 @@ class DotsPhase : public TwistPhase {
  public:
   DotsPhase(ServoLoop& loop, const Controller& law, const DotsEpisode& episode,
             std::function<ArmCommand(const Vector6d& twist_E)> move);
-  StereoBlobObservation ObserveBlobs(Measurement* m) override;
+  void SeeBlobs(BlobSight* sight) override;
+  StereoBlobObservation Observation(const BlobSight& sight, Measurement* m) override;
   ArmCommand Apply(const LawStep& step) override;
 
  private:

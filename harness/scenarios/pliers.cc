@@ -205,13 +205,13 @@ class PliersScenario::Phase : public TwistPhase {
         detectors_{WindowedBlobDetector(s.params_.blobs), WindowedBlobDetector(s.params_.blobs)},
         trackers_{BlobTracker(2, s.params_.max_blob_jump_px), BlobTracker(2, s.params_.max_blob_jump_px)} {}
 
-  StereoBlobObservation ObserveBlobs(Measurement* m) override {
-    cv::Mat views[2];
+  void SeeBlobs(BlobSight* sight) override {
     TrackResult tracked[2];
     for (int c = 0; c < 2; ++c) {
-      tracked[c] = trackers_[c].Update(scenario_.Perceive(loop_, c, &views[c], &detectors_[c]));
+      tracked[c] = trackers_[c].Update(scenario_.Perceive(loop_, c, &sight->views[c], &detectors_[c]));
+      sight->blobs[c] = tracked[c].blobs;
     }
-    loop_.Show({&views[0], &views[1], {&tracked[0].blobs, &tracked[1].blobs},
+    loop_.Show({&sight->views[0], &sight->views[1], {&tracked[0].blobs, &tracked[1].blobs},
                 {&desired_blobs_[0], &desired_blobs_[1]}, static_cast<int>(loop_.record().trace.size()), {}, {}});
     for (int c = 0; c < 2; ++c) {
       if (tracked[c].status != TrackStatus::kOk) {
@@ -219,9 +219,10 @@ class PliersScenario::Phase : public TwistPhase {
                                               TrackStatusName(tracked[c].status) + ", " + tracked[c].detail};
       }
     }
-    // what the law sees is perturbed (episode.perturbation): noise, quantised angles
-    for (TrackResult& t : tracked) loop_.perturbation().PerturbBlobs(&t.blobs);
-    const StereoBlobObservation o = MakeStereoBlobObservation(tracked[kLeft].blobs, tracked[kRight].blobs, believed_);
+  }
+
+  StereoBlobObservation Observation(const BlobSight& sight, Measurement* m) override {
+    const StereoBlobObservation o = MakeStereoBlobObservation(sight.blobs[kLeft], sight.blobs[kRight], believed_);
     *m = BlobMeasurement(o, desired_rad_);
     return o;
   }
@@ -326,11 +327,9 @@ void PliersScenario::Run(ServoLoop& loop) {
 
 std::vector<SpecAxis> PliersScenario::SpecAxes() { return {{"calibration", ExpandCalibrationAxis}}; }
 
-}  // namespace
+[[maybe_unused]] const bool kRegistered = Scenarios().Register(ScenarioEntryFor<PliersScenario>(
+      "pliers", "Cervera et al.: the eye-in-hand rig onto the pliers' two handles, twist laws"));
 
-ScenarioEntry PliersScenarioEntry() {
-  return ScenarioEntryFor<PliersScenario>(
-      "pliers", "Cervera et al.: the eye-in-hand rig onto the pliers' two handles, twist laws");
-}
+}  // namespace
 
 }  // namespace servobench
