@@ -15,22 +15,7 @@
 
 namespace servobench {
 
-// success rate in its own unit (a fraction), the others in theirs; on the same kind of
-// machine a build's summaries are bit-identical, and these allow well under what a real
-// regression moves (a final pose 1.5x worse, an axis estimate 70% further off)
-std::vector<Tolerance> DefaultTolerances() {
-  return {{"success_rate", true, 0.10, 0},
-          {"iterations", false, 2, 0.10},
-          {"final_position_error_mm", false, 0.2, 0.2},
-          {"final_rotation_error_deg", false, 0.05, 0.2},
-          {"path_length_m", false, 0.01, 0.2},
-          {"image_straightness", true, 0.05, 0},
-          // the head scenarios' own (metrics.task): how well the axis and the peg end up
-          {"task.axis_angle_deg", false, 0.02, 0.3},
-          {"task.lateral_misalignment_mm", false, 0.2, 0.3},
-          {"task.yaw_misalignment_deg", false, 0.1, 0.3},
-          {"task.chose_right_hole", true, 0, 0}};
-}
+std::vector<MetricSpec> CompareMetrics() { return DeclaredMetrics(); }
 
 namespace {
 
@@ -64,8 +49,7 @@ json Load(const std::string& path, const char* what) {
 
 // the value compared: success rate itself, medians of the others ("task.NAME": of the
 // scenario's own metric NAME)
-const json* Value(const json& group, const char* metric) {
-  const std::string name = metric;
+const json* Value(const json& group, const std::string& name) {
   const json* holder = &group;
   std::string key = name;
   if (name.rfind("task.", 0) == 0) {
@@ -87,32 +71,41 @@ std::string Show(const json* v) {
   return buf;
 }
 
-// the default gates, with a file's {metric: {abs, rel}} over them
-std::vector<Tolerance> ReadTolerances(const std::string& path) {
-  std::vector<Tolerance> tolerances = DefaultTolerances();
+// the declared metrics at their default tolerances, with a file's {metric: {abs, rel}}
+// over them (which gates the metric it names)
+std::vector<MetricSpec> ReadTolerances(const std::string& path) {
+  std::vector<MetricSpec> metrics = CompareMetrics();
   if (!path.empty()) {
     const json t = Load(path, "tolerances");
     if (!t.is_object()) throw UsageError("tolerances: expected an object of metric: {abs, rel}");
     for (auto it = t.begin(); it != t.end(); ++it) {
-      Tolerance* match = nullptr;
-      for (Tolerance& d : tolerances) match = it.key() == d.metric ? &d : match;
-      if (!match) throw UsageError("tolerances: unknown metric '" + it.key() + "'");
+      MetricSpec* match = nullptr;
+      for (MetricSpec& d : metrics) match = it.key() == d.name ? &d : match;
+      if (!match) throw UsageError("tolerances: unknown metric '" + it.key() + "' (servobench describe lists them)");
       if (!it.value().is_object()) throw UsageError("tolerances: " + it.key() + ": expected {abs, rel}");
+      if (match->better == Better::kNeither) {
+        throw UsageError("tolerances: " + it.key() + " has no better direction, so it cannot be gated");
+      }
       for (auto f = it.value().begin(); f != it.value().end(); ++f) {
         if ((f.key() != "abs" && f.key() != "rel") || !f.value().is_number() || f.value().get<double>() < 0) {
           throw UsageError("tolerances: " + it.key() + "." + f.key() + ": expected abs or rel >= 0");
         }
-        (f.key() == "abs" ? match->abs : match->rel) = f.value().get<double>();
+        (f.key() == "abs" ? match->abs_tolerance : match->rel_tolerance) = f.value().get<double>();
       }
+      match->gated = true;
     }
   }
-  return tolerances;
+  return metrics;
 }
 
+double Allowed(const MetricSpec& t, double b) { return std::max(t.abs_tolerance, t.rel_tolerance * std::abs(b)); }
+
 // a change of `metric` from b to n: how much worse than allowed (> 0: beyond tolerance)
-double Excess(const Tolerance& t, double b, double n) {
-  const double worse = t.higher_is_better ? b - n : n - b;
-  return worse - std::max(t.abs, t.rel * std::abs(b)) - 1e-12;
+// (a metric with no better direction is never worse: its changes are reported as such)
+double Excess(const MetricSpec& t, double b, double n) {
+  if (t.better == Better::kNeither) return std::abs(n - b) - Allowed(t, b) - 1e-12;
+  const double worse = t.better == Better::kHigher ? b - n : n - b;
+  return worse - Allowed(t, b) - 1e-12;
 }
 
 std::string Number(double v, const char* format = "%.4g") {
@@ -172,8 +165,9 @@ double FiniteMetric(const json& episode, const std::string& metric) {
 
 // Paired: every episode of base against the same episode in new. Returns the regressions.
 int ComparePaired(const Episodes& base, const Episodes& now, const std::set<std::string>& lost_groups,
-                  const std::vector<Tolerance>& tolerances) {
+                  const std::vector<MetricSpec>& tolerances) {
   int regressions = 0, changed = 0, paired = 0;
+  std::map<std::string, int> reported;   // ungated metrics: in how many episodes they moved
   for (const auto& [id, b] : base.by_id) {
     const std::string group = (*b)["group"].get<std::string>();
     if (lost_groups.count(group)) continue;   // one line per lost group, above
@@ -198,16 +192,21 @@ int ComparePaired(const Episodes& base, const Episodes& now, const std::set<std:
     }
     if (!bc) continue;   // failed on both sides, for the same reason: its metrics are not gated
     bool listed = false;
-    for (const Tolerance& t : tolerances) {
-      const std::string metric = t.metric;
+    for (const MetricSpec& t : tolerances) {
+      const std::string& metric = t.name;
       const double bv = FiniteMetric(*b, metric), nv = FiniteMetric(n, metric);
-      if (metric == "success_rate" || std::isnan(bv)) continue;   // not gated, or not measured by base
+      if (metric == "success_rate" || std::isnan(bv)) continue;   // a group's, or not measured by base
+      if (!t.gated) {
+        // reported, one line per metric at the end
+        if (std::isnan(nv) || Excess(t, bv, nv) > 0) ++reported[metric];
+        continue;
+      }
       if (std::isnan(nv)) {
         // finite before and not now: NaN (written as null), missing, infinite
         ++regressions;
         if (!listed) ++changed;
         listed = true;
-        std::printf("%s: %s %s -> %s  REGRESSION\n", what.c_str(), t.metric, Number(bv).c_str(),
+        std::printf("%s: %s %s -> %s  REGRESSION\n", what.c_str(), metric.c_str(), Number(bv).c_str(),
                     n["metrics"].contains(metric) ? "null (not finite)" : "missing");
         continue;
       }
@@ -215,9 +214,13 @@ int ComparePaired(const Episodes& base, const Episodes& now, const std::set<std:
       ++regressions;
       if (!listed) ++changed;
       listed = true;
-      std::printf("%s: %s %s -> %s (%+.4g, allowed %.4g)  REGRESSION\n", what.c_str(), t.metric,
-                  Number(bv).c_str(), Number(nv).c_str(), nv - bv, std::max(t.abs, t.rel * std::abs(bv)));
+      std::printf("%s: %s %s -> %s (%+.4g, allowed %.4g)  REGRESSION\n", what.c_str(), metric.c_str(),
+                  Number(bv).c_str(), Number(nv).c_str(), nv - bv, Allowed(t, bv));
     }
+  }
+  for (const auto& [metric, episodes] : reported) {
+    std::printf("%s changed beyond its tolerance in %d episode%s (reported, not gated)\n", metric.c_str(), episodes,
+                episodes == 1 ? "" : "s");
   }
   int added = 0;
   for (const auto& [id, n] : now.by_id) added += !base.by_id.count(id);
@@ -228,7 +231,7 @@ int ComparePaired(const Episodes& base, const Episodes& now, const std::set<std:
 
 // Population: per group, a change beyond tolerance that is also significant at alpha.
 int ComparePopulations(const json& base, const json& now, const Episodes& base_episodes,
-                       const Episodes& new_episodes, const std::vector<Tolerance>& tolerances, double alpha) {
+                       const Episodes& new_episodes, const std::vector<MetricSpec>& tolerances, double alpha) {
   std::map<std::string, const json*> new_groups;
   for (const json& g : now["groups"]) new_groups[g["key"].get<std::string>()] = &g;
   std::printf("compare: population test at alpha = %g: Fisher's exact test for success rates, Mann-Whitney U "
@@ -240,39 +243,44 @@ int ComparePopulations(const json& base, const json& now, const Episodes& base_e
     const auto it = new_groups.find(key);
     if (it == new_groups.end()) continue;
     const json& n = *it->second;
-    for (const Tolerance& t : tolerances) {
-      const json* bv = Value(b, t.metric);
-      const json* nv = Value(n, t.metric);
+    for (const MetricSpec& t : tolerances) {
+      const json* bv = Value(b, t.name);
+      const json* nv = Value(n, t.name);
       if (!bv || !nv) {
         // measured by base and not by new: a regression (a metric that went NaN is null)
         if (bv || nv) {
-          std::printf("%-56s %-26s %10s %10s %10s %9s  %s\n", key.c_str(), t.metric, Show(bv).c_str(),
-                      Show(nv).c_str(), "-", "-", bv ? "REGRESSION (not measured by new)" : "(not measured by base)");
-          regressions += bv != nullptr;
+          std::printf("%-56s %-26s %10s %10s %10s %9s  %s\n", key.c_str(), t.name.c_str(), Show(bv).c_str(),
+                      Show(nv).c_str(), "-", "-",
+                      !t.gated ? "(changed, not gated)"
+                      : bv     ? "REGRESSION (not measured by new)"
+                               : "(not measured by base)");
+          regressions += bv != nullptr && t.gated;
         }
         continue;
       }
       const double bx = bv->get<double>(), nx = nv->get<double>();
       double p = -1;   // -1: no test possible (a summary without its episodes)
-      if (std::string(t.metric) == "success_rate") {
+      if (!t.gated && Excess(t, bx, nx) <= 0) continue;   // ungated: only its changes are listed
+      if (t.name == "success_rate") {
         p = FisherExactTest(b.value("converged", 0), b.value("recorded", 0), n.value("converged", 0),
                             n.value("recorded", 0));
       } else if (base_episodes.listed && new_episodes.listed) {
         auto values = [&](const Episodes& e) {
           const auto g = e.values.find(key);
           if (g == e.values.end()) return std::vector<double>();
-          const auto m = g->second.find(t.metric);
+          const auto m = g->second.find(t.name);
           return m == g->second.end() ? std::vector<double>() : m->second;
         };
         p = MannWhitneyUTest(values(base_episodes), values(new_episodes));
       }
       const bool beyond = Excess(t, bx, nx) > 0;
-      const bool regression = beyond && (p < 0 || p < alpha);
+      const bool regression = t.gated && beyond && (p < 0 || p < alpha);
       regressions += regression;
-      const std::string flag = regression ? (p < 0 ? "REGRESSION (median only: no episodes listed)" : "REGRESSION")
-                               : beyond   ? "ok (not significant)"
-                                          : "ok";
-      std::printf("%-56s %-26s %10s %10s %+10.4g %9s  %s\n", key.c_str(), t.metric, Number(bx).c_str(),
+      const std::string flag = !t.gated  ? "changed (not gated)"
+                               : regression ? (p < 0 ? "REGRESSION (median only: no episodes listed)" : "REGRESSION")
+                               : beyond     ? "ok (not significant)"
+                                            : "ok";
+      std::printf("%-56s %-26s %10s %10s %+10.4g %9s  %s\n", key.c_str(), t.name.c_str(), Number(bx).c_str(),
                   Number(nx).c_str(), nx - bx, p < 0 ? "-" : Number(p, "%.3g").c_str(), flag.c_str());
     }
   }
@@ -317,7 +325,7 @@ int RunCompareCommand(const std::string& base_path, const std::string& new_path,
                      (differences.size() > 1 ? ", and more" : "") + "); --allow-spec-change compares them anyway");
   }
   for (const std::string& d : differences) std::printf("spec %s\n", d.c_str());
-  const std::vector<Tolerance> tolerances = ReadTolerances(options.tolerances_path);
+  const std::vector<MetricSpec> tolerances = ReadTolerances(options.tolerances_path);
 
   // groups lost or added: one line each
   std::set<std::string> base_keys, new_keys, lost;

@@ -16,21 +16,18 @@
 #include <string>
 #include <vector>
 
+#include "harness/metrics.h"
+
 namespace servobench {
 
-struct Tolerance {
-  const char* metric;       // summary field ("task.NAME": the scenario's own metric NAME)
-  bool higher_is_better;
-  double abs, rel;          // a change worse than max(abs, rel · |base|) is beyond tolerance
-};
-
-/// The gates compare applies by default: only metrics that can get worse in a real
-/// sweep (the final feature errors are not among them: over converged episodes they are
-/// below the convergence threshold by definition).
-std::vector<Tolerance> DefaultTolerances();
+/// What compare gates and reports: every declared metric (harness/metrics.h), with its
+/// default tolerance; a change worse than max(abs, rel · |base|) of a gated metric is a
+/// regression, of an ungated one a line of its own.
+std::vector<MetricSpec> CompareMetrics();
 
 struct CompareOptions {
-  std::string tolerances_path;   // JSON {metric: {abs, rel}} over the defaults
+  std::string tolerances_path;   // JSON {metric: {abs, rel}} over the defaults: any
+                                 // declared metric, which it gates
   bool allow_spec_change = false;
   bool population = false;       // the population test even where episodes pair up
   double alpha = 0.05;           // significance level of the population test

@@ -11,6 +11,7 @@
 #include <opencv2/core.hpp>
 
 #include "bench/compare.h"
+#include "bench/describe_command.h"
 #include "bench/figures_command.h"
 #include "bench/merge.h"
 #include "bench/plugins.h"
@@ -78,11 +79,10 @@ int main(int argc, char** argv) {
   CLI::App* run_cmd = app.add_subcommand("run", "Run one servoing episode and write its record (JSON)");
   run_cmd->add_option("--from", run.from,
                       "replay the configuration of a run or sweep-episode record (flags below override it)");
-  run_cmd->add_option("--scenario", run.scenario,
-                      "pliers (default) | optical_axis | inspection | peg_in_hole | free_camera | dots");
+  run_cmd->add_option("--scenario", run.scenario, "a scenario (listed below; default: the record's, else pliers)");
   run_cmd->add_option("--controller", run.controller,
-                      "pliers: blob2d|blob3d|external (required); free_camera, dots: point_ibvs (default) | pbvs | "
-                      "partitioned | external; head scenarios: projection_jacobian (default) | initial_jacobian | broyden");
+                      "a law of the kind the scenario takes (listed below; default: the scenario's)");
+  run_cmd->footer([] { return servobench::RegistryOverview(); });
   run_cmd->add_option("--param", run.params,
                       "PATH=VALUE: set any field of the configuration, e.g. controller.angle_unit=rad, "
                       "scenario_params.start.rotation_deg=30, episode.timeout_s=20 (repeatable)");
@@ -218,10 +218,17 @@ int main(int argc, char** argv) {
   CLI::App* print_spec_cmd =
       app.add_subcommand("default-spec", "Print the embedded default sweep spec");
 
+  std::string describe_name;
+  CLI::App* describe_cmd = app.add_subcommand(
+      "describe", "List the scenarios, laws and metrics, or one's parameters (path, type, default, doc)");
+  describe_cmd->add_option("name", describe_name, "a scenario, a law, 'episode' or 'metrics'");
+
   CLI::App* scenes_cmd =
       app.add_subcommand("scenes", "List every scene and its stereo rigs, one 'scene rig' a line");
 
-  for (CLI::App* command : {run_cmd, sweep_cmd, summary_cmd, merge_cmd, slurm_cmd}) plugin_options(command);
+  for (CLI::App* command : {run_cmd, sweep_cmd, summary_cmd, merge_cmd, slurm_cmd, describe_cmd}) {
+    plugin_options(command);
+  }
   for (CLI::App* command : {sweep_cmd, summary_cmd, merge_cmd, slurm_cmd}) {
     command->add_option("--max-episodes", max_episodes, max_episodes_help);
   }
@@ -280,6 +287,7 @@ int main(int argc, char** argv) {
       int n = static_cast<int>(args.size());
       return servobench::RunMicrobenchmarks(n, args.data());
     }
+    if (describe_cmd->parsed()) servobench::RunDescribeCommand(describe_name);
     if (print_spec_cmd->parsed()) std::printf("%s\n", servobench::DefaultSweepSpec());
     if (scenes_cmd->parsed()) {
       for (const auto& scene : servobench::Scenes()) {

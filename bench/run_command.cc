@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -17,6 +18,7 @@
 #include "bench/video.h"
 #include "harness/calibration.h"
 #include "harness/errors.h"
+#include "harness/metrics.h"
 #include "harness/renderer.h"
 #include "harness/scenario.h"
 
@@ -210,16 +212,19 @@ void RunRunCommand(const RunCommandOptions& options) {
               config.controller.name.c_str(), m.reason.c_str(), m.iterations, m.sim_time_s, m.wall_time_s,
               m.reason_detail.c_str());
   for (const auto& [k, v] : m.task_labels) std::printf("  %s: %s\n", k.c_str(), v.c_str());
-  for (const char* k : {"axis_angle_deg", "axis_distance_mm", "lateral_misalignment_mm", "yaw_misalignment_deg",
-                        "insert_depth_mm", "insert_peak_force_n"}) {
-    if (m.task.count(k)) std::printf("  %s: %.3f\n", k, m.task.at(k));
-  }
-  // the measured ones of the metrics most runs are judged by (a metric nobody measured is absent)
+  // every metric it measured, with its declared unit (a metric nobody measured is absent)
+  std::vector<std::pair<std::string, double>> measured(m.values.begin(), m.values.end());
+  for (const auto& [k, v] : m.task) measured.emplace_back(kTaskMetricPrefix + k, v);
   std::string line;
-  for (const char* k : {"final_feature_error_px", "final_feature_error_deg", "final_position_error_mm",
-                        "final_rotation_error_deg", "image_straightness", "max_feature_excursion_px",
-                        "max_camera_retreat_m", "camera_path_straightness"}) {
-    if (m.values.count(k)) line += std::string(line.empty() ? "  " : ", ") + k + " " + FormatNumber(m.values.at(k));
+  for (const auto& [name, value] : measured) {
+    const std::optional<MetricSpec> spec = FindDeclaredMetric(name);
+    const bool unit = spec && spec->unit != "1";   // a ratio or a flag has none
+    const std::string item = name + " " + FormatNumber(value) + (unit ? " " + spec->unit : "");
+    if (!line.empty() && line.size() + item.size() > 100) {
+      std::printf("%s,\n", line.c_str());
+      line.clear();
+    }
+    line += (line.empty() ? "  " : ", ") + item;
   }
   if (!line.empty()) std::printf("%s\n", line.c_str());
 }

@@ -12,6 +12,7 @@
 #include "bench/statistics.h"
 #include "bench/sweep.h"
 #include "harness/errors.h"
+#include "harness/metrics.h"
 
 
 namespace servobench {
@@ -35,37 +36,15 @@ json Distribution(const std::vector<double>& v) {
   return j;
 }
 
-std::optional<bool> HigherIsBetter(const std::string& metric) {
-  static const std::map<std::string, bool> kHigherIsBetter = {
-      {"success", true},
-      {"iterations", false},
-      {"sim_time_s", false},
-      {"final_feature_error_px", false},
-      {"final_feature_error_deg", false},
-      {"final_position_error_mm", false},
-      {"final_rotation_error_deg", false},
-      {"path_length_m", false},
-      {"image_straightness", true},
-      {"image_max_deviation", false},
-      {"task.axis_angle_deg", false},
-      {"task.lateral_misalignment_mm", false},
-      {"task.yaw_misalignment_deg", false},
-      {"task.chose_right_hole", true},
-      {"task.inserted", true},
-      {"task.insert_depth_mm", true},
-      {"task.insert_peak_force_n", false},
-      {"task.angular_misalignment_deg", false}};
-  const auto it = kHigherIsBetter.find(metric);
-  if (it == kHigherIsBetter.end()) return std::nullopt;
-  return it->second;
-}
-
 namespace {
 
-constexpr const char* kStatistics[] = {
-    "iterations", "sim_time_s", "final_feature_error_px", "final_feature_error_deg",
-    "final_position_error_mm", "final_rotation_error_deg", "path_length_m",
-    "image_straightness", "image_max_deviation"};
+// whether more of a metric is better, by its declaration (nullopt: no better direction,
+// or a metric no registered scenario declares, e.g. a plug-in's not loaded)
+std::optional<bool> HigherIsBetter(const std::string& metric) {
+  const std::optional<MetricSpec> m = FindDeclaredMetric(metric);
+  if (!m || m->better == Better::kNeither) return std::nullopt;
+  return m->better == Better::kHigher;
+}
 
 struct Group {
   const EpisodeConfig* config = nullptr;
@@ -137,13 +116,14 @@ void SummaryBuilder::Add(const json& r, const std::string& where) {
   read.where = where;
   read.converged = m.value("converged", false);
   read.reason = m.value("reason", "unknown");
-  // only what the episode measured: a metric it does not report is absent, not 0
-  for (const char* k : kStatistics) {
-    if (m.contains(k) && m[k].is_number()) read.values.push_back({MetricId(k), m[k].get<double>()});
+  // every metric the episode measured (a metric it does not report is absent, not 0):
+  // the loop's and the shared ones are its numbers, a scenario's own are under task
+  for (const auto& [k, v] : m.items()) {
+    if (v.is_number()) read.values.push_back({MetricId(k), v.get<double>()});
   }
   if (m.contains("task") && m["task"].is_object()) {
     for (const auto& [k, v] : m["task"].items()) {
-      if (v.is_number()) read.values.push_back({MetricId("task." + k), v.get<double>()});
+      if (v.is_number()) read.values.push_back({MetricId(kTaskMetricPrefix + k), v.get<double>()});
     }
   }
   Outcome& o = outcomes_[it->second];

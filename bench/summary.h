@@ -33,10 +33,6 @@ nlohmann::json Quartiles(std::vector<double> values);
 /// median ("median_ci95").
 nlohmann::json Distribution(const std::vector<double>& values);
 
-/// Whether more of a metric is better ("task.NAME": the scenario's own metric NAME);
-/// nullopt for a metric with no better direction (a count of sub-steps, say).
-std::optional<bool> HigherIsBetter(const std::string& metric);
-
 /// Builds a summary one record at a time, keeping only what it reports: 10^5 records
 /// need not be in memory at once. Records that are not episodes of this spec (another
 /// spec, another code version) are left out; episodes without a record count as missing.

@@ -9,6 +9,7 @@
 #include <limits>
 #include <set>
 #include <string>
+#include <vector>
 #include <type_traits>
 #include <utility>
 
@@ -28,7 +29,7 @@ template <typename T, typename = void>
 struct IsDescribed : std::false_type {};
 struct ProbeVisitor {
   template <typename F>
-  void operator()(const char*, F&) {}
+  void operator()(const char*, F&, const char* = nullptr) {}
 };
 template <typename T>
 struct IsDescribed<T, std::void_t<decltype(std::declval<T&>().Describe(std::declval<ProbeVisitor&>()))>>
@@ -56,7 +57,7 @@ namespace config_detail {
 class Writer {
  public:
   template <typename F>
-  void operator()(const char* name, F& field) {
+  void operator()(const char* name, F& field, const char* /*doc*/ = nullptr) {
     json_[name] = ToJson(field);
   }
   Json json_ = Json::object();
@@ -94,7 +95,7 @@ class Reader {
  public:
   Reader(const Json& j, std::string path) : json_(j), path_(std::move(path)) {}
   template <typename F>
-  void operator()(const char* name, F& field) {
+  void operator()(const char* name, F& field, const char* /*doc*/ = nullptr) {
     known_.insert(name);
     if (json_.contains(name)) FromJson(json_[name], path_ + "." + name, &field);
   }
@@ -179,6 +180,59 @@ T ConfigFromJson(const Json& j, const std::string& path = "$") {
   T value;
   FromJson(j, path, &value);
   return value;
+}
+
+/// One parameter of a described struct, for `servobench describe` and help: its dotted
+/// path, its type, its default and what its Describe says of it (v(name, field, doc);
+/// the doc states the range where there is one, as Validate() enforces it).
+struct ParameterDoc {
+  std::string path;
+  std::string type;   // bool, integer, number, string, vector[N]
+  Json default_value;
+  std::string doc;    // empty: the description gives none
+};
+
+namespace config_detail {
+
+template <typename F>
+std::string TypeName() {
+  if constexpr (std::is_same_v<F, bool>) return "bool";
+  else if constexpr (std::is_integral_v<F>) return "integer";
+  else if constexpr (std::is_floating_point_v<F>) return "number";
+  else if constexpr (std::is_same_v<F, std::string>) return "string";
+  else if constexpr (IsEigenVector<F>::value) return "vector[" + std::to_string(F::RowsAtCompileTime) + "]";
+  else return "object";
+}
+
+class Documenter {
+ public:
+  explicit Documenter(std::string prefix) : prefix_(std::move(prefix)) {}
+  template <typename F>
+  void operator()(const char* name, F& field, const char* doc = nullptr) {
+    const std::string path = prefix_ + name;
+    if constexpr (IsDescribed<F>::value) {
+      Documenter nested(path + ".");
+      field.Describe(nested);
+      docs_.insert(docs_.end(), nested.docs_.begin(), nested.docs_.end());
+    } else {
+      docs_.push_back({path, TypeName<F>(), ToJson(field), doc ? doc : ""});
+    }
+  }
+  std::vector<ParameterDoc> docs_;
+
+ private:
+  std::string prefix_;
+};
+
+}  // namespace config_detail
+
+/// Every leaf parameter of T at its defaults, in its description's order.
+template <typename T>
+std::vector<ParameterDoc> DocumentParameters() {
+  T defaults;
+  config_detail::Documenter d("");
+  defaults.Describe(d);
+  return d.docs_;
 }
 
 /// How deep JSON from outside may nest (specs, records, summaries, controller replies):

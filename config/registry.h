@@ -1,6 +1,11 @@
 #pragma once
 // The one registry template: plug-ins of one kind by name (twist laws, TCP-increment
-// laws, scenarios), each registry filled in one place. An Entry is any struct with
+// laws, scenarios, metrics). Each plug-in registers itself from its own file:
+//
+//   [[maybe_unused]] const bool kRegistered = Controllers().Register(LawEntryFor<MyLaw>(…));
+//
+// (the libraries are linked whole, so that no such file is dropped). Entries are kept in
+// name order, whatever the order the files' initialisers ran in. An Entry is any struct with
 // `name` and `description` members; what else it carries (a factory, its parameters'
 // defaults) is the kind's business.
 
@@ -20,9 +25,13 @@ class Registry {
   explicit Registry(std::string kind) : kind_(std::move(kind)) {}
 
   /// Throws std::logic_error on a duplicate name (a programming error, not user input).
-  void Register(Entry entry) {
+  /// Returns true, for a file's registering initialiser.
+  bool Register(Entry entry) {
     if (Has(entry.name)) throw std::logic_error(kind_ + " '" + entry.name + "' registered twice");
-    entries_.push_back(std::move(entry));
+    auto at = entries_.begin();
+    while (at != entries_.end() && at->name < entry.name) ++at;
+    entries_.insert(at, std::move(entry));
+    return true;
   }
   /// The entry called name; throws ConfigError listing the known names.
   const Entry& Find(const std::string& name) const {

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "controllers/registry.h"
+
 namespace servobench {
 
 Eigen::Matrix<double, 3, 6> OrientedBlobInteraction(const BlobImageFeature& f,
@@ -95,5 +97,10 @@ Eigen::VectorXd Blob2dController::Error(const Eigen::VectorXd& s,
   for (int i = 2; i < e.size(); i += 3) e[i] = WrapLineAngle(e[i] / angle_scale_) * angle_scale_;
   return e;
 }
+
+namespace {
+[[maybe_unused]] const bool kRegistered = Controllers().Register(LawEntryFor<Blob2dController>(
+    "blob2d", "Cervera et al. 2D: (u, v, θ) per blob and camera, eq. 11–13"));
+}  // namespace
 
 }  // namespace servobench

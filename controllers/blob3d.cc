@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "controllers/registry.h"
+
 namespace servobench {
 
 Eigen::VectorXd Blob3dController::Features(const StereoBlobObservation& o) const {
@@ -40,5 +42,10 @@ void Blob3dController::Align(StereoBlobObservation* current,
     }
   }
 }
+
+namespace {
+[[maybe_unused]] const bool kRegistered = Controllers().Register(LawEntryFor<Blob3dController>(
+    "blob3d", "Cervera et al. 3D: stereo point and axis direction per blob, eq. 18"));
+}  // namespace
 
 }  // namespace servobench

@@ -22,6 +22,7 @@
 
 #include "config/json_archive.h"
 #include "controllers/blob2d.h"
+#include "controllers/registry.h"
 
 namespace servobench {
 namespace {
@@ -386,5 +387,12 @@ TcpServoStep ExternalTcpLaw::Step(const Eigen::VectorXd& Q, const Eigen::VectorX
   }
   return step;
 }
+
+namespace {
+[[maybe_unused]] const bool kTwistLaw = Controllers().Register(LawEntryFor<ExternalController>(
+    "external", "a twist law in another process, any language: JSON Lines on its stdin/stdout"));
+[[maybe_unused]] const bool kTcpLaw = TcpServoLaws().Register(LawEntryFor<ExternalTcpLaw>(
+    "external", "a TCP-increment law in another process, any language: JSON Lines on its stdin/stdout"));
+}  // namespace
 
 }  // namespace servobench

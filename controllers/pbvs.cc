@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "controllers/point_ibvs.h"
+#include "controllers/registry.h"
 #include "perception/pose.h"
 
 namespace servobench {
@@ -115,5 +116,10 @@ ControlStep PbvsController::Compute(const StereoBlobObservation& current,
   SolveTwist(&step);
   return step;
 }
+
+namespace {
+[[maybe_unused]] const bool kRegistered = Controllers().Register(LawEntryFor<PbvsController>(
+    "pbvs", "Chaumette & Hutchinson 2006 PBVS, s = (c*t_c, θu): v = −λ R^T t, ω = −λ θu"));
+}  // namespace
 
 }  // namespace servobench

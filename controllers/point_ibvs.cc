@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "controllers/registry.h"
+
 namespace servobench {
 
 PointDepth ParsePointDepth(const std::string& name) {
@@ -145,5 +147,10 @@ ControlStep PointIbvsController::Compute(const StereoBlobObservation& current,
   SolveTwist(&step);
   return step;
 }
+
+namespace {
+[[maybe_unused]] const bool kRegistered = Controllers().Register(LawEntryFor<PointIbvsController>(
+    "point_ibvs", "Espiau et al. 1992, Chaumette & Hutchinson 2006: point IBVS, eqs. 5, 11"));
+}  // namespace
 
 }  // namespace servobench

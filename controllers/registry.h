@@ -2,9 +2,10 @@
 // The control laws by name, one registry per kind of command (config/registry.h's one
 // template): twist laws (Controller: Cervera et al.'s and any other end-effector or
 // camera twist law) and TCP-increment laws (TcpServoLaw: Pauli et al.'s and its
-// baselines). Both are filled in register.cc. A law is one file plus one line there:
+// baselines). A law is one file (CMake picks it up) that registers itself:
 //
-//   r.Register(LawEntryFor<MyLaw>("my_law", "who, what, which equations"));
+//   [[maybe_unused]] const bool kRegistered = Controllers().Register(LawEntryFor<MyLaw>(
+//       "my_law", "who, what, which equations"));
 //
 // where MyLaw has a nested `Params` (TwistLawParams or TcpServoConfig, or a struct derived
 // from one that lists its own fields in Describe) and a constructor from it. Its
@@ -15,6 +16,7 @@
 #include <string>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "config/json_archive.h"
 #include "config/registry.h"
@@ -34,6 +36,7 @@ struct LawEntry {
   std::string name;
   std::string description;
   Json defaults;   // the law's parameters at their defaults, in their described order
+  std::vector<ParameterDoc> parameters;   // each leaf of them, for describe
   /// The defaults overridden by params, type- and range-checked; ConfigError with path.
   std::function<Json(const Json& params, const std::string& path)> resolve;
   /// The law from resolved parameters; the period is the control period the loop runs.
@@ -50,6 +53,7 @@ auto LawEntryFor(std::string name, std::string description) {
   e.name = std::move(name);
   e.description = std::move(description);
   e.defaults = ToJson(Params{});
+  e.parameters = DocumentParameters<Params>();
   e.resolve = [](const Json& params, const std::string& path) {
     return ToJson(ConfigFromJson<Params>(params, path));
   };
@@ -74,7 +78,7 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Json& 
 /// A TCP-increment law by name from (some of) its parameters; throws ConfigError.
 std::unique_ptr<TcpServoLaw> MakeTcpServoLaw(const std::string& name, const Json& params = Json::object());
 
-/// Every twist law (register.cc), plus any a test or a plug-in registered since.
+/// Every twist law, each registered from its own file (a test's or a plug-in's too).
 ControllerRegistry& Controllers();
 /// Every TCP-increment law (register.cc), likewise.
 TcpServoRegistry& TcpServoLaws();

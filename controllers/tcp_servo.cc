@@ -7,6 +7,7 @@
 
 #include "config/config_error.h"
 #include "controllers/projection_servo.h"
+#include "controllers/registry.h"
 
 namespace servobench {
 
@@ -71,5 +72,14 @@ Eigen::MatrixXd BroydenLaw::Jacobian(const Eigen::VectorXd& Q, const Eigen::Vect
   last_Sv_ = Sv;
   return J_;
 }
+
+namespace {
+[[maybe_unused]] const bool kProjectionJacobian = TcpServoLaws().Register(LawEntryFor<ProjectionJacobianLaw>(
+    "projection_jacobian", "Pauli et al.: J from the projection matrices at the current TCP, eqs. 6–9"));
+[[maybe_unused]] const bool kInitialJacobian = TcpServoLaws().Register(LawEntryFor<InitialJacobianLaw>(
+    "initial_jacobian", "baseline: the first cycle's J, kept constant"));
+[[maybe_unused]] const bool kBroyden = TcpServoLaws().Register(LawEntryFor<BroydenLaw>(
+    "broyden", "baseline: uncalibrated, Broyden rank-one updates of the first J"));
+}  // namespace
 
 }  // namespace servobench

@@ -41,11 +41,11 @@ struct PerturbationConfig {
 
   template <typename V>
   void Describe(V& v) {
-    v("pixel_noise_px", pixel_noise_px);
-    v("angle_step_deg", angle_step_deg);
-    v("latency_cycles", latency_cycles);
-    v("dropout", dropout);
-    v("on_dropout", on_dropout);
+    v("pixel_noise_px", pixel_noise_px, "σ of Gaussian noise on every measured image point, px per coordinate; [0, 20]");
+    v("angle_step_deg", angle_step_deg, "measured angles quantised to this step, deg; 0 (none) or [0.01, 45]");
+    v("latency_cycles", latency_cycles, "the command carried out was computed this many cycles ago; [0, 100]");
+    v("dropout", dropout, "probability that a cycle's frame is lost (never the first); [0, 1)");
+    v("on_dropout", on_dropout, "a lost frame: hold the last command | stop");
   }
   void Validate() const;   // throws ConfigError naming the field
   /// Whether the episode's seed draws anything here (noise or dropout).
@@ -75,18 +75,18 @@ struct LoopConfig {
 
   template <typename V>
   void Describe(V& v) {
-    v("control_rate_hz", control_rate_hz);
-    v("timeout_s", timeout_s);
-    v("converged_px", converged_px);
-    v("converged_deg", converged_deg);
-    v("converged_cycles", converged_cycles);
-    v("diverged_factor", diverged_factor);
-    v("joint_limit_cycles", joint_limit_cycles);
-    v("max_cycles_per_phase", max_cycles_per_phase);
-    v("width", width);
-    v("height", height);
-    v("multisamples", multisamples);
-    v("perception", perception);
+    v("control_rate_hz", control_rate_hz, "control rate, Hz, rounded to whole physics steps; [1, 500]");
+    v("timeout_s", timeout_s, "simulated seconds before the episode times out; (0, 3600]");
+    v("converged_px", converged_px, "twist laws: every pixel error below this, px; (0, 100]");
+    v("converged_deg", converged_deg, "twist laws: every angle error below this, deg; (0, 90]");
+    v("converged_cycles", converged_cycles, "cycles the goal test must hold; [1, 1000]");
+    v("diverged_factor", diverged_factor, "diverged: error above this x the initial one (after 10 cycles); (1, 1000]");
+    v("joint_limit_cycles", joint_limit_cycles, "cycles pinned by the joint-range guard that end it; [1, 100000]");
+    v("max_cycles_per_phase", max_cycles_per_phase, "cycles a phase may run, 0: no limit but the timeout; [0, 100000]");
+    v("width", width, "rendered image width, px; [32, 4096]");
+    v("height", height, "rendered image height, px; [32, 4096]");
+    v("multisamples", multisamples, "MSAA samples of the renderer; [0, 16]");
+    v("perception", perception, "rendered (EGL images, perception on them) | ideal (projected geometry)");
     v("perturbation", perturbation);
   }
   void Validate() const;   // throws ConfigError naming the field

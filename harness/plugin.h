@@ -20,7 +20,7 @@ namespace servobench {
 
 /// Bumped whenever a registry, LawEntry, ScenarioEntry, Controller, TcpServoLaw or
 /// Scenario changes in a way a compiled plug-in would not survive.
-constexpr int kPluginAbiVersion = 1;
+constexpr int kPluginAbiVersion = 2;   // 2: ScenarioEntry::metrics
 
 /// What a plug-in may register into.
 struct PluginRegistries {

@@ -6,8 +6,8 @@
 // every phase runs through ServoLoop::Run (servo_loop.h), which owns cycle timing, the
 // termination reasons, the trace and the generic metrics.
 //
-// A scenario is one file under harness/scenarios/ that defines its entry, plus its line in
-// harness/scenarios/register.cc:
+// A scenario is one file under harness/scenarios/ (CMake picks it up) that registers
+// itself, its own metrics declared in its entry (metrics.h):
 //
 //   class MyScenario : public Scenario {
 //    public:
@@ -16,7 +16,8 @@
 //     MyScenario(const EpisodeConfig& config, const Params& params);
 //     void Run(ServoLoop& loop) override;
 //   };
-//   ScenarioEntry MyScenarioEntry() { return ScenarioEntryFor<MyScenario>("mine", "…"); }
+//   [[maybe_unused]] const bool kRegistered = Scenarios().Register(ScenarioEntryFor<MyScenario>(
+//       "mine", "…", {HigherIsBetter("view_angle_deg", "deg", "…").Gate(1, 0)}));
 
 #include <functional>
 #include <memory>
@@ -28,6 +29,7 @@
 #include "config/json_archive.h"
 #include "config/registry.h"
 #include "harness/episode.h"
+#include "harness/metrics.h"
 
 namespace servobench {
 
@@ -67,6 +69,7 @@ struct ScenarioEntry {
   std::string default_controller;   // empty: the user must name one
   bool ideal_perception = false;    // has a render-free perception
   Json defaults;                    // its Params at their defaults
+  std::vector<ParameterDoc> parameters;   // each leaf of them, for describe
   std::function<Json(const Json& params, const std::string& path)> resolve;
   std::function<void(LoopConfig*)> loop_defaults;          // image size, timeout …
   // what summaries group by: the label, then every other parameter that differs from
@@ -75,6 +78,7 @@ struct ScenarioEntry {
   std::function<std::string(const Json& params)> group_label;
   std::set<std::string> labelled;
   std::vector<SpecAxis> axes;       // spec keys other than its parameters' names
+  std::vector<MetricSpec> metrics;  // its own (metrics.task), named without "task."
   // whether the episode's seed draws anything with these parameters (pliers: only when
   // there is calibration noise): episodes that differ only by a seed that draws nothing
   // are one episode
@@ -90,7 +94,7 @@ struct ScenarioEntry {
 ///   static bool DrawsFromSeed(const Params&);   // does the episode's seed draw anything
 ///   static constexpr const char* kDefaultController; static constexpr bool kIdealPerception;
 template <typename T>
-ScenarioEntry ScenarioEntryFor(std::string name, std::string description) {
+ScenarioEntry ScenarioEntryFor(std::string name, std::string description, std::vector<MetricSpec> metrics = {}) {
   using Params = typename T::Params;
   ScenarioEntry e;
   e.name = std::move(name);
@@ -99,6 +103,7 @@ ScenarioEntry ScenarioEntryFor(std::string name, std::string description) {
   e.default_controller = T::kDefaultController;
   e.ideal_perception = T::kIdealPerception;
   e.defaults = ToJson(Params{});
+  e.parameters = DocumentParameters<Params>();
   e.resolve = [](const Json& params, const std::string& path) {
     return ToJson(ConfigFromJson<Params>(params, path));
   };
@@ -106,6 +111,7 @@ ScenarioEntry ScenarioEntryFor(std::string name, std::string description) {
   e.group_label = [](const Json& params) { return T::GroupLabel(ConfigFromJson<Params>(params)); };
   e.labelled = T::Labelled();
   e.axes = T::SpecAxes();
+  e.metrics = std::move(metrics);
   e.draws_from_seed = [](const Json& params) { return T::DrawsFromSeed(ConfigFromJson<Params>(params)); };
   e.make = [](const EpisodeConfig& config) -> std::unique_ptr<Scenario> {
     return std::make_unique<T>(config, ConfigFromJson<Params>(config.scenario_params));
@@ -115,7 +121,7 @@ ScenarioEntry ScenarioEntryFor(std::string name, std::string description) {
 
 using ScenarioRegistry = Registry<ScenarioEntry>;
 
-/// Every scenario (harness/scenarios/register.cc), plus any a test or plug-in added.
+/// Every scenario: each registers itself from its file, as tests and plug-ins may.
 ScenarioRegistry& Scenarios();
 
 }  // namespace servobench

@@ -23,42 +23,24 @@ function(servobench_test name)
                        PROPERTIES TIMEOUT 300 ENVIRONMENT "TEST_TMPDIR=${SERVOBENCH_TEST_TMPDIR}")
 endfunction()
 
+# one suite per source folder, of every .cc in it: a new test (or a test-only law or
+# scenario) is one new file. The
+# libraries whose files register laws and scenarios are linked whole (harness/CMakeLists.txt)
+function(servobench_folder_test folder)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cc)
+  servobench_test(${folder}_test ${sources})
+endfunction()
+
 set(SERVOBENCH_TEST_LIBS servobench::geometry)
-servobench_test(geometry_test geometry/path_test.cc geometry/pinhole_test.cc geometry/spatial_test.cc)
-
-set(SERVOBENCH_TEST_LIBS servobench::controllers)
-servobench_test(controllers_test
-  controllers/blob_interaction_test.cc
-  controllers/classic_laws_test.cc
-  controllers/law_test.cc
-  controllers/projection_servo_test.cc
-  controllers/tcp_servo_test.cc)
-
+servobench_folder_test(geometry)
+set(SERVOBENCH_TEST_LIBS "$<LINK_LIBRARY:WHOLE_ARCHIVE,servobench_controllers>")
+servobench_folder_test(controllers)
 set(SERVOBENCH_TEST_LIBS servobench::perception)
-servobench_test(perception_test perception/blobs_test.cc perception/dlt_test.cc
-  perception/dots_test.cc perception/half_ellipse_test.cc perception/pose_test.cc perception/shape_ar_test.cc perception/stereo_test.cc
-  perception/windowed_blobs_test.cc)
-
-set(SERVOBENCH_TEST_LIBS servobench::harness mujoco::mujoco)
-servobench_test(harness_test
-  harness/arm_test.cc
-  harness/calibration_test.cc
-  harness/camera_projection_test.cc
-  harness/cuboid_model_test.cc
-  harness/dots_test.cc
-  harness/episode_test.cc
-  harness/head_tasks_test.cc
-  harness/head_windows_test.cc
-  harness/head_test.cc
-  harness/model_test.cc
-  harness/peg_perception_test.cc
-  harness/perturbation_test.cc
-  harness/pliers_perception_test.cc
-  harness/renderer_test.cc)
-
+servobench_folder_test(perception)
+set(SERVOBENCH_TEST_LIBS "$<LINK_LIBRARY:WHOLE_ARCHIVE,servobench_harness>" mujoco::mujoco)
+servobench_folder_test(harness)
 set(SERVOBENCH_TEST_LIBS servobench::bench nlohmann_json::nlohmann_json)
-servobench_test(bench_test bench/compare_test.cc bench/extension_test.cc bench/external_test.cc bench/plugin_test.cc bench/render_cli_test.cc
-  bench/reliability_test.cc bench/run_cli_test.cc bench/summary_test.cc bench/sweep_test.cc)
+servobench_folder_test(bench)
 target_compile_definitions(bench_test PRIVATE SERVOBENCH_EXECUTABLE="$<TARGET_FILE:servobench>")
 add_dependencies(bench_test servobench)
 

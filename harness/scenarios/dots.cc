@@ -75,11 +75,9 @@ void DotsScenario::Run(ServoLoop& loop) {
   dots_task::RunAndJudge(loop, phase, episode);
 }
 
-}  // namespace
+[[maybe_unused]] const bool kRegistered = Scenarios().Register(ScenarioEntryFor<DotsScenario>(
+      "dots", "the eye-in-hand arm onto four coloured dots on the floor, twist laws (the classic laws' task)"));
 
-ScenarioEntry DotsScenarioEntry() {
-  return ScenarioEntryFor<DotsScenario>(
-      "dots", "the eye-in-hand arm onto four coloured dots on the floor, twist laws (the classic laws' task)");
-}
+}  // namespace
 
 }  // namespace servobench

@@ -218,5 +218,26 @@ int HeadTask::Servo(const std::string& phase, const std::function<HeadMeasuremen
   return loop_.Run(servo);
 }
 
+std::vector<MetricSpec> PerSide(const MetricSpec& metric) {
+  std::vector<MetricSpec> both;
+  for (const char* side : kSideNames) {
+    MetricSpec m = metric;
+    m.name += std::string("_") + side;
+    m.description += std::string(" (") + side + " camera)";
+    both.push_back(std::move(m));
+  }
+  return both;
+}
+
+std::vector<MetricSpec> Concat(std::vector<MetricSpec> a, const std::vector<MetricSpec>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+std::vector<MetricSpec> HeadCalibrationMetrics() {
+  return Concat(PerSide(Measured("calibration_pairs", "pairs", "hand-tip image/world pairs the DLT used")),
+                PerSide(LowerIsBetter("calibration_rms_px", "px", "RMS reprojection error of the estimated M")));
+}
+
 }  // namespace head_task
 }  // namespace servobench

@@ -292,6 +292,17 @@ const PegInfo& FindPeg(const std::string& name);
 void SetHoleClearance(World& world, double clearance_mm);
 /// The board's holes from left to right in the head's images (the board's layout).
 const std::vector<std::string>& HoleNames();
+/// A metric per head camera: NAME_left and NAME_right.
+std::vector<MetricSpec> PerSide(const MetricSpec& metric);
+/// The task metrics every head scenario records (its calibration, head_task.cc) and those
+/// of the peg's inspection (inspection.cc), which peg_in_hole runs too when it chooses.
+std::vector<MetricSpec> HeadCalibrationMetrics();
+std::vector<MetricSpec> InspectionMetrics();
+/// The cycles of the hand-tip servos that estimate an optical axis (optical_axis.cc),
+/// which the inspection runs too.
+std::vector<MetricSpec> AxisEstimationMetrics();
+/// a + b
+std::vector<MetricSpec> Concat(std::vector<MetricSpec> a, const std::vector<MetricSpec>& b);
 /// How far the peg's bottom sits below the TCP in the grasp (along the tool's z).
 constexpr double kGraspDepth = 0.04;
 /// The cuboid's measurement model (§7): per camera the image midpoint (px) and angle (deg)

@@ -233,6 +233,25 @@ std::string RunInspection(HeadTask& t) {
   return InspectPeg(t, FindPeg(task.peg), axis, c);
 }
 
+std::vector<MetricSpec> InspectionMetrics() {
+  std::vector<MetricSpec> m = {
+      LowerIsBetter("axis_angle_deg", "deg", "angle between the estimated and the true optical axis").Gate(0.02, 0.3),
+      LowerIsBetter("cycles_inspect_approach", "cycles", "cycles of the approach along the axis"),
+      LowerIsBetter("cycles_inspect_turn", "cycles", "cycles of the turn that levels the finger tips"),
+      Measured("inspection_distance_m", "m", "where on the axis the approach stopped"),
+      LowerIsBetter("inspection_tilt_deg", "deg", "the finger tips' tilt in the image at the end of the turn"),
+      LowerIsBetter("peg_in_hand_tilt_deg", "deg", "angle between the peg's axis and the hand's"),
+      LowerIsBetter("hand_axis_deg", "deg", "angle between the hand's axis and the estimated optical axis"),
+      LowerIsBetter("face_tilt_deg", "deg", "angle between the peg's face normal and the true optical axis"),
+      LowerIsBetter("template_offset_px", "px", "shift of the hand's template found by cross-correlation"),
+      Measured("face_area_px", "px", "area of the segmented face"),
+      HigherIsBetter("chose_right_hole", "1", "1 when the nearest descriptor is the peg's hole").Gate(0, 0)};
+  for (const std::string& hole : HoleNames()) {
+    m.push_back(Measured("shape_distance_" + hole, "1", "descriptor distance of the face to the " + hole + " hole"));
+  }
+  return Concat(m, AxisEstimationMetrics());
+}
+
 }  // namespace servobench::head_task
 
 namespace servobench {
@@ -249,11 +268,10 @@ std::string InspectionTask(head_task::HeadTask& t) {
   return "inspection chose the " + chosen + " hole";
 }
 
-}  // namespace
+[[maybe_unused]] const bool kRegistered = Scenarios().Register(ScenarioEntryFor<head_task::HeadScenario<InspectionTask>>(
+    "inspection", "Pauli et al. §5: the grasped peg's face described and matched to a hole",
+    head_task::Concat(head_task::HeadCalibrationMetrics(), head_task::InspectionMetrics())));
 
-ScenarioEntry InspectionScenarioEntry() {
-  return ScenarioEntryFor<head_task::HeadScenario<InspectionTask>>(
-      "inspection", "Pauli et al. §5: the grasped peg's face described and matched to a hole");
-}
+}  // namespace
 
 }  // namespace servobench

@@ -111,6 +111,17 @@ void RunOpticalAxis(HeadTask& t) {
   t.Metric("axis_distance_mm", worst_distance);
 }
 
+std::vector<MetricSpec> AxisEstimationMetrics() {
+  std::vector<MetricSpec> m;
+  for (const char* side : kSideNames) {
+    for (const char* plane : {"near", "far"}) {
+      m.push_back(LowerIsBetter(std::string("cycles_") + side + "_" + plane, "cycles",
+                                std::string("cycles of the ") + plane + " plane's servo (" + side + " camera)"));
+    }
+  }
+  return m;
+}
+
 }  // namespace servobench::head_task
 
 namespace servobench {
@@ -122,11 +133,23 @@ std::string OpticalAxisTask(head_task::HeadTask& t) {
   return "the hand tip reached the image centre in every plane";
 }
 
-}  // namespace
-
-ScenarioEntry OpticalAxisScenarioEntry() {
-  return ScenarioEntryFor<head_task::HeadScenario<OpticalAxisTask>>(
-      "optical_axis", "Pauli et al. §4: each head camera's optical axis from two servoed hand-tip points");
+std::vector<MetricSpec> OpticalAxisMetrics() {
+  using head_task::Concat;
+  using head_task::PerSide;
+  std::vector<MetricSpec> m = {
+      LowerIsBetter("axis_angle_deg", "deg", "worst camera's angle between estimated and true optical axis")
+          .Gate(0.02, 0.3),
+      LowerIsBetter("axis_distance_mm", "mm", "worst camera's distance of the true centre from the estimated axis")};
+  m = Concat(m, PerSide(LowerIsBetter("axis_angle_deg", "deg", "angle between estimated and true optical axis")));
+  m = Concat(m, PerSide(LowerIsBetter("axis_distance_mm", "mm", "distance of the true centre from the estimated axis")));
+  m = Concat(m, PerSide(LowerIsBetter("axis_angle_from_M_deg", "deg", "angle of the axis M's third row implies")));
+  return Concat(Concat(head_task::HeadCalibrationMetrics(), head_task::AxisEstimationMetrics()), m);
 }
+
+[[maybe_unused]] const bool kRegistered = Scenarios().Register(ScenarioEntryFor<head_task::HeadScenario<OpticalAxisTask>>(
+    "optical_axis", "Pauli et al. §4: each head camera's optical axis from two servoed hand-tip points",
+    OpticalAxisMetrics()));
+
+}  // namespace
 
 }  // namespace servobench

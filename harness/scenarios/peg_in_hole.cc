@@ -652,11 +652,34 @@ std::string PegInHoleTask(head_task::HeadTask& t) {
   return "the peg is in its hole";
 }
 
-}  // namespace
-
-ScenarioEntry PegInHoleScenarioEntry() {
-  return ScenarioEntryFor<head_task::HeadScenario<PegInHoleTask>>(
-      "peg_in_hole", "Pauli et al. §6, §7: cylinder and cuboid aligned over their hole and inserted");
+std::vector<MetricSpec> PegInHoleMetrics() {
+  using head_task::Concat;
+  using head_task::PerSide;
+  std::vector<MetricSpec> m = {
+      HigherIsBetter("inserted", "1", "1 when the peg's bottom is deep enough in its own hole"),
+      Measured("jammed", "1", "1 when the walls stopped the peg with its bottom inside a hole"),
+      HigherIsBetter("insert_depth_mm", "mm", "how far the peg's bottom went below the board's top"),
+      LowerIsBetter("insert_peak_force_n", "N", "largest contact force on the peg while inserting"),
+      LowerIsBetter("lateral_misalignment_mm", "mm", "the peg's distance from the hole's axis after inserting")
+          .Gate(0.2, 0.3),
+      LowerIsBetter("angular_misalignment_deg", "deg", "the peg's tilt from the vertical after inserting"),
+      LowerIsBetter("yaw_misalignment_deg", "deg", "the cuboid's turn against the hole, modulo 180°").Gate(0.1, 0.3),
+      LowerIsBetter("cycles_approach", "cycles", "cycles of the servo to the approach height"),
+      LowerIsBetter("cycles_align", "cycles", "cycles of the servo to the align height"),
+      LowerIsBetter("cycles_insert", "cycles", "2 mm steps of the insertion"),
+      LowerIsBetter("aligned_lateral_mm", "mm", "the peg's bottom from the hole's axis after aligning"),
+      Measured("aligned_height_mm", "mm", "the peg's bottom above the hole's centre after aligning")};
+  m = Concat(m, PerSide(Measured("hole_tangent_u", "px", "the hole rim's tangent point, u")));
+  m = Concat(m, PerSide(Measured("hole_tangent_v", "px", "the hole rim's tangent point, v")));
+  m = Concat(m, PerSide(LowerIsBetter("peg_tangent_error_px", "px", "measured against true tangent point of the cylinder")));
+  m = Concat(m, PerSide(LowerIsBetter("peg_edge_error_px", "px", "measured against true near bottom edge of the cuboid")));
+  m = Concat(m, PerSide(LowerIsBetter("goal_error_px", "px", "measured goal against the true centred one")));
+  return Concat(Concat(head_task::HeadCalibrationMetrics(), head_task::InspectionMetrics()), m);
 }
+
+[[maybe_unused]] const bool kRegistered = Scenarios().Register(ScenarioEntryFor<head_task::HeadScenario<PegInHoleTask>>(
+    "peg_in_hole", "Pauli et al. §6, §7: cylinder and cuboid aligned over their hole and inserted", PegInHoleMetrics()));
+
+}  // namespace
 
 }  // namespace servobench

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "harness/errors.h"
+#include "harness/scenario.h"
 
 namespace servobench {
 namespace {
@@ -33,7 +34,24 @@ std::string Write(const json& j, const std::string& name) {
 
 fs::path Baseline(const char* name) { return fs::path(SERVOBENCH_SOURCE_DIR) / "results" / name / "summary.json"; }
 
-double Allowed(const Tolerance& t, double base) { return std::max(t.abs, t.rel * std::abs(base)); }
+double Allowed(const MetricSpec& t, double base) {
+  return std::max(t.abs_tolerance, t.rel_tolerance * std::abs(base));
+}
+
+// the gated metrics of the loop and the built-in scenarios (not the test-only scenario's:
+// no baseline runs it; declared_extension_test.cc gates that one)
+std::vector<MetricSpec> Gated() {
+  std::set<std::string> test_only;
+  for (const ScenarioEntry& s : Scenarios().entries()) {
+    if (s.name.rfind("test_", 0) != 0) continue;
+    for (const MetricSpec& m : s.metrics) test_only.insert(kTaskMetricPrefix + m.name);
+  }
+  std::vector<MetricSpec> gated;
+  for (const MetricSpec& m : CompareMetrics()) {
+    if (m.gated && !test_only.count(m.name)) gated.push_back(m);
+  }
+  return gated;
+}
 
 TEST(CompareTest, EveryGatedMetricOfOneEpisodePushedPastItsToleranceIsARegression) {
   std::set<std::string> exercised;
@@ -42,23 +60,23 @@ TEST(CompareTest, EveryGatedMetricOfOneEpisodePushedPastItsToleranceIsARegressio
     const json base = Read(base_path);
     ASSERT_EQ(base["schema"], "servobench.summary/3") << "re-record with bash bench/update_baseline.sh";
     EXPECT_EQ(RunCompareCommand(base_path.string(), base_path.string(), {}), 0) << baseline;
-    for (const Tolerance& t : DefaultTolerances()) {
+    for (const MetricSpec& t : Gated()) {
       std::set<std::string> groups;   // one episode of each group
       for (size_t e = 0; e < base["episodes"].size(); ++e) {
         const json& episode = base["episodes"][e];
-        if (!episode["converged"].get<bool>() || !episode["metrics"].contains(t.metric)) continue;
+        if (!episode["converged"].get<bool>() || !episode["metrics"].contains(t.name)) continue;
         if (!groups.insert(episode["group"].get<std::string>()).second) continue;
         json pushed = base;
-        json& v = pushed["episodes"][e]["metrics"][t.metric];
+        json& v = pushed["episodes"][e]["metrics"][t.name];
         const double b = v.get<double>();
-        const double worse = t.higher_is_better ? -1 : 1;
+        const double worse = t.better == Better::kHigher ? -1 : 1;
         v = b + worse * (Allowed(t, b) * 1.01 + 1e-6);
         EXPECT_EQ(RunCompareCommand(base_path.string(), Write(pushed, "pushed.json"), {}), 1)
-            << baseline << " episode " << e << " " << t.metric;
+            << baseline << " episode " << e << " " << t.name;
         v = b + worse * Allowed(t, b) * 0.99;
         EXPECT_EQ(RunCompareCommand(base_path.string(), Write(pushed, "inside.json"), {}), 0)
-            << baseline << " episode " << e << " " << t.metric;
-        exercised.insert(t.metric);
+            << baseline << " episode " << e << " " << t.name;
+        exercised.insert(t.name);
       }
     }
     // an episode that no longer converges; a group that is gone
@@ -75,21 +93,21 @@ TEST(CompareTest, EveryGatedMetricOfOneEpisodePushedPastItsToleranceIsARegressio
     EXPECT_EQ(RunCompareCommand(base_path.string(), Write(lost, "lost.json"), {}), 1) << baseline;
   }
   // every gate but the success rate (a population's) is exercised per episode
-  for (const Tolerance& t : DefaultTolerances()) {
-    if (std::string(t.metric) != "success_rate") {
-      EXPECT_TRUE(exercised.count(t.metric)) << t.metric;
+  for (const MetricSpec& t : Gated()) {
+    if (t.name != "success_rate") {
+      EXPECT_TRUE(exercised.count(t.name)) << t.name;
     }
   }
 }
 
 // A group's every converged episode and its median shifted by delta.
-json Shifted(const json& base, size_t group, const Tolerance& t, double delta) {
+json Shifted(const json& base, size_t group, const MetricSpec& t, double delta) {
   json s = base;
   const std::string key = s["groups"][group]["key"];
-  s["groups"][group][t.metric]["median"] = s["groups"][group][t.metric]["median"].get<double>() + delta;
+  s["groups"][group][t.name]["median"] = s["groups"][group][t.name]["median"].get<double>() + delta;
   for (json& episode : s["episodes"]) {
-    if (episode["group"] == key && episode["metrics"].contains(t.metric)) {
-      episode["metrics"][t.metric] = episode["metrics"][t.metric].get<double>() + delta;
+    if (episode["group"] == key && episode["metrics"].contains(t.name)) {
+      episode["metrics"][t.name] = episode["metrics"][t.name].get<double>() + delta;
     }
   }
   return s;
@@ -101,9 +119,7 @@ TEST(CompareTest, APopulationRegressionIsBeyondToleranceAndSignificant) {
   CompareOptions population;
   population.population = true;
   EXPECT_EQ(RunCompareCommand(base_path.string(), base_path.string(), population), 0);
-  const Tolerance position = *std::find_if(DefaultTolerances().begin(), DefaultTolerances().end(), [](const Tolerance& t) {
-    return std::string(t.metric) == "final_position_error_mm";
-  });
+  const MetricSpec position = *FindDeclaredMetric("final_position_error_mm");
   const json& g = base["groups"][0];
   ASSERT_GE(g["converged"].get<int>(), 5) << "a baseline group needs episodes enough for a test";
   const double allowed = Allowed(position, g["final_position_error_mm"]["median"].get<double>());

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "harness/plugin.h"
 #include "tests/bench/cli.h"
 
 namespace {
@@ -85,7 +86,7 @@ TEST(PluginTest, BrokenPluginsAreOneLineAndExitTwo) {
            {(dir / "missing.so").string(), "no such file"},
            {(dir / "spec.json").string(), "plugin '"},   // not a shared library: dlopen's own words
            {Plugin("not_a_plugin"), "not a servobench plug-in"},
-           {Plugin("wrong_abi"), "was built for plug-in ABI 1001, this servobench has ABI 1"},
+           {Plugin("wrong_abi"), std::string("was built for plug-in ABI 1001, this servobench has ABI ") + std::to_string(servobench::kPluginAbiVersion)},
            {Plugin("clash"), "registered twice"}}) {
     const Result r = Servobench(sweep + " --plugin " + plugin);
     EXPECT_EQ(r.exit_code, 2) << plugin << ": " << r.err;

@@ -104,7 +104,7 @@ TEST(TcpServoTest, StepsAreClippedPerComponentAndBadInputIsRefused) {
     MakeTcpServoLaw("newton");
     FAIL() << "an unknown law was made";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("projection_jacobian, initial_jacobian, broyden"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("broyden, external, initial_jacobian, projection_jacobian"), std::string::npos) << e.what();
   }
 }
 

@@ -1,0 +1,45 @@
+#pragma once
+// free_camera: the set-up on which the classic laws are usually compared (ViSP's
+// vpSimulatorCamera, Corke's toolbox): a camera with no arm over the planar target of
+// coloured dots. Its pose is integrated exactly each control period by the SE(3)
+// exponential of the commanded twist, X_WE ← X_WE · exp(T Δt): no speed limits, no
+// dynamics. The camera is the eye-in-hand rig (camera "stereo") or one camera of the
+// same optics at E (camera "mono"); start and goal are the target's pose in E.
+//
+// A variant derives from it: its Params derive from these (its constructor may turn its
+// own parameters into these, e.g. another goal), and JudgeEnd measures what it adds.
+
+#include "harness/scenario.h"
+#include "harness/scenarios/dots_task.h"
+
+namespace servobench {
+
+class FreeCameraScenario : public Scenario, public dots_task::DotsScenarioTraits {
+ public:
+  struct Params : dots_task::DotsParams {
+    Params();
+  };
+  static void LoopDefaults(LoopConfig* loop) { loop->timeout_s = 60; }
+
+  FreeCameraScenario(const EpisodeConfig& config, const Params& params) : config_(config), params_(params) {}
+  void Run(ServoLoop& loop) override;
+
+ protected:
+  /// Called once the servo has ended, however it ended (after the dots' own judge), with
+  /// the camera's final pose: a variant's own metrics (loop.TaskMetric).
+  virtual void JudgeEnd(ServoLoop& loop, const dots_task::DotsEpisode& episode, const Eigen::Isometry3d& X_WE) {
+    (void)loop, (void)episode, (void)X_WE;
+  }
+
+  const EpisodeConfig& config_;
+  Params params_;
+
+ private:
+  // the mocap body is the flange: E sits 0.06 m along its z (models/rigs/eye_in_hand.xml)
+  void PlaceCamera(World& world, const Eigen::Isometry3d& X_WE);
+
+  int body_ = -1;
+  Eigen::Isometry3d X_WE_ = Eigen::Isometry3d::Identity();   // the camera now
+};
+
+}  // namespace servobench
