@@ -1,6 +1,7 @@
 #include "harness/episode.h"
 
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <set>
 #include <stdexcept>
@@ -13,8 +14,6 @@
 
 namespace servobench {
 namespace {
-
-constexpr double kTimestep = 0.002;   // every scene's <option timestep>
 
 std::string ControllerKind(CommandKind kind) {
   return kind == CommandKind::kTwist ? "twist law" : "TCP-increment law";
@@ -133,10 +132,6 @@ EpisodeConfig DefaultEpisodeConfig(const std::string& scenario, const std::strin
   return EpisodeConfigFromJson(j);
 }
 
-double ControlPeriod(const EpisodeConfig& config) {
-  return std::max(1.0, std::round(1.0 / (config.episode.control_rate_hz * kTimestep))) * kTimestep;
-}
-
 std::string GroupKey(const EpisodeConfig& c) {
   const ScenarioEntry& scenario = Scenarios().Find(c.scenario);
   const LawInfo law = FindLaw(scenario.command, c.controller.name, "$.controller");
@@ -191,22 +186,29 @@ EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer* renderer, const 
   const std::unique_ptr<Scenario> scenario = Scenarios().Find(config.scenario).make(config);
   ServoLoop loop(config, rendered ? renderer : nullptr, sink);
   std::string reason = "converged", detail;
-  try {
-    scenario->Run(loop);
-  } catch (const EpisodeEnd& end) {
-    reason = end.reason;
-    detail = end.detail;
-  } catch (const EnvironmentError&) {
-    throw;   // the machine, not the episode: a missing model, a dead renderer
-  } catch (const ControllerProcessError& e) {
-    // an external law that is late, malformed or gone: this episode's, the sweep goes on
-    reason = "controller_error";
-    detail = e.what();
-  } catch (const std::exception& e) {
-    // anything else that goes wrong inside an episode ends it, with what it said
-    reason = "error";
-    detail = e.what();
-  }
+  // the one place an episode ends: its run, then its judge, whatever the run's end
+  auto attempt = [&](const std::function<void()>& step) {
+    try {
+      step();
+    } catch (const EpisodeEnd& end) {
+      reason = end.reason;
+      detail = end.detail;
+    } catch (const EnvironmentError&) {
+      throw;   // the machine, not the episode: a missing model, a dead renderer
+    } catch (const ControllerProcessError& e) {
+      // an external law that is late, malformed or gone: this episode's, the sweep goes on
+      reason = "controller_error";
+      detail = e.what();
+    } catch (const std::exception& e) {
+      // anything else that goes wrong inside an episode ends it, with what it said
+      reason = "error";
+      detail = e.what();
+    }
+  };
+  attempt([&] { scenario->Run(loop); });
+  const std::string run_reason = reason, run_detail = detail;
+  attempt([&] { scenario->Judge(loop); });
+  if (run_reason != "converged") reason = run_reason, detail = run_detail;   // the run's end comes first
   if (detail.empty()) detail = loop.record().metrics.reason_detail;
   return loop.Finish(reason, detail);
 }

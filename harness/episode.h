@@ -112,9 +112,6 @@ Json EpisodeConfigToJson(const EpisodeConfig& config);
 /// A scenario at its defaults with a law (empty: the scenario's default law).
 EpisodeConfig DefaultEpisodeConfig(const std::string& scenario, const std::string& controller = "");
 
-/// The control period actually run: the rate rounded to whole physics steps.
-double ControlPeriod(const EpisodeConfig& config);
-
 /// The summary group of an episode: the law with its non-default parameters, then what
 /// the scenario groups by ("blob2d gains=0.1 calibration=coarse").
 std::string GroupKey(const EpisodeConfig& config);

@@ -53,6 +53,10 @@ class Scenario {
   /// Sets the episode up and runs its servo phases through loop.Run. Returns when the task
   /// is done; any other end is an EpisodeEnd thrown with its reason.
   virtual void Run(ServoLoop& loop) = 0;
+  /// Measures the end, however the episode ended (converged or not, from wherever Run
+  /// stopped: a judge must cope with an episode that never reached its servo). The
+  /// episode calls it once, after Run; a scenario never calls it itself.
+  virtual void Judge(ServoLoop& loop) { (void)loop; }
 };
 
 /// A sweep-spec key with a grammar of its own (the pliers' "calibration", the head's

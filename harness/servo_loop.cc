@@ -54,8 +54,32 @@ World& ServoLoop::LoadScene(const std::string& scene_name) {
   const SceneInfo& scene = FindScene(scene_name);
   world_ = World::Load(ModelPath(scene));
   world_->ResetToKeyframe(scene.keyframe);
-  substeps_ = static_cast<int>(std::lround(ControlPeriod(config_) / world_->timestep()));
+  const double period = 1.0 / config_.episode.control_rate_hz, timestep = world_->timestep();
+  if (period < timestep * (1 - 1e-9)) {
+    throw ConfigError("episode.control_rate_hz " + FormatNumber(config_.episode.control_rate_hz) +
+                      ": its period is shorter than scene " + scene_name + "'s timestep of " +
+                      FormatNumber(timestep) + " s");
+  }
+  substeps_ = static_cast<int>(std::lround(period / timestep));
   return *world_;
+}
+
+double ServoLoop::control_period() const {
+  if (!world_) throw std::logic_error("the control period before a scene is loaded");
+  return substeps_ * world_->timestep();
+}
+
+const Controller& ServoLoop::law() {
+  if (scenario_.command != CommandKind::kTwist) throw std::logic_error("a twist law in a TCP-increment scenario");
+  if (!law_) law_ = MakeController(config_.controller.name, config_.controller.params, control_period());
+  return *law_;
+}
+
+std::unique_ptr<TcpServoLaw> ServoLoop::NewTcpLaw() const {
+  if (scenario_.command != CommandKind::kTcpIncrement) {
+    throw std::logic_error("a TCP-increment law in a twist scenario");
+  }
+  return MakeTcpServoLaw(config_.controller.name, config_.controller.params);
 }
 
 Arm& ServoLoop::MakeArm(const ArmConfig& arm_config) {
@@ -340,7 +364,7 @@ LawStep TwistPhase::Control(const Measurement& m) {
 }
 
 ArmCommand TwistPhase::Apply(const LawStep& step) {
-  const ArmCommand command = loop_.arm().CommandTwist(step.twist_E, ControlPeriod(loop_.config()));
+  const ArmCommand command = loop_.arm().CommandTwist(step.twist_E, loop_.control_period());
   loop_.world().Step(loop_.substeps());
   return command;
 }
@@ -363,8 +387,7 @@ Measurement BlobMeasurement(const StereoBlobObservation& current, const Eigen::V
 
 TcpIncrementPhase::TcpIncrementPhase(std::string name, ServoLoop& loop, TcpPhaseHooks hooks)
     : ServoPhase(std::move(name)), loop_(loop), hooks_(std::move(hooks)) {
-  const EpisodeConfig& config = loop.config();
-  law_ = TcpServoLaws().Find(config.controller.name).make(config.controller.params, ControlPeriod(config));
+  law_ = loop.NewTcpLaw();
 }
 
 Measurement TcpIncrementPhase::Observe() {

@@ -89,8 +89,17 @@ class ServoLoop {
   /// Where the trace's tool pose comes from when there is no arm (a free camera): X_WE now.
   void UseToolPose(std::function<Eigen::Isometry3d()> X_WE) { tool_pose_ = std::move(X_WE); }
   Arm& arm() { return *arm_; }
-  /// Physics steps in one control period.
+  /// Physics steps in one control period: the rate rounded to whole steps of the loaded
+  /// model's timestep (a period shorter than one step is refused).
   int substeps() const { return substeps_; }
+  /// The control period actually run (s), once a scene is loaded.
+  double control_period() const;
+  /// The episode's twist law, built from the configuration on first use (after
+  /// LoadScene: the law is given the period actually run). Twist scenarios only.
+  const Controller& law();
+  /// A fresh TCP-increment law of the configuration, for one phase (a Broyden or
+  /// constant Jacobian starts from that phase's J). TCP-increment scenarios only.
+  std::unique_ptr<TcpServoLaw> NewTcpLaw() const;
 
   /// Renders a camera of the world; the time counts as this cycle's render time.
   cv::Mat Render(int camera_id);
@@ -144,6 +153,7 @@ class ServoLoop {
   const FrameSink& sink_;
   FeaturePerturbation perturbation_;
   std::unique_ptr<World> world_;
+  std::unique_ptr<Controller> law_;
   std::unique_ptr<Arm> arm_;
   std::function<Eigen::Isometry3d()> tool_pose_;   // X_WE: the arm's tool, or a free camera
   int substeps_ = 1;

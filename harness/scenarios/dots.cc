@@ -34,22 +34,22 @@ class DotsScenario : public Scenario, public dots_task::DotsScenarioTraits {
 
   DotsScenario(const EpisodeConfig& config, const Params& params) : config_(config), params_(params) {}
   void Run(ServoLoop& loop) override;
+  void Judge(ServoLoop& loop) override { dots_task::Judge(loop, episode_); }
 
  private:
   const EpisodeConfig& config_;
   Params params_;
+  DotsEpisode episode_;
 };
 
 void DotsScenario::Run(ServoLoop& loop) {
-  const std::unique_ptr<Controller> law =
-      Controllers().Find(config_.controller.name).make(config_.controller.params, ControlPeriod(config_));
   const SceneInfo& scene = FindScene("dots");
   World& world = loop.LoadScene("dots");
   ArmConfig arm_config;
   arm_config.tool_site = "eye_in_hand_E";
   Arm& arm = loop.MakeArm(arm_config);
 
-  DotsEpisode episode = dots_task::MakeEpisode(world, params_);
+  DotsEpisode& episode = episode_ = dots_task::MakeEpisode(world, params_);
   const Eigen::VectorXd q_home = arm.JointPositions();
   Eigen::VectorXd q_goal, q_start;
   if (!arm.SolveInverseKinematics(episode.X_WE_goal, q_home, &q_goal)) {
@@ -66,13 +66,13 @@ void DotsScenario::Run(ServoLoop& loop) {
   world.SetJointPositions(arm_config.joints, q_start);
   arm.Stop();
 
-  const double dt = ControlPeriod(config_);
-  dots_task::DotsPhase phase(loop, *law, episode, [&](const Vector6d& twist_E) {
+  const double dt = loop.control_period();
+  dots_task::DotsPhase phase(loop, loop.law(), episode, [&](const Vector6d& twist_E) {
     const ArmCommand command = arm.CommandTwist(twist_E, dt);
     world.Step(loop.substeps());
     return command;
   });
-  dots_task::RunAndJudge(loop, phase, episode);
+  dots_task::RunServo(loop, phase);
 }
 
 [[maybe_unused]] const bool kRegistered = Scenarios().Register(ScenarioEntryFor<DotsScenario>(

@@ -331,15 +331,8 @@ void RecordStart(ServoLoop& loop, const Eigen::Isometry3d& X_ET_start) {
                                     {"thetau_deg", ToJson3(RotationLog(X_ET_start.linear()) * 180 / M_PI)}};
 }
 
-void RunAndJudge(ServoLoop& loop, DotsPhase& phase, const DotsEpisode& episode) {
-  int cycles = 0;
-  try {
-    cycles = loop.Run(phase);
-  } catch (const EpisodeEnd&) {
-    Judge(loop, episode);
-    throw;
-  }
-  Judge(loop, episode);
+void RunServo(ServoLoop& loop, DotsPhase& phase) {
+  const int cycles = loop.Run(phase);
   loop.Metric("cycles_to_converge", cycles);
   const std::vector<CycleRecord>& trace = loop.record().trace;
   loop.Metric("time_to_converge_s", trace.back().t_s - trace.front().t_s);   // first to last image

@@ -210,9 +210,10 @@ struct DotsScenarioTraits {
   static bool DrawsFromSeed(const DotsParams& p) { return !p.calibration_noise.IsZero(); }
 };
 
-/// Writes the start as drawn (the target's pose in E) into the record and runs the phase:
-/// converged, its cycles; any end, the performance tests' metrics judged first.
+/// Writes the start as drawn (the target's pose in E) into the record.
 void RecordStart(ServoLoop& loop, const Eigen::Isometry3d& X_ET_start);
-void RunAndJudge(ServoLoop& loop, DotsPhase& phase, const DotsEpisode& episode);
+/// Runs the phase; converged, its cycles and time to converge (Judge, from the
+/// scenario's Judge, measures the rest however it ended).
+void RunServo(ServoLoop& loop, DotsPhase& phase);
 
 }  // namespace servobench::dots_task

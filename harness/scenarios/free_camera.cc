@@ -22,13 +22,11 @@ void FreeCameraScenario::PlaceCamera(World& world, const Eigen::Isometry3d& X_WE
 }
 
 void FreeCameraScenario::Run(ServoLoop& loop) {
-  const std::unique_ptr<Controller> law =
-      Controllers().Find(config_.controller.name).make(config_.controller.params, ControlPeriod(config_));
   World& world = loop.LoadScene("free_camera");
   body_ = world.BodyId("free_camera");
   loop.UseToolPose([this] { return X_WE_; });
 
-  DotsEpisode episode = dots_task::MakeEpisode(world, params_);
+  DotsEpisode& episode = episode_ = dots_task::MakeEpisode(world, params_);
   PlaceCamera(world, episode.X_WE_goal);
   dots_task::PerceiveGoal(loop, config_, &episode);
 
@@ -36,19 +34,13 @@ void FreeCameraScenario::Run(ServoLoop& loop) {
   dots_task::RecordStart(loop, X_ET_start);
   PlaceCamera(world, episode.X_WT * X_ET_start.inverse());
 
-  const double dt = ControlPeriod(config_);
-  dots_task::DotsPhase phase(loop, *law, episode, [&](const Vector6d& twist_E) {
+  const double dt = loop.control_period();
+  dots_task::DotsPhase phase(loop, loop.law(), episode, [&](const Vector6d& twist_E) {
     PlaceCamera(world, X_WE_ * SE3Exp(twist_E * dt));
     world.Step(loop.substeps());   // time goes on; nothing in the scene has dynamics
     return ArmCommand{};
   });
-  try {
-    dots_task::RunAndJudge(loop, phase, episode);
-  } catch (const EpisodeEnd&) {
-    JudgeEnd(loop, episode, X_WE_);
-    throw;
-  }
-  JudgeEnd(loop, episode, X_WE_);
+  dots_task::RunServo(loop, phase);
 }
 
 namespace {

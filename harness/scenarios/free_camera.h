@@ -7,7 +7,8 @@
 // same optics at E (camera "mono"); start and goal are the target's pose in E.
 //
 // A variant derives from it: its Params derive from these (its constructor may turn its
-// own parameters into these, e.g. another goal), and JudgeEnd measures what it adds.
+// own parameters into these, e.g. another goal), and its Judge measures what it adds
+// after this one's.
 
 #include "harness/scenario.h"
 #include "harness/scenarios/dots_task.h"
@@ -23,16 +24,13 @@ class FreeCameraScenario : public Scenario, public dots_task::DotsScenarioTraits
 
   FreeCameraScenario(const EpisodeConfig& config, const Params& params) : config_(config), params_(params) {}
   void Run(ServoLoop& loop) override;
+  /// The performance tests' metrics (dots_task::Judge).
+  void Judge(ServoLoop& loop) override { dots_task::Judge(loop, episode_); }
 
  protected:
-  /// Called once the servo has ended, however it ended (after the dots' own judge), with
-  /// the camera's final pose: a variant's own metrics (loop.TaskMetric).
-  virtual void JudgeEnd(ServoLoop& loop, const dots_task::DotsEpisode& episode, const Eigen::Isometry3d& X_WE) {
-    (void)loop, (void)episode, (void)X_WE;
-  }
-
   const EpisodeConfig& config_;
   Params params_;
+  dots_task::DotsEpisode episode_;   // once Run has set it up
 
  private:
   // the mocap body is the flange: E sits 0.06 m along its z (models/rigs/eye_in_hand.xml)

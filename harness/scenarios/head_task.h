@@ -333,23 +333,19 @@ class HeadScenario : public Scenario, public HeadScenarioTraits {
  public:
   HeadScenario(const EpisodeConfig&, const HeadTaskConfig& params) : params_(params) {}
   void Run(ServoLoop& loop) override {
-    HeadTask t(params_, loop);
-    // what was rendered, however the task ends
-    auto record_views = [&] {
-      const ViewCounts& v = t.views();
-      loop.record().details["views"] = {{"whole", v.whole}, {"windows", v.windows}, {"window_fallbacks", v.fallbacks}};
-    };
-    try {
-      loop.record().metrics.reason_detail = kTask(t);
-    } catch (...) {
-      record_views();
-      throw;
-    }
-    record_views();
+    task_ = std::make_unique<HeadTask>(params_, loop);
+    loop.record().metrics.reason_detail = kTask(*task_);
+  }
+  /// What was rendered, however the task ended.
+  void Judge(ServoLoop& loop) override {
+    if (!task_) return;
+    const ViewCounts& v = task_->views();
+    loop.record().details["views"] = {{"whole", v.whole}, {"windows", v.windows}, {"window_fallbacks", v.fallbacks}};
   }
 
  private:
   HeadTaskConfig params_;
+  std::unique_ptr<HeadTask> task_;
 };
 
 }  // namespace servobench::head_task

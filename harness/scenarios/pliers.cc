@@ -145,15 +145,15 @@ class PliersScenario : public Scenario {
 
   PliersScenario(const EpisodeConfig& config, const Params& params) : config_(config), params_(params) {}
   void Run(ServoLoop& loop) override;
+  void Judge(ServoLoop& loop) override;
 
  private:
   class Phase;
   Eigen::Isometry3d StartPose(const Eigen::Isometry3d& X_WT) const;
   std::vector<Blob> Perceive(ServoLoop& loop, int c, cv::Mat* view, WindowedBlobDetector* detector = nullptr) const;
-  void Judge(ServoLoop& loop, const Eigen::Isometry3d& X_WE_goal) const;
-
   const EpisodeConfig& config_;
   Params params_;
+  Eigen::Isometry3d X_WE_goal_ = Eigen::Isometry3d::Identity();
   const RigInfo* rig_ = nullptr;
   int cameras_[2] = {-1, -1};
 };
@@ -238,10 +238,10 @@ class PliersScenario::Phase : public TwistPhase {
 // the largest distance of each blob's image trajectory from its start-to-end chord, over
 // the chord's length, averaged over cameras and blobs (0 = a straight line); and each
 // trajectory's chord over its path length, averaged (1 = straight)
-void PliersScenario::Judge(ServoLoop& loop, const Eigen::Isometry3d& X_WE_goal) const {
+void PliersScenario::Judge(ServoLoop& loop) {
   const std::vector<CycleRecord>& trace = loop.record().trace;
-  if (trace.empty()) return;
-  const Eigen::Isometry3d X_goal_E = X_WE_goal.inverse() * loop.last_observed_X_WE();
+  if (trace.empty()) return;   // it never reached its servo
+  const Eigen::Isometry3d X_goal_E = X_WE_goal_.inverse() * loop.last_observed_X_WE();
   loop.Metric("final_position_error_mm", 1e3 * X_goal_E.translation().norm());
   loop.Metric("final_rotation_error_deg", RotationLog(X_goal_E.linear()).norm() * 180 / M_PI);
   const int points = static_cast<int>(trace.front().image_features.size() / 3);
@@ -257,11 +257,10 @@ void PliersScenario::Judge(ServoLoop& loop, const Eigen::Isometry3d& X_WE_goal) 
 }
 
 void PliersScenario::Run(ServoLoop& loop) {
-  const std::unique_ptr<Controller> law =
-      Controllers().Find(config_.controller.name).make(config_.controller.params, ControlPeriod(config_));
   const SceneInfo& scene = FindScene("pliers");
   rig_ = &FindRig(scene, "eye_in_hand");
   World& world = loop.LoadScene("pliers");
+  const Controller& law = loop.law();
   ArmConfig arm_config;
   arm_config.tool_site = "eye_in_hand_E";
   Arm& arm = loop.MakeArm(arm_config);
@@ -271,11 +270,11 @@ void PliersScenario::Run(ServoLoop& loop) {
 
   // the goal: the rig above the target centre, optical axes along its normal
   const Eigen::Isometry3d X_WT = PliersTargetFrame(world);
-  Eigen::Isometry3d X_WE_goal = X_WT;
-  X_WE_goal.translate(Eigen::Vector3d(0, 0, -params_.goal_distance_m));
+  X_WE_goal_ = X_WT;
+  X_WE_goal_.translate(Eigen::Vector3d(0, 0, -params_.goal_distance_m));
   const Eigen::VectorXd q_home = arm.JointPositions();
   Eigen::VectorXd q_goal, q_start;
-  if (!arm.SolveInverseKinematics(X_WE_goal, q_home, &q_goal)) {
+  if (!arm.SolveInverseKinematics(X_WE_goal_, q_home, &q_goal)) {
     throw EpisodeEnd{"unreachable", "no joint configuration reaches the goal pose"};
   }
 
@@ -296,7 +295,7 @@ void PliersScenario::Run(ServoLoop& loop) {
   const Eigen::VectorXd desired_rad = StackImageFeatures(desired_observation);
   EpisodeRecord& record = loop.record();
   record.details["desired"] = {{"image_features", ToJson(BlobMeasurement(desired_observation, desired_rad).features)},
-                               {"features", ToJson(law->Features(desired_observation))}};
+                               {"features", ToJson(law.Features(desired_observation))}};
   record.details["calibration"] = {{"true", CalibrationToJson(truth)}, {"believed", CalibrationToJson(believed)}};
 
   // the start, as drawn
@@ -310,15 +309,9 @@ void PliersScenario::Run(ServoLoop& loop) {
   world.SetJointPositions(arm_config.joints, q_start);
   arm.Stop();
 
-  Phase phase(*this, loop, *law, desired_observation, believed, desired_rad, desired);
-  try {
-    loop.Run(phase);
-  } catch (const EpisodeEnd&) {
-    Judge(loop, X_WE_goal);
-    throw;
-  }
+  Phase phase(*this, loop, law, desired_observation, believed, desired_rad, desired);
+  loop.Run(phase);
   arm.Stop();
-  Judge(loop, X_WE_goal);
   const LoopConfig& done = loop.loop();
   loop.record().metrics.reason_detail = "image error below " + FormatNumber(done.converged_px) + " px and " +
                                         FormatNumber(done.converged_deg) + " deg for " +

@@ -1,7 +1,7 @@
 // A test-only scenario, from this one file and nothing else: the free camera with its goal
 // tilted by `tilt_deg` about the target's x axis, and a metric of its own, the final view
 // angle (between the camera's optical axis and the target's normal). It derives from the
-// free camera, adds one parameter and one judge, and registers itself; the extension test
+// free camera, adds one parameter and to its judge, and registers itself; the extension test
 // (extension_test.cc) checks that both reach describe, sweeps, summaries and compare.
 
 #include <cmath>
@@ -30,9 +30,10 @@ class TiltedCameraScenario : public FreeCameraScenario {
   TiltedCameraScenario(const EpisodeConfig& config, const Params& params)
       : FreeCameraScenario(config, Tilted(params)) {}
 
- protected:
-  void JudgeEnd(ServoLoop& loop, const dots_task::DotsEpisode& episode, const Eigen::Isometry3d& X_WE) override {
-    const Eigen::Vector3d z_E = X_WE.linear().col(2), z_T = episode.X_WT.linear().col(2);
+  void Judge(ServoLoop& loop) override {
+    FreeCameraScenario::Judge(loop);
+    if (loop.record().trace.empty()) return;   // it never reached its servo
+    const Eigen::Vector3d z_E = loop.last_observed_X_WE().linear().col(2), z_T = episode_.X_WT.linear().col(2);
     loop.TaskMetric("final_view_angle_deg", std::acos(std::min(1.0, std::abs(z_E.dot(z_T)))) * 180 / M_PI);
   }
 

@@ -41,7 +41,8 @@ TEST(DotsTest, TheFreeCameraMovesByTheExponentialOfItsTwist) {
   const EpisodeConfig c = Dots("free_camera", "point_ibvs");
   const EpisodeRecord r = RunEpisode(c, nullptr);
   ASSERT_EQ(r.metrics.reason, "converged") << r.metrics.reason_detail;
-  const double dt = ControlPeriod(c);
+  ASSERT_GT(r.trace.size(), 1u);
+  const double dt = r.trace[1].t_s - r.trace[0].t_s;   // the period run, as the trace times it
   ASSERT_GT(r.trace.size(), 10u);
   for (size_t k = 0; k + 1 < r.trace.size(); ++k) {
     const Eigen::Isometry3d expected = Pose(r.trace[k]) * SE3Exp(r.trace[k].twist_E * dt);
