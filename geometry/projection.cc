@@ -46,4 +46,11 @@ Eigen::Vector3d TriangulateWithMatrices(const Matrix34d& M1, const Matrix34d& M2
   return X.head<3>() / X[3];
 }
 
+Eigen::Vector3d CameraCentre(const Matrix34d& M) {
+  const Eigen::JacobiSVD<Matrix34d> svd(M, Eigen::ComputeFullV);
+  const Eigen::Vector4d C = svd.matrixV().col(3);
+  if (std::abs(C[3]) < 1e-12 * C.head<3>().norm()) throw std::domain_error("a camera centre at infinity");
+  return C.head<3>() / C[3];
+}
+
 }  // namespace servobench

@@ -22,6 +22,10 @@ Eigen::Matrix<double, 2, 3> ProjectionJacobian(const Matrix34d& M, const Eigen::
 Eigen::Matrix<double, 4, 3> StereoProjectionJacobian(const Matrix34d& M1, const Matrix34d& M2,
                                                      const Eigen::Vector3d& P);
 
+/// The optical centre of a camera with projection matrix M: M's right null vector,
+/// dehomogenised (M (C, 1) = 0). Throws std::domain_error for a camera at infinity.
+Eigen::Vector3d CameraCentre(const Matrix34d& M);
+
 /// The 3D point whose images through M1 and M2 are nearest p1 and p2 in the algebraic
 /// sense (linear triangulation: the null vector of the four rows p_x m3 − m1, p_y m3 − m2).
 /// Throws std::domain_error for a point at infinity.

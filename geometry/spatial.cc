@@ -56,12 +56,22 @@ Vector6d SE3Log(const Eigen::Isometry3d& X) {
   return xi;
 }
 
+Eigen::Matrix3d SO3Exp(const Eigen::Vector3d& r) {
+  const double theta = r.norm();
+  return theta > 0 ? Eigen::AngleAxisd(theta, r / theta).toRotationMatrix() : Eigen::Matrix3d::Identity();
+}
+
+double AngleBetweenLinesDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const double c = std::min(1.0, std::abs(a.normalized().dot(b.normalized())));
+  return std::acos(c) * 180 / M_PI;
+}
+
+double WrapLineAngleDeg(double deg) { return std::remainder(deg, 180.0); }
+
 Eigen::Isometry3d SE3Exp(const Vector6d& xi) {
-  const Eigen::Vector3d w = xi.tail<3>();
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  const double theta = w.norm();
-  if (theta > 0) X.linear() = Eigen::AngleAxisd(theta, w / theta).toRotationMatrix();
-  X.translation() = LeftJacobian(w) * xi.head<3>();
+  X.linear() = SO3Exp(xi.tail<3>());
+  X.translation() = LeftJacobian(xi.tail<3>()) * xi.head<3>();
   return X;
 }
 

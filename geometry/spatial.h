@@ -27,6 +27,16 @@ Matrix6d TwistTransform(const Eigen::Isometry3d& X_AB);
 /// The rotation vector (unit axis times angle in [0, π]) of a rotation matrix.
 Eigen::Vector3d RotationLog(const Eigen::Matrix3d& R);
 
+/// Exponential on SO(3) of a rotation vector r (θu, radians): the rotation by |r| about
+/// r/|r| (Rodrigues). Inverse of RotationLog for angles in [0, π).
+Eigen::Matrix3d SO3Exp(const Eigen::Vector3d& r);
+
+/// The angle between two undirected lines with these directions, in degrees, in [0, 90].
+double AngleBetweenLinesDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+
+/// A line angle in degrees wrapped to [−90, 90] (std::remainder by 180).
+double WrapLineAngleDeg(double deg);
+
 /// Logarithm on SE(3): the twist ξ (v, ω), expressed in the pose's own frame, with
 /// X = exp(ξ). Inverse of SE3Exp.
 Vector6d SE3Log(const Eigen::Isometry3d& X);

@@ -11,12 +11,6 @@
 namespace servobench::dots_task {
 namespace {
 
-Eigen::Matrix3d RotationFromThetaU(const Eigen::Vector3d& thetau_deg) {
-  const Eigen::Vector3d r = thetau_deg * M_PI / 180;
-  return r.norm() < 1e-15 ? Eigen::Matrix3d::Identity()
-                          : Eigen::AngleAxisd(r.norm(), r.normalized()).toRotationMatrix();
-}
-
 // T turned to the floor body's frame B: x kept, y and z flipped (z into the floor)
 const Eigen::Matrix3d kR_BT = Eigen::Vector3d(1, -1, -1).asDiagonal();
 constexpr double kDotHalfHeight = 0.0005;   // target.xml
@@ -34,7 +28,7 @@ void TargetPose::Validate(const std::string& what) const {
 
 Eigen::Isometry3d TargetPose::X_ET() const {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = RotationFromThetaU(thetau_deg);
+  X.linear() = SO3Exp(thetau_deg * M_PI / 180);
   X.translation() = t_m;
   return X;
 }
@@ -111,7 +105,7 @@ Eigen::Isometry3d CanonicalTask::Start(const Eigen::Isometry3d& X_ET_goal) const
   } else if (task == "general") {
     // turned about the target's origin (so that the start still sees it), then moved
     const Eigen::Vector3d p = X_ET_goal.translation();
-    X_GS.translate(p).rotate(RotationFromThetaU(amount * Eigen::Vector3d(15, -10, 45))).translate(-p);
+    X_GS.translate(p).rotate(SO3Exp(amount * Eigen::Vector3d(15, -10, 45) * M_PI / 180)).translate(-p);
     X_GS.pretranslate(amount * Eigen::Vector3d(0.05, -0.05, -0.15));
   }
   return X_GS.inverse() * X_ET_goal;
@@ -309,11 +303,11 @@ void Judge(ServoLoop& loop, const DotsEpisode& e) {
       excursion = std::max(excursion, (c.image_features.segment<2>(i) - centre).norm());
     }
     // the target's depth along the optical axis: (R_WEᵀ (p_WT − p_WE)).z
-    const Eigen::Matrix3d R_WE = RotationFromThetaU(c.r_WE * 180 / M_PI);
+    const Eigen::Matrix3d R_WE = SO3Exp(c.r_WE);
     deepest = std::max(deepest, (R_WE.transpose() * (p_WT - c.p_WE)).z());
     path.push_back(c.p_WE);
   }
-  const Eigen::Matrix3d R_WE0 = RotationFromThetaU(trace.front().r_WE * 180 / M_PI);
+  const Eigen::Matrix3d R_WE0 = SO3Exp(trace.front().r_WE);
   const double start_depth = (R_WE0.transpose() * (p_WT - trace.front().p_WE)).z();
   const double goal_depth = (e.X_WE_goal.inverse() * p_WT).z();
   loop.Metric("max_feature_excursion_px", excursion);

@@ -270,7 +270,6 @@ struct AxisEstimate {
 };
 /// Servoes the hand tip to camera c's image centre in X = x1, then X = x2.
 AxisEstimate EstimateOpticalAxis(HeadTask& t, int c);
-double AngleBetweenLinesDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 void RunOpticalAxis(HeadTask& t);
 
 // §5 (inspection.cc): calibrate, estimate the inspecting camera's axis, inspect;

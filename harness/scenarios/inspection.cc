@@ -123,13 +123,6 @@ std::string ChooseHole(HeadTask& t, const PegInfo& peg, int c) {
   return chosen;
 }
 
-// The optical centre of a camera with projection matrix M: M's right null vector.
-Eigen::Vector3d CameraCentre(const Matrix34d& M) {
-  const Eigen::JacobiSVD<Matrix34d> svd(M, Eigen::ComputeFullV);
-  const Eigen::Vector4d C = svd.matrixV().col(3);
-  return C.head<3>() / C[3];
-}
-
 // How squarely camera c sees the peg's face against the truth: the peg's axis against the
 // hand's, the hand's against the estimated axis d, the face's against the true optical axis.
 void JudgeInspectionPose(HeadTask& t, const PegInfo& peg, const Eigen::Vector3d& d, int c) {

@@ -76,11 +76,6 @@ AxisEstimate EstimateOpticalAxis(HeadTask& t, int c) {
   return estimate;
 }
 
-double AngleBetweenLinesDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  const double c = std::min(1.0, std::abs(a.normalized().dot(b.normalized())));
-  return std::acos(c) * 180 / M_PI;
-}
-
 void RunOpticalAxis(HeadTask& t) {
   const HeadTaskConfig& task = t.task();
   // the hand as it will be servoed, over the slab between the two planes

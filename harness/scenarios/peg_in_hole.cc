@@ -445,8 +445,6 @@ RectangleGoal MeasureRectangleHole(HeadTask& t, const std::string& hole) {
   return goal;
 }
 
-double WrapDeg180(double deg) { return std::remainder(deg, 180.0); }
-
 Eigen::Matrix<double, 6, 1> CuboidEdgeModel(const Matrix34d M[2], const Eigen::Vector3d corner_from_tcp[2],
                                             const Eigen::Vector4d& Sv_ref, const Eigen::Vector4d& s) {
   const Eigen::Matrix3d R = RotZ(s[3] - Sv_ref[3]);
@@ -456,7 +454,7 @@ Eigen::Matrix<double, 6, 1> CuboidEdgeModel(const Matrix34d M[2], const Eigen::V
   for (int c = 0; c < 2; ++c) {
     const Eigen::Vector2d pa = ProjectWithMatrix(M[c], a), pb = ProjectWithMatrix(M[c], b);
     const Eigen::Vector2d d = pb - pa;
-    h.segment<3>(3 * c) << 0.5 * (pa + pb), WrapDeg180(std::atan2(d.y(), d.x()) * 180 / M_PI);
+    h.segment<3>(3 * c) << 0.5 * (pa + pb), WrapLineAngleDeg(std::atan2(d.y(), d.x()) * 180 / M_PI);
   }
   return h;
 }
@@ -530,11 +528,11 @@ HeadMeasurement CuboidMeasurement(const RectangleGoal& goal, const Matrix34d M[2
              FeatureUnit::kPixel, FeatureUnit::kPixel, FeatureUnit::kDegree};
   for (int c = 0; c < 2; ++c) {
     const Eigen::Vector2d d = goal_ends[c][1] - goal_ends[c][0];
-    const double goal_angle = WrapDeg180(std::atan2(d.y(), d.x()) * 180 / M_PI);
+    const double goal_angle = WrapLineAngleDeg(std::atan2(d.y(), d.x()) * 180 / M_PI);
     m.Q.segment<3>(3 * c) << edges[c].midpoint, edges[c].angle_deg;
     m.Q_star.segment<2>(3 * c) = 0.5 * (goal_ends[c][0] + goal_ends[c][1]);
     // the angle's error, wrapped: the goal expressed next to the measurement
-    m.Q_star[3 * c + 2] = edges[c].angle_deg + WrapDeg180(goal_angle - edges[c].angle_deg);
+    m.Q_star[3 * c + 2] = edges[c].angle_deg + WrapLineAngleDeg(goal_angle - edges[c].angle_deg);
     m.points[c] = {edges[c].corners[0], edges[c].corners[1]};
     m.goals[c] = {m.Q_star.segment<2>(3 * c)};
   }
