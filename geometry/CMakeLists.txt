@@ -1,6 +1,7 @@
 # the bottom layer: the pinhole model, SE(3), projection matrices and triangulation,
 # calibration types; Eigen only
-add_library(servobench_geometry pinhole.cc projection.cc spatial.cc)
+file(GLOB geometry_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_library(servobench_geometry ${geometry_sources})
 add_library(servobench::geometry ALIAS servobench_geometry)
 target_include_directories(servobench_geometry PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/servobench>)

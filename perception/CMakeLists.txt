@@ -1,18 +1,6 @@
 # image -> features: OpenCV and geometry/, no MuJoCo and nothing of controllers/
-add_library(servobench_perception
-  blob_tracker.cc
-  blobs.cc
-  dots.cc
-  dlt.cc
-  shape_ar.cc
-  stereo.cc
-  hand_tip.cc
-  half_ellipse.cc
-  lines.cc
-  pose.cc
-  board.cc
-  windowed_blobs.cc
-)
+file(GLOB perception_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_library(servobench_perception ${perception_sources})
 add_library(servobench::perception ALIAS servobench_perception)
 target_include_directories(servobench_perception PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/servobench> ${OpenCV_INCLUDE_DIRS})

@@ -316,7 +316,6 @@ Eigen::Matrix<double, 6, 4> CuboidEdgeJacobian(const Matrix34d M[2], const Eigen
 void GraspPeg(HeadTask& t, const PegInfo& peg, double yaw_in_hand_rad = 0);
 /// The hand out of the head's view.
 void ParkHand(HeadTask& t);
-cv::Mat Gray(const cv::Mat& bgr);
 /// The board in both cameras with the hand parked, each with its four holes.
 struct BoardImages {
   cv::Mat view[2];

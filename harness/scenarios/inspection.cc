@@ -6,6 +6,7 @@
 
 #include "harness/scenarios/head_task.h"
 #include "perception/hand_tip.h"
+#include "perception/segmentation.h"
 #include "perception/shape_ar.h"
 
 namespace servobench::head_task {
@@ -21,14 +22,6 @@ Eigen::Matrix3d FacingCamera(const Eigen::Vector3d& axis, double roll_rad) {
   Eigen::Matrix3d R;
   R << y.cross(z), y, z;
   return Eigen::AngleAxisd(roll_rad, axis.normalized()).toRotationMatrix() * R;
-}
-
-// Pixels that differ from a reference image by more than threshold in any channel.
-cv::Mat Difference(const cv::Mat& a, const cv::Mat& b, int threshold = 30) {
-  cv::Mat diff, channels[3];
-  cv::absdiff(a, b, diff);
-  cv::split(diff, channels);
-  return (channels[0] > threshold) | (channels[1] > threshold) | (channels[2] > threshold);
 }
 
 // Every hole of the board seen by camera c (hand parked), described in the board's plane:
@@ -79,29 +72,9 @@ std::string ChooseHole(HeadTask& t, const PegInfo& peg, int c) {
   ParkHand(t);
   const cv::Mat background = t.Render(c).clone();
 
-  // object and hand against the background; minus what matches the hand's template
-  cv::Mat region = Difference(object, background);
-  const cv::Mat hand_region = Difference(hand, background);
-  // the template may sit a little off (a real hand does not return to a pose exactly):
-  // find it by normalised cross-correlation of the hand's gray patch around its region
-  const cv::Rect box = cv::boundingRect(hand_region);
-  cv::Mat shifted_hand = hand.clone();
-  if (box.area() > 0) {
-    const int margin = 8;
-    const cv::Rect search = cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin) &
-                            cv::Rect(0, 0, object.cols, object.rows);
-    cv::Mat score;
-    cv::matchTemplate(Gray(object)(search), Gray(hand)(box), score, cv::TM_CCORR_NORMED);
-    cv::Point best;
-    cv::minMaxLoc(score, nullptr, nullptr, nullptr, &best);
-    const cv::Point offset = search.tl() + best - box.tl();
-    const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, offset.x, 0, 1, offset.y);
-    cv::warpAffine(hand, shifted_hand, shift, hand.size(), cv::INTER_NEAREST, cv::BORDER_REPLICATE);
-    t.Metric("template_offset_px", std::hypot(offset.x, offset.y));
-  }
-  region &= Difference(object, shifted_hand);
-  cv::morphologyEx(region, region, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U));
-  cv::morphologyEx(region, region, cv::MORPH_CLOSE, cv::Mat::ones(3, 3, CV_8U));
+  const HeldObject held = SegmentHeldObject(object, hand, background);
+  if (held.template_offset) t.Metric("template_offset_px", std::hypot(held.template_offset->x, held.template_offset->y));
+  const cv::Mat& region = held.region;
   if (cv::countNonZero(region) < 50) throw EpisodeEnd{"features_lost", "inspection: no object left after removing the hand"};
   const ArShapeDescriptor face = DescribeRegion(region);
   t.Metric("face_area_px", cv::countNonZero(region));

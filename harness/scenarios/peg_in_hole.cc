@@ -9,6 +9,7 @@
 #include "harness/scenarios/head_task.h"
 #include "perception/half_ellipse.h"
 #include "perception/lines.h"
+#include "perception/segmentation.h"
 
 namespace servobench::head_task {
 
@@ -62,24 +63,9 @@ void ParkHand(HeadTask& t) { t.PlaceTcp(Eigen::Vector3d(0.25, -0.45, 0.45), t.R_
 // The region of the peg's paint (of 30 px or more) whose centre lies nearest to where M
 // says the peg's bottom is.
 cv::Mat PegMask(const cv::Mat& paint, const PegInfo& peg, const Eigen::Vector2d& expected, std::string* detail) {
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(paint, labels, stats, centroids, 8, CV_32S);
-  int best = -1;
-  double best_distance = 1e18;
-  for (int i = 1; i < n; ++i) {
-    if (stats.at<int>(i, cv::CC_STAT_AREA) < 30) continue;
-    const Eigen::Vector2d c(centroids.at<double>(i, 0), centroids.at<double>(i, 1));
-    const double distance = (c - expected).norm();
-    if (distance < best_distance) {
-      best_distance = distance;
-      best = i;
-    }
-  }
-  if (best < 0) {
-    *detail = "no region of the " + peg.name + "'s colour";
-    return cv::Mat();
-  }
-  return labels == best;
+  cv::Mat mask = NearestRegion(paint, expected, 30);
+  if (mask.empty()) *detail = "no region of the " + peg.name + "'s colour";
+  return mask;
 }
 
 // Where the grasp holds the peg: the corners of a box around it, from its bottom
@@ -115,12 +101,6 @@ std::optional<Result> MeasurePegRegion(HeadTask& t, int c, const PegInfo& peg, c
     if (mask.empty()) return std::optional<Result>();
     return std::optional<Result>(Translated(measure(mask, view), view.origin()));
   });
-}
-
-cv::Mat Gray(const cv::Mat& bgr) {
-  cv::Mat gray;
-  cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
-  return gray;
 }
 
 namespace {
@@ -264,7 +244,7 @@ HoleGoal MeasureHole(HeadTask& t, const std::string& hole) {
     const std::string side = kSideNames[c];
     goal.normal[c] = DownwardNormal(board.bottom_direction);
     goal.rim[c] = MeasureLowerHalfEllipse(HoleMask(board, goal.index),
-                                          Gray(view), goal.normal[c]);
+                                          GrayImage(view), goal.normal[c]);
     if (!goal.rim[c].found) {
       throw EpisodeEnd{"features_lost", side + " camera, " + hole + " hole rim: " + goal.rim[c].detail};
     }
@@ -434,7 +414,7 @@ RectangleGoal MeasureRectangleHole(HeadTask& t, const std::string& hole) {
     const BoardView& board = seen.board[c];
     const std::string side = kSideNames[c];
     const cv::Mat mask = HoleMask(board, index);
-    const Quadrilateral q = FindMaskQuadrilateral(mask, Gray(view));
+    const Quadrilateral q = FindMaskQuadrilateral(mask, GrayImage(view));
     if (!q.found) throw EpisodeEnd{"features_lost", side + " camera, " + hole + " hole: " + q.detail};
     goal.centre[c] = Eigen::Vector2d::Zero();
     for (int i = 0; i < 4; ++i) {
@@ -489,7 +469,7 @@ void MeasureCuboidEdges(HeadTask& t, const PegInfo& peg, const Matrix34d M[2], c
     // the edge is fitted to the region's lower boundary, looked for a few pixels around it
     const std::optional<BottomEdge> found = MeasurePegRegion<BottomEdge>(
         t, c, peg, M[c], 4, &detail,
-        [&](const cv::Mat& mask, const HeadView& view) { return FindMaskBottomEdge(mask, Gray(view.bgr)); });
+        [&](const cv::Mat& mask, const HeadView& view) { return FindMaskBottomEdge(mask, GrayImage(view.bgr)); });
     if (!found) throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
     edges[c] = *found;
     if (!edges[c].found) {
