@@ -66,32 +66,6 @@ Controller::Controller(const TwistLawParams& params, double control_period_s)
           "control period " + std::to_string(control_period_s) + " s is out of range (0, 1]");
 }
 
-double RankTolerance(const Eigen::VectorXd& sigma, const Eigen::MatrixXd& L) {
-  return sigma.size() ? sigma[0] * 1e-9 * std::max(L.rows(), L.cols()) : 0.0;
-}
-
-void RankAndCondition(const Eigen::MatrixXd& L, int* rank, double* condition) {
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(L);
-  const Eigen::VectorXd sigma = svd.singularValues();
-  const double tolerance = RankTolerance(sigma, L);
-  *rank = 0;
-  for (int i = 0; i < sigma.size(); ++i) *rank += sigma[i] > tolerance;
-  *condition = sigma.size() >= 6 && sigma[5] > tolerance
-                   ? sigma[0] / sigma[5]
-                   : std::numeric_limits<double>::infinity();
-}
-
-Eigen::MatrixXd TruncatedPseudoInverse(const Eigen::MatrixXd& L) {
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(L, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const Eigen::VectorXd& sigma = svd.singularValues();
-  const double tolerance = RankTolerance(sigma, L);
-  Eigen::VectorXd inverse = Eigen::VectorXd::Zero(sigma.size());
-  for (int i = 0; i < sigma.size(); ++i) {
-    if (sigma[i] > tolerance) inverse[i] = 1 / sigma[i];
-  }
-  return svd.matrixV() * inverse.asDiagonal() * svd.matrixU().transpose();
-}
-
 void Controller::Align(StereoBlobObservation*, const StereoBlobObservation&) const {}
 
 // the same cut-off as the rank: a direction the trace calls missing gets no motion

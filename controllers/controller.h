@@ -12,6 +12,7 @@
 
 #include "config/config_error.h"
 #include "controllers/features.h"
+#include "controllers/matrix_rank.h"
 #include "geometry/spatial.h"
 
 namespace servobench {
@@ -127,13 +128,5 @@ class Controller {
   InteractionAt interaction_;
   double control_period_s_;
 };
-
-/// Rank and condition number of a matrix with 6 columns, from its singular values: σ_i
-/// counts when above RankTolerance(L).
-void RankAndCondition(const Eigen::MatrixXd& L, int* rank, double* condition);
-/// The singular-value cut-off of rank and pseudo-inverse: σ_max · 1e-9 · max(rows, cols).
-double RankTolerance(const Eigen::VectorXd& sigma, const Eigen::MatrixXd& L);
-/// The pseudo-inverse that inverts only the singular values RankAndCondition counts.
-Eigen::MatrixXd TruncatedPseudoInverse(const Eigen::MatrixXd& L);
 
 }  // namespace servobench

@@ -374,12 +374,9 @@ TcpServoStep ExternalTcpLaw::Step(const Eigen::VectorXd& Q, const Eigen::VectorX
   step.C = process_->Numbers(reply, "C", static_cast<int>(Sv.size()));
   if (!reply.contains("done") || !reply["done"].is_boolean()) process_->Fail("its reply has no \"done\": true|false");
   step.within_eta = reply["done"].get<bool>();
-  step.error = Q_star - Q;
+  step.error = Q - Q_star;   // s − s*, as every law's
   step.J = J_model;
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J_model);
-  const Eigen::VectorXd& sigma = svd.singularValues();
-  step.condition = sigma[sigma.size() - 1] > 0 ? sigma[0] / sigma[sigma.size() - 1] : INFINITY;
-  for (int i = 0; i < sigma.size(); ++i) step.rank += sigma[i] > 1e-12 * sigma[0];
+  RankAndCondition(J_model, &step.rank, &step.condition);
   for (int i = 0; i < step.C.size(); ++i) {   // the same limits as every TCP law's
     const double limit = i < static_cast<int>(rotational.size()) && rotational[i] ? config().max_step_rad
                                                                                      : config().max_step_m;

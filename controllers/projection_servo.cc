@@ -6,6 +6,8 @@
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 
+#include "controllers/matrix_rank.h"
+
 namespace servobench {
 
 Eigen::VectorXd ProjectionServoStep(const Eigen::MatrixXd& J, const Eigen::VectorXd& Q_star,
@@ -17,9 +19,10 @@ Eigen::VectorXd ProjectionServoStep(const Eigen::MatrixXd& J, const Eigen::Vecto
   }
   const Eigen::VectorXd error = Q_star - Q;
   if (error.norm() <= eta) return Eigen::VectorXd::Zero(J.cols());
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J);
-  const Eigen::VectorXd sigma = svd.singularValues();
-  if (sigma[sigma.size() - 1] <= 1e-12 * sigma[0]) {
+  int rank = 0;
+  double condition = 0;
+  RankAndCondition(J, &rank, &condition);
+  if (rank < J.cols()) {
     throw std::domain_error("projection servo: the stacked Jacobian is rank deficient");
   }
   return s * (J.transpose() * J).ldlt().solve(J.transpose() * error);

@@ -80,7 +80,7 @@ std::unique_ptr<TcpServoLaw> MakeTcpServoLaw(const std::string& name, const Json
 
 /// Every twist law, each registered from its own file (a test's or a plug-in's too).
 ControllerRegistry& Controllers();
-/// Every TCP-increment law (register.cc), likewise.
+/// Every TCP-increment law, likewise.
 TcpServoRegistry& TcpServoLaws();
 
 }  // namespace servobench

@@ -3,9 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include <Eigen/SVD>
-
 #include "config/config_error.h"
+#include "controllers/matrix_rank.h"
 #include "controllers/projection_servo.h"
 #include "controllers/registry.h"
 
@@ -33,16 +32,13 @@ TcpServoStep TcpServoLaw::Step(const Eigen::VectorXd& Q, const Eigen::VectorXd& 
   }
   TcpServoStep step;
   step.J = Jacobian(Q, Sv, J_model);
-  step.error = Q_star - Q;
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(step.J);
-  const Eigen::VectorXd& sigma = svd.singularValues();
-  step.condition = sigma[sigma.size() - 1] > 0 ? sigma[0] / sigma[sigma.size() - 1] : INFINITY;
-  for (int i = 0; i < sigma.size(); ++i) step.rank += sigma[i] > 1e-12 * sigma[0];
+  step.error = Q - Q_star;   // s − s*, as every law's
+  RankAndCondition(step.J, &step.rank, &step.condition);
   // J† (Q* − Q), eq. 9; η applies to the part of the error a motion can remove, J J† e:
   // with more measurements than controls the rest (the two tangent points are not quite
   // one scene point, say) stays whatever the hand does and must not keep the servo going
   const Eigen::VectorXd full = ProjectionServoStep(step.J, Q_star, Q, 1.0, 0.0);
-  step.residual = (step.error - step.J * full).norm();
+  step.residual = (step.error + step.J * full).norm();
   step.within_eta = (step.J * full).norm() <= config_.eta_px;
   step.C = step.within_eta ? Eigen::VectorXd::Zero(full.size()) : Eigen::VectorXd(config_.servo_factor * full);
   for (int i = 0; i < step.C.size(); ++i) {

@@ -7,8 +7,8 @@
 // no motion reaches (and the paper's test would then never stop the servo).
 // The task (optical axis, insertion) says what Q and Sv are and supplies, every cycle,
 // the Jacobian its projection matrices give at the current state (eq. 6, 8); a law decides
-// which Jacobian it uses. Registered by name in register.cc (registry.h), like the twist
-// controllers.
+// which Jacobian it uses. Each registers itself (registry.h), like the twist laws. Its
+// error is s − s* = Q − Q*, as every law's; the paper's C uses Q* − Q = −(s − s*).
 
 #include <memory>
 #include <string>
@@ -37,11 +37,11 @@ struct TcpServoConfig {
 
 struct TcpServoStep {
   Eigen::VectorXd C;        // the increment of Sv (zero once within η)
-  Eigen::VectorXd error;    // Q* − Q
+  Eigen::VectorXd error;    // Q − Q* (s − s*, the sign of every law's error)
   Eigen::MatrixXd J;        // the Jacobian the law used
   double condition = 0;     // of J
-  int rank = 0;             // of J (its singular values above σ_max · 1e-12)
-  double residual = 0;      // ‖(I − J J†)(Q* − Q)‖: the error no increment can remove
+  int rank = 0;             // of J (matrix_rank.h: the tolerance of every law)
+  double residual = 0;      // ‖(I − J J†)(Q − Q*)‖: the error no increment can remove
   bool within_eta = false;  // ‖J J† (Q* − Q)‖ ≤ η
 };
 
