@@ -165,7 +165,7 @@ int ServoLoop::Run(ServoPhase& phase) {
       }
       if (k == 0) initial_error = step.error_norm;
       streak = step.at_goal ? streak + 1 : 0;
-      if (streak >= L.converged_cycles) {
+      if (streak >= phase.goal_cycles(L)) {
         Push(cycle);
         return k + 1;
       }
@@ -277,12 +277,14 @@ void ServoLoop::Observed(const Measurement& m, const LawStep& step, CycleRecord*
   std::map<std::string, double>& values = record_.metrics.values;
   double px, deg;
   LargestErrors(m, &px, &deg);
+  if (px < 0 && deg < 0) return;   // no image features (the insertion): the servos' errors stand
   if (!has_initial_error_ && px >= 0) {
     values["initial_feature_error_px"] = px;
     has_initial_error_ = true;
   }
   if (px >= 0) values["final_feature_error_px"] = px; else values.erase("final_feature_error_px");
   if (deg >= 0) values["final_feature_error_deg"] = deg; else values.erase("final_feature_error_deg");
+  if (!step.has_law) return;   // a scripted phase has no matrix to rank
   values["min_rank"] = values.count("min_rank") ? std::min<double>(values["min_rank"], step.rank) : step.rank;
   values["max_condition"] =
       values.count("max_condition") ? std::max(values["max_condition"], step.condition) : step.condition;

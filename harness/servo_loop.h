@@ -48,6 +48,7 @@ struct LawStep {
   double condition = 0;
   bool at_goal = false;              // the law's goal test holds this cycle
   double error_norm = 0;             // what the divergence test watches
+  bool has_law = true;               // false: a scripted phase (the insertion), no rank
 };
 
 class ServoPhase {
@@ -65,6 +66,8 @@ class ServoPhase {
   virtual ArmCommand Apply(const LawStep& step) = 0;
   /// The divergence test compares the error norm with factor × max(initial, this).
   virtual double divergence_floor() const = 0;
+  /// Cycles the goal test must hold to end the phase (a servo: converged_cycles).
+  virtual int goal_cycles(const LoopConfig& loop) const { return loop.converged_cycles; }
 
  private:
   std::string name_;

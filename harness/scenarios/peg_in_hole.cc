@@ -125,38 +125,77 @@ double HandYaw(const Eigen::Matrix3d& R_WE, const Eigen::Matrix3d& R_down) {
 
 Eigen::Matrix3d RotZ(double rad) { return Eigen::AngleAxisd(rad, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
 
-// Lowers the aligned peg straight down (manipulator frame) until its bottom is
-// insert_depth below the board's top face or it jams, and judges the result against the
-// scene's truth.
+// The insertion as a phase of the loop, traced and timed like the servos: no law, a
+// scripted descent of 2 mm a cycle (manipulator frame) observed through the peg's contact
+// force, until its bottom is insert_depth (and a little more: the fit is loose) below
+// the board's top face or a force above 40 N stops the hand (a peg that sits on the
+// board's surface, or wedges in its hole: the servos push, it stays).
+class InsertPhase : public ServoPhase {
+ public:
+  static constexpr double kStepM = 0.002, kStopForceN = 40;
+
+  InsertPhase(HeadTask& t, const PegInfo& peg)
+      : ServoPhase("insert"),
+        t_(t),
+        peg_(peg),
+        start_(t.arm().ToolPose().translation()),
+        // as aligned: the turn about the vertical kept, fingers straight down
+        R_hold_(RotZ(HandYaw(t.arm().ToolPose().linear(), t.R_down())) * t.R_down()),
+        travel_(t.task().insert_depth_m + 0.004) {}
+
+  Measurement Observe() override {
+    force_ = PegContactForce(t_.world(), peg_);
+    peak_force_ = std::max(peak_force_, force_);
+    Measurement m;
+    m.features = Eigen::Vector2d(1e3 * depth_, force_);        // mm, N
+    m.error = Eigen::Vector2d(1e3 * (depth_ - travel_), 0);   // still to go
+    m.units = {FeatureUnit::kOther, FeatureUnit::kOther};
+    return m;
+  }
+  LawStep Control(const Measurement&) override {
+    LawStep step;
+    step.has_law = false;
+    stopped_ = force_ > kStopForceN;
+    step.at_goal = stopped_ || depth_ >= travel_;
+    step.error = Eigen::VectorXd::Constant(1, depth_ - travel_);
+    step.error_norm = travel_ - depth_;
+    step.tcp_step = Eigen::Vector3d(0, 0, -kStepM);
+    return step;
+  }
+  ArmCommand Apply(const LawStep& step) override {
+    depth_ = std::min(travel_, depth_ - step.tcp_step.z());
+    ++moves_;
+    return t_.Move(start_ - Eigen::Vector3d(0, 0, depth_), R_hold_);
+  }
+  double divergence_floor() const override { return travel_; }   // the depth to go only shrinks
+  int goal_cycles(const LoopConfig&) const override { return 1; }
+
+  int moves() const { return moves_; }
+  double peak_force() const { return peak_force_; }
+  bool stopped() const { return stopped_; }
+
+ private:
+  HeadTask& t_;
+  const PegInfo& peg_;
+  const Eigen::Vector3d start_;
+  const Eigen::Matrix3d R_hold_;
+  const double travel_;
+  double depth_ = 0, force_ = 0, peak_force_ = 0;
+  bool stopped_ = false;
+  int moves_ = 0;
+};
+
+// Inserts the aligned peg (InsertPhase) and judges the result against the scene's truth.
 void Insert(HeadTask& t, const PegInfo& peg, const std::string& hole) {
   const HeadTaskConfig& task = t.task();
   World& world = t.world();
   const double board_top = world.SitePose(world.SiteId("hole_" + hole)).translation().z();
   const int bottom_site = world.SiteId(peg.body + "_bottom");
-  const Eigen::Vector3d start = t.arm().ToolPose().translation();
-  // as aligned: the turn about the vertical kept, fingers straight down
-  const Eigen::Matrix3d R_hold =
-      RotZ(HandYaw(t.arm().ToolPose().linear(), t.R_down())) * t.R_down();
-  const double step_m = 0.002;   // per cycle
-  const double travel = task.insert_depth_m + 0.004;   // a little past: the fit is loose
-  const int cycles = static_cast<int>(std::ceil(travel / step_m));
-  double peak_force = 0;
-  bool stopped = false;
-  int k = 0;
-  for (; k < cycles; ++k) {
-    const double depth = std::min(travel, (k + 1) * step_m);
-    t.Move(start - Eigen::Vector3d(0, 0, depth), R_hold);
-    const double force = PegContactForce(world, peg);
-    peak_force = std::max(peak_force, force);
-    if (!world.Warnings().empty()) throw EpisodeEnd{"diverged", "insert: MuJoCo warning: " + world.Warnings().front()};
-    // a peg that sits on the board's surface, or wedges in its hole, stops the hand: the
-    // servos push, it stays
-    if (force > 40) {
-      stopped = true;
-      break;
-    }
-  }
-  t.Metric("cycles_insert", k);
+  InsertPhase insert(t, peg);
+  t.loop().Run(insert);
+  const double peak_force = insert.peak_force();
+  const bool stopped = insert.stopped();
+  t.Metric("cycles_insert", insert.moves());
   t.Metric("insert_peak_force_n", peak_force);
   const Eigen::Vector3d bottom = world.SitePose(bottom_site).translation();
   const Eigen::Isometry3d X_WPeg = world.BodyPose(world.BodyId(peg.body));

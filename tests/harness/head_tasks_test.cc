@@ -76,6 +76,18 @@ TEST(HeadTasksTest, ACylinderIsInsertedIntoTheRoundHole) {
   ASSERT_TRUE(r.details.contains("views"));
   EXPECT_GE(r.details["views"]["windows"].get<int>(), 2 * (Task(r, "cycles_approach") + Task(r, "cycles_align")));
   EXPECT_EQ(r.details["views"]["window_fallbacks"].get<int>(), 0);
+  // the insertion is a phase of the loop: traced, 2 mm down a cycle, its depth in the trace
+  std::vector<const CycleRecord*> insert;
+  for (const CycleRecord& k : r.trace) {
+    if (k.phase == "insert") insert.push_back(&k);
+  }
+  ASSERT_EQ(static_cast<int>(insert.size()), Task(r, "cycles_insert") + 1);   // the last observes only
+  for (size_t i = 0; i < insert.size(); ++i) {
+    EXPECT_NEAR(insert[i]->image_features[0], std::min(2.0 * i, 1e3 * c.scenario_params["insert_depth_m"].get<double>() + 4),
+                1e-9);
+  }
+  EXPECT_LT(insert.back()->p_WE.z(), insert.front()->p_WE.z() - 0.015);   // the hand went down with it
+  EXPECT_EQ(r.metrics.iterations, static_cast<int>(r.trace.size()));
 }
 
 TEST(HeadTasksTest, ACuboidIsTurnedAndInsertedIntoTheRectangularHole) {
