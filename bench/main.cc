@@ -86,56 +86,15 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--param", run.params,
                       "PATH=VALUE: set any field of the configuration, e.g. controller.angle_unit=rad, "
                       "scenario_params.start.rotation_deg=30, episode.timeout_s=20 (repeatable)");
-  run_cmd->add_option("--gain", run.gain, "scalar gain λ per control cycle (paper: 0.1 for 2D)");
-  run_cmd->add_option("--gains", run.gains,
-                      "diagonal gains g1,...,g6 per cycle (paper 3D: 0.025 x3, 0.0025 x3)");
-  run_cmd->add_option("--calibration", run.calibration, "coarse (default) | exact | PRESET,FIELD=VALUE,...");
-  run_cmd->add_option("--seed", run.seed, "seed of the calibration noise (default 1)");
-  run_cmd->add_option("--start-seed", run.start_seed,
-                      "seed of a sampled start (implies --sampled-start; default: --seed)");
-  run_cmd->add_option("--interaction", run.interaction,
-                      "interaction matrix at current (default) | desired | mean features");
-  run_cmd->add_option("--angle-unit", run.angle_unit,
-                      "unit of blob2d's line-angle features: deg (default) | rad");
-  run_cmd->add_flag("--sampled-start", run.sampled_start, "draw the start pose from --start-seed");
-  run_cmd->add_option("--start-rotation", run.start_rotation_deg, "start rotation in deg (default 45)");
-  run_cmd->add_option("--start-axis", run.start_axis,
-                      "rotation axis X Y Z in the target frame (z: the goal's optical axis)")
-      ->expected(3);
-  run_cmd->add_option("--start-offset", run.start_offset, "offset X Y Z (m) in E after the rotation")
-      ->expected(3);
-  run_cmd->add_option("--rate", run.rate_hz, "control rate in Hz, rounded to whole 2 ms steps (default 30)");
-  run_cmd->add_option("--timeout", run.timeout_s,
-                      "simulated seconds before giving up (default: pliers 180, head scenarios 600)");
-  run_cmd->add_option("--width", run.width, "image width (default: pliers 320, head scenarios 1280)");
-  run_cmd->add_option("--height", run.height, "image height (default: pliers 240, head scenarios 960)");
-  run_cmd->add_option("--multisamples", run.multisamples,
-                      "MSAA samples (default: pliers 0, head scenarios 4)");
-  run_cmd->add_option("--servo-factor", run.servo_factor, "head scenarios: the law's s (default 0.5)");
-  run_cmd->add_option("--eta", run.eta_px, "head scenarios: the law's stop threshold η in px (default 0.5)");
-  run_cmd->add_option("--peg", run.peg, "inspection, peg_in_hole: cylinder (default) | cuboid");
-  run_cmd->add_option("--hole", run.hole,
-                      "peg_in_hole: circle|square|rectangle|cross (default: inspection chooses)");
-  run_cmd->add_option("--head", run.head, "head scenarios: pan tilt verge (rad) zoom "
-                                          "(default 0 0.684 0.085 1)")
-      ->expected(4);
-  run_cmd->add_option("--goal-pose", run.goal_pose,
-                      "free_camera, dots: the target in the camera frame at the goal: tx ty tz (m) θux θuy θuz (deg)")
-      ->expected(6);
-  run_cmd->add_option("--start-pose", run.start_pose, "free_camera, dots: the target in the camera frame at the start")
-      ->expected(6);
-  run_cmd->add_option("--canonical", run.canonical,
-                      "free_camera, dots: a canonical task TASK=AMOUNT (optical_axis_rotation=DEG, "
-                      "optical_axis_translation=M, perpendicular_rotation=DEG, general=SCALE)");
-  run_cmd->add_option("--camera", run.camera, "free_camera: mono (default) | stereo");
-  run_cmd->add_option("--pixel-noise", run.pixel_noise_px, "σ of Gaussian noise on measured image points (px)");
-  run_cmd->add_option("--angle-step", run.angle_step_deg, "quantise measured line angles to this step (deg)");
-  run_cmd->add_option("--latency", run.latency_cycles, "carry out the command of the image this many cycles old");
-  run_cmd->add_option("--dropout", run.dropout, "probability that a frame is lost");
-  run_cmd->add_option("--on-dropout", run.on_dropout, "a lost frame: hold (default) the last command | stop");
-  run_cmd->add_option("--hole-clearance", run.hole_clearance_mm, "peg_in_hole: gap per side between peg and hole (mm, 0.1..2)");
-  run_cmd->add_option("--perception", run.perception,
-                      "rendered (default): EGL images and blob perception | ideal: projected geometry");
+  // the flag aliases the episode, the laws and the scenarios define (config/flag_alias.h)
+  for (const servobench::FlagAlias& flag : servobench::RunFlags()) {
+    std::vector<std::string>& values = run.flags[flag.name];
+    if (flag.arity == 0) {
+      run_cmd->add_flag_callback(flag.name, [&values] { values = {"true"}; }, flag.help);
+    } else {
+      run_cmd->add_option(flag.name, values, flag.help)->expected(flag.arity);
+    }
+  }
   run_cmd->add_option("--video", run.video, "record both views with features drawn (.avi)");
   run_cmd->add_option("--out", run.out, "the run record (JSON)")->required();
 
@@ -251,6 +210,7 @@ int main(int argc, char** argv) {
     if (run_cmd->parsed()) {
       if (commands.size() > 1) throw servobench::UsageError("run: give --command once");
       if (!commands.empty()) run.command = commands.front();
+      for (auto it = run.flags.begin(); it != run.flags.end();) it = it->second.empty() ? run.flags.erase(it) : ++it;
     }
     for (const std::string& p : plugins) servobench::LoadPlugin(p);
     if (render_cmd->parsed()) servobench::RunRenderCommand(render);

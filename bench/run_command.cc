@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +10,7 @@
 #include <iterator>
 #include <limits>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -16,7 +18,6 @@
 #include "bench/plugins.h"
 #include "bench/run_record.h"
 #include "bench/video.h"
-#include "harness/calibration.h"
 #include "harness/errors.h"
 #include "harness/metrics.h"
 #include "harness/renderer.h"
@@ -40,23 +41,6 @@ Json ReadRecordConfig(const std::string& path) {
   return j["config"];
 }
 
-std::vector<double> ParseGains(const std::string& text) {
-  std::stringstream in(text);
-  std::string item;
-  std::vector<double> g;
-  while (std::getline(in, item, ',')) {
-    try {
-      size_t used = 0;
-      g.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw UsageError("--gains: '" + item + "' is not a number");
-    }
-  }
-  if (g.size() != 6) throw UsageError("--gains needs 6 comma-separated values, got " + std::to_string(g.size()));
-  return g;
-}
-
 // fails before anything is simulated when the record could not be written
 void CheckWritable(const std::string& out) {
   namespace fs = std::filesystem;
@@ -66,109 +50,76 @@ void CheckWritable(const std::string& out) {
   if (access(dir.c_str(), W_OK) != 0) throw EnvironmentError("cannot write '" + out + "': the folder is not writable");
 }
 
-Json Pose(const std::vector<double>& v, const char* flag) {
-  if (v.size() != 6) throw UsageError(std::string(flag) + " needs 6 numbers: tx ty tz (m) and θu x y z (deg)");
-  return {{"t_m", {v[0], v[1], v[2]}}, {"thetau_deg", {v[3], v[4], v[5]}}};
-}
-
-void SetDotsOptions(const RunCommandOptions& o, Json* params) {
-  if (!o.goal_pose.empty()) (*params)["goal"] = Pose(o.goal_pose, "--goal-pose");
-  if (!o.start_pose.empty()) (*params)["start"].update(Pose(o.start_pose, "--start-pose"));
-  if (!o.camera.empty()) (*params)["camera"] = o.camera;
-  if (!o.canonical.empty()) {
-    const size_t eq = o.canonical.find('=');
-    char* end = nullptr;
-    const double amount = eq == std::string::npos ? NAN : std::strtod(o.canonical.c_str() + eq + 1, &end);
-    if (eq == std::string::npos || end == o.canonical.c_str() + eq + 1 || *end || std::isnan(amount)) {
-      throw UsageError("--canonical '" + o.canonical + "' is not TASK=AMOUNT (e.g. optical_axis_rotation=90)");
-    }
-    (*params)["canonical"] = {{"task", o.canonical.substr(0, eq)}, {"amount", amount}};
-  }
-}
-
-void SetPerturbationOptions(const RunCommandOptions& o, Json* perturbation) {
-  if (!perturbation->is_object()) *perturbation = Json::object();
-  constexpr double kNotGiven = RunCommandOptions::kNotGiven;
-  // NaN is not JSON: said here, in the flag's words
-  for (const auto& [flag, value] : {std::pair<const char*, double>{"--pixel-noise", o.pixel_noise_px},
-                                    {"--angle-step", o.angle_step_deg}, {"--dropout", o.dropout}}) {
-    if (std::isnan(value)) throw UsageError(std::string(flag) + ": not a number");
-  }
-  if (o.pixel_noise_px != kNotGiven) (*perturbation)["pixel_noise_px"] = o.pixel_noise_px;
-  if (o.angle_step_deg != kNotGiven) (*perturbation)["angle_step_deg"] = o.angle_step_deg;
-  if (o.latency_cycles != std::numeric_limits<int>::lowest()) (*perturbation)["latency_cycles"] = o.latency_cycles;
-  if (o.dropout != kNotGiven) (*perturbation)["dropout"] = o.dropout;
-  if (!o.on_dropout.empty()) (*perturbation)["on_dropout"] = o.on_dropout;
-  if (perturbation->empty()) *perturbation = Json::object();
-}
-
 }  // namespace
+
+std::vector<FlagAlias> RunFlags() {
+  std::vector<FlagAlias> all;
+  std::map<std::string, std::string> owners;   // a flag's help says whose it is
+  auto add = [&](const std::vector<FlagAlias>& flags, const std::string& owner) {
+    for (const FlagAlias& f : flags) {
+      if (!owners.count(f.name)) all.push_back(f);
+      std::string& of = owners[f.name];
+      if (!owner.empty()) of += (of.empty() ? "" : ", ") + owner;
+    }
+  };
+  add(EpisodeFlags(), "");
+  for (const auto& law : Controllers().entries()) add(law.flags, law.name);
+  for (const auto& law : TcpServoLaws().entries()) add(law.flags, law.name);
+  for (const ScenarioEntry& scenario : Scenarios().entries()) add(scenario.flags, scenario.name);
+  for (FlagAlias& f : all) {
+    if (!owners[f.name].empty()) f.help += " [" + owners[f.name] + "]";
+  }
+  return all;
+}
 
 EpisodeConfig EpisodeConfigFromOptions(const RunCommandOptions& o) {
   Json j = o.from.empty() ? Json::object() : ReadRecordConfig(o.from);
   if (!o.scenario.empty()) j["scenario"] = o.scenario;
-  if (!j.contains("scenario")) j["scenario"] = "pliers";
-  const std::string scenario = j["scenario"].is_string() ? j["scenario"].get<std::string>() : "";
-  CommandKind kind = CommandKind::kTwist;
+  if (!j.contains("scenario")) j["scenario"] = kDefaultScenario;
+  const std::string scenario_name = j["scenario"].is_string() ? j["scenario"].get<std::string>() : "";
+  const ScenarioEntry* scenario = nullptr;
   try {
-    kind = Scenarios().Find(scenario).command;
+    scenario = &Scenarios().Find(scenario_name);
   } catch (const ConfigError& e) {
     throw UsageError(std::string("--scenario: ") + e.what());
   }
+  for (const char* part : {"controller", "scenario_params", "episode"}) {
+    if (!j[part].is_object()) j[part] = Json::object();
+  }
   Json& controller = j["controller"];
-  if (!controller.is_object()) controller = Json::object();
-  Json& params = j["scenario_params"];
-  if (!params.is_object()) params = Json::object();
-  Json& episode = j["episode"];
-  if (!episode.is_object()) episode = Json::object();
-
   if (!o.controller.empty()) {
     if (controller.value("name", "") != o.controller) controller = Json::object();   // another law: its defaults
     controller["name"] = o.controller;
   }
   if (!o.command.empty()) controller["command"] = o.command;
-  if (kind == CommandKind::kTwist) {
-    if (o.gain != 0 && !o.gains.empty()) throw UsageError("give --gain or --gains, not both");
-    if (o.gain != 0) controller["gains"] = std::vector<double>(6, o.gain);
-    if (!o.gains.empty()) controller["gains"] = ParseGains(o.gains);
-    if (!o.interaction.empty()) controller["interaction"] = o.interaction;
-    if (!o.angle_unit.empty()) controller["angle_unit"] = o.angle_unit;
-  } else {
-    if (o.servo_factor > 0) controller["servo_factor"] = o.servo_factor;
-    if (o.eta_px >= 0) controller["eta_px"] = o.eta_px;
+
+  // the flags given, each from what it configures: the episode, the law, the scenario
+  const std::string law_name =
+      controller.contains("name") && controller["name"].is_string() ? controller["name"].get<std::string>()
+                                                                     : scenario->default_controller;
+  std::vector<FlagAlias> applicable = EpisodeFlags();
+  auto add = [&](const std::vector<FlagAlias>& flags) { applicable.insert(applicable.end(), flags.begin(), flags.end()); };
+  if (scenario->command == CommandKind::kTwist && Controllers().Has(law_name)) add(Controllers().Find(law_name).flags);
+  if (scenario->command == CommandKind::kTcpIncrement && TcpServoLaws().Has(law_name)) {
+    add(TcpServoLaws().Find(law_name).flags);
   }
-  if (o.seed >= 0) j["seed"] = o.seed;
-  if (o.sampled_start || o.start_seed >= 0) {
-    params["start"]["sampled"] = true;
-    const int64_t seed = o.start_seed >= 0 ? o.start_seed : (o.seed >= 0 ? o.seed : 1);
-    params["start"]["seed"] = seed;
+  add(scenario->flags);   // an unknown law is refused by name below, with the others
+  std::set<std::string> used;
+  for (const FlagAlias& f : applicable) {
+    const auto given = o.flags.find(f.name);
+    if (given == o.flags.end() || !used.insert(f.name).second) continue;
+    try {
+      f.apply(given->second, &j);
+    } catch (const ConfigError& e) {
+      throw UsageError(e.what());
+    }
   }
-  if (!o.calibration.empty()) {
-    params["calibration"] = o.calibration;
-    params["calibration_noise"] = ToJson(ParseCalibrationNoise(o.calibration));
+  for (const auto& [name, values] : o.flags) {
+    if (!used.count(name)) {
+      throw UsageError(name + " does not apply to scenario " + scenario->name + " with law " + law_name +
+                       " (servobench describe " + scenario->name + ")");
+    }
   }
-  if (!std::isnan(o.start_rotation_deg)) params["start"]["rotation_deg"] = o.start_rotation_deg;
-  if (!o.start_axis.empty()) params["start"]["axis_T"] = o.start_axis;
-  if (!o.start_offset.empty()) params["start"]["offset_E"] = o.start_offset;
-  SetDotsOptions(o, &params);
-  SetPerturbationOptions(o, &episode["perturbation"]);
-  if (!std::isnan(o.hole_clearance_mm)) params["hole_clearance_mm"] = o.hole_clearance_mm;
-  if (!o.peg.empty()) params["peg"] = o.peg;
-  if (!o.hole.empty()) params["hole"] = o.hole;
-  if (!o.head.empty()) {
-    if (o.head.size() != 4) throw UsageError("--head needs 4 numbers: pan tilt verge zoom");
-    params["head"] = {{"pan_rad", o.head[0]}, {"tilt_rad", o.head[1]}, {"verge_left_rad", o.head[2]},
-                      {"verge_right_rad", o.head[2]}, {"zoom", o.head[3]}};
-  }
-  if (o.width > 0 || o.height > 0) {
-    if (o.width <= 0 || o.height <= 0) throw UsageError("give --width and --height together");
-    episode["width"] = o.width;
-    episode["height"] = o.height;
-  }
-  if (o.multisamples >= 0) episode["multisamples"] = o.multisamples;
-  if (o.timeout_s > 0) episode["timeout_s"] = o.timeout_s;
-  if (o.rate_hz > 0) episode["control_rate_hz"] = o.rate_hz;
-  if (!o.perception.empty()) episode["perception"] = o.perception;
   for (const std::string& p : o.params) {
     const size_t eq = p.find('=');
     if (eq == std::string::npos || eq == 0) throw UsageError("--param '" + p + "' is not path=value");

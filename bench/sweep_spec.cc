@@ -191,9 +191,6 @@ std::vector<json> Starts(const json& j, const std::string& path, int seeds) {
     for (size_t i = 0; i < poses.size(); ++i) {
       json pose = poses[i];
       if (!pose.is_object()) Fail(path + ".poses[" + std::to_string(i) + "]", "expected an object");
-      // the spec's short names of the pliers' start
-      if (pose.contains("axis")) { pose["axis_T"] = pose["axis"]; pose.erase("axis"); }
-      if (pose.contains("offset")) { pose["offset_E"] = pose["offset"]; pose.erase("offset"); }
       out.push_back({{"start", pose}});
     }
   } else {
@@ -458,7 +455,7 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version, int64_t
   if (!j.contains("format")) Fail("$", "missing 'format' (this is format 1)");
   if (Integer(j["format"], "$.format", 0, 1000) != 1) Fail("$.format", "unsupported format (this is format 1)");
   spec.name = j.contains("name") ? String(j["name"], "$.name") : "sweep";
-  const std::string scenario_name = j.contains("scenario") ? String(j["scenario"], "$.scenario") : "pliers";
+  const std::string scenario_name = j.contains("scenario") ? String(j["scenario"], "$.scenario") : kDefaultScenario;
   const ScenarioEntry* scenario = nullptr;
   try {
     scenario = &Scenarios().Find(scenario_name);

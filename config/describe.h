@@ -14,6 +14,9 @@
 // (json_archive.h). Ranges are not part of it: they live only in the struct's
 // Validate(), which throws ConfigError.
 //
+// A field may also be read under a short name a spec uses ("axis" for "axis_T"):
+// v.Alias("axis", "axis_T") before the field; it is always written under its own name.
+//
 // Field types a description may use: bool, int, uint64_t, double, std::string,
 // Eigen column vectors of doubles (Vector2d, Vector3d, Vector6d), and structs that have a
 // Describe of their own (written as nested objects).

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -30,6 +31,7 @@ struct IsDescribed : std::false_type {};
 struct ProbeVisitor {
   template <typename F>
   void operator()(const char*, F&, const char* = nullptr) {}
+  void Alias(const char*, const char*) {}
 };
 template <typename T>
 struct IsDescribed<T, std::void_t<decltype(std::declval<T&>().Describe(std::declval<ProbeVisitor&>()))>>
@@ -60,6 +62,7 @@ class Writer {
   void operator()(const char* name, F& field, const char* /*doc*/ = nullptr) {
     json_[name] = ToJson(field);
   }
+  void Alias(const char*, const char*) {}   // written under the field's own name
   Json json_ = Json::object();
 };
 
@@ -97,7 +100,22 @@ class Reader {
   template <typename F>
   void operator()(const char* name, F& field, const char* /*doc*/ = nullptr) {
     known_.insert(name);
-    if (json_.contains(name)) FromJson(json_[name], path_ + "." + name, &field);
+    const auto alias = aliases_.find(name);
+    if (json_.contains(name)) {
+      if (alias != aliases_.end() && json_.contains(alias->second)) {
+        Fail(path_ + "." + alias->second, std::string("the same as ") + name + ": give one of them");
+      }
+      FromJson(json_[name], path_ + "." + name, &field);
+      return;
+    }
+    if (alias != aliases_.end() && json_.contains(alias->second)) {
+      FromJson(json_[alias->second], path_ + "." + alias->second, &field);
+    }
+  }
+  /// Another key the field's value may come under (a spec's short name); before the field.
+  void Alias(const char* alias, const char* name) {
+    known_.insert(alias);
+    aliases_[name] = alias;
   }
   void RefuseUnknownKeys() const {
     for (auto it = json_.begin(); it != json_.end(); ++it) {
@@ -112,6 +130,7 @@ class Reader {
   const Json& json_;
   std::string path_;
   std::set<std::string> known_;
+  std::map<std::string, std::string> aliases_;   // field → its alias
 };
 
 inline double ReadNumber(const Json& j, const std::string& path) {
@@ -207,6 +226,7 @@ std::string TypeName() {
 class Documenter {
  public:
   explicit Documenter(std::string prefix) : prefix_(std::move(prefix)) {}
+  void Alias(const char*, const char*) {}
   template <typename F>
   void operator()(const char* name, F& field, const char* doc = nullptr) {
     const std::string path = prefix_ + name;

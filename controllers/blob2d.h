@@ -44,6 +44,11 @@ class Blob2dController : public Controller {
       v("angle_unit", angle_unit);
     }
     void Validate() const;
+    static std::vector<FlagAlias> Flags() {
+      std::vector<FlagAlias> flags = TwistLawParams::Flags();
+      flags.push_back(PathFlag("--angle-unit", "controller.angle_unit", "unit of the line-angle features: deg (default) | rad"));
+      return flags;
+    }
   };
   Blob2dController(const Params& params, double control_period_s);
   /// s = (u, v, θ) of every blob in the left camera, then of every blob in the right

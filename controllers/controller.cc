@@ -58,6 +58,27 @@ void TwistLawParams::Validate() const {
   adaptive_gain.Validate();
 }
 
+std::vector<FlagAlias> TwistLawParams::Flags() {
+  FlagAlias gain{"--gain", "scalar gain λ per control cycle: every entry of Λ (paper: 0.1 for 2D)", 1, nullptr};
+  gain.apply = [](const std::vector<std::string>& v, Json* config) {
+    (*config)["controller"]["gains"] = std::vector<double>(6, FlagNumber("--gain", v[0]));
+  };
+  FlagAlias gains{"--gains", "diagonal gains g1,...,g6 per cycle (paper 3D: 0.025 x3, 0.0025 x3)", 1, nullptr};
+  gains.apply = [](const std::vector<std::string>& v, Json* config) {
+    std::vector<double> g;
+    size_t start = 0;
+    while (start <= v[0].size()) {
+      const size_t comma = std::min(v[0].find(',', start), v[0].size());
+      g.push_back(FlagNumber("--gains", v[0].substr(start, comma - start)));
+      start = comma + 1;
+    }
+    if (g.size() != 6) throw ConfigError("--gains needs 6 comma-separated values, got " + std::to_string(g.size()));
+    (*config)["controller"]["gains"] = g;
+  };
+  return {gain, gains,
+          PathFlag("--interaction", "controller.interaction", "interaction matrix at current (default) | desired | mean features")};
+}
+
 Controller::Controller(const TwistLawParams& params, double control_period_s)
     : params_(params), control_period_s_(control_period_s) {
   params_.Validate();

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "config/config_error.h"
+#include "config/flag_alias.h"
 #include "controllers/features.h"
 #include "controllers/matrix_rank.h"
 #include "geometry/spatial.h"
@@ -64,6 +65,8 @@ struct TwistLawParams {
     v("adaptive_gain", adaptive_gain);
   }
   void Validate() const;   // throws ConfigError naming the bad field
+  /// --gain, --gains, --interaction (every twist law's; a law adds its own to these).
+  static std::vector<FlagAlias> Flags();
 };
 
 struct ControlStep {

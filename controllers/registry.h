@@ -37,6 +37,7 @@ struct LawEntry {
   std::string description;
   Json defaults;   // the law's parameters at their defaults, in their described order
   std::vector<ParameterDoc> parameters;   // each leaf of them, for describe
+  std::vector<FlagAlias> flags;           // its run flags (its Params' Flags())
   /// The defaults overridden by params, type- and range-checked; ConfigError with path.
   std::function<Json(const Json& params, const std::string& path)> resolve;
   /// The law from resolved parameters; the period is the control period the loop runs.
@@ -54,6 +55,7 @@ auto LawEntryFor(std::string name, std::string description) {
   e.description = std::move(description);
   e.defaults = ToJson(Params{});
   e.parameters = DocumentParameters<Params>();
+  e.flags = FlagsOf<Params>();
   e.resolve = [](const Json& params, const std::string& path) {
     return ToJson(ConfigFromJson<Params>(params, path));
   };

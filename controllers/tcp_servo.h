@@ -16,6 +16,8 @@
 
 #include <Eigen/Core>
 
+#include "config/flag_alias.h"
+
 namespace servobench {
 
 /// What every TCP-increment law takes (a law with parameters of its own derives from it).
@@ -33,6 +35,11 @@ struct TcpServoConfig {
     v("max_step_rad", max_step_rad);
   }
   void Validate() const;   // throws ConfigError naming the bad field
+  /// --servo-factor, --eta (every TCP-increment law's).
+  static std::vector<FlagAlias> Flags() {
+    return {PathFlag("--servo-factor", "controller.servo_factor", "the law's s (default 0.5)"),
+            PathFlag("--eta", "controller.eta_px", "the law's stop threshold η in px (default 0.5)")};
+  }
 };
 
 struct TcpServoStep {

@@ -203,4 +203,14 @@ std::vector<nlohmann::json> ExpandCalibrationAxis(const nlohmann::json& j, const
   return out;
 }
 
+FlagAlias CalibrationFlag() {
+  FlagAlias f{"--calibration", "the believed calibration: coarse | exact | PRESET,FIELD=VALUE,...", 1, nullptr};
+  f.apply = [](const std::vector<std::string>& v, Json* config) {
+    Json& params = (*config)["scenario_params"];
+    params["calibration"] = v[0];
+    params["calibration_noise"] = ToJson(ParseCalibrationNoise(v[0]));
+  };
+  return f;
+}
+
 }  // namespace servobench

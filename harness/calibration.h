@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "config/flag_alias.h"
 #include "geometry/calibration.h"
 
 namespace servobench {
@@ -52,6 +53,10 @@ std::vector<std::string> CalibrationPresetNames();
 /// A preset name, or "name=value,..." with the fields of CalibrationNoise, optionally
 /// starting from a preset: "coarse,rig_rotation_deg=0". Throws ConfigError.
 CalibrationNoise ParseCalibrationNoise(const std::string& spec);
+
+/// --calibration PRESET[,FIELD=VALUE,...]: scenario_params.calibration and its noise, for
+/// the scenarios that take a believed calibration (pliers, dots, free_camera).
+FlagAlias CalibrationFlag();
 
 /// The rig's true calibration in the world's current state: intrinsics from fovy and
 /// the image size, X_EC from the camera and end-effector site poses.

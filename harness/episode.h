@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "config/flag_alias.h"
 #include "config/json_archive.h"
 #include "controllers/registry.h"
 #include "geometry/calibration.h"
@@ -101,6 +102,10 @@ struct EpisodeConfig {
   LoopConfig episode;
   Json scenario_params = Json::object();   // the scenario's Params, every field given
 };
+
+/// The flags of every episode (`run`): --seed and the loop's settings and perturbations,
+/// each an alias for its path (config/flag_alias.h).
+std::vector<FlagAlias> EpisodeFlags();
 
 /// Reads an episode configuration in the form records carry it ({scenario, controller:
 /// {name, ...parameters}, seed, episode: {...}, scenario_params: {...}}); missing

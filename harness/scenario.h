@@ -83,6 +83,7 @@ struct ScenarioEntry {
   std::set<std::string> labelled;
   std::vector<SpecAxis> axes;       // spec keys other than its parameters' names
   std::vector<MetricSpec> metrics;  // its own (metrics.task), named without "task."
+  std::vector<FlagAlias> flags;     // its run flags (T::Flags(), if it has them)
   // whether the episode's seed draws anything with these parameters (pliers: only when
   // there is calibration noise): episodes that differ only by a seed that draws nothing
   // are one episode
@@ -116,6 +117,7 @@ ScenarioEntry ScenarioEntryFor(std::string name, std::string description, std::v
   e.labelled = T::Labelled();
   e.axes = T::SpecAxes();
   e.metrics = std::move(metrics);
+  e.flags = FlagsOf<T>();
   e.draws_from_seed = [](const Json& params) { return T::DrawsFromSeed(ConfigFromJson<Params>(params)); };
   e.make = [](const EpisodeConfig& config) -> std::unique_ptr<Scenario> {
     return std::make_unique<T>(config, ConfigFromJson<Params>(config.scenario_params));
@@ -123,7 +125,16 @@ ScenarioEntry ScenarioEntryFor(std::string name, std::string description, std::v
   return e;
 }
 
+/// --sampled-start and --start-seed, for a scenario whose start (scenario_params.start)
+/// has `sampled` and `seed`.
+std::vector<FlagAlias> SampledStartFlags();
+/// A flag of `count` numbers written at a path as an array ("--start-axis X Y Z").
+FlagAlias VectorFlag(std::string name, std::string path, int count, std::string help);
+
 using ScenarioRegistry = Registry<ScenarioEntry>;
+
+/// What `run` and a sweep spec run without a scenario named: Cervera et al.'s task.
+inline constexpr const char* kDefaultScenario = "pliers";
 
 /// Every scenario: each registers itself from its file, as tests and plug-ins may.
 ScenarioRegistry& Scenarios();

@@ -335,6 +335,36 @@ void RunServo(ServoLoop& loop, DotsPhase& phase) {
                                         std::to_string(L.converged_cycles) + " cycles";
 }
 
+std::vector<FlagAlias> DotsScenarioTraits::Flags() {
+  // a pose: t (m) then θu (deg), the target's in the camera frame
+  auto pose_flag = [](const std::string& name, const std::string& which) {
+    FlagAlias f{name, "the target in the camera frame at the " + which + ": tx ty tz (m) θux θuy θuz (deg)", 6, nullptr};
+    f.apply = [name, which](const std::vector<std::string>& v, Json* config) {
+      Json& pose = (*config)["scenario_params"][which];
+      pose["t_m"] = {FlagNumber(name, v[0]), FlagNumber(name, v[1]), FlagNumber(name, v[2])};
+      pose["thetau_deg"] = {FlagNumber(name, v[3]), FlagNumber(name, v[4]), FlagNumber(name, v[5])};
+    };
+    return f;
+  };
+  FlagAlias canonical{"--canonical",
+                      "a canonical task TASK=AMOUNT (optical_axis_rotation=DEG, optical_axis_translation=M, "
+                      "perpendicular_rotation=DEG, general=SCALE)",
+                      1, nullptr};
+  canonical.apply = [](const std::vector<std::string>& v, Json* config) {
+    const size_t eq = v[0].find('=');
+    if (eq == std::string::npos) {
+      throw ConfigError("--canonical '" + v[0] + "' is not TASK=AMOUNT (e.g. optical_axis_rotation=90)");
+    }
+    (*config)["scenario_params"]["canonical"] = {{"task", v[0].substr(0, eq)},
+                                                 {"amount", FlagNumber("--canonical", v[0].substr(eq + 1))}};
+  };
+  std::vector<FlagAlias> flags = {pose_flag("--goal-pose", "goal"), pose_flag("--start-pose", "start"), canonical,
+                                  PathFlag("--camera", "scenario_params.camera", "mono | stereo (free_camera)"),
+                                  CalibrationFlag()};
+  for (FlagAlias& f : SampledStartFlags()) flags.push_back(std::move(f));
+  return flags;
+}
+
 std::string DotsScenarioTraits::GroupLabel(const DotsParams& p) {
   std::string label = "camera=" + p.camera;
   if (p.canonical.task != "none") label += " task=" + p.canonical.Label();

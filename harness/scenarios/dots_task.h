@@ -206,6 +206,8 @@ struct DotsScenarioTraits {
   static std::string GroupLabel(const DotsParams& p);   // camera, canonical task, calibration
   static std::set<std::string> Labelled() { return {"camera", "canonical", "calibration", "calibration_noise"}; }
   static std::vector<SpecAxis> SpecAxes() { return {{"calibration", ExpandCalibrationAxis}}; }
+  /// --goal-pose, --start-pose, --canonical, --camera, --calibration, the sampled start's.
+  static std::vector<FlagAlias> Flags();
   // the seed draws the calibration noise, and nothing else (the start has its own)
   static bool DrawsFromSeed(const DotsParams& p) { return !p.calibration_noise.IsZero(); }
 };

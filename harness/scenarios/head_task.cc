@@ -65,6 +65,23 @@ std::string HeadScenarioTraits::GroupLabel(const HeadTaskConfig& p) {
   return key.str();
 }
 
+std::vector<FlagAlias> HeadScenarioTraits::Flags() {
+  FlagAlias head{"--head", "pan tilt verge (rad) zoom (default 0 0.684 0.085 1)", 4, nullptr};
+  head.apply = [](const std::vector<std::string>& v, Json* config) {
+    double x[4];
+    for (int i = 0; i < 4; ++i) x[i] = FlagNumber("--head", v[i]);
+    (*config)["scenario_params"]["head"] = {
+        {"pan_rad", x[0]}, {"tilt_rad", x[1]}, {"verge_left_rad", x[2]}, {"verge_right_rad", x[2]}, {"zoom", x[3]}};
+  };
+  std::vector<FlagAlias> flags = {
+      PathFlag("--peg", "scenario_params.peg", "cylinder (default) | cuboid"),
+      PathFlag("--hole", "scenario_params.hole", "peg_in_hole: circle|square|rectangle|cross (default: inspection chooses)"),
+      head,
+      PathFlag("--hole-clearance", "scenario_params.hole_clearance_mm", "gap per side between peg and hole (mm, 0.1..2)")};
+  for (FlagAlias& f : SampledStartFlags()) flags.push_back(std::move(f));
+  return flags;
+}
+
 std::vector<SpecAxis> HeadScenarioTraits::SpecAxes() {
   SpecAxis head{"head", [](const Json& list, const std::string& path) {
     if (!list.is_array()) throw ConfigError(path + ": expected a list");

@@ -127,6 +127,8 @@ struct HeadScenarioTraits {
   static std::set<std::string> Labelled() { return {"peg", "head"}; }
   /// "head": a list of {pan, tilt, verge, zoom} head settings.
   static std::vector<SpecAxis> SpecAxes();
+  /// --peg, --hole, --head, --hole-clearance, the sampled start's.
+  static std::vector<FlagAlias> Flags();
   /// They estimate their calibration: the episode's seed draws nothing (a sampled start
   /// has a seed of its own).
   static bool DrawsFromSeed(const HeadTaskConfig&) { return false; }

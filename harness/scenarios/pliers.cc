@@ -38,9 +38,11 @@ struct StartPoseConfig {
 
   template <typename V>
   void Describe(V& v) {
-    v("rotation_deg", rotation_deg);
-    v("axis_T", axis_T);
-    v("offset_E", offset_E);
+    v("rotation_deg", rotation_deg, "start rotation, deg; [0, 90]");
+    v.Alias("axis", "axis_T");   // the sweep specs' short names
+    v("axis_T", axis_T, "rotation axis in the target frame T (z: the goal's optical axis)");
+    v.Alias("offset", "offset_E");
+    v("offset_E", offset_E, "then a translation of the end effector in E, m; at most 0.3");
     v("sampled", sampled);
     v("seed", seed);
     v("rotation_spread_deg", rotation_spread_deg);
@@ -140,6 +142,15 @@ class PliersScenario : public Scenario {
   static std::string GroupLabel(const Params& p) { return CalibrationLabel(p.calibration, p.calibration_noise); }
   static std::set<std::string> Labelled() { return {"calibration", "calibration_noise"}; }
   static std::vector<SpecAxis> SpecAxes();
+  static std::vector<FlagAlias> Flags() {
+    std::vector<FlagAlias> flags = SampledStartFlags();
+    flags.push_back(CalibrationFlag());
+    flags.push_back(PathFlag("--start-rotation", "scenario_params.start.rotation_deg", "start rotation in deg (default 45)"));
+    flags.push_back(VectorFlag("--start-axis", "scenario_params.start.axis_T", 3,
+                               "rotation axis X Y Z in the target frame (z: the goal's optical axis)"));
+    flags.push_back(VectorFlag("--start-offset", "scenario_params.start.offset_E", 3, "offset X Y Z (m) in E after the rotation"));
+    return flags;
+  }
   // the seed draws the calibration noise, and nothing else (the start has its own)
   static bool DrawsFromSeed(const Params& p) { return !p.calibration_noise.IsZero(); }
 

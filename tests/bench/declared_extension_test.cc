@@ -15,6 +15,8 @@
 #include "bench/describe_command.h"
 #include "bench/run_record.h"
 #include "bench/sweep.h"
+#include "bench/sweep_spec.h"
+#include "harness/errors.h"
 #include "harness/metrics.h"
 #include "harness/scenario.h"
 
@@ -168,6 +170,23 @@ TEST(DeclaredExtensionTest, TheBuildIdHashesUntrackedSourceFiles) {
   std::ofstream(repo / "harness" / "scenarios" / "mine.cc") << "int a = 2;";
   const json edited = BuildInfoOf(repo.string());
   EXPECT_NE(edited["id"], added["id"]);
+}
+
+// A spec's short name for a field (the pliers' start "axis" for axis_T, declared in its
+// Describe with v.Alias) is read as the field and written under the field's name; both
+// at once are refused.
+TEST(DeclaredExtensionTest, AShortNameInASpecIsReadAsItsField) {
+  json spec = {{"format", 1},
+               {"controllers", {{{"name", "blob2d"}, {"gains", {0.1}}}}},
+               {"start", {{"poses", {{{"rotation_deg", 10}, {"axis", {0, 1, 1}}, {"offset", {0, 0, -0.01}}}}}}}};
+  const SweepSpec parsed = ParseSweepSpec(spec, CodeVersion());
+  ASSERT_EQ(parsed.episodes.size(), 1u);
+  const json& start = parsed.episodes[0].config.scenario_params["start"];
+  EXPECT_EQ(start["axis_T"], json({0.0, 1.0, 1.0}));
+  EXPECT_EQ(start["offset_E"], json({0.0, 0.0, -0.01}));
+  EXPECT_FALSE(start.contains("axis"));
+  spec["start"]["poses"][0]["axis_T"] = {1, 0, 0};
+  EXPECT_THROW(ParseSweepSpec(spec, CodeVersion()), UsageError);
 }
 
 // The loop writes its own metrics directly: every one it and the built-in scenarios
