@@ -32,6 +32,7 @@ add_subdirectory(controllers)
 add_subdirectory(perception)
 add_subdirectory(harness)
 add_subdirectory(bench)
+add_subdirectory(benchmarks)
 
 # what a plug-in builds against (harness/plugin.h): the headers and the header-only
 # libraries they use, nothing to link, since the servobench executable that loads the
@@ -58,7 +59,7 @@ foreach(folder IN ITEMS geometry config controllers perception harness)
 endforeach()
 install(TARGETS servobench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/servobench/models)
-install(FILES bench/figures.py DESTINATION ${CMAKE_INSTALL_DATADIR}/servobench)
+install(FILES scripts/figures.py DESTINATION ${CMAKE_INSTALL_DATADIR}/servobench)
 install(EXPORT servobenchTargets NAMESPACE servobench:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/servobench)
 configure_package_config_file(cmake/servobenchConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/servobenchConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/servobench)

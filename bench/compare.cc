@@ -52,10 +52,10 @@ json Load(const std::string& path, const char* what) {
 const json* Value(const json& group, const std::string& name) {
   const json* holder = &group;
   std::string key = name;
-  if (name.rfind("task.", 0) == 0) {
+  if (name.rfind(kTaskMetricPrefix, 0) == 0) {
     if (!group.contains("task")) return nullptr;
     holder = &group["task"];
-    key = name.substr(5);
+    key = name.substr(std::string(kTaskMetricPrefix).size());
   }
   if (!holder->contains(key)) return nullptr;
   const json& v = (*holder)[key];
@@ -195,7 +195,7 @@ int ComparePaired(const Episodes& base, const Episodes& now, const std::set<std:
     for (const MetricSpec& t : tolerances) {
       const std::string& metric = t.name;
       const double bv = FiniteMetric(*b, metric), nv = FiniteMetric(n, metric);
-      if (metric == "success_rate" || std::isnan(bv)) continue;   // a group's, or not measured by base
+      if (metric == kSuccessRate || std::isnan(bv)) continue;   // a group's, or not measured by base
       if (!t.gated) {
         // reported, one line per metric at the end
         if (std::isnan(nv) || Excess(t, bv, nv) > 0) ++reported[metric];
@@ -261,7 +261,7 @@ int ComparePopulations(const json& base, const json& now, const Episodes& base_e
       const double bx = bv->get<double>(), nx = nv->get<double>();
       double p = -1;   // -1: no test possible (a summary without its episodes)
       if (!t.gated && Excess(t, bx, nx) <= 0) continue;   // ungated: only its changes are listed
-      if (t.name == "success_rate") {
+      if (t.name == kSuccessRate) {
         p = FisherExactTest(b.value("converged", 0), b.value("recorded", 0), n.value("converged", 0),
                             n.value("recorded", 0));
       } else if (base_episodes.listed && new_episodes.listed) {

@@ -16,8 +16,8 @@ int RunFiguresCommand(const std::vector<std::string>& runs, const std::string& o
   if (runs.empty()) throw UsageError("figures: give at least one run record");
   // Debian's interpreter, where python3-matplotlib lives (not a virtualenv's python3)
   const std::string python = "/usr/bin/python3";
-  // an installed executable's PREFIX/share/servobench/figures.py, else the source tree's
-  std::string script = std::string(SERVOBENCH_SOURCE_DIR) + "/bench/figures.py";
+  // an installed executable's PREFIX/share/servoscripts/figures.py, else the source tree's
+  std::string script = std::string(SERVOBENCH_SOURCE_DIR) + "/scripts/figures.py";
   std::error_code ec;
   const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   const std::filesystem::path installed = exe.parent_path().parent_path() / "share" / "servobench" / "figures.py";

@@ -1,6 +1,6 @@
 #pragma once
 // `servobench figures RUN.json... --out DIR`: the paper's Fig. 6/7 panels, drawn by
-// bench/figures.py with Debian's python3-matplotlib.
+// scripts/figures.py with Debian's python3-matplotlib.
 
 #include <string>
 #include <vector>

@@ -15,13 +15,14 @@
 #include "bench/figures_command.h"
 #include "bench/merge.h"
 #include "bench/plugins.h"
-#include "bench/microbenchmarks.h"
+#include "benchmarks/microbenchmarks.h"
 #include "bench/render_command.h"
 #include "bench/run_command.h"
 #include "bench/slurm.h"
 #include "bench/sweep.h"
 #include "bench/sweep_spec.h"
 #include "harness/errors.h"
+#include "harness/scenario.h"
 #include "harness/scenes.h"
 
 namespace {
@@ -43,7 +44,7 @@ std::string SceneNames() {
 int main(int argc, char** argv) {
   // one episode at a time per process, one process per core: OpenCV's own worker threads
   // (TBB) only contend with the other workers for the cores (measured: 6% of a rendered
-  // pliers episode in TBB and sched_yield). An explicit OPENCV_FOR_THREADS_NUM wins.
+  // episode of the default scenario in TBB and sched_yield). An explicit OPENCV_FOR_THREADS_NUM wins.
   if (!std::getenv("OPENCV_FOR_THREADS_NUM")) cv::setNumThreads(0);
   CLI::App app{"servobench: a benchmark harness for stereo visual servoing on MuJoCo"};
   app.require_subcommand(1);
@@ -79,7 +80,7 @@ int main(int argc, char** argv) {
   CLI::App* run_cmd = app.add_subcommand("run", "Run one servoing episode and write its record (JSON)");
   run_cmd->add_option("--from", run.from,
                       "replay the configuration of a run or sweep-episode record (flags below override it)");
-  run_cmd->add_option("--scenario", run.scenario, "a scenario (listed below; default: the record's, else pliers)");
+  run_cmd->add_option("--scenario", run.scenario, "a scenario (listed below; default: the record's, else " + std::string(servobench::kDefaultScenario) + ")");
   run_cmd->add_option("--controller", run.controller,
                       "a law of the kind the scenario takes (listed below; default: the scenario's)");
   run_cmd->footer([] { return servobench::RegistryOverview(); });

@@ -135,7 +135,7 @@ EpisodeConfig EpisodeConfigFromOptions(const RunCommandOptions& o) {
 void RunRunCommand(const RunCommandOptions& options) {
   if (options.out.empty()) throw UsageError("--out is required");
   const EpisodeConfig config = EpisodeConfigFromOptions(options);
-  if (config.controller.name == "external" || config.controller.params.contains("command")) {
+  if (config.controller.params.contains("command")) {   // a law in another process
     CheckCommandAllowed(config.controller.params.value("command", ""),
                         options.from.empty() ? "the configuration" : "the record '" + options.from + "'");
   }

@@ -54,24 +54,6 @@ std::string CpuModel() {
 
 }  // namespace
 
-nlohmann::json MetricsToJson(const EpisodeMetrics& m) {
-  nlohmann::json j = {
-      {"converged", m.converged},
-      {"reason", m.reason},
-      {"reason_detail", m.reason_detail},
-      {"iterations", m.iterations},
-      {"sim_time_s", m.sim_time_s},
-  };
-  for (const auto& [k, v] : m.values) j[k] = Finite(v);
-  if (!m.task.empty() || !m.task_labels.empty()) {
-    nlohmann::json task = nlohmann::json::object();
-    for (const auto& [k, v] : m.task) task[k] = Finite(v);
-    for (const auto& [k, v] : m.task_labels) task[k] = v;
-    j["task"] = task;
-  }
-  return j;
-}
-
 nlohmann::json TimingsToJson(const EpisodeMetrics& m) {
   return {
       {"mean_cycle_ms",
@@ -124,7 +106,8 @@ nlohmann::json TraceToJson(const std::vector<CycleRecord>& trace) {
 namespace {
 
 // what a build is made from (CMake's folders, models, figure scripts, tests)
-constexpr const char* kSourceFolders = "CMakeLists.txt cmake geometry config controllers perception harness bench models tests";
+constexpr const char* kSourceFolders =
+    "CMakeLists.txt cmake geometry config controllers perception harness bench benchmarks models scripts specs tests";
 
 // asked of git once per process: sweeps write many records
 const Json& Build() {

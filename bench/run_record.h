@@ -13,8 +13,6 @@ namespace servobench {
 
 class Renderer;
 
-/// The episode's outcome: the same for the same configuration, on any worker.
-nlohmann::json MetricsToJson(const EpisodeMetrics& metrics);
 /// How long it took (differs run to run).
 nlohmann::json TimingsToJson(const EpisodeMetrics& metrics);
 nlohmann::json TraceToJson(const std::vector<CycleRecord>& trace);

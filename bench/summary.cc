@@ -68,12 +68,12 @@ json GroupJson(const std::string& key, const Group& g) {
             {"episodes", g.episodes},
             {"recorded", g.recorded},
             {"converged", g.converged},
-            {"success_rate", g.recorded ? double(g.converged) / g.recorded : 0.0},
-            {"success_rate_ci95", {lo, hi}},
+            {kSuccessRate, g.recorded ? double(g.converged) / g.recorded : 0.0},
+            {std::string(kSuccessRate) + "_ci95", {lo, hi}},
             {"reasons", g.reasons}};
   for (const auto& [k, v] : g.values) {
-    if (k.rfind("task.", 0) == 0) {
-      j["task"][k.substr(5)] = Distribution(v);
+    if (k.rfind(kTaskMetricPrefix, 0) == 0) {
+      j["task"][k.substr(std::string(kTaskMetricPrefix).size())] = Distribution(v);
     } else {
       j[k] = Distribution(v);
     }

@@ -1,5 +1,7 @@
 #include "bench/sweep_spec.h"
 
+#include "bench/default_spec.h"   // generated from specs/default.json
+
 #include <filesystem>
 
 #include "bench/plugins.h"
@@ -538,29 +540,13 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& code_version
   SweepSpec spec = ParseSweepSpec(j, code_version, max_episodes);
   // an external law's command runs only where the command line allows it
   for (const SweepEpisode& e : spec.episodes) {
-    if (e.config.controller.name == "external" || e.config.controller.params.contains("command")) {
+    if (e.config.controller.params.contains("command")) {   // a law in another process
       CheckCommandAllowed(e.config.controller.params.value("command", ""), "sweep spec '" + path + "'");
     }
   }
   return spec;
 }
 
-const char* DefaultSweepSpec() {
-  return R"({
-  "format": 1,
-  "name": "cervera-2d-vs-3d",
-  "scenario": "pliers",
-  "controllers": [
-    {"name": "blob2d", "gains": [0.05, 0.1, 0.2, 0.4, 0.8, 1.2]},
-    {"name": "blob3d", "gains": {"base": [0.025, 0.025, 0.025, 0.0025, 0.0025, 0.0025],
-                                 "scale": {"from": 1, "to": 32, "count": 6, "spacing": "log"}}}
-  ],
-  "calibration": ["exact", "coarse"],
-  "perturbation": [{}, {"pixel_noise_px": 0.2, "angle_step_deg": 1, "latency_cycles": 2}],
-  "start": {"poses": [{"rotation_deg": 45}]},
-  "repetitions": 3,
-  "episode": {"timeout_s": 90}
-})";
-}
+const char* DefaultSweepSpec() { return kDefaultSweepSpecJson; }
 
 }  // namespace servobench

@@ -1,7 +1,7 @@
 #pragma once
 // Sweep specs (format 1, documented in docs/sweeps.md): scenario, controllers with their
-// parameters and gains, calibration noise levels (pliers) or head settings and pegs (head
-// scenarios), start poses, seeds and episode limits, expanded as a Cartesian product into
+// parameters and gains, the scenario's parameters and its own spec keys, start poses,
+// perturbations, seeds and episode limits, expanded as a Cartesian product into
 // fully resolved episode configurations.
 
 #include <cstdint>

@@ -167,6 +167,11 @@ struct EpisodeMetrics {
   std::map<std::string, std::string> task_labels;
 };
 
+/// The episode's outcome as records hold it ("metrics": converged, reason, reason_detail,
+/// iterations, sim_time_s, each measured value, and task: the scenario's own and its
+/// labels; non-finite numbers as null): the same for the same configuration, on any worker.
+Json MetricsToJson(const EpisodeMetrics& metrics);
+
 struct EpisodeRecord {
   EpisodeMetrics metrics;
   std::vector<CycleRecord> trace;

@@ -10,7 +10,7 @@ namespace {
 MetricRegistry BuildLoopMetrics() {
   MetricRegistry r("metric");
   // the summary's, over a group's recorded episodes
-  r.Register(HigherIsBetter("success_rate", "1", "share of a group's recorded episodes that converged").Gate(0.10, 0));
+  r.Register(HigherIsBetter(kSuccessRate, "1", "share of a group's recorded episodes that converged").Gate(0.10, 0));
   // the loop's, every episode
   r.Register(LowerIsBetter("iterations", "cycles", "control cycles run, every phase's").Gate(2, 0.10));
   r.Register(LowerIsBetter("sim_time_s", "s", "simulated time at the episode's end"));

@@ -61,6 +61,9 @@ std::optional<MetricSpec> FindDeclaredMetric(const std::string& name);
 /// "lower" | "higher" | "neither"
 const char* BetterName(Better better);
 
+/// The summary's share of converged episodes (a group's, declared with the loop's).
+inline constexpr const char* kSuccessRate = "success_rate";
+
 /// The prefix of a scenario's own metrics in summaries and tolerance files.
 inline constexpr const char* kTaskMetricPrefix = "task.";
 

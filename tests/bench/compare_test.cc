@@ -58,7 +58,7 @@ TEST(CompareTest, EveryGatedMetricOfOneEpisodePushedPastItsToleranceIsARegressio
   for (const char* baseline : {"baseline", "baseline_pauli"}) {
     const fs::path base_path = Baseline(baseline);
     const json base = Read(base_path);
-    ASSERT_EQ(base["schema"], "servobench.summary/3") << "re-record with bash bench/update_baseline.sh";
+    ASSERT_EQ(base["schema"], "servobench.summary/3") << "re-record with bash scripts/update_baseline.sh";
     EXPECT_EQ(RunCompareCommand(base_path.string(), base_path.string(), {}), 0) << baseline;
     for (const MetricSpec& t : Gated()) {
       std::set<std::string> groups;   // one episode of each group

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The canonical tasks' table and figures (bench/reproduce_canonical.sh).
+"""The canonical tasks' table and figures (scripts/reproduce_canonical.sh).
 
   canonical_figures.py SWEEP_DIR RUNS_DIR OUT_DIR
 
@@ -72,7 +72,7 @@ def write_table(rows, out):
     tasks = sorted({(k[0], k[1]) for k in rows}, key=lambda t: (list(TASK_UNITS).index(t[0]), t[1]))
     laws = sorted({k[2] for k in rows})
     lines = ["# The canonical tasks (Gans, Corke & Hutchinson 2003), every law", "",
-             "Made by `bash bench/reproduce_canonical.sh` from `results/specs/canonical.json`: the free camera",
+             "Made by `bash scripts/reproduce_canonical.sh` from `results/specs/canonical.json`: the free camera",
              "(mono, 320×240 rendered images, 45° vertical field of view) over four coloured dots in a 0.1 m square",
              "0.5 m ahead at the goal; gains 0.1 per cycle at 30 Hz; converged when every dot is within 1 px of its",
              "goal for 5 cycles; 20 s (600 cycles) at most. *Ideal*: exact calibration, no pixel noise (one",

@@ -9,8 +9,8 @@ per calibration-noise level, and (summary/3, which lists its episodes) performan
 per group, the fraction of its episodes that converged within tau cycles, against tau, with
 95% bootstrap bands.
 
-  /usr/bin/python3 bench/figures.py --out DIR RUN.json [RUN.json ...]
-  /usr/bin/python3 bench/figures.py --out DIR SWEEP/summary.json   (or the SWEEP folder)
+  /usr/bin/python3 scripts/figures.py --out DIR RUN.json [RUN.json ...]
+  /usr/bin/python3 scripts/figures.py --out DIR SWEEP/summary.json   (or the SWEEP folder)
 
 Bad input is one line on stderr and exit 2, a missing matplotlib or unwritable output
 exit 3; nothing is left behind.

@@ -7,7 +7,7 @@
 # settings) summarised in results/figures/pauli/peg_in_hole.md, and the sweep
 # results/specs/pauli_optical_axis.json (the three TCP laws at three servo factors from
 # sampled starts) in results/figures/pauli/optical_axis_laws.md.
-# Run after a build: bash bench/reproduce_pauli.sh   (about 12 minutes on 2 cores)
+# Run after a build: bash scripts/reproduce_pauli.sh   (about 12 minutes on 2 cores)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 servobench=${BUILD_DIR:-$root/build}/bench/servobench
@@ -32,7 +32,7 @@ done
 import glob, json, os, sys
 sweep = sys.argv[1]
 print("# Peg in hole: both pegs, sampled start poses, several head settings\n")
-print("Made by `bash bench/reproduce_pauli.sh` (spec `results/specs/pauli_peg_in_hole.json`):")
+print("Made by `bash scripts/reproduce_pauli.sh` (spec `results/specs/pauli_peg_in_hole.json`):")
 print("inspection chooses the hole, then the peg is aligned over it and inserted.\n")
 print("| peg | head (pan, tilt, zoom) | seed | reason | chosen hole | lateral mm | yaw deg | depth mm | peak N | cycles | ms per cycle |")
 print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
@@ -57,7 +57,7 @@ PY
 import json, sys
 s = json.load(open(sys.argv[1]))
 print("# Optical axis: the three TCP laws at three servo factors\n")
-print("Made by `bash bench/reproduce_pauli.sh` (spec `results/specs/pauli_optical_axis.json`):")
+print("Made by `bash scripts/reproduce_pauli.sh` (spec `results/specs/pauli_optical_axis.json`):")
 print("both cameras' axes from 3 sampled starts per law and factor; medians over converged episodes.\n")
 print("| law | s | converged | cycles (4 planes) | axis error left ° | axis error right ° | camera centre off the line mm |")
 print("| --- | --- | --- | --- | --- | --- | --- |")

@@ -3,7 +3,7 @@
 # the paper's gains (λ = 0.1; Λ = diag(0.025 x3, 0.0025 x3)) from the 45° start, with exact
 # calibration and with the coarse preset (seed 1), plus both controllers over coarse seeds
 # 1–8, and blob2d with its line angles in radians (coarse_seeds.md).
-# Run after a build: bash bench/reproduce_cervera.sh
+# Run after a build: bash scripts/reproduce_cervera.sh
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 servobench=${BUILD_DIR:-$root/build}/bench/servobench
@@ -37,7 +37,7 @@ done
 import json, sys
 runs = sys.argv[1]
 print("# Paper gains, 45° start, coarse calibration, seeds 1–8\n")
-print("Made by `bash bench/reproduce_cervera.sh`.\n")
+print("Made by `bash scripts/reproduce_cervera.sh`.\n")
 print("| controller | seed | reason | cycles | final px | final deg | pose mm | pose deg | straightness | max deviation |")
 print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
 for name, tag in (("blob2d", "s2d"), ("blob3d", "s3d"), ("blob2d, θ in rad", "s2r")):

@@ -5,7 +5,7 @@
 # summarised per task and law in table.md, the camera's retreat against the rotation about
 # the optical axis, and the image trajectories and target depth of one run per law for
 # three of the tasks.
-# Run after a build: bash bench/reproduce_canonical.sh   (about 4 minutes on 2 cores)
+# Run after a build: bash scripts/reproduce_canonical.sh   (about 4 minutes on 2 cores)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 servobench=${BUILD_DIR:-$root/build}/bench/servobench
@@ -25,5 +25,5 @@ for task in optical_axis_rotation=150 perpendicular_rotation=60 general=1; do
       --timeout 20 --param episode.converged_px=1.0 --out "$work/runs/${label}__${name}.json" >/dev/null
   done
 done
-/usr/bin/python3 "$root/bench/canonical_figures.py" "$work/sweep" "$work/runs" "$out"
+/usr/bin/python3 "$root/scripts/canonical_figures.py" "$work/sweep" "$work/runs" "$out"
 echo "wrote $out ($(( $(date +%s) - start )) s)"

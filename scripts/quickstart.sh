@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One-command set-up on a fresh Debian 12 machine, then the default job or the tests.
-#   bash bench/quickstart.sh benchmark   # install, build, run the default job into results/
-#   bash bench/quickstart.sh test        # install, build, run the whole test suite
+#   bash scripts/quickstart.sh benchmark   # install, build, run the default job into results/
+#   bash scripts/quickstart.sh test        # install, build, run the whole test suite
 # Installs the Debian packages that are missing (as root, or through sudo), configures
 # and builds into build/ (override with BUILD_DIR), and never touches anything else.
 set -euo pipefail
@@ -9,7 +9,7 @@ set -euo pipefail
 mode=${1:-}
 case "$mode" in
   benchmark|test) ;;
-  *) echo "usage: bash bench/quickstart.sh benchmark|test" >&2; exit 2 ;;
+  *) echo "usage: bash scripts/quickstart.sh benchmark|test" >&2; exit 2 ;;
 esac
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)

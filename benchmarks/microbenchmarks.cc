@@ -2,7 +2,7 @@
 // machine at hand (llvmpipe where there is no GPU). Arguments after `bench` go to Google
 // Benchmark (--benchmark_filter=Render, --benchmark_format=json, ...).
 
-#include "bench/microbenchmarks.h"
+#include "benchmarks/microbenchmarks.h"
 
 #include <unistd.h>
 
