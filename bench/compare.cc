@@ -12,10 +12,9 @@
 #include "bench/statistics.h"
 #include "config/json_archive.h"
 #include "harness/errors.h"
+#include "harness/metrics.h"
 
 namespace servobench {
-
-std::vector<MetricSpec> CompareMetrics() { return DeclaredMetrics(); }
 
 namespace {
 
@@ -74,7 +73,7 @@ std::string Show(const json* v) {
 // the declared metrics at their default tolerances, with a file's {metric: {abs, rel}}
 // over them (which gates the metric it names)
 std::vector<MetricSpec> ReadTolerances(const std::string& path) {
-  std::vector<MetricSpec> metrics = CompareMetrics();
+  std::vector<MetricSpec> metrics = DeclaredMetrics();
   if (!path.empty()) {
     const json t = Load(path, "tolerances");
     if (!t.is_object()) throw UsageError("tolerances: expected an object of metric: {abs, rel}");

@@ -10,20 +10,17 @@
 //   controllers or machines): per group, a change beyond tolerance that is also
 //   significant at α: Fisher's exact test for success rates, Mann–Whitney U for the
 //   metrics' distributions over converged episodes (as Google Benchmark's compare.py).
-// Lost groups are one regression line each; summaries of different specs are refused
+// What it gates and reports are the declared metrics (harness/metrics.h: DeclaredMetrics)
+// at their default tolerances: a gated metric worse than max(abs, rel · |base|) is a
+// regression, an ungated one that moves beyond it is reported. Lost groups are one
+// regression line each; summaries of different specs are refused
 // (exit 2) unless allow_spec_change.
 
 #include <string>
 #include <vector>
 
-#include "harness/metrics.h"
 
 namespace servobench {
-
-/// What compare gates and reports: every declared metric (harness/metrics.h), with its
-/// default tolerance; a change worse than max(abs, rel · |base|) of a gated metric is a
-/// regression, of an ungated one a line of its own.
-std::vector<MetricSpec> CompareMetrics();
 
 struct CompareOptions {
   std::string tolerances_path;   // JSON {metric: {abs, rel}} over the defaults: any

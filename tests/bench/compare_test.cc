@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "harness/errors.h"
+#include "harness/metrics.h"
 #include "harness/scenario.h"
 
 namespace servobench {
@@ -47,7 +48,7 @@ std::vector<MetricSpec> Gated() {
     for (const MetricSpec& m : s.metrics) test_only.insert(kTaskMetricPrefix + m.name);
   }
   std::vector<MetricSpec> gated;
-  for (const MetricSpec& m : CompareMetrics()) {
+  for (const MetricSpec& m : DeclaredMetrics()) {
     if (m.gated && !test_only.count(m.name)) gated.push_back(m);
   }
   return gated;

@@ -1,4 +1,4 @@
-// A law from outside the project's register.cc, with a parameter of its own, reaches sweep
+// A law registered from a test file (not the project's), with a parameter of its own, reaches sweep
 // specs, records and summary group keys through its description alone: nothing else is
 // edited. (Sweep workers are forked from this process, so they know the law too.)
 
