@@ -219,32 +219,30 @@ EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer* renderer, const 
   }
   const std::unique_ptr<Scenario> scenario = Scenarios().Find(config.scenario).make(config);
   ServoLoop loop(config, rendered ? renderer : nullptr, sink);
-  std::string reason = "converged", detail;
-  // the one place an episode ends: its run, then its judge, whatever the run's end
-  auto attempt = [&](const std::function<void()>& step) {
+  // the one place an episode ends: its run returns its end (none: done), then its judge is
+  // called whatever that end was. What escapes as an exception is not an episode's end but
+  // a fault, recorded as such so that the sweep goes on.
+  auto guarded = [&](const std::function<MaybeEnd()>& step) -> MaybeEnd {
     try {
-      step();
-    } catch (const EpisodeEnd& end) {
-      reason = end.reason;
-      detail = end.detail;
+      return step();
     } catch (const EnvironmentError&) {
       throw;   // the machine, not the episode: a missing model, a dead renderer
     } catch (const ControllerProcessError& e) {
       // an external law that is late, malformed or gone: this episode's, the sweep goes on
-      reason = "controller_error";
-      detail = e.what();
+      return EpisodeEnd{"controller_error", e.what()};
     } catch (const std::exception& e) {
       // anything else that goes wrong inside an episode ends it, with what it said
-      reason = "error";
-      detail = e.what();
+      return EpisodeEnd{"error", e.what()};
     }
   };
-  attempt([&] { scenario->Run(loop); });
-  const std::string run_reason = reason, run_detail = detail;
-  attempt([&] { scenario->Judge(loop); });
-  if (run_reason != "converged") reason = run_reason, detail = run_detail;   // the run's end comes first
-  if (detail.empty()) detail = loop.record().metrics.reason_detail;
-  return loop.Finish(reason, detail);
+  const MaybeEnd run_end = guarded([&] { return scenario->Run(loop); });
+  const MaybeEnd judge_end = guarded([&] {
+    scenario->Judge(loop);
+    return MaybeEnd();
+  });
+  EpisodeEnd end = run_end ? *run_end : judge_end ? *judge_end : EpisodeEnd{"converged", ""};   // the run's first
+  if (end.detail.empty()) end.detail = loop.record().metrics.reason_detail;
+  return loop.Finish(end.reason, end.detail);
 }
 
 }  // namespace servobench

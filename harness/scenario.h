@@ -14,7 +14,7 @@
 //     struct Params { ...; template <typename V> void Describe(V& v); void Validate() const; };
 //     static constexpr CommandKind kCommand = CommandKind::kTwist;
 //     MyScenario(const EpisodeConfig& config, const Params& params);
-//     void Run(ServoLoop& loop) override;
+//     MaybeEnd Run(ServoLoop& loop) override;   // nullopt: done; else why not
 //   };
 //   [[maybe_unused]] const bool kRegistered = Scenarios().Register(ScenarioEntryFor<MyScenario>(
 //       "mine", "…", {HigherIsBetter("view_angle_deg", "deg", "…").Gate(1, 0)}));
@@ -30,16 +30,11 @@
 #include "config/registry.h"
 #include "harness/episode.h"
 #include "harness/metrics.h"
+#include "harness/termination.h"
 
 namespace servobench {
 
 class ServoLoop;
-
-/// Ends an episode from anywhere inside a scenario or a phase with a reason
-/// (EpisodeMetrics::reason's list) and a detail for the record.
-struct EpisodeEnd {
-  std::string reason, detail;
-};
 
 /// The kind of command a scenario's phases take, and so the registry its law comes from.
 enum class CommandKind {
@@ -50,9 +45,9 @@ enum class CommandKind {
 class Scenario {
  public:
   virtual ~Scenario() = default;
-  /// Sets the episode up and runs its servo phases through loop.Run. Returns when the task
-  /// is done; any other end is an EpisodeEnd thrown with its reason.
-  virtual void Run(ServoLoop& loop) = 0;
+  /// Sets the episode up and runs its servo phases through loop.Run. Returns nullopt when
+  /// the task is done (converged), or the end that stopped it (termination.h).
+  virtual MaybeEnd Run(ServoLoop& loop) = 0;
   /// Measures the end, however the episode ended (converged or not, from wherever Run
   /// stopped: a judge must cope with an episode that never reached its servo). The
   /// episode calls it once, after Run; a scenario never calls it itself.

@@ -125,7 +125,7 @@ void ServoLoop::Show(const FrameView& frame) const {
   if (sink_ && rendered()) sink_(frame);
 }
 
-int ServoLoop::Run(ServoPhase& phase) {
+Outcome<int> ServoLoop::Run(ServoPhase& phase) {
   const LoopConfig& L = loop();
   const std::string prefix = Prefix(phase);
   int streak = 0, guard_streak = 0;
@@ -136,7 +136,7 @@ int ServoLoop::Run(ServoPhase& phase) {
   Measurement last_seen;
   for (int k = 0;; ++k) {
     cycle_start_ = Clock::now();
-    CheckTime(prefix, k);
+    if (MaybeEnd out_of_time = CheckTime(prefix, k)) return *out_of_time;
     CycleRecord cycle;
     cycle.k = static_cast<int>(record_.trace.size());
     cycle.t_s = world_->time();
@@ -158,10 +158,12 @@ int ServoLoop::Run(ServoPhase& phase) {
       }
       record_.metrics.values["dropped_frames"] += 1;
     } else {
-      step = ObserveAndControl(phase, prefix, &cycle, &last_seen);
+      Outcome<LawStep> controlled = ObserveAndControl(phase, prefix, &cycle, &last_seen);
+      if (!controlled.ok()) return controlled.end();
+      step = controlled.value();
       if (!step.twist_E.allFinite() || !step.tcp_step.allFinite() || !last_seen.features.allFinite()) {
         Push(cycle);
-        throw EpisodeEnd{"diverged", prefix + "NaN in the features or the command"};
+        return EpisodeEnd{"diverged", prefix + "NaN in the features or the command"};
       }
       if (k == 0) initial_error = step.error_norm;
       streak = step.at_goal ? streak + 1 : 0;
@@ -172,7 +174,7 @@ int ServoLoop::Run(ServoPhase& phase) {
       const double limit = L.diverged_factor * std::max(initial_error, phase.divergence_floor());
       if (k > 10 && step.error_norm > limit) {
         Push(cycle);
-        throw EpisodeEnd{"diverged", prefix + "error " + std::to_string(step.error_norm) + " exceeds " +
+        return EpisodeEnd{"diverged", prefix + "error " + std::to_string(step.error_norm) + " exceeds " +
                                          std::to_string(L.diverged_factor) + " x the initial " +
                                          std::to_string(initial_error)};
       }
@@ -186,17 +188,17 @@ int ServoLoop::Run(ServoPhase& phase) {
     Push(cycle);
     guard_streak = command.limit_guard_active ? guard_streak + 1 : 0;
     if (!world_->Warnings().empty()) {
-      throw EpisodeEnd{"diverged", prefix + "MuJoCo warning: " + world_->Warnings().front()};
+      return EpisodeEnd{"diverged", prefix + "MuJoCo warning: " + world_->Warnings().front()};
     }
     if (guard_streak >= L.joint_limit_cycles) {
-      throw EpisodeEnd{"joint_limit", prefix + "the joint-range guard held the arm for " +
+      return EpisodeEnd{"joint_limit", prefix + "the joint-range guard held the arm for " +
                                           std::to_string(guard_streak) + " cycles"};
     }
   }
 }
 
-LawStep ServoLoop::ObserveAndControl(ServoPhase& phase, const std::string& prefix, CycleRecord* cycle,
-                                     Measurement* m) {
+Outcome<LawStep> ServoLoop::ObserveAndControl(ServoPhase& phase, const std::string& prefix, CycleRecord* cycle,
+                                              Measurement* m) {
   auto t0 = Clock::now();
   {
     // renders inside Observe count as this cycle's, however Observe ends
@@ -206,9 +208,11 @@ LawStep ServoLoop::ObserveAndControl(ServoPhase& phase, const std::string& prefi
     } counting{&cycle_times_};
     cycle_times_ = &cycle->times;
     try {
-      *m = phase.Observe();
-    } catch (const std::domain_error& e) {   // e.g. a point projected from behind a camera
-      throw EpisodeEnd{"features_lost", prefix + e.what()};
+      Outcome<Measurement> observed = phase.Observe();
+      if (!observed.ok()) return observed.end();   // its detail says where
+      *m = std::move(observed.value());
+    } catch (const std::domain_error& e) {   // geometry's: e.g. a point projected from behind a camera
+      return EpisodeEnd{"features_lost", prefix + e.what()};
     }
   }
   cycle->times.perception_ms = MsSince(t0) - cycle->times.render_ms;
@@ -217,8 +221,8 @@ LawStep ServoLoop::ObserveAndControl(ServoPhase& phase, const std::string& prefi
   LawStep step;
   try {
     step = phase.Control(*m);
-  } catch (const std::domain_error& e) {   // a rank-deficient Jacobian
-    throw EpisodeEnd{"diverged", prefix + e.what()};
+  } catch (const std::domain_error& e) {   // the law's: a rank-deficient Jacobian
+    return EpisodeEnd{"diverged", prefix + e.what()};
   }
   cycle->times.control_ms = MsSince(t0);
   Observed(*m, step, cycle);
@@ -237,14 +241,15 @@ LawStep ServoLoop::Command(const LawStep* computed, std::deque<std::optional<Law
   return p.on_dropout == "hold" ? last_carried : Stopped(last_carried);   // the due frame was lost
 }
 
-void ServoLoop::CheckTime(const std::string& prefix, int k) const {
+MaybeEnd ServoLoop::CheckTime(const std::string& prefix, int k) const {
   const LoopConfig& L = loop();
   if (L.max_cycles_per_phase > 0 && k >= L.max_cycles_per_phase) {
-    throw EpisodeEnd{"timeout", prefix + "goal not reached in " + std::to_string(k) + " cycles"};
+    return EpisodeEnd{"timeout", prefix + "goal not reached in " + std::to_string(k) + " cycles"};
   }
   if (world_->time() > L.timeout_s) {
-    throw EpisodeEnd{"timeout", prefix + "no convergence within " + std::to_string(L.timeout_s) + " s simulated"};
+    return EpisodeEnd{"timeout", prefix + "no convergence within " + std::to_string(L.timeout_s) + " s simulated"};
   }
+  return std::nullopt;
 }
 
 ArmCommand ServoLoop::Carry(ServoPhase& phase, const LawStep& step, CycleRecord* cycle) {
@@ -332,9 +337,9 @@ TwistPhase::TwistPhase(std::string name, ServoLoop& loop, const Controller& law,
                        const StereoBlobObservation& desired, const StereoCalibration& believed)
     : ServoPhase(std::move(name)), loop_(loop), law_(law), desired_(desired), believed_(believed) {}
 
-Measurement TwistPhase::Observe() {
+Outcome<Measurement> TwistPhase::Observe() {
   BlobSight sight;
-  SeeBlobs(&sight);
+  if (MaybeEnd lost = SeeBlobs(&sight)) return *lost;
   // what the law sees is perturbed: noise on the points, quantised angles
   for (int c = 0; c < sight.cameras; ++c) loop_.perturbation().PerturbBlobs(&sight.blobs[c]);
   Measurement m;
@@ -392,8 +397,10 @@ TcpIncrementPhase::TcpIncrementPhase(std::string name, ServoLoop& loop, TcpPhase
   law_ = loop.NewTcpLaw();
 }
 
-Measurement TcpIncrementPhase::Observe() {
-  Measurement m = hooks_.measure(&Q_star_);
+Outcome<Measurement> TcpIncrementPhase::Observe() {
+  Outcome<Measurement> measured = hooks_.measure(&Q_star_);
+  if (!measured.ok()) return measured;
+  Measurement& m = measured.value();
   // what the law sees is perturbed: noise on pixel coordinates, quantised angles
   FeaturePerturbation& p = loop_.perturbation();
   for (int i = 0; i < m.features.size(); ++i) {
@@ -403,7 +410,7 @@ Measurement TcpIncrementPhase::Observe() {
     if (unit == FeatureUnit::kDegree) m.features[i] = p.QuantiseDegrees(m.features[i]);
   }
   m.error = m.features - Q_star_;
-  return m;
+  return measured;
 }
 
 LawStep TcpIncrementPhase::Control(const Measurement& m) {

@@ -26,6 +26,7 @@
 #include "harness/episode.h"
 #include "harness/perturbation.h"
 #include "harness/scenario.h"
+#include "harness/termination.h"
 #include "harness/world.h"
 
 namespace servobench {
@@ -57,9 +58,9 @@ class ServoPhase {
   virtual ~ServoPhase() = default;
   const std::string& name() const { return name_; }
 
-  /// Renders (through ServoLoop::Render) and measures; throws EpisodeEnd (features_lost)
+  /// Renders (through ServoLoop::Render) and measures, or returns the end (features_lost)
   /// when it cannot.
-  virtual Measurement Observe() = 0;
+  virtual Outcome<Measurement> Observe() = 0;
   /// The law's step on this cycle's measurement.
   virtual LawStep Control(const Measurement& m) = 0;
   /// Carries the step out over one control period, physics included.
@@ -116,9 +117,9 @@ class ServoLoop {
   /// The episode's measurement perturbations: every phase's perception goes through it.
   FeaturePerturbation& perturbation() { return perturbation_; }
 
-  /// Runs a phase until its goal is reached for converged_cycles cycles; returns its
-  /// cycles. Every other end throws EpisodeEnd with its reason.
-  int Run(ServoPhase& phase);
+  /// Runs a phase until its goal is reached for converged_cycles cycles and returns its
+  /// cycles, or returns the end that stopped it (timeout, diverged, features_lost …).
+  Outcome<int> Run(ServoPhase& phase);
 
   /// A metric the loop declares (LoopMetrics(): several scenarios share it), one of the
   /// scenario's own (its entry's metrics), a label. An undeclared name is a programming
@@ -137,10 +138,11 @@ class ServoLoop {
 
  private:
   using Clock = std::chrono::steady_clock;
-  // ends the phase when it has run out of simulated time or of cycles
-  void CheckTime(const std::string& prefix, int k) const;
+  // the end when the phase has run out of simulated time or of cycles
+  MaybeEnd CheckTime(const std::string& prefix, int k) const;
   // observes and runs the law, the renders counted as this cycle's
-  LawStep ObserveAndControl(ServoPhase& phase, const std::string& prefix, CycleRecord* cycle, Measurement* m);
+  Outcome<LawStep> ObserveAndControl(ServoPhase& phase, const std::string& prefix, CycleRecord* cycle,
+                                     Measurement* m);
   // the command carried out this cycle: latency delays the law's, a lost frame holds or stops
   LawStep Command(const LawStep* computed, std::deque<std::optional<LawStep>>* pending,
                   const LawStep& last_carried) const;
@@ -191,12 +193,12 @@ class TwistPhase : public ServoPhase {
  public:
   TwistPhase(std::string name, ServoLoop& loop, const Controller& law,
              const StereoBlobObservation& desired, const StereoCalibration& believed);
-  /// This cycle's blobs as perception found them; EpisodeEnd when it cannot.
-  virtual void SeeBlobs(BlobSight* sight) = 0;
+  /// This cycle's blobs as perception found them, or the end when it cannot.
+  virtual MaybeEnd SeeBlobs(BlobSight* sight) = 0;
   /// The law's observation from the perturbed blobs, and the measurement the trace keeps.
   virtual StereoBlobObservation Observation(const BlobSight& sight, Measurement* m) = 0;
 
-  Measurement Observe() final;
+  Outcome<Measurement> Observe() final;
   LawStep Control(const Measurement& m) override;
   ArmCommand Apply(const LawStep& step) override;
   double divergence_floor() const override { return 1.0; }
@@ -213,7 +215,7 @@ class TwistPhase : public ServoPhase {
 /// Q*, says the state Sv, the model Jacobian at Sv and how an increment moves the hand.
 /// A fresh law each phase (a Broyden or constant Jacobian starts from this phase's J).
 struct TcpPhaseHooks {
-  std::function<Measurement(Eigen::VectorXd* Q_star)> measure;   // features = Q
+  std::function<Outcome<Measurement>(Eigen::VectorXd* Q_star)> measure;   // features = Q
   std::function<Eigen::VectorXd()> state;
   std::function<Eigen::MatrixXd(const Eigen::VectorXd& Sv)> jacobian;
   std::function<ArmCommand(const Eigen::VectorXd& Sv, const Eigen::VectorXd& C)> apply;
@@ -223,7 +225,7 @@ struct TcpPhaseHooks {
 class TcpIncrementPhase : public ServoPhase {
  public:
   TcpIncrementPhase(std::string name, ServoLoop& loop, TcpPhaseHooks hooks);
-  Measurement Observe() override;
+  Outcome<Measurement> Observe() override;
   LawStep Control(const Measurement& m) override;
   ArmCommand Apply(const LawStep& step) override;
   double divergence_floor() const override { return 10.0; }

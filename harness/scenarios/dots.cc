@@ -33,7 +33,7 @@ class DotsScenario : public Scenario, public dots_task::DotsScenarioTraits {
   static void LoopDefaults(LoopConfig* loop) { loop->timeout_s = 90; }
 
   DotsScenario(const EpisodeConfig& config, const Params& params) : config_(config), params_(params) {}
-  void Run(ServoLoop& loop) override;
+  MaybeEnd Run(ServoLoop& loop) override;
   void Judge(ServoLoop& loop) override { dots_task::Judge(loop, episode_); }
 
  private:
@@ -42,7 +42,7 @@ class DotsScenario : public Scenario, public dots_task::DotsScenarioTraits {
   DotsEpisode episode_;
 };
 
-void DotsScenario::Run(ServoLoop& loop) {
+MaybeEnd DotsScenario::Run(ServoLoop& loop) {
   const SceneInfo& scene = FindScene("dots");
   World& world = loop.LoadScene("dots");
   ArmConfig arm_config;
@@ -53,14 +53,15 @@ void DotsScenario::Run(ServoLoop& loop) {
   const Eigen::VectorXd q_home = arm.JointPositions();
   Eigen::VectorXd q_goal, q_start;
   if (!arm.SolveInverseKinematics(episode.X_WE_goal, q_home, &q_goal)) {
-    throw EpisodeEnd{"unreachable", "no joint configuration reaches the goal pose"};
+    return EpisodeEnd{"unreachable", "no joint configuration reaches the goal pose"};
   }
-  dots_task::PerceiveGoal(loop, config_, &episode);   // the arm is at the goal after the IK
+  // the arm is at the goal after the IK
+  if (MaybeEnd lost = dots_task::PerceiveGoal(loop, config_, &episode)) return lost;
 
   const Eigen::Isometry3d X_ET_start = params_.StartX_ET();
   dots_task::RecordStart(loop, X_ET_start);
   if (!arm.SolveInverseKinematics(episode.X_WT * X_ET_start.inverse(), q_goal, &q_start)) {
-    throw EpisodeEnd{"unreachable", "no joint configuration reaches the start pose"};
+    return EpisodeEnd{"unreachable", "no joint configuration reaches the start pose"};
   }
   world.ResetToKeyframe(scene.keyframe);
   world.SetJointPositions(arm_config.joints, q_start);
@@ -72,7 +73,7 @@ void DotsScenario::Run(ServoLoop& loop) {
     world.Step(loop.substeps());
     return command;
   });
-  dots_task::RunServo(loop, phase);
+  return dots_task::RunServo(loop, phase);
 }
 
 [[maybe_unused]] const bool kRegistered = Scenarios().Register(ScenarioEntryFor<DotsScenario>(

@@ -171,21 +171,22 @@ DotsEpisode MakeEpisode(World& world, const DotsParams& params) {
   return e;
 }
 
-void PerceiveGoal(ServoLoop& loop, const EpisodeConfig& config, DotsEpisode* e) {
+MaybeEnd PerceiveGoal(ServoLoop& loop, const EpisodeConfig& config, DotsEpisode* e) {
   const LoopConfig& L = loop.loop();
   e->truth = TrueCalibration(loop.world(), e->cameras.rig, "eye_in_hand_E", L.width, L.height);
   e->believed = PerturbCalibration(e->truth, e->params->calibration_noise, config.seed);
   BlobSight sight;   // the goal's images: unperturbed
-  SeeDots(loop, *e, &sight);
+  if (MaybeEnd lost = SeeDots(loop, *e, &sight)) return lost;
   e->desired = DotsObservation(loop, *e, sight);
   for (int c = 0; c < 2; ++c) e->desired_blobs[c] = sight.blobs[c];
   e->desired_features = DotsMeasurement(e->desired, Eigen::VectorXd()).features;
   EpisodeRecord& record = loop.record();
   record.details["desired"] = {{"image_features", ToJson(e->desired_features)}};
   record.details["calibration"] = {{"true", CalibrationToJson(e->truth)}, {"believed", CalibrationToJson(e->believed)}};
+  return std::nullopt;
 }
 
-void SeeDots(ServoLoop& loop, const DotsEpisode& e, BlobSight* sight, WindowedDotDetector* detectors) {
+MaybeEnd SeeDots(ServoLoop& loop, const DotsEpisode& e, BlobSight* sight, WindowedDotDetector* detectors) {
   const LoopConfig& L = loop.loop();
   const World& world = loop.world();
   const TargetLayout& layout = e.params->target;
@@ -202,8 +203,8 @@ void SeeDots(ServoLoop& loop, const DotsEpisode& e, BlobSight* sight, WindowedDo
       const Eigen::Vector3d p_C = camera.ToCamera(e.X_WT * p_T[i]);
       const Eigen::Vector2d uv = p_C.z() > 0 ? camera.intrinsics.Project(p_C) : Eigen::Vector2d(-1, -1);
       if (p_C.z() <= 0 || uv.x() < 0 || uv.y() < 0 || uv.x() > L.width - 1 || uv.y() > L.height - 1) {
-        throw EpisodeEnd{"features_left_image", "dot " + std::to_string(i) + " (" + DotColorName(static_cast<int>(i)) +
-                                                    ") left " + which + "'s image"};
+        return EpisodeEnd{"features_left_image", "dot " + std::to_string(i) + " (" +
+                                                     DotColorName(static_cast<int>(i)) + ") left " + which + "'s image"};
       }
       // ideal perception: the disc's centre projected (its image centroid is within
       // 0.01 px of it at these sizes), and only where a detector could see it: from the
@@ -214,7 +215,7 @@ void SeeDots(ServoLoop& loop, const DotsEpisode& e, BlobSight* sight, WindowedDo
       blobs[c][i].area_px = M_PI * std::pow(layout.radius_m * camera.intrinsics.fv / p_C.norm(), 2) * facing;
       blobs[c][i].axis_angle = M_PI / 2;   // a disc has no axis: θ = 0 by convention
       if (!loop.rendered() && blobs[c][i].area_px < layout.detection.min_area_px) {
-        throw EpisodeEnd{"features_lost", which + " sees dot " + std::to_string(i) + " (" +
+        return EpisodeEnd{"features_lost", which + " sees dot " + std::to_string(i) + " (" +
                                               DotColorName(static_cast<int>(i)) + ") " +
                                               (facing <= 0 ? "from behind the target" : "too small or edge-on") +
                                               " (ideal perception: as a detector would miss it)"};
@@ -224,10 +225,11 @@ void SeeDots(ServoLoop& loop, const DotsEpisode& e, BlobSight* sight, WindowedDo
       views[c] = loop.Render(e.cameras.ids[c]);
       const DotDetection detected =
           detectors ? detectors[c].Detect(views[c]) : DetectDots(views[c], layout.count, layout.detection);
-      if (!detected.all_found()) throw EpisodeEnd{"features_lost", which + " does not find " + detected.Missing()};
+      if (!detected.all_found()) return EpisodeEnd{"features_lost", which + " does not find " + detected.Missing()};
       blobs[c] = detected.dots;
     }
   }
+  return std::nullopt;
 }
 
 StereoBlobObservation DotsObservation(const ServoLoop& loop, const DotsEpisode& e, const BlobSight& sight) {
@@ -271,7 +273,7 @@ DotsPhase::DotsPhase(ServoLoop& loop, const Controller& law, const DotsEpisode& 
       move_(std::move(move)),
       detectors_(2, WindowedDotDetector(episode.params->target.count, episode.params->target.detection)) {}
 
-void DotsPhase::SeeBlobs(BlobSight* sight) { SeeDots(loop_, episode_, sight, detectors_.data()); }
+MaybeEnd DotsPhase::SeeBlobs(BlobSight* sight) { return SeeDots(loop_, episode_, sight, detectors_.data()); }
 
 StereoBlobObservation DotsPhase::Observation(const BlobSight& sight, Measurement* m) {
   const StereoBlobObservation o = DotsObservation(loop_, episode_, sight);
@@ -325,14 +327,16 @@ void RecordStart(ServoLoop& loop, const Eigen::Isometry3d& X_ET_start) {
                                     {"thetau_deg", ToJson3(RotationLog(X_ET_start.linear()) * 180 / M_PI)}};
 }
 
-void RunServo(ServoLoop& loop, DotsPhase& phase) {
-  const int cycles = loop.Run(phase);
-  loop.Metric("cycles_to_converge", cycles);
+MaybeEnd RunServo(ServoLoop& loop, DotsPhase& phase) {
+  const Outcome<int> cycles = loop.Run(phase);
+  if (!cycles.ok()) return cycles.end();
+  loop.Metric("cycles_to_converge", cycles.value());
   const std::vector<CycleRecord>& trace = loop.record().trace;
   loop.Metric("time_to_converge_s", trace.back().t_s - trace.front().t_s);   // first to last image
   const LoopConfig& L = loop.loop();
   loop.record().metrics.reason_detail = "every dot within " + FormatNumber(L.converged_px) + " px of its goal for " +
                                         std::to_string(L.converged_cycles) + " cycles";
+  return std::nullopt;
 }
 
 std::vector<FlagAlias> DotsScenarioTraits::Flags() {

@@ -162,13 +162,13 @@ struct DotsEpisode {
 };
 /// The episode in a loaded dots scene: the target laid out, the cameras, the goal pose.
 DotsEpisode MakeEpisode(World& world, const DotsParams& params);
-void PerceiveGoal(ServoLoop& loop, const EpisodeConfig& config, DotsEpisode* episode);
+MaybeEnd PerceiveGoal(ServoLoop& loop, const EpisodeConfig& config, DotsEpisode* episode);
 
 /// One cycle's dots as perception finds them: rendered and detected (or projected, with
 /// ideal perception). A dot whose true centre is outside an image ends the episode as
 /// features_left_image; one the detector misses, features_lost. detectors: one per
 /// camera, each searching near the dots of its last frame; null: the whole images.
-void SeeDots(ServoLoop& loop, const DotsEpisode& episode, BlobSight* sight, WindowedDotDetector* detectors = nullptr);
+MaybeEnd SeeDots(ServoLoop& loop, const DotsEpisode& episode, BlobSight* sight, WindowedDotDetector* detectors = nullptr);
 /// The laws' observation of the dots seen: the stereo estimates of the believed
 /// calibration, the true points and the target's model.
 StereoBlobObservation DotsObservation(const ServoLoop& loop, const DotsEpisode& episode, const BlobSight& sight);
@@ -181,7 +181,7 @@ class DotsPhase : public TwistPhase {
  public:
   DotsPhase(ServoLoop& loop, const Controller& law, const DotsEpisode& episode,
             std::function<ArmCommand(const Vector6d& twist_E)> move);
-  void SeeBlobs(BlobSight* sight) override;
+  MaybeEnd SeeBlobs(BlobSight* sight) override;
   StereoBlobObservation Observation(const BlobSight& sight, Measurement* m) override;
   ArmCommand Apply(const LawStep& step) override;
 
@@ -216,6 +216,6 @@ struct DotsScenarioTraits {
 void RecordStart(ServoLoop& loop, const Eigen::Isometry3d& X_ET_start);
 /// Runs the phase; converged, its cycles and time to converge (Judge, from the
 /// scenario's Judge, measures the rest however it ended).
-void RunServo(ServoLoop& loop, DotsPhase& phase);
+MaybeEnd RunServo(ServoLoop& loop, DotsPhase& phase);
 
 }  // namespace servobench::dots_task

@@ -21,14 +21,14 @@ void FreeCameraScenario::PlaceCamera(World& world, const Eigen::Isometry3d& X_WE
   world.SetMocapPose(body_, X_WE * Eigen::Translation3d(0, 0, -0.06));
 }
 
-void FreeCameraScenario::Run(ServoLoop& loop) {
+MaybeEnd FreeCameraScenario::Run(ServoLoop& loop) {
   World& world = loop.LoadScene("free_camera");
   body_ = world.BodyId("free_camera");
   loop.UseToolPose([this] { return X_WE_; });
 
   DotsEpisode& episode = episode_ = dots_task::MakeEpisode(world, params_);
   PlaceCamera(world, episode.X_WE_goal);
-  dots_task::PerceiveGoal(loop, config_, &episode);
+  if (MaybeEnd lost = dots_task::PerceiveGoal(loop, config_, &episode)) return lost;
 
   const Eigen::Isometry3d X_ET_start = params_.StartX_ET();
   dots_task::RecordStart(loop, X_ET_start);
@@ -40,7 +40,7 @@ void FreeCameraScenario::Run(ServoLoop& loop) {
     world.Step(loop.substeps());   // time goes on; nothing in the scene has dynamics
     return ArmCommand{};
   });
-  dots_task::RunServo(loop, phase);
+  return dots_task::RunServo(loop, phase);
 }
 
 namespace {

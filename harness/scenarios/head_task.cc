@@ -108,7 +108,7 @@ std::vector<SpecAxis> HeadScenarioTraits::SpecAxes() {
 
 namespace head_task {
 
-void HeadTask::Calibrate(const Eigen::Matrix3d& R_WE, const Eigen::Vector3d& centre_W,
+MaybeEnd HeadTask::Calibrate(const Eigen::Matrix3d& R_WE, const Eigen::Vector3d& centre_W,
                          const Eigen::Vector3d& half_extent_m) {
   HeadCalibrationConfig c = task_.calibration;
   if (!c.centre_W.allFinite()) c.centre_W = centre_W;
@@ -121,7 +121,7 @@ void HeadTask::Calibrate(const Eigen::Matrix3d& R_WE, const Eigen::Vector3d& cen
         world(), arm(), RenderFor(), cv::Size(width(), height()), R_WE, c, prior.positions > 0 ? &prior : nullptr,
         views_);
   } catch (const std::runtime_error& e) {
-    throw EpisodeEnd{"calibration_failed", e.what()};
+    return EpisodeEnd{"calibration_failed", e.what()};
   }
   // each head camera's projection matrix, as the DLT estimated it and as it is
   auto matrix = [](const Matrix34d& M) {
@@ -136,6 +136,7 @@ void HeadTask::Calibrate(const Eigen::Matrix3d& R_WE, const Eigen::Vector3d& cen
     Metric(std::string("calibration_pairs_") + kSideNames[c], p.pairs);
     Metric(std::string("calibration_rms_px_") + kSideNames[c], p.rms_reprojection_px);
   }
+  return std::nullopt;
 }
 
 HeadRender HeadTask::RenderFor() {
@@ -169,15 +170,16 @@ void HeadTask::Show(const std::vector<Eigen::Vector2d> points[2], const std::vec
   loop_.Show(frame);
 }
 
-void HeadTask::PlaceTcp(const Eigen::Vector3d& p_W, const Eigen::Matrix3d& R_WE) {
+MaybeEnd HeadTask::PlaceTcp(const Eigen::Vector3d& p_W, const Eigen::Matrix3d& R_WE) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.linear() = R_WE;
   X.translation() = p_W;
   Eigen::VectorXd q;
   if (!arm().SolveInverseKinematics(X, arm().JointPositions(), &q)) {
-    throw EpisodeEnd{"unreachable", "no joint configuration puts the TCP at (" + Format(p_W) + ")"};
+    return EpisodeEnd{"unreachable", "no joint configuration puts the TCP at (" + Format(p_W) + ")"};
   }
   arm().Stop();
+  return std::nullopt;
 }
 
 ArmCommand HeadTask::Move(const Eigen::Vector3d& p_target, const Eigen::Matrix3d& R_target) {
@@ -204,22 +206,21 @@ ArmCommand HeadTask::Move(const Eigen::Vector3d& p_target, const Eigen::Matrix3d
   return last;
 }
 
-int HeadTask::Servo(const std::string& phase, const std::function<HeadMeasurement()>& measure,
-                    const std::function<Eigen::VectorXd()>& state,
-                    const std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>& jacobian,
-                    const std::function<ArmCommand(const Eigen::VectorXd&, const Eigen::VectorXd&)>& apply,
-                    const std::vector<bool>& rotational) {
+Outcome<int> HeadTask::Servo(const std::string& phase, const std::function<Outcome<HeadMeasurement>()>& measure,
+                             const std::function<Eigen::VectorXd()>& state,
+                             const std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>& jacobian,
+                             const std::function<ArmCommand(const Eigen::VectorXd&, const Eigen::VectorXd&)>& apply,
+                             const std::vector<bool>& rotational) {
   TcpPhaseHooks hooks;
-  hooks.measure = [&](Eigen::VectorXd* Q_star) {
+  hooks.measure = [&](Eigen::VectorXd* Q_star) -> Outcome<Measurement> {
     for (cv::Mat& view : last_views_) view = cv::Mat();
-    HeadMeasurement h;
-    try {
-      h = measure();
-    } catch (const EpisodeEnd&) {
+    const Outcome<HeadMeasurement> measured = measure();
+    if (!measured.ok()) {
       const std::vector<Eigen::Vector2d> none[2];
-      Show(none, none);
-      throw;
+      Show(none, none);   // the frame that lost them, with nothing drawn
+      return measured.end();
     }
+    const HeadMeasurement& h = measured.value();
     Show(h.points, h.goals);
     *Q_star = h.Q_star;
     Measurement m;

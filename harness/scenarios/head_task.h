@@ -179,8 +179,8 @@ class HeadTask {
   CameraModel TrueCamera(int c) { return ReadCamera(world(), kCameraNames[c], width(), height()); }
 
   // Calibrates both head cameras with the hand at R_WE over the task's working volume
-  // (unless the configuration gives one).
-  void Calibrate(const Eigen::Matrix3d& R_WE, const Eigen::Vector3d& centre_W,
+  // (unless the configuration gives one); calibration_failed when the DLT cannot.
+  MaybeEnd Calibrate(const Eigen::Matrix3d& R_WE, const Eigen::Vector3d& centre_W,
                  const Eigen::Vector3d& half_extent_m);
 
   // Renders head camera c (a cycle's render time when inside one).
@@ -213,8 +213,9 @@ class HeadTask {
   // need, with the measured points and their goals.
   void Show(const std::vector<Eigen::Vector2d> points[2], const std::vector<Eigen::Vector2d> goals[2]);
 
-  // Places the arm at a TCP pose at rest (no physics: where an episode or phase starts).
-  void PlaceTcp(const Eigen::Vector3d& p_W, const Eigen::Matrix3d& R_WE);
+  // Places the arm at a TCP pose at rest (no physics: where an episode or phase starts);
+  // unreachable when no joint configuration does.
+  MaybeEnd PlaceTcp(const Eigen::Vector3d& p_W, const Eigen::Matrix3d& R_WE);
 
   // Moves the TCP towards a pose over one control period, in a few re-aimed chunks, then
   // stops and lets the arm settle for the period's last quarter: the paper's stop-and-go
@@ -223,12 +224,12 @@ class HeadTask {
 
   // One servo of the task, through the loop: measure Q and Q*, take the Jacobian at the
   // state Sv, step the law, apply C, until the law's η test holds for converged_cycles
-  // cycles. Returns its cycles.
-  int Servo(const std::string& phase, const std::function<HeadMeasurement()>& measure,
-            const std::function<Eigen::VectorXd()>& state,
-            const std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>& jacobian,
-            const std::function<ArmCommand(const Eigen::VectorXd&, const Eigen::VectorXd&)>& apply,
-            const std::vector<bool>& rotational = {});
+  // cycles. Returns its cycles, or the end that stopped it (measure's included).
+  Outcome<int> Servo(const std::string& phase, const std::function<Outcome<HeadMeasurement>()>& measure,
+                     const std::function<Eigen::VectorXd()>& state,
+                     const std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>& jacobian,
+                     const std::function<ArmCommand(const Eigen::VectorXd&, const Eigen::VectorXd&)>& apply,
+                     const std::vector<bool>& rotational = {});
 
   void Metric(const std::string& name, double value) { loop_.TaskMetric(name, value); }
   void Label(const std::string& name, const std::string& value) { loop_.Label(name, value); }
@@ -267,16 +268,17 @@ class HeadTask {
 
 // §4 (optical_axis.cc)
 struct AxisEstimate {
-  Eigen::Vector3d p_near, p_far;   // hand-tip points at the image centre, world frame
-  Eigen::Vector3d direction;       // from near to far, unit
+  Eigen::Vector3d p_near = Eigen::Vector3d::Zero();   // hand-tip points at the image centre,
+  Eigen::Vector3d p_far = Eigen::Vector3d::Zero();    // world frame
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();   // from near to far, unit
 };
 /// Servoes the hand tip to camera c's image centre in X = x1, then X = x2.
-AxisEstimate EstimateOpticalAxis(HeadTask& t, int c);
-void RunOpticalAxis(HeadTask& t);
+Outcome<AxisEstimate> EstimateOpticalAxis(HeadTask& t, int c);
+MaybeEnd RunOpticalAxis(HeadTask& t);
 
 // §5 (inspection.cc): calibrate, estimate the inspecting camera's axis, inspect;
 // returns the chosen hole
-std::string RunInspection(HeadTask& t);
+Outcome<std::string> RunInspection(HeadTask& t);
 
 // §6, §7 (peg_in_hole.cc)
 struct PegInfo {
@@ -317,24 +319,27 @@ Eigen::Matrix<double, 6, 4> CuboidEdgeJacobian(const Matrix34d M[2], const Eigen
 /// Puts the peg in the hand (see peg_in_hole.cc).
 void GraspPeg(HeadTask& t, const PegInfo& peg, double yaw_in_hand_rad = 0);
 /// The hand out of the head's view.
-void ParkHand(HeadTask& t);
+MaybeEnd ParkHand(HeadTask& t);
 /// The board in both cameras with the hand parked, each with its four holes.
 struct BoardImages {
   cv::Mat view[2];
   BoardView board[2];
 };
-BoardImages SeeBoard(HeadTask& t);
-void RunPegInHole(HeadTask& t);
+Outcome<BoardImages> SeeBoard(HeadTask& t);
+MaybeEnd RunPegInHole(HeadTask& t);
 
 /// A head scenario: the shared task context around the task's function, which returns
-/// the detail of its success (its failures are EpisodeEnd).
-template <std::string (*kTask)(HeadTask&)>
+/// the detail of its success, or the end that stopped it.
+template <Outcome<std::string> (*kTask)(HeadTask&)>
 class HeadScenario : public Scenario, public HeadScenarioTraits {
  public:
   HeadScenario(const EpisodeConfig&, const HeadTaskConfig& params) : params_(params) {}
-  void Run(ServoLoop& loop) override {
+  MaybeEnd Run(ServoLoop& loop) override {
     task_ = std::make_unique<HeadTask>(params_, loop);
-    loop.record().metrics.reason_detail = kTask(*task_);
+    const Outcome<std::string> done = kTask(*task_);
+    if (!done.ok()) return done.end();
+    loop.record().metrics.reason_detail = done.value();
+    return std::nullopt;
   }
   /// What was rendered, however the task ended.
   void Judge(ServoLoop& loop) override {

@@ -28,8 +28,10 @@ Eigen::Matrix3d FacingCamera(const Eigen::Vector3d& axis, double roll_rad) {
 // its outline mapped through the plane's homography from M (z of the board from the holes'
 // centroids triangulated in both views), so the description sees the hole's true shape
 // rather than its foreshortened image.
-std::vector<ArShapeDescriptor> DescribeHoles(HeadTask& t, int c) {
-  const BoardImages seen = SeeBoard(t);
+Outcome<std::vector<ArShapeDescriptor>> DescribeHoles(HeadTask& t, int c) {
+  const Outcome<BoardImages> board_seen = SeeBoard(t);
+  if (!board_seen.ok()) return board_seen.end();
+  const BoardImages& seen = board_seen.value();
   const BoardView* boards = seen.board;
   const Matrix34d& M0 = t.calibration().cameras[0].M;
   const Matrix34d& M1 = t.calibration().cameras[1].M;
@@ -58,7 +60,7 @@ std::vector<ArShapeDescriptor> DescribeHoles(HeadTask& t, int c) {
 // The face of the peg in hand seen by camera c (from three images: object in hand; the
 // hand alone at the same pose, the finger template; the background), described and
 // matched to the board's holes; the nearest hole is chosen.
-std::string ChooseHole(HeadTask& t, const PegInfo& peg, int c) {
+Outcome<std::string> ChooseHole(HeadTask& t, const PegInfo& peg, int c) {
   World& world = t.world();
   // the hand alone is recorded in a phase of its own: here, by taking the peg out of the hand
 
@@ -69,17 +71,19 @@ std::string ChooseHole(HeadTask& t, const PegInfo& peg, int c) {
   X_away.translation() = Eigen::Vector3d(-0.5, -0.8, 0.03);   // on the floor behind the arm, out of view
   world.SetFreeBodyPose(body, X_away);
   const cv::Mat hand = t.Render(c).clone();
-  ParkHand(t);
+  if (MaybeEnd unreachable = ParkHand(t)) return *unreachable;
   const cv::Mat background = t.Render(c).clone();
 
   const HeldObject held = SegmentHeldObject(object, hand, background);
   if (held.template_offset) t.Metric("template_offset_px", std::hypot(held.template_offset->x, held.template_offset->y));
   const cv::Mat& region = held.region;
-  if (cv::countNonZero(region) < 50) throw EpisodeEnd{"features_lost", "inspection: no object left after removing the hand"};
+  if (cv::countNonZero(region) < 50) return EpisodeEnd{"features_lost", "inspection: no object left after removing the hand"};
   const ArShapeDescriptor face = DescribeRegion(region);
   t.Metric("face_area_px", cv::countNonZero(region));
 
-  const std::vector<ArShapeDescriptor> holes = DescribeHoles(t, c);
+  const Outcome<std::vector<ArShapeDescriptor>> described = DescribeHoles(t, c);
+  if (!described.ok()) return described.end();
+  const std::vector<ArShapeDescriptor>& holes = described.value();
   std::string chosen;
   double best = 1e18;
   for (size_t i = 0; i < holes.size(); ++i) {
@@ -109,7 +113,7 @@ void JudgeInspectionPose(HeadTask& t, const PegInfo& peg, const Eigen::Vector3d&
 
 // Carries the peg onto camera c's estimated axis, approaches and turns it by servoing the
 // finger width and tilt, segments its face and picks the hole whose descriptor is nearest.
-std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis, int c) {
+Outcome<std::string> InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis, int c) {
   const HeadTaskConfig& task = t.task();
   World& world = t.world();
   // the axis as estimated: through p_near, towards the scene along direction
@@ -128,7 +132,7 @@ std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis
     return Eigen::Vector3d(origin + distance * d - kGraspDepth * R.col(2));
   };
   Eigen::Matrix3d R = FacingCamera(d, roll);
-  t.PlaceTcp(tcp_for(start, R), R);
+  if (MaybeEnd unreachable = t.PlaceTcp(tcp_for(start, R), R)) return *unreachable;
   GraspPeg(t, peg);
   world.Step(25);
 
@@ -136,16 +140,18 @@ std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis
   const double width_goal = task.inspection_finger_width * t.width();
   double distance = start;
   HandTip last_tip;
-  auto measure_tip = [&](const std::string& phase) {
+  auto measure_tip = [&](const std::string& phase) -> Outcome<HandTip> {
     const HandTip tip = t.MeasureHandTip(c);
-    if (!tip.found) throw EpisodeEnd{"features_lost", phase + ": " + tip.detail};
+    if (!tip.found) return EpisodeEnd{"features_lost", phase + ": " + tip.detail};
     last_tip = tip;
     return tip;
   };
-  t.Metric("cycles_inspect_approach", t.Servo(
+  const Outcome<int> approach = t.Servo(
       "inspect_approach",
-      [&]() {
-        const HandTip tip = measure_tip("inspect_approach");
+      [&]() -> Outcome<HeadMeasurement> {
+        const Outcome<HandTip> measured = measure_tip("inspect_approach");
+        if (!measured.ok()) return measured.end();
+        const HandTip& tip = measured.value();
         HeadMeasurement m{Eigen::VectorXd::Constant(1, tip.width_px), Eigen::VectorXd::Constant(1, width_goal), {}, {}, {}};
         m.points[c] = {tip.markers[0], tip.markers[1]};
         return m;
@@ -157,13 +163,17 @@ std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis
         // let its tracking errors add up (they turned the hand 6° off the axis)
         distance = Sv[0] + C[0];
         return t.Move(tcp_for(distance, R), R);
-      }));
+      });
+  if (!approach.ok()) return approach.end();
+  t.Metric("cycles_inspect_approach", approach.value());
   // turn about the axis until the line between the finger tips is level: J = 1 deg per deg
   double turned = 0;
-  t.Metric("cycles_inspect_turn", t.Servo(
+  const Outcome<int> turn = t.Servo(
       "inspect_turn",
-      [&]() {
-        const HandTip tip = measure_tip("inspect_turn");
+      [&]() -> Outcome<HeadMeasurement> {
+        const Outcome<HandTip> measured = measure_tip("inspect_turn");
+        if (!measured.ok()) return measured.end();
+        const HandTip& tip = measured.value();
         HeadMeasurement m{Eigen::VectorXd::Constant(1, tip.tilt_rad * 180 / M_PI), Eigen::VectorXd::Zero(1), {}, {},
                           {FeatureUnit::kDegree}};
         m.points[c] = {tip.markers[0], tip.markers[1]};
@@ -177,7 +187,9 @@ std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis
         R = FacingCamera(d, roll + turned);
         return t.Move(tcp_for(distance, R), R);
       },
-      {true}));
+      {true});
+  if (!turn.ok()) return turn.end();
+  t.Metric("cycles_inspect_turn", turn.value());
   t.Metric("inspection_distance_m", distance);
   JudgeInspectionPose(t, peg, d, c);
   t.Metric("inspection_tilt_deg", last_tip.tilt_rad * 180 / M_PI);
@@ -187,16 +199,19 @@ std::string InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis
 
 // The whole inspection phase: calibrate for the hand facing the head, estimate the axis
 // of the inspecting camera (§4), inspect (§5).
-std::string RunInspection(HeadTask& t) {
+Outcome<std::string> RunInspection(HeadTask& t) {
   const HeadTaskConfig& task = t.task();
-  t.Calibrate(t.R_forward(),
-              Eigen::Vector3d(0.5 * (task.axis_near_x_m + task.axis_far_x_m), 0, 0.40),
-              Eigen::Vector3d(0.5 * (task.axis_near_x_m - task.axis_far_x_m) + 0.02, 0.12, 0.12));
+  if (MaybeEnd failed = t.Calibrate(t.R_forward(),
+                                    Eigen::Vector3d(0.5 * (task.axis_near_x_m + task.axis_far_x_m), 0, 0.40),
+                                    Eigen::Vector3d(0.5 * (task.axis_near_x_m - task.axis_far_x_m) + 0.02, 0.12, 0.12))) {
+    return *failed;
+  }
   const int c = task.inspection_camera == "left" ? 0 : 1;
-  const AxisEstimate axis = EstimateOpticalAxis(t, c);
+  const Outcome<AxisEstimate> axis = EstimateOpticalAxis(t, c);
+  if (!axis.ok()) return axis.end();
   const CameraModel truth = t.TrueCamera(c);
-  t.Metric("axis_angle_deg", AngleBetweenLinesDeg(axis.direction, truth.X_WC.linear().col(2)));
-  return InspectPeg(t, FindPeg(task.peg), axis, c);
+  t.Metric("axis_angle_deg", AngleBetweenLinesDeg(axis->direction, truth.X_WC.linear().col(2)));
+  return InspectPeg(t, FindPeg(task.peg), axis.value(), c);
 }
 
 std::vector<MetricSpec> InspectionMetrics() {
@@ -223,15 +238,16 @@ std::vector<MetricSpec> InspectionMetrics() {
 namespace servobench {
 namespace {
 
-std::string InspectionTask(head_task::HeadTask& t) {
+Outcome<std::string> InspectionTask(head_task::HeadTask& t) {
   using namespace head_task;
-  const std::string chosen = RunInspection(t);
+  const Outcome<std::string> chosen = RunInspection(t);
+  if (!chosen.ok()) return chosen;
   const std::string right = FindPeg(t.task().peg).hole;
-  if (chosen != right) {
-    throw EpisodeEnd{"wrong_hole", "inspection chose the " + chosen + " hole for the " + t.task().peg +
-                                       " (its hole: " + right + ")"};
+  if (chosen.value() != right) {
+    return EpisodeEnd{"wrong_hole", "inspection chose the " + chosen.value() + " hole for the " + t.task().peg +
+                                        " (its hole: " + right + ")"};
   }
-  return "inspection chose the " + chosen + " hole";
+  return "inspection chose the " + chosen.value() + " hole";
 }
 
 [[maybe_unused]] const bool kRegistered = Scenarios().Register(ScenarioEntryFor<head_task::HeadScenario<InspectionTask>>(

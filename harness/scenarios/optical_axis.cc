@@ -30,7 +30,7 @@ Eigen::Vector2d ImageCentre(int width, int height) {
 
 // Servoes the hand tip to camera c's image centre in X = x1, then X = x2 (2×2 Jacobian:
 // the Y and Z columns of eq. 6), and returns the two end points.
-AxisEstimate EstimateOpticalAxis(HeadTask& t, int c) {
+Outcome<AxisEstimate> EstimateOpticalAxis(HeadTask& t, int c) {
   const HeadTaskConfig& task = t.task();
   const Matrix34d& M = t.calibration().cameras[c].M;
   const Eigen::Vector2d centre = ImageCentre(t.width(), t.height());
@@ -46,16 +46,16 @@ AxisEstimate EstimateOpticalAxis(HeadTask& t, int c) {
         BackProjectToPlaneX(M, centre, x) + Eigen::Vector3d(0, offset.x(), offset.y());
     // the TCP sits a fixed offset from the tip point at this hand orientation
     Eigen::Vector3d tcp_from_tip = t.arm().ToolPose().translation() - HandTipPoint(t.world());
-    t.PlaceTcp(tip_start + tcp_from_tip, t.R_forward());
+    if (MaybeEnd unreachable = t.PlaceTcp(tip_start + tcp_from_tip, t.R_forward())) return *unreachable;
     tcp_from_tip = t.arm().ToolPose().translation() - HandTipPoint(t.world());
 
     const std::string phase = std::string(kSideNames[c]) + (plane == 0 ? "_near" : "_far");
-    const int cycles = t.Servo(
+    const Outcome<int> cycles = t.Servo(
         phase,
-        [&]() {
+        [&]() -> Outcome<HeadMeasurement> {
           const HandTip tip = t.MeasureHandTip(c);
-          if (!tip.found) throw EpisodeEnd{"features_lost", phase + ": " + tip.detail};
-          if (tip.touches_border) throw EpisodeEnd{"features_lost", phase + ": the hand tip touches the image border"};
+          if (!tip.found) return EpisodeEnd{"features_lost", phase + ": " + tip.detail};
+          if (tip.touches_border) return EpisodeEnd{"features_lost", phase + ": the hand tip touches the image border"};
           HeadMeasurement m{tip.tip, centre, {}, {}, {}};
           m.points[c].push_back(tip.tip);
           m.goals[c].push_back(centre);
@@ -69,24 +69,29 @@ AxisEstimate EstimateOpticalAxis(HeadTask& t, int c) {
           const Eigen::Vector3d tip_target(x, Sv[0] + C[0], Sv[1] + C[1]);
           return t.Move(tip_target + tcp_from_tip, t.R_forward());
         });
-    t.Metric("cycles_" + phase, cycles);
+    if (!cycles.ok()) return cycles.end();
+    t.Metric("cycles_" + phase, cycles.value());
     (plane == 0 ? estimate.p_near : estimate.p_far) = HandTipPoint(t.world());
   }
   estimate.direction = (estimate.p_far - estimate.p_near).normalized();
   return estimate;
 }
 
-void RunOpticalAxis(HeadTask& t) {
+MaybeEnd RunOpticalAxis(HeadTask& t) {
   const HeadTaskConfig& task = t.task();
   // the hand as it will be servoed, over the slab between the two planes
-  t.Calibrate(t.R_forward(),
-              Eigen::Vector3d(0.5 * (task.axis_near_x_m + task.axis_far_x_m), 0, 0.40),
-              Eigen::Vector3d(0.5 * (task.axis_near_x_m - task.axis_far_x_m) + 0.02, 0.12, 0.12));
+  if (MaybeEnd failed = t.Calibrate(t.R_forward(),
+                                    Eigen::Vector3d(0.5 * (task.axis_near_x_m + task.axis_far_x_m), 0, 0.40),
+                                    Eigen::Vector3d(0.5 * (task.axis_near_x_m - task.axis_far_x_m) + 0.02, 0.12, 0.12))) {
+    return failed;
+  }
   const std::string which = t.task().axis_camera;
   double worst_angle = 0, worst_distance = 0;
   for (int c = 0; c < 2; ++c) {
     if (which != "both" && which != kSideNames[c]) continue;
-    const AxisEstimate e = EstimateOpticalAxis(t, c);
+    const Outcome<AxisEstimate> estimated = EstimateOpticalAxis(t, c);
+    if (!estimated.ok()) return estimated.end();
+    const AxisEstimate& e = estimated.value();
     const CameraModel truth = t.TrueCamera(c);
     const Eigen::Vector3d axis = truth.X_WC.linear().col(2);
     const Eigen::Vector3d centre = truth.X_WC.translation();
@@ -104,6 +109,7 @@ void RunOpticalAxis(HeadTask& t) {
   }
   t.Metric("axis_angle_deg", worst_angle);
   t.Metric("axis_distance_mm", worst_distance);
+  return std::nullopt;
 }
 
 std::vector<MetricSpec> AxisEstimationMetrics() {
@@ -122,10 +128,10 @@ std::vector<MetricSpec> AxisEstimationMetrics() {
 namespace servobench {
 namespace {
 
-std::string OpticalAxisTask(head_task::HeadTask& t) {
+Outcome<std::string> OpticalAxisTask(head_task::HeadTask& t) {
   using namespace head_task;
-  RunOpticalAxis(t);
-  return "the hand tip reached the image centre in every plane";
+  if (MaybeEnd failed = RunOpticalAxis(t)) return *failed;
+  return std::string("the hand tip reached the image centre in every plane");
 }
 
 std::vector<MetricSpec> OpticalAxisMetrics() {

@@ -58,7 +58,7 @@ void GraspPeg(HeadTask& t, const PegInfo& peg, double yaw_in_hand_rad) {
 
 // the hand where the head sees neither it nor its shadow on the board: behind the arm's
 // base, to the side
-void ParkHand(HeadTask& t) { t.PlaceTcp(Eigen::Vector3d(0.25, -0.45, 0.45), t.R_down()); }
+MaybeEnd ParkHand(HeadTask& t) { return t.PlaceTcp(Eigen::Vector3d(0.25, -0.45, 0.45), t.R_down()); }
 
 // The region of the peg's paint (of 30 px or more) whose centre lies nearest to where M
 // says the peg's bottom is.
@@ -143,7 +143,7 @@ class InsertPhase : public ServoPhase {
         R_hold_(RotZ(HandYaw(t.arm().ToolPose().linear(), t.R_down())) * t.R_down()),
         travel_(t.task().insert_depth_m + 0.004) {}
 
-  Measurement Observe() override {
+  Outcome<Measurement> Observe() override {
     force_ = PegContactForce(t_.world(), peg_);
     peak_force_ = std::max(peak_force_, force_);
     Measurement m;
@@ -186,13 +186,14 @@ class InsertPhase : public ServoPhase {
 };
 
 // Inserts the aligned peg (InsertPhase) and judges the result against the scene's truth.
-void Insert(HeadTask& t, const PegInfo& peg, const std::string& hole) {
+MaybeEnd Insert(HeadTask& t, const PegInfo& peg, const std::string& hole) {
   const HeadTaskConfig& task = t.task();
   World& world = t.world();
   const double board_top = world.SitePose(world.SiteId("hole_" + hole)).translation().z();
   const int bottom_site = world.SiteId(peg.body + "_bottom");
   InsertPhase insert(t, peg);
-  t.loop().Run(insert);
+  const Outcome<int> inserted = t.loop().Run(insert);
+  if (!inserted.ok()) return inserted.end();
   const double peak_force = insert.peak_force();
   const bool stopped = insert.stopped();
   t.Metric("cycles_insert", insert.moves());
@@ -236,26 +237,27 @@ void Insert(HeadTask& t, const PegInfo& peg, const std::string& hole) {
                   "%s hole's centre; peak contact force %.1f N",
                   1e3 * depth_reached, 1e3 * task.insert_depth_m, jammed ? ", jammed" : "", lateral_mm, hole.c_str(),
                   peak_force);
-    throw EpisodeEnd{"insertion_failed", detail};
+    return EpisodeEnd{"insertion_failed", detail};
   }
+  return std::nullopt;
 }
 
 // ---------------------------------------------------------------------------------------
 // §6: inserting the cylinder
 
-BoardImages SeeBoard(HeadTask& t) {
-  ParkHand(t);
+Outcome<BoardImages> SeeBoard(HeadTask& t) {
+  if (MaybeEnd unreachable = ParkHand(t)) return *unreachable;
 
   BoardImages b;
   for (int c = 0; c < 2; ++c) {
     b.view[c] = t.Render(c);
     b.board[c] = FindBoard(b.view[c]);
     const std::string side = kSideNames[c];
-    if (!b.board[c].found) throw EpisodeEnd{"features_lost", side + " camera: " + b.board[c].detail};
+    if (!b.board[c].found) return EpisodeEnd{"features_lost", side + " camera: " + b.board[c].detail};
     if (b.board[c].holes.size() != HoleNames().size()) {
-      throw EpisodeEnd{"features_lost", side + " camera sees " + std::to_string(b.board[c].holes.size()) +
-                                             " holes in the board, " +
-                                             std::to_string(HoleNames().size()) + " expected"};
+      return EpisodeEnd{"features_lost", side + " camera sees " + std::to_string(b.board[c].holes.size()) +
+                                              " holes in the board, " +
+                                              std::to_string(HoleNames().size()) + " expected"};
     }
   }
   return b;
@@ -273,10 +275,12 @@ struct HoleGoal {
 };
 
 // Locates the board and the hole in a clean stereo pair (the hand parked away).
-HoleGoal MeasureHole(HeadTask& t, const std::string& hole) {
+Outcome<HoleGoal> MeasureHole(HeadTask& t, const std::string& hole) {
   HoleGoal goal;
   goal.index = HoleIndex(hole);
-  const BoardImages seen = SeeBoard(t);
+  const Outcome<BoardImages> board_seen = SeeBoard(t);
+  if (!board_seen.ok()) return board_seen.end();
+  const BoardImages& seen = board_seen.value();
   for (int c = 0; c < 2; ++c) {
     const cv::Mat& view = seen.view[c];
     const BoardView& board = seen.board[c];
@@ -285,14 +289,14 @@ HoleGoal MeasureHole(HeadTask& t, const std::string& hole) {
     goal.rim[c] = MeasureLowerHalfEllipse(HoleMask(board, goal.index),
                                           GrayImage(view), goal.normal[c]);
     if (!goal.rim[c].found) {
-      throw EpisodeEnd{"features_lost", side + " camera, " + hole + " hole rim: " + goal.rim[c].detail};
+      return EpisodeEnd{"features_lost", side + " camera, " + hole + " hole rim: " + goal.rim[c].detail};
     }
     // with no peg in front, the hole's whole outline is its rim: a half ellipse leaves the
     // centre uncertain (its other half is free), the whole one does not
     std::vector<Eigen::Vector2d> outline;
     for (const cv::Point& p : board.holes[goal.index].contour) outline.emplace_back(p.x, p.y);
     const HalfEllipseFit full = FitHalfEllipse(outline);
-    if (!full.found) throw EpisodeEnd{"features_lost", side + " camera, " + hole + " hole outline: " + full.detail};
+    if (!full.found) return EpisodeEnd{"features_lost", side + " camera, " + hole + " hole outline: " + full.detail};
     goal.outline[c] = full.ellipse;
     t.Metric("hole_tangent_u_" + side, goal.rim[c].tangent.x());
     t.Metric("hole_tangent_v_" + side, goal.rim[c].tangent.y());
@@ -347,7 +351,7 @@ void JudgeAlignment(HeadTask& t, const PegInfo& peg, const std::string& hole, co
 // perception never sees that), turned by yaw_deg about the vertical, the peg in hand;
 // sampled starts draw the offset (and a turn other than 0) from the start seed. Returns
 // the hole's pose.
-Eigen::Isometry3d StartAboveHole(HeadTask& t, const PegInfo& peg, const std::string& hole,
+Outcome<Eigen::Isometry3d> StartAboveHole(HeadTask& t, const PegInfo& peg, const std::string& hole,
                                  double yaw_deg) {
   World& world = t.world();
   const Eigen::Isometry3d X_WH = world.SitePose(world.SiteId("hole_" + hole));
@@ -358,26 +362,31 @@ Eigen::Isometry3d StartAboveHole(HeadTask& t, const PegInfo& peg, const std::str
     offset += Eigen::Vector3d(s * t.StartNoise(), s * t.StartNoise(), 0.5 * s * t.StartNoise());
     if (yaw != 0) yaw += 0.5 * yaw * t.StartNoise();
   }
-  t.PlaceTcp(X_WH.translation() + offset + Eigen::Vector3d(0, 0, kGraspDepth), RotZ(yaw) * t.R_down());
+  if (MaybeEnd unreachable = t.PlaceTcp(X_WH.translation() + offset + Eigen::Vector3d(0, 0, kGraspDepth),
+                                        RotZ(yaw) * t.R_down())) {
+    return *unreachable;
+  }
   GraspPeg(t, peg);
   world.Step(25);   // let the weld and the fingers settle
   return X_WH;
 }
 
-void RunCylinderInsertion(HeadTask& t, const std::string& hole) {
+MaybeEnd RunCylinderInsertion(HeadTask& t, const std::string& hole) {
   const HeadTaskConfig& task = t.task();
   const PegInfo& peg = FindPeg("cylinder");
-  const HoleGoal goal = MeasureHole(t, hole);
+  const Outcome<HoleGoal> hole_seen = MeasureHole(t, hole);
+  if (!hole_seen.ok()) return hole_seen.end();
+  const HoleGoal& goal = hole_seen.value();
   const Matrix34d* M[2] = {&t.calibration().cameras[0].M, &t.calibration().cameras[1].M};
 
-  StartAboveHole(t, peg, hole, 0);
+  if (const Outcome<Eigen::Isometry3d> started = StartAboveHole(t, peg, hole, 0); !started.ok()) return started.end();
 
   // the peg's bottom point, from the TCP: what the Jacobian is evaluated at
   const Eigen::Vector3d bottom_from_tcp(0, 0, -kGraspDepth);
   auto bottom_point = [&] { return Eigen::Vector3d(t.arm().ToolPose().translation() + bottom_from_tcp); };
 
   LowerHalfEllipse last_peg[2];
-  auto measure_peg = [&](const std::string& phase) {
+  auto measure_peg = [&](const std::string& phase) -> MaybeEnd {
     for (int c = 0; c < 2; ++c) {
       std::string detail;
       // the peg's face is the rim's shape, scaled: fit that, not a free ellipse; its edge
@@ -388,13 +397,14 @@ void RunCylinderInsertion(HeadTask& t, const std::string& hole) {
             return MeasureLowerHalfEllipse(mask, Saturation(view.bgr), goal.normal[c], {},
                                            Translated(goal.outline[c], -view.origin()));
           });
-      if (!found) throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
+      if (!found) return EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
       last_peg[c] = *found;
       if (!last_peg[c].found) {
-        throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera, peg bottom: " +
-                                               last_peg[c].detail};
+        return EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera, peg bottom: " +
+                                                last_peg[c].detail};
       }
     }
+    return std::nullopt;
   };
   auto stacked = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     Eigen::VectorXd v(4);
@@ -404,8 +414,8 @@ void RunCylinderInsertion(HeadTask& t, const std::string& hole) {
   auto servo_to = [&](const std::string& phase, double height) {
     return t.Servo(
         phase,
-        [&]() {
-          measure_peg(phase);
+        [&]() -> Outcome<HeadMeasurement> {
+          if (MaybeEnd lost = measure_peg(phase)) return *lost;
           Eigen::Vector2d q_star[2];
           for (int c = 0; c < 2; ++c) q_star[c] = CentredGoal(goal, c, last_peg[c]);
           if (height > 0) {
@@ -430,10 +440,13 @@ void RunCylinderInsertion(HeadTask& t, const std::string& hole) {
           return t.Move(Sv.head<3>() + C.head<3>(), t.R_down());
         });
   };
-  t.Metric("cycles_approach", servo_to("approach", task.approach_height_m));
-  t.Metric("cycles_align", servo_to("align", task.align_height_m));
+  for (const auto& [phase, height] : {std::pair{"approach", task.approach_height_m}, {"align", task.align_height_m}}) {
+    const Outcome<int> cycles = servo_to(phase, height);
+    if (!cycles.ok()) return cycles.end();
+    t.Metric(std::string("cycles_") + phase, cycles.value());
+  }
   JudgeAlignment(t, peg, hole, goal, last_peg);
-  Insert(t, peg, hole);
+  return Insert(t, peg, hole);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -444,9 +457,11 @@ struct RectangleGoal {
   Eigen::Vector2d centre[2];      // per image: the rim's centre, the mean of its corners
 };
 
-RectangleGoal MeasureRectangleHole(HeadTask& t, const std::string& hole) {
+Outcome<RectangleGoal> MeasureRectangleHole(HeadTask& t, const std::string& hole) {
   const int index = HoleIndex(hole);
-  const BoardImages seen = SeeBoard(t);
+  const Outcome<BoardImages> board_seen = SeeBoard(t);
+  if (!board_seen.ok()) return board_seen.end();
+  const BoardImages& seen = board_seen.value();
   RectangleGoal goal;
   for (int c = 0; c < 2; ++c) {
     const cv::Mat& view = seen.view[c];
@@ -454,7 +469,7 @@ RectangleGoal MeasureRectangleHole(HeadTask& t, const std::string& hole) {
     const std::string side = kSideNames[c];
     const cv::Mat mask = HoleMask(board, index);
     const Quadrilateral q = FindMaskQuadrilateral(mask, GrayImage(view));
-    if (!q.found) throw EpisodeEnd{"features_lost", side + " camera, " + hole + " hole: " + q.detail};
+    if (!q.found) return EpisodeEnd{"features_lost", side + " camera, " + hole + " hole: " + q.detail};
     goal.centre[c] = Eigen::Vector2d::Zero();
     for (int i = 0; i < 4; ++i) {
       goal.corners[c][i] = q.corners[i];
@@ -501,24 +516,25 @@ Eigen::Matrix<double, 6, 4> CuboidEdgeJacobian(const Matrix34d M[2], const Eigen
 
 // The peg's front bottom edge in both images (each camera's largest region of its paint
 // near where M says the peg is), and its corners in 3D from the TCP, triangulated.
-void MeasureCuboidEdges(HeadTask& t, const PegInfo& peg, const Matrix34d M[2], const std::string& phase,
-                        BottomEdge edges[2], Eigen::Vector3d corner_from_tcp[2]) {
+MaybeEnd MeasureCuboidEdges(HeadTask& t, const PegInfo& peg, const Matrix34d M[2], const std::string& phase,
+                            BottomEdge edges[2], Eigen::Vector3d corner_from_tcp[2]) {
   for (int c = 0; c < 2; ++c) {
     std::string detail;
     // the edge is fitted to the region's lower boundary, looked for a few pixels around it
     const std::optional<BottomEdge> found = MeasurePegRegion<BottomEdge>(
         t, c, peg, M[c], 4, &detail,
         [&](const cv::Mat& mask, const HeadView& view) { return FindMaskBottomEdge(mask, GrayImage(view.bgr)); });
-    if (!found) throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
+    if (!found) return EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera: " + detail};
     edges[c] = *found;
     if (!edges[c].found) {
-      throw EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera, peg bottom edge: " + edges[c].detail};
+      return EpisodeEnd{"features_lost", phase + ", " + kSideNames[c] + " camera, peg bottom edge: " + edges[c].detail};
     }
   }
   const Eigen::Vector3d tcp = t.arm().ToolPose().translation();
   for (int i = 0; i < 2; ++i) {
     corner_from_tcp[i] = TriangulateWithMatrices(M[0], M[1], edges[0].corners[i], edges[1].corners[i]) - tcp;
   }
+  return std::nullopt;
 }
 
 // Q (each image's edge midpoint and angle) and Q*: the hole's near edge scaled about the
@@ -580,21 +596,25 @@ void JudgeCuboidAlignment(HeadTask& t, const PegInfo& peg, const Eigen::Isometry
   }
 }
 
-void RunCuboidInsertion(HeadTask& t, const std::string& hole) {
+MaybeEnd RunCuboidInsertion(HeadTask& t, const std::string& hole) {
   const HeadTaskConfig& task = t.task();
   const PegInfo& peg = FindPeg("cuboid");
-  const RectangleGoal goal = MeasureRectangleHole(t, hole);
+  const Outcome<RectangleGoal> hole_seen = MeasureRectangleHole(t, hole);
+  if (!hole_seen.ok()) return hole_seen.end();
+  const RectangleGoal& goal = hole_seen.value();
   const Matrix34d M[2] = {t.calibration().cameras[0].M, t.calibration().cameras[1].M};
-  const Eigen::Isometry3d X_WH = StartAboveHole(t, peg, hole, task.insert_start_yaw_deg);
+  const Outcome<Eigen::Isometry3d> started = StartAboveHole(t, peg, hole, task.insert_start_yaw_deg);
+  if (!started.ok()) return started.end();
+  const Eigen::Isometry3d X_WH = started.value();
 
   Eigen::Vector3d corner_from_tcp[2];   // this cycle's, for the model Jacobian
   HeadMeasurement last;
   auto servo_to = [&](const std::string& phase, double height) {
     return t.Servo(
         phase,
-        [&]() {
+        [&]() -> Outcome<HeadMeasurement> {
           BottomEdge edges[2];
-          MeasureCuboidEdges(t, peg, M, phase, edges, corner_from_tcp);
+          if (MaybeEnd lost = MeasureCuboidEdges(t, peg, M, phase, edges, corner_from_tcp)) return *lost;
           return last = CuboidMeasurement(goal, M, edges, height);
         },
         [&] {
@@ -611,10 +631,13 @@ void RunCuboidInsertion(HeadTask& t, const std::string& hole) {
         },
         {false, false, false, true});
   };
-  t.Metric("cycles_approach", servo_to("approach", task.approach_height_m));
-  t.Metric("cycles_align", servo_to("align", task.align_height_m));
+  for (const auto& [phase, height] : {std::pair{"approach", task.approach_height_m}, {"align", task.align_height_m}}) {
+    const Outcome<int> cycles = servo_to(phase, height);
+    if (!cycles.ok()) return cycles.end();
+    t.Metric(std::string("cycles_") + phase, cycles.value());
+  }
   JudgeCuboidAlignment(t, peg, X_WH, last);
-  Insert(t, peg, hole);
+  return Insert(t, peg, hole);
 }
 
 // make_board.py builds the walls the clearance moves
@@ -642,19 +665,18 @@ void SetHoleClearance(World& world, double clearance_mm) {
   world.Forward();
 }
 
-void RunPegInHole(HeadTask& t) {
+MaybeEnd RunPegInHole(HeadTask& t) {
   const HeadTaskConfig& task = t.task();
   SetHoleClearance(t.world(), task.hole_clearance_mm);
   // the hole: given, or chosen by inspecting the peg
-  const std::string hole = task.hole.empty() ? RunInspection(t) : task.hole;
-  t.Label("hole", hole);
+  const Outcome<std::string> hole = task.hole.empty() ? RunInspection(t) : Outcome<std::string>(task.hole);
+  if (!hole.ok()) return hole.end();
+  t.Label("hole", hole.value());
   // the hand as it will be servoed, fingers down, over the board
-  t.Calibrate(t.R_down(), Eigen::Vector3d(0.62, 0, 0.34), Eigen::Vector3d(0.07, 0.17, 0.07));
-  if (task.peg == "cylinder") {
-    RunCylinderInsertion(t, hole);
-  } else {
-    RunCuboidInsertion(t, hole);
+  if (MaybeEnd failed = t.Calibrate(t.R_down(), Eigen::Vector3d(0.62, 0, 0.34), Eigen::Vector3d(0.07, 0.17, 0.07))) {
+    return failed;
   }
+  return task.peg == "cylinder" ? RunCylinderInsertion(t, hole.value()) : RunCuboidInsertion(t, hole.value());
 }
 
 
@@ -663,10 +685,10 @@ void RunPegInHole(HeadTask& t) {
 namespace servobench {
 namespace {
 
-std::string PegInHoleTask(head_task::HeadTask& t) {
+Outcome<std::string> PegInHoleTask(head_task::HeadTask& t) {
   using namespace head_task;
-  RunPegInHole(t);
-  return "the peg is in its hole";
+  if (MaybeEnd failed = head_task::RunPegInHole(t)) return *failed;
+  return std::string("the peg is in its hole");
 }
 
 std::vector<MetricSpec> PegInHoleMetrics() {

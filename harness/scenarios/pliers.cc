@@ -155,7 +155,7 @@ class PliersScenario : public Scenario {
   static bool DrawsFromSeed(const Params& p) { return !p.calibration_noise.IsZero(); }
 
   PliersScenario(const EpisodeConfig& config, const Params& params) : config_(config), params_(params) {}
-  void Run(ServoLoop& loop) override;
+  MaybeEnd Run(ServoLoop& loop) override;
   void Judge(ServoLoop& loop) override;
 
  private:
@@ -216,7 +216,7 @@ class PliersScenario::Phase : public TwistPhase {
         detectors_{WindowedBlobDetector(s.params_.blobs), WindowedBlobDetector(s.params_.blobs)},
         trackers_{BlobTracker(2, s.params_.max_blob_jump_px), BlobTracker(2, s.params_.max_blob_jump_px)} {}
 
-  void SeeBlobs(BlobSight* sight) override {
+  MaybeEnd SeeBlobs(BlobSight* sight) override {
     TrackResult tracked[2];
     for (int c = 0; c < 2; ++c) {
       tracked[c] = trackers_[c].Update(scenario_.Perceive(loop_, c, &sight->views[c], &detectors_[c]));
@@ -226,10 +226,11 @@ class PliersScenario::Phase : public TwistPhase {
                 {&desired_blobs_[0], &desired_blobs_[1]}, static_cast<int>(loop_.record().trace.size()), {}, {}});
     for (int c = 0; c < 2; ++c) {
       if (tracked[c].status != TrackStatus::kOk) {
-        throw EpisodeEnd{"features_lost", std::string(c == kLeft ? "left" : "right") + " camera: " +
-                                              TrackStatusName(tracked[c].status) + ", " + tracked[c].detail};
+        return EpisodeEnd{"features_lost", std::string(c == kLeft ? "left" : "right") + " camera: " +
+                                               TrackStatusName(tracked[c].status) + ", " + tracked[c].detail};
       }
     }
+    return std::nullopt;
   }
 
   StereoBlobObservation Observation(const BlobSight& sight, Measurement* m) override {
@@ -267,7 +268,7 @@ void PliersScenario::Judge(ServoLoop& loop) {
   loop.Metric("image_max_deviation", points ? deviation / points : 0);
 }
 
-void PliersScenario::Run(ServoLoop& loop) {
+MaybeEnd PliersScenario::Run(ServoLoop& loop) {
   const SceneInfo& scene = FindScene("pliers");
   rig_ = &FindRig(scene, "eye_in_hand");
   World& world = loop.LoadScene("pliers");
@@ -286,7 +287,7 @@ void PliersScenario::Run(ServoLoop& loop) {
   const Eigen::VectorXd q_home = arm.JointPositions();
   Eigen::VectorXd q_goal, q_start;
   if (!arm.SolveInverseKinematics(X_WE_goal_, q_home, &q_goal)) {
-    throw EpisodeEnd{"unreachable", "no joint configuration reaches the goal pose"};
+    return EpisodeEnd{"unreachable", "no joint configuration reaches the goal pose"};
   }
 
   // desired features: perceived at the goal (the arm is there after the IK)
@@ -295,8 +296,8 @@ void PliersScenario::Run(ServoLoop& loop) {
     cv::Mat view;
     desired[c] = CanonicalOrder(Perceive(loop, c, &view));
     if (desired[c].size() != 2) {
-      throw EpisodeEnd{"features_lost", std::string(c == kLeft ? "left" : "right") + " camera sees " +
-                                            std::to_string(desired[c].size()) + " blobs at the goal, 2 expected"};
+      return EpisodeEnd{"features_lost", std::string(c == kLeft ? "left" : "right") + " camera sees " +
+                                             std::to_string(desired[c].size()) + " blobs at the goal, 2 expected"};
     }
   }
   const StereoCalibration truth = TrueCalibration(world, *rig_, arm_config.tool_site, L.width, L.height);
@@ -314,19 +315,21 @@ void PliersScenario::Run(ServoLoop& loop) {
   record.details["start"] = {{"p_WE", ToJson3(X_WE_start.translation())},
                              {"r_WE", ToJson3(RotationLog(X_WE_start.linear()))}};
   if (!arm.SolveInverseKinematics(X_WE_start, q_goal, &q_start)) {
-    throw EpisodeEnd{"unreachable", "no joint configuration reaches the start pose"};
+    return EpisodeEnd{"unreachable", "no joint configuration reaches the start pose"};
   }
   world.ResetToKeyframe(scene.keyframe);
   world.SetJointPositions(arm_config.joints, q_start);
   arm.Stop();
 
   Phase phase(*this, loop, law, desired_observation, believed, desired_rad, desired);
-  loop.Run(phase);
+  const Outcome<int> servo = loop.Run(phase);
+  if (!servo.ok()) return servo.end();
   arm.Stop();
   const LoopConfig& done = loop.loop();
   loop.record().metrics.reason_detail = "image error below " + FormatNumber(done.converged_px) + " px and " +
                                         FormatNumber(done.converged_deg) + " deg for " +
                                         std::to_string(done.converged_cycles) + " cycles";
+  return std::nullopt;
 }
 
 std::vector<SpecAxis> PliersScenario::SpecAxes() { return {{"calibration", ExpandCalibrationAxis}}; }

@@ -171,13 +171,13 @@ class ThrowingScenario : public Scenario {
   static std::vector<SpecAxis> SpecAxes() { return {}; }
   static bool DrawsFromSeed(const Params&) { return false; }
   ThrowingScenario(const EpisodeConfig& config, const Params&) : config_(config) {}
-  void Run(ServoLoop& loop) override {
+  MaybeEnd Run(ServoLoop& loop) override {
     loop.LoadScene("pliers");
     ArmConfig arm;
     arm.tool_site = "eye_in_hand_E";
     loop.MakeArm(arm);
     TcpPhaseHooks hooks;
-    hooks.measure = [this](Eigen::VectorXd* Q_star) -> Measurement {
+    hooks.measure = [this](Eigen::VectorXd* Q_star) -> Outcome<Measurement> {
       if (!nan_) throw std::domain_error("projection: the point is not in front of the camera");
       // a measurement that came out NaN: the loop must end the episode, not command it
       *Q_star = Eigen::Vector2d::Zero();
@@ -190,7 +190,8 @@ class ThrowingScenario : public Scenario {
     hooks.jacobian = [](const Eigen::VectorXd&) { return Eigen::MatrixXd(Eigen::Matrix2d::Identity()); };
     hooks.apply = [](const Eigen::VectorXd&, const Eigen::VectorXd&) { return ArmCommand{}; };
     TcpIncrementPhase phase("measure", loop, hooks);
-    loop.Run(phase);
+    const Outcome<int> cycles = loop.Run(phase);
+    return cycles.ok() ? MaybeEnd() : cycles.end();
   }
 
   static inline bool nan_ = false;
