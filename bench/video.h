@@ -8,7 +8,7 @@
 
 #include <opencv2/videoio.hpp>
 
-#include "harness/episode.h"
+#include "harness/episode_record.h"
 
 namespace servobench {
 

@@ -40,54 +40,6 @@ LawInfo FindLaw(CommandKind kind, const std::string& name, const std::string& pa
 
 }  // namespace
 
-void LoopConfig::Validate() const {
-  Require(control_rate_hz >= 1 && control_rate_hz <= 500,
-          "control_rate_hz " + std::to_string(control_rate_hz) + " is out of range [1, 500]");
-  Require(timeout_s > 0 && timeout_s <= 3600, "timeout_s " + std::to_string(timeout_s) + " is out of range (0, 3600]");
-  Require(converged_px > 0 && converged_px <= 100, "converged_px " + std::to_string(converged_px) + " is out of range (0, 100]");
-  Require(converged_deg > 0 && converged_deg <= 90, "converged_deg " + std::to_string(converged_deg) + " is out of range (0, 90]");
-  Require(converged_cycles >= 1 && converged_cycles <= 1000, "converged_cycles is out of range [1, 1000]");
-  Require(diverged_factor > 1 && diverged_factor <= 1000, "diverged_factor must be in (1, 1000]");
-  Require(joint_limit_cycles >= 1 && joint_limit_cycles <= 100000, "joint_limit_cycles is out of range [1, 100000]");
-  Require(max_cycles_per_phase >= 0 && max_cycles_per_phase <= 100000,
-          "max_cycles_per_phase is out of range [0, 100000] (0: no limit)");
-  Require(width >= 32 && width <= 4096 && height >= 32 && height <= 4096,
-          "image size " + std::to_string(width) + "x" + std::to_string(height) + " is out of range (32..4096)");
-  Require(multisamples >= 0 && multisamples <= 16,
-          "multisamples " + std::to_string(multisamples) + " is out of range [0, 16]");
-  Require(perception == "rendered" || perception == "ideal",
-          "unknown perception '" + perception + "' (known: rendered, ideal)");
-  perturbation.Validate();
-}
-
-void PerturbationConfig::Validate() const {
-  Require(pixel_noise_px >= 0 && pixel_noise_px <= 20,
-          "perturbation.pixel_noise_px " + std::to_string(pixel_noise_px) + " is out of range [0, 20]");
-  Require(angle_step_deg == 0 || (angle_step_deg >= 0.01 && angle_step_deg <= 45),
-          "perturbation.angle_step_deg " + std::to_string(angle_step_deg) + " is out of range: 0 (none) or [0.01, 45]");
-  Require(latency_cycles >= 0 && latency_cycles <= 100, "perturbation.latency_cycles is out of range [0, 100]");
-  Require(dropout >= 0 && dropout < 1, "perturbation.dropout " + std::to_string(dropout) + " is out of range [0, 1)");
-  Require(on_dropout == "hold" || on_dropout == "stop",
-          "unknown perturbation.on_dropout '" + on_dropout + "' (known: hold, stop)");
-}
-
-std::vector<FlagAlias> EpisodeFlags() {
-  return {PathFlag("--seed", "seed", "seed of the calibration noise and the perturbations (default 1)"),
-          PathFlag("--rate", "episode.control_rate_hz", "control rate in Hz, rounded to whole physics steps (default 30)"),
-          PathFlag("--timeout", "episode.timeout_s", "simulated seconds before giving up (default: the scenario's)"),
-          PathFlag("--width", "episode.width", "image width (default: the scenario's)"),
-          PathFlag("--height", "episode.height", "image height (default: the scenario's)"),
-          PathFlag("--multisamples", "episode.multisamples", "MSAA samples (default: the scenario's)"),
-          PathFlag("--perception", "episode.perception",
-                   "rendered (default): EGL images and perception on them | ideal: projected geometry"),
-          PathFlag("--pixel-noise", "episode.perturbation.pixel_noise_px",
-                   "σ of Gaussian noise on measured image points (px)"),
-          PathFlag("--angle-step", "episode.perturbation.angle_step_deg", "quantise measured line angles to this step (deg)"),
-          PathFlag("--latency", "episode.perturbation.latency_cycles", "carry out the command of the image this many cycles old"),
-          PathFlag("--dropout", "episode.perturbation.dropout", "probability that a frame is lost"),
-          PathFlag("--on-dropout", "episode.perturbation.on_dropout", "a lost frame: hold (default) the last command | stop")};
-}
-
 EpisodeConfig EpisodeConfigFromJson(const Json& j, const std::string& path) {
   if (!j.is_object()) throw ConfigError(path + ": expected an object, got " + j.type_name());
   for (auto it = j.begin(); it != j.end(); ++it) {
@@ -179,23 +131,6 @@ std::string GroupKey(const EpisodeConfig& c) {
   // the perturbations where there are any: a group is one way of corrupting the loop
   const std::string perturbed = DifferingFields(ToJson(c.episode.perturbation), ToJson(PerturbationConfig{}));
   return perturbed.empty() ? key : key + " perturbation[" + perturbed + "]";
-}
-
-Json MetricsToJson(const EpisodeMetrics& m) {
-  auto finite = [](double x) { return std::isfinite(x) ? Json(x) : Json(); };   // JSON has no infinity
-  Json j = {{"converged", m.converged},
-            {"reason", m.reason},
-            {"reason_detail", m.reason_detail},
-            {"iterations", m.iterations},
-            {"sim_time_s", m.sim_time_s}};
-  for (const auto& [k, v] : m.values) j[k] = finite(v);
-  if (!m.task.empty() || !m.task_labels.empty()) {
-    Json task = Json::object();
-    for (const auto& [k, v] : m.task) task[k] = finite(v);
-    for (const auto& [k, v] : m.task_labels) task[k] = v;
-    j["task"] = task;
-  }
-  return j;
 }
 
 std::vector<std::string> ScenarioNames() {

@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "harness/episode.h"
+#include "harness/episode_config.h"
 #include "perception/blobs.h"
 
 namespace servobench {

@@ -28,7 +28,8 @@
 
 #include "config/json_archive.h"
 #include "config/registry.h"
-#include "harness/episode.h"
+#include "harness/episode_config.h"
+#include "harness/episode_record.h"
 #include "harness/metrics.h"
 #include "harness/termination.h"
 

@@ -23,13 +23,16 @@
 #include "controllers/controller.h"
 #include "controllers/tcp_servo.h"
 #include "harness/arm.h"
-#include "harness/episode.h"
+#include "harness/episode_config.h"
+#include "harness/episode_record.h"
 #include "harness/perturbation.h"
 #include "harness/scenario.h"
 #include "harness/termination.h"
 #include "harness/world.h"
 
 namespace servobench {
+
+class Renderer;
 
 enum class FeatureUnit { kPixel, kDegree, kOther };
 

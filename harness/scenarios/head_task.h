@@ -27,7 +27,8 @@
 
 #include "harness/arm.h"
 #include "harness/camera.h"
-#include "harness/episode.h"
+#include "harness/episode_config.h"
+#include "harness/episode_record.h"
 #include "harness/head.h"
 #include "harness/head_calibration.h"
 #include "harness/scenario.h"
