@@ -5,7 +5,11 @@
 
 #include "controllers/registry.h"
 #include "harness/errors.h"
+#include "harness/arm.h"
+#include "harness/episode_config.h"
 #include "harness/metrics.h"
+#include "harness/renderer.h"
+#include "perception/hand_tip.h"
 #include "harness/scenario.h"
 
 namespace servobench {
@@ -16,10 +20,10 @@ const char* CommandName(CommandKind kind) {
 }
 
 void PrintParameters(const std::string& prefix, const std::vector<ParameterDoc>& parameters) {
-  std::printf("  parameters (%sPATH):\n", prefix.c_str());
+  std::printf("  parameters (%sPATH; type, default, range, meaning):\n", prefix.c_str());
   for (const ParameterDoc& p : parameters) {
-    std::printf("    %-36s %-10s %-14s %s\n", p.path.c_str(), p.type.c_str(), p.default_value.dump().c_str(),
-                p.doc.c_str());
+    std::printf("    %-36s %-10s %-14s %-16s %s\n", p.path.c_str(), p.type.c_str(), p.default_value.dump().c_str(),
+                p.range.empty() ? "-" : p.range.c_str(), p.doc.c_str());
   }
 }
 
@@ -84,8 +88,19 @@ void RunDescribeCommand(const std::string& name) {
     return;
   }
   if (name == "episode") {
-    std::printf("episode: what the one loop needs of every episode\n");
-    PrintParameters("episode.", DocumentParameters<LoopConfig>());
+    std::printf("episode: what every episode has (controller.* and scenario_params.*: describe NAME)\n");
+    PrintParameters("", DocumentParameters<EpisodeConfig>());
+    return;
+  }
+  // the described configurations that are not a scenario's or a law's
+  if (name == "arm" || name == "render" || name == "hand_tip") {
+    std::printf("%s: %s\n", name.c_str(),
+                name == "arm"      ? "the arm's resolved-rate control (ArmConfig, harness/arm.h)"
+                : name == "render" ? "the renderer of `servobench render` (RenderOptions, harness/renderer.h)"
+                                   : "the head tasks' finger-tip markers (HandTipOptions, perception/hand_tip.h)");
+    PrintParameters("", name == "arm"      ? DocumentParameters<ArmConfig>()
+                        : name == "render" ? DocumentParameters<RenderOptions>()
+                                           : DocumentParameters<HandTipOptions>());
     return;
   }
   if (name == "metrics") {
@@ -102,7 +117,7 @@ void RunDescribeCommand(const std::string& name) {
   found |= DescribeLaw(TcpServoLaws(), name, "TCP-increment law");
   if (!found) {
     throw UsageError("describe: no scenario or law '" + name + "' (known: " + Scenarios().Names() + "; " +
-                     Controllers().Names() + "; " + TcpServoLaws().Names() + "; episode, metrics)");
+                     Controllers().Names() + "; " + TcpServoLaws().Names() + "; episode, metrics, arm, render, hand_tip)");
   }
 }
 

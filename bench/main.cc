@@ -256,11 +256,8 @@ int main(int argc, char** argv) {
       }
     }
     return 0;
-  } catch (const servobench::UsageError& e) {
+  } catch (const servobench::UsageError& e) {   // and ConfigError: the user's input
     std::fprintf(stderr, "servobench: %s\n", e.what());
-    return kExitUsage;
-  } catch (const std::invalid_argument& e) {   // ConfigError: configuration validated by the libraries
-    std::fprintf(stderr, "servobench: %s\n", servobench::PrintableText(e.what()).c_str());
     return kExitUsage;
   } catch (const servobench::EnvironmentError& e) {
     std::fprintf(stderr, "servobench: %s\n", e.what());

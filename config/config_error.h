@@ -1,6 +1,6 @@
 #pragma once
-// The one exception type of configuration checks: every Validate() throws it, naming the
-// field and its value; readers prefix the JSON path or the command-line option.
+// User errors: UsageError and, for a configuration's checks, ConfigError (one family:
+// catching UsageError catches both). The machine's failures are harness/errors.h's.
 
 #include <stdexcept>
 #include <string>
@@ -12,9 +12,20 @@ namespace servobench {
 /// NUL in it would cut the message short where it is printed, a newline split it in two.
 std::string PrintableText(const std::string& text);
 
-class ConfigError : public std::invalid_argument {
+/// The one family of user errors: bad input from the user (an unknown name, a malformed or
+/// out-of-range value, a file the user named that cannot be used). The command line prints
+/// it as one line and exits 2 (bench/main.cc); an episode never ends on one, it is refused
+/// before it runs. Its message is one printable line, whatever input it quotes.
+class UsageError : public std::invalid_argument {
  public:
-  explicit ConfigError(const std::string& what) : std::invalid_argument(PrintableText(what)) {}
+  explicit UsageError(const std::string& what) : std::invalid_argument(PrintableText(what)) {}
+};
+
+/// A UsageError found reading a configuration: every Validate() throws it naming the field
+/// and its value, and the readers prefix the JSON path or the command-line option.
+class ConfigError : public UsageError {
+ public:
+  using UsageError::UsageError;
 };
 
 /// Throws ConfigError(what) unless ok.

@@ -19,6 +19,7 @@
 
 #include "config/config_error.h"
 #include "config/describe.h"
+#include "config/parameter_range.h"
 
 namespace servobench {
 
@@ -202,13 +203,14 @@ T ConfigFromJson(const Json& j, const std::string& path = "$") {
 }
 
 /// One parameter of a described struct, for `servobench describe` and help: its dotted
-/// path, its type, its default and what its Describe says of it (v(name, field, doc);
-/// the doc states the range where there is one, as Validate() enforces it).
+/// path, its type, its default and what its Describe says of it: v(name, field, doc),
+/// the doc "what it is; RANGE" (parameter_range.h: the range Validate() enforces).
 struct ParameterDoc {
   std::string path;
   std::string type;   // bool, integer, number, string, vector[N]
   Json default_value;
-  std::string doc;    // empty: the description gives none
+  std::string doc;    // what it is (empty: the description gives none)
+  std::string range;  // as the doc states it (empty: none)
 };
 
 namespace config_detail {
@@ -235,7 +237,8 @@ class Documenter {
       field.Describe(nested);
       docs_.insert(docs_.end(), nested.docs_.begin(), nested.docs_.end());
     } else {
-      docs_.push_back({path, TypeName<F>(), ToJson(field), doc ? doc : ""});
+      const SplitDoc split = SplitParameterDoc(doc ? doc : "");
+      docs_.push_back({path, TypeName<F>(), ToJson(field), split.meaning, split.range});
     }
   }
   std::vector<ParameterDoc> docs_;

@@ -18,12 +18,14 @@ void ArmConfig::Validate() const {
                      std::to_string(joints.size()) + " joints, " +
                      std::to_string(actuators.size()) + " actuators)");
   }
-  if (!(max_damping >= 0) || !(singular_threshold > 0)) {
-    throw UsageError("arm: max_damping must be >= 0 and singular_threshold > 0");
-  }
-  if (!(limit_avoidance_gain >= 0) || !(limit_margin >= 0)) {
-    throw UsageError("arm: limit_avoidance_gain and limit_margin must be >= 0");
-  }
+  Require(max_damping >= 0 && max_damping <= 1, "arm: max_damping " + std::to_string(max_damping) +
+                                                    " is out of range [0, 1]");
+  Require(singular_threshold > 0 && singular_threshold <= 1,
+          "arm: singular_threshold " + std::to_string(singular_threshold) + " is out of range (0, 1]");
+  Require(limit_avoidance_gain >= 0 && limit_avoidance_gain <= 10,
+          "arm: limit_avoidance_gain " + std::to_string(limit_avoidance_gain) + " is out of range [0, 10]");
+  Require(limit_margin >= 0 && limit_margin <= 0.5,
+          "arm: limit_margin " + std::to_string(limit_margin) + " is out of range [0, 0.5]");
 }
 
 Arm::Arm(World& world, const ArmConfig& config) : world_(world), config_(config) {

@@ -29,7 +29,18 @@ struct ArmConfig {
   // the guard keeps every joint this far inside its range (rad or m)
   double limit_margin = 0.02;
 
-  void Validate() const;  // throws UsageError naming the bad field
+  // the joints and actuators are the model's (the PA-10's seven), not a choice: only the
+  // tool frame and the resolved-rate settings are described
+  template <typename V>
+  void Describe(V& v) {
+    v("tool_site", tool_site, "the MJCF site of the end-effector frame E (eye_in_hand_E, tcp)");
+    v("max_damping", max_damping, "damped least squares' largest damping, near a singularity; [0, 1]");
+    v("singular_threshold", singular_threshold,
+      "smallest singular value of J below which damping starts; (0, 1]");
+    v("limit_avoidance_gain", limit_avoidance_gain, "null-space step away from the joint limits, 1/s; [0, 10]");
+    v("limit_margin", limit_margin, "the guard keeps every joint this far inside its range, rad or m; [0, 0.5]");
+  }
+  void Validate() const;  // throws ConfigError naming the bad field
 };
 
 /// What JointVelocitiesForTwist did to honour the limits.

@@ -88,11 +88,10 @@ EpisodeConfig EpisodeConfigFromJson(const Json& j, const std::string& path) {
 Json EpisodeConfigToJson(const EpisodeConfig& c) {
   Json controller = {{"name", c.controller.name}};
   controller.update(c.controller.params);
-  return {{"scenario", c.scenario},
-          {"controller", controller},
-          {"seed", c.seed},
-          {"episode", ToJson(c.episode)},
-          {"scenario_params", c.scenario_params}};
+  Json j = ToJson(c);   // scenario, seed, episode
+  j["controller"] = controller;
+  j["scenario_params"] = c.scenario_params;
+  return j;
 }
 
 EpisodeConfig DefaultEpisodeConfig(const std::string& scenario, const std::string& controller) {

@@ -88,6 +88,16 @@ struct EpisodeConfig {
   uint64_t seed = 1;             // calibration noise (the start has a seed of its own)
   LoopConfig episode;
   Json scenario_params = Json::object();   // the scenario's Params, every field given
+
+  /// The fields every episode has. controller and scenario_params are the law's and the
+  /// scenario's own descriptions, found by name (EpisodeConfigFromJson resolves them;
+  /// `servobench describe NAME` lists them).
+  template <typename V>
+  void Describe(V& v) {
+    v("scenario", scenario, "the scenario, by name (servobench describe lists them)");
+    v("seed", seed, "seed of the calibration noise and the perturbations; [0, inf)");
+    v("episode", episode);
+  }
 };
 
 /// The flags of every episode (`run`): --seed and the loop's settings and perturbations,

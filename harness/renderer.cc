@@ -103,12 +103,11 @@ struct Renderer::Impl {
 
 void RenderOptions::Validate() const {
   if (width < 1 || width > 8192 || height < 1 || height > 8192) {
-    throw UsageError("image size " + std::to_string(width) + "x" + std::to_string(height) +
-                     " is out of range (1..8192 each)");
+    throw ConfigError("image size " + std::to_string(width) + "x" + std::to_string(height) +
+                      " is out of range [1, 8192] each");
   }
   if (multisamples < 0 || multisamples > 16) {
-    throw UsageError("multisamples " + std::to_string(multisamples) +
-                     " is out of range (0..16)");
+    throw ConfigError("multisamples " + std::to_string(multisamples) + " is out of range [0, 16]");
   }
 }
 

@@ -21,7 +21,14 @@ struct RenderOptions {
   bool shadows = false;    // the 4096² shadow map dominates llvmpipe's cost
   int multisamples = 0;    // MuJoCo's default is 4; 0 keeps edges crisp and cheap
 
-  /// Throws UsageError naming the offending value.
+  template <typename V>
+  void Describe(V& v) {
+    v("width", width, "image width, px; [1, 8192]");
+    v("height", height, "image height, px; [1, 8192]");
+    v("shadows", shadows, "render shadows (the 4096² shadow map dominates llvmpipe's cost)");
+    v("multisamples", multisamples, "MSAA samples (0: crisp, cheap edges; MuJoCo's default is 4); [0, 16]");
+  }
+  /// Throws ConfigError naming the offending value.
   void Validate() const;
 };
 

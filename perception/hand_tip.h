@@ -24,6 +24,14 @@ struct HandTipOptions {
   ColorThresholds color{170, 8, 120, 255, 60, 255};
   int min_area_px = 6;           // each marker
   double max_area_ratio = 4;     // the two markers differ at most this much in area
+
+  template <typename V>
+  void Describe(V& v) {
+    v("color", color);
+    v("min_area_px", min_area_px, "each finger-tip marker's smallest area, px; [1, 100000]");
+    v("max_area_ratio", max_area_ratio, "the two markers' areas differ at most this much; [1, 100]");
+  }
+  void Validate() const;   // throws ConfigError naming the field
 };
 
 struct HandTip {

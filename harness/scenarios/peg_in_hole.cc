@@ -24,7 +24,7 @@ const PegInfo& FindPeg(const std::string& name) {
                                {18, 34, 100, 255, 40, 255}, 0.015, 0.03, "rectangle"};
   if (name == "cylinder") return kCylinder;
   if (name == "cuboid") return kCuboid;
-  throw std::invalid_argument("unknown peg '" + name + "'");
+  throw ConfigError("unknown peg '" + name + "'");
 }
 
 // the board's holes from left to right in the head's images (the board's layout)
