@@ -58,6 +58,13 @@ add_test(NAME fuzz.EveryMutatedSpecIsRefusedInOneLineOrRuns
           ${SERVOBENCH_TEST_TMPDIR}fuzz)
 set_tests_properties(fuzz.EveryMutatedSpecIsRefusedInOneLineOrRuns PROPERTIES TIMEOUT 600)
 
+# every ```sh block of docs/ runs (its commands must succeed, or exit as annotated), and
+# the scripts and subcommands its synopses name exist: the docs cannot drift from the code
+add_test(NAME docs.EveryCommandTheDocsShowRuns
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/docs_commands_test.py ${PROJECT_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR} ${SERVOBENCH_TEST_TMPDIR}docs)
+set_tests_properties(docs.EveryCommandTheDocsShowRuns PROPERTIES TIMEOUT 900)
+
 # external controllers that hang, fork, daemonise, log, flood and exit, through one sweep:
 # every episode recorded as it should be, and no process of theirs left (tests/soak/)
 add_test(NAME soak.ExternalControllersLeaveNothingBehind
