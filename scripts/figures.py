@@ -364,8 +364,10 @@ def axis_figure(run, path):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True)
+    parser.add_argument("--metrics", help="the declared metrics (JSON, from servobench figures)")
     parser.add_argument("runs", nargs="+")
     args = parser.parse_args()
+    declared = load_json(args.metrics) if args.metrics else []
     # everything is read and checked before anything is written
     inputs = [load_json(p) for p in args.runs]
     summary = len(inputs) == 1 and inputs[0].get("schema") in ("servobench.summary/2", "servobench.summary/3")
@@ -378,12 +380,44 @@ def main():
         if summary:
             for path in sweep_figures(inputs[0], args.out):
                 print(f"wrote {path}")
+            print_groups(inputs[0], declared)
             return
         draw_runs(inputs, args.runs, args.out)
+        for run, path in zip(inputs, args.runs):
+            print_run(run, path, declared)
     except Exception as e:   # nothing partial left behind
         if created:
             shutil.rmtree(args.out, ignore_errors=True)
         fail(f"cannot draw into '{args.out}': {e}", EXIT_ENVIRONMENT)
+
+
+def measured(metrics, spec):
+    """A record's value of a declared metric ("task.x" in its task block), or None."""
+    name = spec["name"]
+    if name.startswith("task."):
+        return metrics.get("task", {}).get(name[len("task."):])
+    return metrics.get(name)
+
+
+def print_run(run, path, declared):
+    """Every declared metric the record measured, with its unit: what the run measured."""
+    m = run["metrics"]
+    print(f"{path}: {m['reason']} after {m['iterations']} cycles")
+    for spec in declared:
+        value = measured(m, spec)
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            print(f"  {spec['name']:40s} {value:12.6g} {spec['unit']:8s} {spec['better']}")
+
+
+def print_groups(summary, declared):
+    """Per group: its success rate and the median of every declared metric it has."""
+    for g in summary.get("groups", []):
+        print(f"{g['key']}: {g.get('converged', 0)} of {g.get('episodes', 0)} converged")
+        for spec in declared:
+            stat = g.get(spec["name"])
+            if isinstance(stat, dict) and "median" in stat:
+                print(f"  {spec['name']:40s} median {stat['median']:12.6g} {spec['unit']:8s} "
+                      f"(n {stat.get('n', '?')}, {spec['better']})")
 
 
 def draw_runs(runs, paths, out_dir):
