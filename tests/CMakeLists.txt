@@ -64,6 +64,9 @@ add_test(NAME docs.EveryCommandTheDocsShowRuns
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/docs_commands_test.py ${PROJECT_SOURCE_DIR}
           ${CMAKE_BINARY_DIR} ${SERVOBENCH_TEST_TMPDIR}docs)
 set_tests_properties(docs.EveryCommandTheDocsShowRuns PROPERTIES TIMEOUT 900)
+add_test(NAME docs.TheDocsTestFailsOnDocsThatDrifted
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/docs_test_can_fail.py ${PROJECT_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR} ${SERVOBENCH_TEST_TMPDIR}docs_gate)
 
 # external controllers that hang, fork, daemonise, log, flood and exit, through one sweep:
 # every episode recorded as it should be, and no process of theirs left (tests/soak/)
