@@ -41,7 +41,7 @@ class Blob2dController : public Controller {
     template <typename V>
     void Describe(V& v) {
       TwistLawParams::Describe(v);
-      v("angle_unit", angle_unit);
+      v("angle_unit", angle_unit, "unit of the line-angle features, which weighs them against pixels; deg | rad");
     }
     void Validate() const;
     static std::vector<FlagAlias> Flags() {

@@ -41,9 +41,12 @@ struct AdaptiveGain {
 
   template <typename V>
   void Describe(V& v) {
-    v("zero", zero, "λ0, the gain at zero error; off (all 0) or (0, 2)");
-    v("infinity", infinity, "λ∞, the gain as the error grows; (0, zero]");
-    v("slope", slope, "λ'0 > 0, the magnitude of λ's slope at zero error");
+    v("zero", zero, "λ0, the gain at zero error, per control cycle (0 with the other two: off, Λ constant); "
+                    "0 or (0, 2), with infinity in (0, zero] and slope > 0");
+    v("infinity", infinity, "λ∞, the gain as the error grows without bound (0 with the other two: off); "
+                            "0 or (0, 2), at most zero");
+    v("slope", slope, "λ'0, the magnitude of λ's slope at zero error, per feature unit (0 with the other two: off); "
+                      "0 or (0, inf), with zero and infinity set");
   }
   void Validate() const;   // off (all 0), or 0 < infinity ≤ zero < 2 and slope > 0
   bool enabled() const { return zero != 0 || infinity != 0 || slope != 0; }
@@ -60,8 +63,8 @@ struct TwistLawParams {
 
   template <typename V>
   void Describe(V& v) {
-    v("gains", gains, "diagonal of Λ, per control cycle; each in (0, 2)");
-    v("interaction", interaction, "L at the current | desired | mean features");
+    v("gains", gains, "diagonal of the gain Λ, per control cycle; (0, 2)");
+    v("interaction", interaction, "the features the interaction matrix L is taken at; current | desired | mean");
     v("adaptive_gain", adaptive_gain);
   }
   void Validate() const;   // throws ConfigError naming the bad field

@@ -73,8 +73,8 @@ struct ExternalCommand {
   double timeout_s = 1.0;   // for the handshake and each reply
   template <typename V>
   void Describe(V& v) {
-    v("command", command);
-    v("timeout_s", timeout_s);
+    v("command", command, "the program computing the law, run by /bin/sh -c (allowed by --allow-commands)");
+    v("timeout_s", timeout_s, "longest wait for the handshake and for each reply, s; (0, 60]");
   }
   void Validate() const;   // the timeout; the command is checked where it runs
 };

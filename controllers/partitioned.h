@@ -41,7 +41,7 @@ class PartitionedController : public Controller {
     template <typename V>
     void Describe(V& v) {
       TwistLawParams::Describe(v);
-      v("depth", depth);
+      v("depth", depth, "the points' depths Z in L_xy and Z̄: the goal's, stereo estimates or true; goal | stereo | truth");
     }
     void Validate() const;
   };

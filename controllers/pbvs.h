@@ -48,7 +48,7 @@ class PbvsController : public Controller {
     template <typename V>
     void Describe(V& v) {
       TwistLawParams::Describe(v);
-      v("cameras", cameras);
+      v("cameras", cameras, "the pose from the left camera and the model, or from both cameras' stereo points; mono | stereo");
     }
     void Validate() const;
   };

@@ -58,8 +58,8 @@ class PointIbvsController : public Controller {
     template <typename V>
     void Describe(V& v) {
       TwistLawParams::Describe(v);
-      v("cameras", cameras);
-      v("depth", depth);
+      v("cameras", cameras, "the left camera alone, or both stacked; mono | stereo");
+      v("depth", depth, "the points' depths Z in L: the goal's, stereo estimates or true; goal | stereo | truth");
     }
     void Validate() const;
   };

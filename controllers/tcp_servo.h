@@ -29,10 +29,10 @@ struct TcpServoConfig {
 
   template <typename V>
   void Describe(V& v) {
-    v("servo_factor", servo_factor);
-    v("eta_px", eta_px);
-    v("max_step_m", max_step_m);
-    v("max_step_rad", max_step_rad);
+    v("servo_factor", servo_factor, "s, the fraction of the step J†(Q* − Q) taken each cycle; (0, 2]");
+    v("eta_px", eta_px, "η: no step while the removable error ‖J J†(Q* − Q)‖ ≤ η, px; [0, 50]");
+    v("max_step_m", max_step_m, "each translation component of the increment C clipped to this, m; (0, 0.2]");
+    v("max_step_rad", max_step_rad, "each rotation component of the increment C clipped to this, rad; (0, 0.5]");
   }
   void Validate() const;   // throws ConfigError naming the bad field
   /// --servo-factor, --eta (every TCP-increment law's).

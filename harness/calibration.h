@@ -31,13 +31,13 @@ struct CalibrationNoise {
 
   template <typename V>
   void Describe(V& v) {
-    v("focal_rel", focal_rel);
-    v("principal_px", principal_px);
-    v("baseline_rel", baseline_rel);
-    v("rotation_deg", rotation_deg);
-    v("translation_mm", translation_mm);
-    v("rig_rotation_deg", rig_rotation_deg);
-    v("rig_translation_mm", rig_translation_mm);
+    v("focal_rel", focal_rel, "σ of each camera's focal length error, relative (0.05 = 5%); [0, 0.5]");
+    v("principal_px", principal_px, "σ of each camera's principal point error (u0, v0), px; [0, 100]");
+    v("baseline_rel", baseline_rel, "σ of the baseline error, relative; [0, 0.5]");
+    v("rotation_deg", rotation_deg, "σ of each camera's rotation in the rig, about a random axis, deg; [0, 30]");
+    v("translation_mm", translation_mm, "σ of each camera's offset in the rig, per axis, mm; [0, 100]");
+    v("rig_rotation_deg", rig_rotation_deg, "σ of the whole rig's rotation on the hand, about a random axis, deg; [0, 30]");
+    v("rig_translation_mm", rig_translation_mm, "σ of the whole rig's offset on the hand, per axis, mm; [0, 100]");
   }
   void Validate() const;        // throws ConfigError naming the field
   bool IsZero() const;

@@ -30,10 +30,10 @@ struct PerturbationConfig {
   template <typename V>
   void Describe(V& v) {
     v("pixel_noise_px", pixel_noise_px, "σ of Gaussian noise on every measured image point, px per coordinate; [0, 20]");
-    v("angle_step_deg", angle_step_deg, "measured angles quantised to this step, deg; 0 (none) or [0.01, 45]");
+    v("angle_step_deg", angle_step_deg, "measured angles quantised to this step, deg, 0: none; 0 or [0.01, 45]");
     v("latency_cycles", latency_cycles, "the command carried out was computed this many cycles ago; [0, 100]");
     v("dropout", dropout, "probability that a cycle's frame is lost (never the first); [0, 1)");
-    v("on_dropout", on_dropout, "a lost frame: hold the last command | stop");
+    v("on_dropout", on_dropout, "a lost frame: hold the last command, or stop; hold | stop");
   }
   void Validate() const;   // throws ConfigError naming the field
   /// Whether the episode's seed draws anything here (noise or dropout).
@@ -74,7 +74,7 @@ struct LoopConfig {
     v("width", width, "rendered image width, px; [32, 4096]");
     v("height", height, "rendered image height, px; [32, 4096]");
     v("multisamples", multisamples, "MSAA samples of the renderer; [0, 16]");
-    v("perception", perception, "rendered (EGL images, perception on them) | ideal (projected geometry)");
+    v("perception", perception, "rendered: EGL images and perception on them; ideal: projected geometry; rendered | ideal");
     v("perturbation", perturbation);
   }
   void Validate() const;   // throws ConfigError naming the field

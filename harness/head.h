@@ -20,11 +20,11 @@ struct HeadState {
 
   template <typename V>
   void Describe(V& v) {
-    v("pan_rad", pan_rad);
-    v("tilt_rad", tilt_rad);
-    v("verge_left_rad", verge_left_rad);
-    v("verge_right_rad", verge_right_rad);
-    v("zoom", zoom);
+    v("pan_rad", pan_rad, "the head's pan, rad (its joint's range); [-2.6, 2.6]");
+    v("tilt_rad", tilt_rad, "the head's tilt, rad, positive looks down (its joint's range); [-1, 1.2]");
+    v("verge_left_rad", verge_left_rad, "the left camera's vergence, rad, positive turns it inward; [-0.2, 0.6]");
+    v("verge_right_rad", verge_right_rad, "the right camera's vergence, rad, positive turns it inward; [-0.2, 0.6]");
+    v("zoom", zoom, "scales tan(fovy/2) down by this, 1: the model's field of view; [0.5, 4]");
   }
 };
 

@@ -20,12 +20,12 @@ struct ColorThresholds {
   int value_min = 80, value_max = 255;
   template <typename V>
   void Describe(V& v) {
-    v("hue_min", hue_min);
-    v("hue_max", hue_max);
-    v("saturation_min", saturation_min);
-    v("saturation_max", saturation_max);
-    v("value_min", value_min);
-    v("value_max", value_max);
+    v("hue_min", hue_min, "lowest hue, OpenCV's H (above hue_max: the range wraps through red); [0, 179]");
+    v("hue_max", hue_max, "highest hue, OpenCV's H; [0, 179]");
+    v("saturation_min", saturation_min, "lowest saturation; [0, 255], at most saturation_max");
+    v("saturation_max", saturation_max, "highest saturation; [0, 255], at least saturation_min");
+    v("value_min", value_min, "lowest value (the largest BGR channel); [0, 255], at most value_max");
+    v("value_max", value_max, "highest value (the largest BGR channel); [0, 255], at least value_min");
   }
   void Validate() const;               // throws ConfigError naming the field
 };
@@ -37,8 +37,8 @@ struct BlobOptions {
   template <typename V>
   void Describe(V& v) {
     v("color", color);
-    v("min_area_px", min_area_px);
-    v("min_elongation", min_elongation);
+    v("min_area_px", min_area_px, "smallest blob, px (smaller components are noise); [1, 100000]");
+    v("min_elongation", min_elongation, "major/minor axis ratio from which a blob's axis is reliable; [1, 100]");
   }
   void Validate() const;   // throws ConfigError naming the field
 };

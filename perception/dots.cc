@@ -8,7 +8,7 @@ void DotOptions::Validate() const {
   Require(hue_tolerance >= 1 && hue_tolerance <= 14, "dots.hue_tolerance must be in [1, 14] (hues are 30 apart)");
   Require(saturation_min >= 0 && saturation_min <= 255, "dots.saturation_min must be in [0, 255]");
   Require(value_min >= 0 && value_min <= 255, "dots.value_min must be in [0, 255]");
-  Require(min_area_px >= 1, "dots.min_area_px must be at least 1");
+  Require(min_area_px >= 1 && min_area_px <= 100000, "dots.min_area_px must be in [1, 100000]");
 }
 
 const char* DotColorName(int label) {

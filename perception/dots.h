@@ -25,10 +25,10 @@ struct DotOptions {
   int min_area_px = 6;        // smaller components are noise
   template <typename V>
   void Describe(V& v) {
-    v("hue_tolerance", hue_tolerance);
-    v("saturation_min", saturation_min);
-    v("value_min", value_min);
-    v("min_area_px", min_area_px);
+    v("hue_tolerance", hue_tolerance, "a dot's pixels lie within ± this of its hue, OpenCV's H (hues are 30 apart); [1, 14]");
+    v("saturation_min", saturation_min, "lowest saturation of a dot's pixels; [0, 255]");
+    v("value_min", value_min, "lowest value (the largest BGR channel) of a dot's pixels; [0, 255]");
+    v("min_area_px", min_area_px, "smallest dot, px (smaller components are noise); [1, 100000]");
   }
   void Validate() const;      // throws ConfigError naming the field
 };

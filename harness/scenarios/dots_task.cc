@@ -72,6 +72,7 @@ std::vector<Eigen::Vector3d> TargetLayout::Points_T() const {
 }
 
 void CanonicalTask::Validate() const {
+  Require(amount >= -180 && amount <= 180, "canonical.amount " + std::to_string(amount) + " is out of range [-180, 180]");
   if (task == "none") return;
   if (task == "optical_axis_rotation") {
     Require(amount >= -180 && amount <= 180, "canonical.amount: a rotation in [-180, 180] degrees");

@@ -33,8 +33,8 @@ struct TargetPose {
 
   template <typename V>
   void Describe(V& v) {
-    v("t_m", t_m);
-    v("thetau_deg", thetau_deg);
+    v("t_m", t_m, "the target's origin in the camera frame E, m; [-2, 3], z in [0.1, 3], (x, y) at most 2 off the axis");
+    v("thetau_deg", thetau_deg, "θu of the target's rotation in E, deg; [-180, 180], norm at most 180");
   }
   void Validate(const std::string& what) const;   // throws ConfigError
   Eigen::Isometry3d X_ET() const;
@@ -52,10 +52,10 @@ struct StartPose : TargetPose {
   template <typename V>
   void Describe(V& v) {
     TargetPose::Describe(v);
-    v("sampled", sampled);
-    v("seed", seed);
-    v("offset_spread_m", offset_spread_m);
-    v("rotation_spread_deg", rotation_spread_deg);
+    v("sampled", sampled, "draw the start around the pose from seed, by the spreads below");
+    v("seed", seed, "seed of the sampled start; [0, inf)");
+    v("offset_spread_m", offset_spread_m, "sampled: translation uniform in ± this per axis, m; [0, 0.5]");
+    v("rotation_spread_deg", rotation_spread_deg, "sampled: then a turn about a random axis by up to this, deg; [0, 180]");
   }
   void Validate() const;
   /// X_ET at the start, as drawn.
@@ -73,9 +73,9 @@ struct TargetLayout {
 
   template <typename V>
   void Describe(V& v) {
-    v("count", count);
-    v("side_m", side_m);
-    v("radius_m", radius_m);
+    v("count", count, "how many dots, on a regular polygon; [3, 6]");
+    v("side_m", side_m, "side of the square whose circumcircle the dots lie on, m; [0.02, 0.5], at least 4 radius_m");
+    v("radius_m", radius_m, "each dot's radius, m; [0.002, 0.125], at most side_m / 4");
     v("detection", detection);
   }
   void Validate() const;
@@ -101,8 +101,12 @@ struct CanonicalTask {
 
   template <typename V>
   void Describe(V& v) {
-    v("task", task);
-    v("amount", amount);
+    v("task", task, "a canonical start made from the goal, none: start as given; "
+                    "none | optical_axis_rotation | optical_axis_translation | perpendicular_rotation | general, "
+                    "with an amount in its range");
+    v("amount", amount, "the task's amount: deg for the rotations, m for the translation, a scale for general; "
+                        "[-180, 180], narrowed by the task: optical_axis_rotation [-180, 180], "
+                        "optical_axis_translation [-1, 2], perpendicular_rotation [-80, 80], general (0, 2]");
   }
   void Validate() const;
   /// X_ET at the start, from the goal's.
@@ -122,12 +126,12 @@ struct DotsParams {
 
   template <typename V>
   void Describe(V& v) {
-    v("camera", camera);
+    v("camera", camera, "the eye-in-hand stereo rig, or one camera at E; stereo | mono, mono only where there is one");
     v("goal", goal);
     v("start", start);
     v("canonical", canonical);
     v("target", target);
-    v("calibration", calibration);
+    v("calibration", calibration, "the name of the calibration noise: a preset's (exact, coarse) or the spec's own");
     v("calibration_noise", calibration_noise);
   }
   void Validate() const;

@@ -149,7 +149,7 @@ HeadRender HeadTask::RenderFor() {
 
 HandTip HeadTask::MeasureHandTip(int c) {
   return servobench::MeasureHandTip(RenderFor(), c, world(), calibration_.cameras[c].M, cv::Size(width(), height()),
-                                    {}, views_);
+                                    task_.calibration.hand_tip, views_);
 }
 
 void HeadTask::Show(const std::vector<Eigen::Vector2d> points[2], const std::vector<Eigen::Vector2d> goals[2]) {

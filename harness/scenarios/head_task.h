@@ -80,9 +80,10 @@ struct HeadTaskConfig {
     double offset_spread_m = 0.03;
     template <typename V>
     void Describe(V& v) {
-      v("sampled", sampled);
-      v("seed", seed);
-      v("offset_spread_m", offset_spread_m);
+      v("sampled", sampled, "draw each start offset (and turn) around its nominal one from seed");
+      v("seed", seed, "seed of the sampled starts; [0, inf)");
+      v("offset_spread_m", offset_spread_m, "sampled: each offset uniform in ± this per axis (turns by up to half "
+                                            "their nominal value), m; [0, 0.1]");
     }
     void Validate() const {
       Require(offset_spread_m >= 0 && offset_spread_m <= 0.1, "start offset_spread_m is out of range [0, 0.1]");
@@ -93,22 +94,32 @@ struct HeadTaskConfig {
   void Describe(V& v) {
     v("head", head);
     v("head_calibration", calibration);
-    v("axis_near_x_m", axis_near_x_m);
-    v("axis_far_x_m", axis_far_x_m);
-    v("axis_start_offset_m", axis_start_offset_m);
-    v("axis_camera", axis_camera);
-    v("peg", peg);
-    v("hole", hole);
-    v("approach_height_m", approach_height_m);
-    v("align_height_m", align_height_m);
-    v("insert_depth_m", insert_depth_m);
-    v("hole_clearance_mm", hole_clearance_mm);
-    v("insert_start_offset_m", insert_start_offset_m);
-    v("insert_start_yaw_deg", insert_start_yaw_deg);
-    v("inspection_camera", inspection_camera);
-    v("inspection_start_distance_m", inspection_start_distance_m);
-    v("inspection_finger_width", inspection_finger_width);
-    v("inspection_start_roll_deg", inspection_start_roll_deg);
+    v("axis_near_x_m", axis_near_x_m, "optical axis: the plane X = X1 near the head, world, m; "
+                                      "(0.35, 1.2], more than axis_far_x_m + 0.05");
+    v("axis_far_x_m", axis_far_x_m, "optical axis: the plane X = X2 farther from the head, world, m; "
+                                    "[0.3, 1.15), less than axis_near_x_m - 0.05");
+    v("axis_start_offset_m", axis_start_offset_m, "optical axis: the tip's start (Y, Z) in each plane from where M "
+                                                  "says the axis crosses it, m; [-0.2, 0.2], norm at most 0.2");
+    v("axis_camera", axis_camera, "whose optical axis is estimated; left | right | both");
+    v("peg", peg, "the peg in the hand; cylinder | cuboid");
+    v("hole", hole, "the peg's hole; circle | square | rectangle | cross, or empty: chosen by inspection");
+    v("approach_height_m", approach_height_m, "insertion: the peg aligned this high above the board before it "
+                                              "descends, m; [0.01, 0.2], at most insert_start_offset_m's z");
+    v("align_height_m", align_height_m, "insertion: then aligned hovering this high, m; [0, 0.2), below approach_height_m");
+    v("insert_depth_m", insert_depth_m, "insertion: the peg's bottom this far below the board's top face, m; [0.002, 0.025]");
+    v("hole_clearance_mm", hole_clearance_mm, "gap between each peg and its hole's walls, per side, mm (the board "
+                                              "is built with 2); [0.1, 2]");
+    v("insert_start_offset_m", insert_start_offset_m, "insertion: the hand's start from the hole, world, m; "
+                                                      "[-0.3, 0.3], norm at most 0.3, z at least approach_height_m");
+    v("insert_start_yaw_deg", insert_start_yaw_deg, "insertion, cuboid: the hand's start turn about the vertical, deg; "
+                                                    "[-30, 30]");
+    v("inspection_camera", inspection_camera, "inspection: the camera whose axis the peg is carried along; left | right");
+    v("inspection_start_distance_m", inspection_start_distance_m, "inspection: the peg's start on the axis, "
+                                                                  "distance from the camera, m; [0.3, 1.2]");
+    v("inspection_finger_width", inspection_finger_width, "inspection: the finger width the approach servoes to, "
+                                                          "fraction of the image width; (0.02, 0.5)");
+    v("inspection_start_roll_deg", inspection_start_roll_deg, "inspection: the hand's start roll about the axis, deg; "
+                                                              "[-45, 45]");
     v("start", start);
   }
   void Validate() const;   // throws ConfigError naming the field

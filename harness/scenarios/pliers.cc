@@ -38,16 +38,16 @@ struct StartPoseConfig {
 
   template <typename V>
   void Describe(V& v) {
-    v("rotation_deg", rotation_deg, "start rotation, deg; [0, 90]");
+    v("rotation_deg", rotation_deg, "start rotation about axis_T, deg (sampled: the angle's centre); [0, 90]");
     v.Alias("axis", "axis_T");   // the sweep specs' short names
-    v("axis_T", axis_T, "rotation axis in the target frame T (z: the goal's optical axis)");
+    v("axis_T", axis_T, "rotation axis in the target frame T (z: the goal's optical axis), normalised; (-inf, inf), not all zero");
     v.Alias("offset", "offset_E");
-    v("offset_E", offset_E, "then a translation of the end effector in E, m; at most 0.3");
-    v("sampled", sampled);
-    v("seed", seed);
-    v("rotation_spread_deg", rotation_spread_deg);
-    v("axis_tilt", axis_tilt);
-    v("offset_spread_m", offset_spread_m);
+    v("offset_E", offset_E, "then a translation of the end effector in E, m; [-0.3, 0.3], norm at most 0.3");
+    v("sampled", sampled, "draw the start from seed: angle around rotation_deg, axis and offset from the spreads below");
+    v("seed", seed, "seed of the sampled start; [0, inf)");
+    v("rotation_spread_deg", rotation_spread_deg, "sampled: angle uniform in rotation_deg ± this, random sign, deg; [0, 45]");
+    v("axis_tilt", axis_tilt, "sampled: σ of the axis' x and y (its z is 1); [0, 2]");
+    v("offset_spread_m", offset_spread_m, "sampled: offset uniform in ± this per axis, m; [0, 0.1]");
   }
   void Validate() const {
     Require(rotation_deg >= 0 && rotation_deg <= 90,
@@ -119,11 +119,11 @@ class PliersScenario : public Scenario {
     template <typename V>
     void Describe(V& v) {
       v("start", start);
-      v("goal_distance_m", goal_distance_m);
-      v("calibration", calibration);
+      v("goal_distance_m", goal_distance_m, "end effector to the target's centre at the goal, m; [0.15, 0.8]");
+      v("calibration", calibration, "the name of the calibration noise: a preset's (exact, coarse) or the spec's own");
       v("calibration_noise", calibration_noise);
       v("blobs", blobs);
-      v("max_blob_jump_px", max_blob_jump_px);
+      v("max_blob_jump_px", max_blob_jump_px, "the blob tracker's largest centroid move between cycles, px; (0, 1000]");
     }
     void Validate() const {
       start.Validate();
@@ -131,7 +131,8 @@ class PliersScenario : public Scenario {
               "goal_distance_m " + std::to_string(goal_distance_m) + " is out of range [0.15, 0.8]");
       calibration_noise.Validate();
       blobs.Validate();
-      Require(max_blob_jump_px > 0, "max_blob_jump_px must be positive");
+      Require(max_blob_jump_px > 0 && max_blob_jump_px <= 1000,
+              "max_blob_jump_px " + std::to_string(max_blob_jump_px) + " is out of range (0, 1000]");
     }
   };
   static constexpr CommandKind kCommand = CommandKind::kTwist;

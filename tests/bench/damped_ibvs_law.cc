@@ -19,7 +19,7 @@ class DampedIbvsController : public PointIbvsController {
     template <typename V>
     void Describe(V& v) {
       PointIbvsController::Params::Describe(v);
-      v("damping", damping);
+      v("damping", damping, "μ of the damped least-squares inverse, in the units of L's singular values; [0, 1000]");
     }
     void Validate() const {
       PointIbvsController::Params::Validate();

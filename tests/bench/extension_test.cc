@@ -26,7 +26,7 @@ class ScaledBlob3d : public Blob3dController {
     template <typename V>
     void Describe(V& v) {
       TwistLawParams::Describe(v);
-      v("scale", scale);
+      v("scale", scale, "the twist's scale factor (L divided by it); (0, 1]");
     }
     void Validate() const {
       TwistLawParams::Validate();

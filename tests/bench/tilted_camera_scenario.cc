@@ -19,7 +19,7 @@ class TiltedCameraScenario : public FreeCameraScenario {
     template <typename V>
     void Describe(V& v) {
       FreeCameraScenario::Params::Describe(v);
-      v("tilt_deg", tilt_deg);
+      v("tilt_deg", tilt_deg, "the goal turned about the target's x axis by this, deg; [0, 30]");
     }
     void Validate() const {
       FreeCameraScenario::Params::Validate();
