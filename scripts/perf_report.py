@@ -37,8 +37,8 @@ def main():
             continue
         counters = {k: v for k, v in b.items() if k not in (
             "name", "family_index", "per_family_instance_index", "run_name", "run_type", "repetitions",
-            "repetition_index", "threads", "iterations", "real_time", "cpu_time", "time_unit")}
-        rows.append({"name": b["name"], "real_time": b["real_time"], "cpu_time": b["cpu_time"],
+            "repetition_index", "threads", "iterations", "real_time", "cpu_time", "time_unit", "label")}
+        rows.append({"name": b["name"], "label": b.get("label", ""), "real_time": b["real_time"], "cpu_time": b["cpu_time"],
                      "unit": b["time_unit"], "iterations": b["iterations"], "counters": counters})
     sweeps = []
     for name, seconds, summary in a.sweep:
@@ -46,7 +46,8 @@ def main():
         episodes = len(s.get("episodes", []))
         converged = sum(1 for e in s.get("episodes", []) if e.get("converged"))
         sweeps.append({"name": name, "wall_s": round(float(seconds), 2), "episodes": episodes,
-                       "converged": converged, "gl_renderer": s.get("metadata", {}).get("gl_renderer", "")})
+                       "converged": converged,
+                       "gl_renderer": s.get("metadata", {}).get("gl", {}).get("renderer", "")})
     when = datetime.datetime.now(datetime.timezone.utc)
     report = {"format": "servobench.perf/1", "date": when.isoformat(timespec="seconds"), "commit": a.commit,
               "machine": machine, "benchmarks": rows, "sweeps": sweeps}
@@ -67,7 +68,8 @@ def main():
     for r in rows:
         counters = ", ".join(f"{k} {v:.3g}" if isinstance(v, (int, float)) else f"{k} {v}"
                              for k, v in r["counters"].items() if k not in ("label", "error_occurred"))
-        lines.append(f"| `{r['name']}` | {r['real_time']:.3g} {r['unit']} | {counters} |")
+        label = f" ({r['label']})" if r["label"] else ""
+        lines.append(f"| `{r['name']}`{label} | {r['real_time']:.3g} {r['unit']} | {counters} |")
     with open(os.path.join(a.out, "latest.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     print(f"perf: wrote {a.out}/{stem}.json and {a.out}/latest.md")
