@@ -30,6 +30,14 @@ MetricRegistry BuildLoopMetrics() {
                  .Gate(0.2, 0.2));
   r.Register(LowerIsBetter("final_rotation_error_deg", "deg", "angle of the tool's final rotation from the goal's")
                  .Gate(0.05, 0.2));
+  // pose success as the image-based papers define it (ServoLoop::JudgeGoalPose)
+  r.Register(HigherIsBetter("pose_success_loose", "1",
+                            "1 when the final pose is within 10% of the goal's target distance and 10 deg of the goal")
+                 .Gate(0, 0));
+  r.Register(HigherIsBetter("pose_success_strict", "1",
+                            "1 when the last 50 cycles' poses are all within 1 mm and 0.1 deg of the goal "
+                            "(absent for an episode of fewer cycles)")
+                 .Gate(0, 0));
   // the pliers' (Cervera et al. Fig. 7): how straight the blobs' image paths are
   r.Register(HigherIsBetter("image_straightness", "1", "mean over the blobs of chord / image path length (1: straight)")
                  .Gate(0.05, 0));

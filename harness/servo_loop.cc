@@ -121,6 +121,31 @@ void ServoLoop::TaskMetric(const std::string& name, double value) {
   throw std::logic_error("metric '" + name + "' is not declared in scenario " + scenario_.name + "'s entry");
 }
 
+void ServoLoop::JudgeGoalPose(const Eigen::Isometry3d& X_WE_goal, double target_distance_m) {
+  const std::vector<CycleRecord>& trace = record_.trace;
+  if (trace.empty()) return;   // it never reached its servo
+  // the pose errors (mm, deg) of a tool pose against the goal
+  auto errors = [&](const Eigen::Isometry3d& X_WE) {
+    const Eigen::Isometry3d X_goal_E = X_WE_goal.inverse() * X_WE;
+    return std::pair<double, double>(1e3 * X_goal_E.translation().norm(),
+                                     RotationLog(X_goal_E.linear()).norm() * 180 / M_PI);
+  };
+  const auto [final_mm, final_deg] = errors(last_X_WE_);
+  Metric("final_position_error_mm", final_mm);
+  Metric("final_rotation_error_deg", final_deg);
+  Metric("pose_success_loose", final_mm < 100 * target_distance_m && final_deg < 10 ? 1 : 0);   // 10% of d, in mm
+  if (static_cast<int>(trace.size()) < kStrictCycles) return;
+  bool held = true;
+  for (size_t k = trace.size() - kStrictCycles; k < trace.size(); ++k) {
+    Eigen::Isometry3d X_WE = Eigen::Isometry3d::Identity();
+    X_WE.linear() = SO3Exp(trace[k].r_WE);
+    X_WE.translation() = trace[k].p_WE;
+    const auto [mm, deg] = errors(X_WE);
+    held &= mm < 1 && deg < 0.1;
+  }
+  Metric("pose_success_strict", held ? 1 : 0);
+}
+
 void ServoLoop::Show(const FrameView& frame) const {
   if (sink_ && rendered()) sink_(frame);
 }

@@ -135,6 +135,13 @@ class ServoLoop {
   EpisodeRecord& record() { return record_; }
   /// The tool pose at the last observation.
   const Eigen::Isometry3d& last_observed_X_WE() const { return last_X_WE_; }
+  /// For a scenario with a pose goal (from its Judge): the final pose errors and pose
+  /// success as the image-based papers define it, loose (the final pose within 10% of
+  /// target_distance_m, the goal's distance to the target, and 10°) and strict (each of
+  /// the last kStrictCycles observed poses within 1 mm and 0.1°; absent when the trace
+  /// is shorter: set converged_cycles to at least that to measure it).
+  void JudgeGoalPose(const Eigen::Isometry3d& X_WE_goal, double target_distance_m);
+  static constexpr int kStrictCycles = 50;
 
   /// The record with the generic metrics filled in, the reason given.
   EpisodeRecord Finish(const std::string& reason, const std::string& detail);

@@ -293,14 +293,12 @@ ArmCommand DotsPhase::Apply(const LawStep& step) { return move_(step.twist_E); }
 void Judge(ServoLoop& loop, const DotsEpisode& e) {
   const std::vector<CycleRecord>& trace = loop.record().trace;
   if (trace.empty()) return;
-  const Eigen::Isometry3d X_goal_E = e.X_WE_goal.inverse() * loop.last_observed_X_WE();
-  loop.Metric("final_position_error_mm", 1e3 * X_goal_E.translation().norm());
-  loop.Metric("final_rotation_error_deg", RotationLog(X_goal_E.linear()).norm() * 180 / M_PI);
+  const Eigen::Vector3d p_WT = e.X_WT.translation();
+  loop.JudgeGoalPose(e.X_WE_goal, (e.X_WE_goal.inverse() * p_WT).norm());
   const LoopConfig& L = loop.loop();
   const Eigen::Vector2d centre((L.width - 1) / 2.0, (L.height - 1) / 2.0);
   double excursion = 0, deepest = 0;
   std::vector<Eigen::Vector3d> path;
-  const Eigen::Vector3d p_WT = e.X_WT.translation();
   for (const CycleRecord& c : trace) {
     for (int i = 0; i + 1 < c.image_features.size(); i += 2) {
       excursion = std::max(excursion, (c.image_features.segment<2>(i) - centre).norm());
