@@ -59,6 +59,12 @@ void Blob2dController::Params::Validate() const {
           "unknown angle unit '" + angle_unit + "' (known: deg, rad)");
 }
 
+std::optional<std::string> Blob2dController::Refuses(const Params&, const Observables& o) {
+  if (o.cameras < 2) return "blob2d is a stereo law; the scenario has one camera";
+  if (!o.oriented_blobs) return "blob2d needs oriented blobs (u, v, θ); the scenario's points have no axis";
+  return std::nullopt;
+}
+
 Blob2dController::Blob2dController(const Params& params, double control_period_s)
     : Controller(params, control_period_s), angle_scale_(params.angle_unit == "deg" ? 180 / M_PI : 1.0) {
   params.Validate();

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "controllers/controller.h"
+#include "controllers/observables.h"
 
 namespace servobench {
 
@@ -51,6 +52,8 @@ class Blob2dController : public Controller {
     }
   };
   Blob2dController(const Params& params, double control_period_s);
+  /// Why it cannot work on what a scenario observes (observables.h), or nullopt.
+  static std::optional<std::string> Refuses(const Params& params, const Observables& o);
   /// s = (u, v, θ) of every blob in the left camera, then of every blob in the right
   /// (eq. 21), θ in the configured angle unit.
   Eigen::VectorXd Features(const StereoBlobObservation& o) const override;

@@ -79,6 +79,13 @@ void PartitionedController::Params::Validate() const {
   ParsePointDepth(depth);
 }
 
+std::optional<std::string> PartitionedController::Refuses(const Params& p, const Observables& o) {
+  if (o.points < 3) return "partitioned needs 3 or more image points; the scenario gives " + std::to_string(o.points);
+  if (p.depth == "stereo" && o.cameras < 2) return "depth=stereo needs two cameras; the scenario has one";
+  if (p.depth == "truth" && !o.target_points) return "depth=truth needs the target's true points; the scenario has none";
+  return std::nullopt;
+}
+
 PartitionedController::PartitionedController(const Params& params, double control_period_s)
     : Controller(params, control_period_s), depth_(ParsePointDepth(params.depth)) {
   params.Validate();

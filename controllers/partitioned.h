@@ -22,6 +22,7 @@
 // γ_vz is our γ_z Z̄ / Δt (making it per cycle needs a depth: the `depth` parameter's).
 // Depth for L_xy and Z̄: `depth` as for point_ibvs ("goal", "stereo", "truth").
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -29,6 +30,7 @@
 #include <Eigen/Core>
 
 #include "controllers/controller.h"
+#include "controllers/observables.h"
 #include "controllers/point_ibvs.h"
 
 namespace servobench {
@@ -46,6 +48,8 @@ class PartitionedController : public Controller {
     void Validate() const;
   };
   PartitionedController(const Params& params, double control_period_s);
+  /// Why it cannot work on what a scenario observes (observables.h), or nullopt.
+  static std::optional<std::string> Refuses(const Params& params, const Observables& o);
 
   /// s = (u₁, v₁, …, u_n, v_n, ln σ, θ) in the left image, θ of o's own farthest pair
   /// (Compute takes the desired image's pair for both). Needs 3 dots not on one line.

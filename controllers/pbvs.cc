@@ -60,6 +60,19 @@ void PbvsController::Params::Validate() const {
   ParseCameras(cameras);
 }
 
+std::optional<std::string> PbvsController::Refuses(const Params& p, const Observables& o) {
+  if (p.cameras == "stereo") {
+    if (o.cameras < 2) return "cameras=stereo needs two cameras; the scenario has one";
+    // an absolute-orientation fit: three points not on a line fix the pose
+    if (o.points < 3) return "a stereo pose needs 3 or more points; the scenario gives " + std::to_string(o.points);
+    return std::nullopt;
+  }
+  if (!o.target_points) return "a mono pose (PnP) needs the target's model; the scenario has none";
+  // PnP of a planar target: IPPE takes four points or more
+  if (o.points < 4) return "a mono pose (PnP) needs 4 or more points; the scenario gives " + std::to_string(o.points);
+  return std::nullopt;
+}
+
 PbvsController::PbvsController(const Params& params, double control_period_s)
     : Controller(params, control_period_s), cameras_(ParseCameras(params.cameras)) {
   params.Validate();

@@ -23,12 +23,14 @@
 // `interaction`: "current" is L_e above; "desired" is L_e at e = 0 (identity blocks,
 // then v_c = −λ c*t_c); "mean" their average.
 
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
 #include "controllers/controller.h"
+#include "controllers/observables.h"
 
 namespace servobench {
 
@@ -53,6 +55,8 @@ class PbvsController : public Controller {
     void Validate() const;
   };
   PbvsController(const Params& params, double control_period_s);
+  /// Why it cannot work on what a scenario observes (observables.h), or nullopt.
+  static std::optional<std::string> Refuses(const Params& params, const Observables& o);
 
   /// What one observation gives the pose from (the law's s needs two, see Compute): mono,
   /// the dots' (u, v) in the left image; stereo, their stereo points p_E, stacked.

@@ -80,6 +80,15 @@ void PointIbvsController::Params::Validate() const {
   ParsePointDepth(depth);
 }
 
+std::optional<std::string> PointIbvsController::Refuses(const Params& p, const Observables& o) {
+  // three points are the fewest whose 2n rows can give L rank 6
+  if (o.points < 3) return "point IBVS needs 3 or more image points; the scenario gives " + std::to_string(o.points);
+  if (p.cameras == "stereo" && o.cameras < 2) return "cameras=stereo needs two cameras; the scenario has one";
+  if (p.depth == "stereo" && o.cameras < 2) return "depth=stereo needs two cameras; the scenario has one";
+  if (p.depth == "truth" && !o.target_points) return "depth=truth needs the target's true points; the scenario has none";
+  return std::nullopt;
+}
+
 PointIbvsController::PointIbvsController(const Params& params, double control_period_s)
     : Controller(params, control_period_s),
       cameras_(ParseCameras(params.cameras)),

@@ -18,12 +18,14 @@
 //   "truth"  the scenario's true points (true_p_E): the ideal, measured depth
 // With "goal", InteractionMatrix(o) alone takes o's own depths; Compute takes the goal's.
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "controllers/controller.h"
+#include "controllers/observables.h"
 
 namespace servobench {
 
@@ -64,6 +66,8 @@ class PointIbvsController : public Controller {
     void Validate() const;
   };
   PointIbvsController(const Params& params, double control_period_s);
+  /// Why it cannot work on what a scenario observes (observables.h), or nullopt.
+  static std::optional<std::string> Refuses(const Params& params, const Observables& o);
 
   /// s = (u, v) of every blob in the left camera, then (stereo) in the right.
   /// Throws std::domain_error for a mono observation to the stereo variant.

@@ -21,6 +21,7 @@
 #include "config/json_archive.h"
 #include "config/registry.h"
 #include "controllers/controller.h"
+#include "controllers/observables.h"
 #include "controllers/tcp_servo.h"
 
 namespace servobench {
@@ -40,6 +41,9 @@ struct LawEntry {
   std::vector<FlagAlias> flags;           // its run flags (its Params' Flags())
   /// The defaults overridden by params, type- and range-checked; ConfigError with path.
   std::function<Json(const Json& params, const std::string& path)> resolve;
+  /// Why the law with resolved parameters cannot work on what a scenario observes
+  /// (observables.h), or nullopt; never for a law that declares no Refuses.
+  std::function<std::optional<std::string>(const Json& params, const Observables&)> refuses;
   /// The law from resolved parameters; the period is the control period the loop runs.
   std::function<std::unique_ptr<Law>(const Json& params, double control_period_s)> make;
 };
@@ -59,6 +63,7 @@ auto LawEntryFor(std::string name, std::string description) {
   e.resolve = [](const Json& params, const std::string& path) {
     return ToJson(ConfigFromJson<Params>(params, path));
   };
+  e.refuses = [](const Json& params, const Observables& o) { return RefusalOf<T>(ConfigFromJson<Params>(params), o); };
   e.make = [](const Json& params, double control_period_s) -> std::unique_ptr<Base> {
     const Params p = ConfigFromJson<Params>(params);
     if constexpr (std::is_base_of_v<Controller, T>) {

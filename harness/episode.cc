@@ -23,16 +23,17 @@ std::string ControllerKind(CommandKind kind) {
 struct LawInfo {
   Json defaults;
   std::function<Json(const Json&, const std::string&)> resolve;
+  std::function<std::optional<std::string>(const Json&, const Observables&)> refuses;
 };
 
 LawInfo FindLaw(CommandKind kind, const std::string& name, const std::string& path) {
   try {
     if (kind == CommandKind::kTwist) {
       const auto& e = Controllers().Find(name);
-      return {e.defaults, e.resolve};
+      return {e.defaults, e.resolve, e.refuses};
     }
     const auto& e = TcpServoLaws().Find(name);
-    return {e.defaults, e.resolve};
+    return {e.defaults, e.resolve, e.refuses};
   } catch (const ConfigError& e) {
     throw ConfigError(path + ": " + e.what());
   }
@@ -78,10 +79,20 @@ EpisodeConfig EpisodeConfigFromJson(const Json& j, const std::string& path) {
                       " (known: " + (scenario->command == CommandKind::kTwist ? Controllers().Names()
                                                                               : TcpServoLaws().Names()) + ")");
   }
-  c.controller.params = FindLaw(scenario->command, c.controller.name, cpath + ".name").resolve(params, cpath);
+  const LawInfo law = FindLaw(scenario->command, c.controller.name, cpath + ".name");
+  c.controller.params = law.resolve(params, cpath);
 
   c.scenario_params = scenario->resolve(j.contains("scenario_params") ? j["scenario_params"] : Json::object(),
                                         path + ".scenario_params");
+  // a law that cannot work on what the scenario observes, refused now rather than on
+  // every episode's first cycle
+  const std::optional<Observables> observed = scenario->observables(c.scenario_params);
+  if (observed && law.refuses) {
+    if (const std::optional<std::string> why = law.refuses(c.controller.params, *observed)) {
+      throw ConfigError(cpath + ".name: " + c.controller.name + " cannot work on scenario " + c.scenario +
+                        " with these parameters: " + *why);
+    }
+  }
   return c;
 }
 

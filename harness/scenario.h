@@ -21,6 +21,8 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
+#include <type_traits>
 #include <set>
 #include <string>
 #include <utility>
@@ -28,6 +30,7 @@
 
 #include "config/json_archive.h"
 #include "config/registry.h"
+#include "controllers/observables.h"
 #include "harness/episode_config.h"
 #include "harness/episode_record.h"
 #include "harness/metrics.h"
@@ -84,8 +87,17 @@ struct ScenarioEntry {
   // there is calibration noise): episodes that differ only by a seed that draws nothing
   // are one episode
   std::function<bool(const Json& params)> draws_from_seed;
+  // what its observation holds with these parameters (controllers/observables.h), so that
+  // a law that cannot work on it is refused before any episode runs; nullopt: unstated
+  std::function<std::optional<Observables>(const Json& params)> observables;
   std::function<std::unique_ptr<Scenario>(const EpisodeConfig& config)> make;
 };
+
+template <typename T, typename = void>
+struct HasObservablesOf : std::false_type {};
+template <typename T>
+struct HasObservablesOf<T, std::void_t<decltype(T::ObservablesOf(std::declval<const typename T::Params&>()))>>
+    : std::true_type {};
 
 /// The entry of scenario class T (see the top of this file). T also defines
 ///   static void LoopDefaults(LoopConfig*);
@@ -93,6 +105,7 @@ struct ScenarioEntry {
 ///   static std::set<std::string> Labelled();   // the parameters GroupLabel covers
 ///   static std::vector<SpecAxis> SpecAxes();
 ///   static bool DrawsFromSeed(const Params&);   // does the episode's seed draw anything
+///   static Observables ObservablesOf(const Params&);   // optional: what it observes
 ///   static constexpr const char* kDefaultController; static constexpr bool kIdealPerception;
 template <typename T>
 ScenarioEntry ScenarioEntryFor(std::string name, std::string description, std::vector<MetricSpec> metrics = {}) {
@@ -115,6 +128,14 @@ ScenarioEntry ScenarioEntryFor(std::string name, std::string description, std::v
   e.metrics = std::move(metrics);
   e.flags = FlagsOf<T>();
   e.draws_from_seed = [](const Json& params) { return T::DrawsFromSeed(ConfigFromJson<Params>(params)); };
+  e.observables = [](const Json& params) -> std::optional<Observables> {
+    if constexpr (HasObservablesOf<T>::value) {
+      return T::ObservablesOf(ConfigFromJson<Params>(params));
+    } else {
+      (void)params;
+      return std::nullopt;
+    }
+  };
   e.make = [](const EpisodeConfig& config) -> std::unique_ptr<Scenario> {
     return std::make_unique<T>(config, ConfigFromJson<Params>(config.scenario_params));
   };

@@ -214,6 +214,8 @@ struct DotsScenarioTraits {
   static std::vector<FlagAlias> Flags();
   // the seed draws the calibration noise, and nothing else (the start has its own)
   static bool DrawsFromSeed(const DotsParams& p) { return !p.calibration_noise.IsZero(); }
+  // the dots, one point each, in one or two cameras; the target's model and true points known
+  static Observables ObservablesOf(const DotsParams& p) { return {p.camera == "mono" ? 1 : 2, p.target.count, false, true}; }
 };
 
 /// Writes the start as drawn (the target's pose in E) into the record.

@@ -154,6 +154,8 @@ class PliersScenario : public Scenario {
   }
   // the seed draws the calibration noise, and nothing else (the start has its own)
   static bool DrawsFromSeed(const Params& p) { return !p.calibration_noise.IsZero(); }
+  // the stereo rig's two cameras, each seeing the two handles as oriented blobs
+  static Observables ObservablesOf(const Params&) { return {2, 2, true, false}; }
 
   PliersScenario(const EpisodeConfig& config, const Params& params) : config_(config), params_(params) {}
   MaybeEnd Run(ServoLoop& loop) override;
@@ -254,9 +256,7 @@ class PliersScenario::Phase : public TwistPhase {
 void PliersScenario::Judge(ServoLoop& loop) {
   const std::vector<CycleRecord>& trace = loop.record().trace;
   if (trace.empty()) return;   // it never reached its servo
-  const Eigen::Isometry3d X_goal_E = X_WE_goal_.inverse() * loop.last_observed_X_WE();
-  loop.Metric("final_position_error_mm", 1e3 * X_goal_E.translation().norm());
-  loop.Metric("final_rotation_error_deg", RotationLog(X_goal_E.linear()).norm() * 180 / M_PI);
+  loop.JudgeGoalPose(X_WE_goal_, params_.goal_distance_m);
   const int points = static_cast<int>(trace.front().image_features.size() / 3);
   double straightness = 0, deviation = 0;
   for (int j = 0; j < points; ++j) {

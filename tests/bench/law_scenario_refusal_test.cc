@@ -1,0 +1,92 @@
+// A law and scenario that cannot work together are refused before any episode runs, with
+// one line naming both and why (controllers/observables.h): a stereo law or stereo depth on
+// one camera, a pose from three dots, point laws on the pliers' two blobs, blob laws on
+// discs that have no axis. What can work is not refused. From the command line: exit 2,
+// one line, nothing written.
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "harness/episode.h"
+#include "tests/bench/cli.h"
+
+namespace servobench {
+namespace {
+
+using servobench_test::ScratchDir;
+using servobench_test::Servobench;
+
+// "" when accepted, else the refusal
+std::string Refusal(const std::string& scenario, const Json& controller, const Json& params = Json::object()) {
+  try {
+    EpisodeConfigFromJson({{"scenario", scenario}, {"controller", controller}, {"scenario_params", params}});
+    return "";
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+}
+
+TEST(LawScenarioRefusalTest, WhatCannotWorkIsRefusedNamingTheLawTheScenarioAndWhy) {
+  const Json mono = {{"camera", "mono"}}, stereo = {{"camera", "stereo"}};
+  struct Case {
+    std::string scenario;
+    Json controller, params;
+    std::string why;
+  };
+  const Case cases[] = {
+      {"free_camera", {{"name", "point_ibvs"}, {"cameras", "stereo"}}, mono, "cameras=stereo needs two cameras"},
+      {"free_camera", {{"name", "point_ibvs"}, {"depth", "stereo"}}, mono, "depth=stereo needs two cameras"},
+      {"free_camera", {{"name", "partitioned"}, {"depth", "stereo"}}, mono, "depth=stereo needs two cameras"},
+      {"free_camera", {{"name", "pbvs"}, {"cameras", "stereo"}}, mono, "cameras=stereo needs two cameras"},
+      {"dots", {{"name", "pbvs"}}, {{"target", {{"count", 3}}}}, "needs 4 or more points; the scenario gives 3"},
+      {"free_camera", {{"name", "blob3d"}}, mono, "blob3d is a stereo law"},
+      {"free_camera", {{"name", "blob2d"}}, stereo, "blob2d needs oriented blobs"},
+      {"pliers", {{"name", "point_ibvs"}}, Json::object(), "needs 3 or more image points; the scenario gives 2"},
+      {"pliers", {{"name", "pbvs"}}, Json::object(), "needs the target's model"},
+      {"pliers", {{"name", "point_ibvs"}, {"depth", "truth"}}, Json::object(), "needs 3 or more image points"},
+  };
+  for (const Case& c : cases) {
+    const std::string refusal = Refusal(c.scenario, c.controller, c.params);
+    const std::string name = c.controller["name"];
+    EXPECT_NE(refusal.find(name + " cannot work on scenario " + c.scenario), std::string::npos)
+        << c.scenario << " " << c.controller.dump() << ": " << refusal;
+    EXPECT_NE(refusal.find(c.why), std::string::npos) << c.scenario << " " << c.controller.dump() << ": " << refusal;
+  }
+}
+
+TEST(LawScenarioRefusalTest, WhatCanWorkIsNotRefused) {
+  EXPECT_EQ(Refusal("free_camera", {{"name", "point_ibvs"}, {"cameras", "stereo"}}, {{"camera", "stereo"}}), "");
+  EXPECT_EQ(Refusal("free_camera", {{"name", "pbvs"}}), "");
+  EXPECT_EQ(Refusal("free_camera", {{"name", "pbvs"}, {"cameras", "stereo"}}, {{"camera", "stereo"}}), "");
+  EXPECT_EQ(Refusal("dots", {{"name", "point_ibvs"}}, {{"target", {{"count", 3}}}}), "");
+  EXPECT_EQ(Refusal("dots", {{"name", "partitioned"}, {"depth", "stereo"}}), "");
+  EXPECT_EQ(Refusal("pliers", {{"name", "blob2d"}}), "");
+  EXPECT_EQ(Refusal("pliers", {{"name", "blob3d"}}), "");
+  // a law in another process states nothing: it is never refused
+  EXPECT_EQ(Refusal("free_camera", {{"name", "external"}, {"command", "/bin/true"}}, {{"camera", "mono"}}), "");
+}
+
+TEST(LawScenarioRefusalTest, TheCommandLineRefusesInOneLineAndWritesNothing) {
+  const std::filesystem::path dir = ScratchDir("refusal");
+  const auto run = Servobench("run --scenario free_camera --controller blob3d --out " + (dir / "run.json").string());
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("blob3d cannot work on scenario free_camera"), std::string::npos) << run.err;
+  EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "run.json"));
+
+  // a sweep: refused before any episode runs, no folder made
+  const std::filesystem::path spec = dir / "spec.json";
+  std::ofstream(spec) << R"({"format": 1, "scenario": "dots", "controllers": [{"name": "point_ibvs", "gains": [0.5]},
+      {"name": "pbvs", "gains": [0.5]}], "target": {"count": 3}, "episode": {"perception": "ideal"}})";
+  const auto sweep = Servobench("sweep " + spec.string() + " --out " + (dir / "sweep").string());
+  EXPECT_EQ(sweep.exit_code, 2) << sweep.err;
+  EXPECT_NE(sweep.err.find("pbvs cannot work on scenario dots"), std::string::npos) << sweep.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "sweep"));
+}
+
+}  // namespace
+}  // namespace servobench
