@@ -111,6 +111,13 @@ void JudgeInspectionPose(HeadTask& t, const PegInfo& peg, const Eigen::Vector3d&
   t.Metric("face_tilt_deg", AngleBetweenLinesDeg(peg_axis, t.TrueCamera(c).X_WC.linear().col(2)));
 }
 
+// The hand tip in camera c, or the end of the episode when it is not found.
+Outcome<HandTip> FoundHandTip(HeadTask& t, int c, const std::string& phase) {
+  const HandTip tip = t.MeasureHandTip(c);
+  if (!tip.found) return EpisodeEnd{"features_lost", phase + ": " + tip.detail};
+  return tip;
+}
+
 // Carries the peg onto camera c's estimated axis, approaches and turns it by servoing the
 // finger width and tilt, segments its face and picks the hole whose descriptor is nearest.
 Outcome<std::string> InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis, int c) {
@@ -139,17 +146,11 @@ Outcome<std::string> InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstim
   // approach along the axis: finger width (px) against distance, J = 1 px per mm
   const double width_goal = task.inspection_finger_width * t.width();
   double distance = start;
-  HandTip last_tip;
-  auto measure_tip = [&](const std::string& phase) -> Outcome<HandTip> {
-    const HandTip tip = t.MeasureHandTip(c);
-    if (!tip.found) return EpisodeEnd{"features_lost", phase + ": " + tip.detail};
-    last_tip = tip;
-    return tip;
-  };
+  HandTip last_tip;   // the turn's last: the tilt it left
   const Outcome<int> approach = t.Servo(
       "inspect_approach",
       [&]() -> Outcome<HeadMeasurement> {
-        const Outcome<HandTip> measured = measure_tip("inspect_approach");
+        const Outcome<HandTip> measured = FoundHandTip(t, c, "inspect_approach");
         if (!measured.ok()) return measured.end();
         const HandTip& tip = measured.value();
         HeadMeasurement m{Eigen::VectorXd::Constant(1, tip.width_px), Eigen::VectorXd::Constant(1, width_goal), {}, {}, {}};
@@ -171,9 +172,9 @@ Outcome<std::string> InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstim
   const Outcome<int> turn = t.Servo(
       "inspect_turn",
       [&]() -> Outcome<HeadMeasurement> {
-        const Outcome<HandTip> measured = measure_tip("inspect_turn");
+        const Outcome<HandTip> measured = FoundHandTip(t, c, "inspect_turn");
         if (!measured.ok()) return measured.end();
-        const HandTip& tip = measured.value();
+        const HandTip& tip = last_tip = measured.value();
         HeadMeasurement m{Eigen::VectorXd::Constant(1, tip.tilt_rad * 180 / M_PI), Eigen::VectorXd::Zero(1), {}, {},
                           {FeatureUnit::kDegree}};
         m.points[c] = {tip.markers[0], tip.markers[1]};
