@@ -63,7 +63,10 @@ auto LawEntryFor(std::string name, std::string description) {
   e.resolve = [](const Json& params, const std::string& path) {
     return ToJson(ConfigFromJson<Params>(params, path));
   };
-  e.refuses = [](const Json& params, const Observables& o) { return RefusalOf<T>(ConfigFromJson<Params>(params), o); };
+  e.refuses = [](const Json& params, const Observables& o) {
+    const Params p = ConfigFromJson<Params>(params);
+    return RefusalOf<T>(p, o);
+  };
   e.make = [](const Json& params, double control_period_s) -> std::unique_ptr<Base> {
     const Params p = ConfigFromJson<Params>(params);
     if constexpr (std::is_base_of_v<Controller, T>) {

@@ -130,7 +130,9 @@ TEST(ParameterRangesTest, EveryParameterIsDocumentedAndEveryNumberHasARange) {
       ++parameters;
       EXPECT_FALSE(p.doc.empty()) << o.name << ": " << p.path << " has no doc";
       const bool numeric = p.type == "number" || p.type == "integer" || p.type.rfind("vector[", 0) == 0;
-      if (numeric) EXPECT_FALSE(p.range.empty()) << o.name << ": " << p.path << " states no range";
+      if (numeric) {
+        EXPECT_FALSE(p.range.empty()) << o.name << ": " << p.path << " states no range";
+      }
     }
   }
   EXPECT_GT(parameters, 100);
@@ -147,7 +149,9 @@ TEST(ParameterRangesTest, EachStatedRangeIsTheOneValidateEnforces) {
       const bool inside_checked = r.qualifier.empty();
       if (r.kind == ParameterRange::Kind::kChoices) {
         for (const std::string& c : r.choices) {
-          if (inside_checked) EXPECT_EQ(Expect(o, WithString(o.defaults, p, c), true), "") << where << " = " << c;
+          if (inside_checked) {
+            EXPECT_EQ(Expect(o, WithString(o.defaults, p, c), true), "") << where << " = " << c;
+          }
           ++probes;
         }
         EXPECT_EQ(Expect(o, WithString(o.defaults, p, "no_such_choice"), false), "") << where;
@@ -163,11 +167,15 @@ TEST(ParameterRangesTest, EachStatedRangeIsTheOneValidateEnforces) {
         const double inside = open ? end + inward : end;
         const double outside = open ? end : end - inward;
         if (r.also && outside == *r.also) continue;   // the value the interval leaves out, allowed
-        if (inside_checked) EXPECT_EQ(Expect(o, With(o.defaults, p, inside), true), "") << where << " = " << inside;
+        if (inside_checked) {
+          EXPECT_EQ(Expect(o, With(o.defaults, p, inside), true), "") << where << " = " << inside;
+        }
         EXPECT_EQ(Expect(o, With(o.defaults, p, outside), false), "") << where << " = " << outside;
         probes += 2;
       }
-      if (r.also && inside_checked) EXPECT_EQ(Expect(o, With(o.defaults, p, *r.also), true), "") << where;
+      if (r.also && inside_checked) {
+        EXPECT_EQ(Expect(o, With(o.defaults, p, *r.also), true), "") << where;
+      }
     }
   }
   EXPECT_GT(probes, 150);

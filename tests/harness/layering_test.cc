@@ -78,7 +78,9 @@ TEST(LayeringTest, AnEpisodesTypesIncludeNothingThatRunsOne) {
   }
   // running an episode is the top of harness/: nothing else in it includes episode.h
   for (const auto& [file, incs] : includes) {
-    if (file != "harness/episode.cc") EXPECT_FALSE(incs.count("harness/episode.h")) << file << " includes episode.h";
+    if (file != "harness/episode.cc") {
+      EXPECT_FALSE(incs.count("harness/episode.h")) << file << " includes episode.h";
+    }
   }
 }
 
