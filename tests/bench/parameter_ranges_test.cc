@@ -56,38 +56,34 @@ std::vector<Owner> Owners() {
   return owners;
 }
 
-// defaults with the leaf at a dotted path set to value (every component of a vector)
-Json With(Json j, const ParameterDoc& p, double value) {
+// the leaf of j at a dotted path (made where missing)
+Json& At(Json& j, const std::string& path) {
   Json* at = &j;
   size_t start = 0;
   while (true) {
-    const size_t dot = p.path.find('.', start);
-    const std::string key = p.path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    at = &(*at)[key];
-    if (dot == std::string::npos) break;
+    const size_t dot = path.find('.', start);
+    at = &(*at)[path.substr(start, dot == std::string::npos ? std::string::npos : dot - start)];
+    if (dot == std::string::npos) return *at;
     start = dot + 1;
   }
+}
+
+// defaults with the leaf at a dotted path set to value (every component of a vector)
+Json With(Json j, const ParameterDoc& p, double value) {
+  Json& at = At(j, p.path);
   if (p.type.rfind("vector[", 0) == 0) {
-    *at = Json::array();
-    for (int i = 0; i < std::stoi(p.type.substr(7)); ++i) at->push_back(value);
+    at = Json::array();
+    for (int i = 0; i < std::stoi(p.type.substr(7)); ++i) at.push_back(value);
   } else if (p.type == "integer") {
-    *at = static_cast<long long>(value);
+    at = static_cast<long long>(value);
   } else {
-    *at = value;
+    at = value;
   }
   return j;
 }
 
 Json WithString(Json j, const ParameterDoc& p, const std::string& value) {
-  Json* at = &j;
-  size_t start = 0;
-  while (true) {
-    const size_t dot = p.path.find('.', start);
-    at = &(*at)[p.path.substr(start, dot == std::string::npos ? std::string::npos : dot - start)];
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
-  *at = value;
+  At(j, p.path) = value;
   return j;
 }
 
