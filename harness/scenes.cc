@@ -20,6 +20,10 @@ const std::vector<SceneInfo>& Scenes() {
        "four coloured dots on a black floor below the eye-in-hand stereo rig (the classic laws)"},
       {"free_camera", "scenes/free_camera/scene.xml", "home", {kEyeInHand},
        "the dots below a free-flying camera: the eye-in-hand rig and a mono camera on a mocap body"},
+      {"poster_free_camera", "scenes/poster/free_camera.xml", "home", {kEyeInHand},
+       "the free camera over a textured poster with the dots on it (image-based laws)"},
+      {"poster_arm", "scenes/poster/arm.xml", "home", {kEyeInHand},
+       "the eye-in-hand arm over a textured poster with the dots on it (image-based laws)"},
   };
   return kScenes;
 }
