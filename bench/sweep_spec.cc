@@ -304,7 +304,11 @@ std::vector<json> ControllerVariants(const json& cj, const std::string& p, const
     Fail(p + ".name", e.what());
   }
   if (twist && !cj.contains("gains")) Fail(p, "missing 'gains'");
-  std::vector<std::vector<json>> params;
+  // each field's values, and the law with every field at its first value: each value is
+  // checked with the others there (fields that constrain each other, e.g. an external
+  // law's images and protocol, are checked together)
+  std::vector<std::pair<std::string, std::vector<json>>> fields;
+  json first = {{"name", name}};
   for (auto it = cj.begin(); it != cj.end(); ++it) {
     if (it.key() == "name") continue;
     const std::string pp = p + "." + it.key();
@@ -313,18 +317,24 @@ std::vector<json> ControllerVariants(const json& cj, const std::string& p, const
       for (auto d = defaults.begin(); d != defaults.end(); ++d) known += ", " + d.key();
       Fail(pp, "unknown key (known here: name" + known + ")");
     }
-    const std::vector<json> values = it.key() == "gains" && twist ? Gains(it.value(), pp)
-                                                                   : Values(it.value(), defaults[it.key()], pp);
+    fields.emplace_back(it.key(), it.key() == "gains" && twist ? Gains(it.value(), pp)
+                                                               : Values(it.value(), defaults[it.key()], pp));
+    first[it.key()] = fields.back().second.front();
+  }
+  std::vector<std::vector<json>> params;
+  for (const auto& [key, values] : fields) {
+    const std::string pp = p + "." + key;
+    const bool listed = values.size() > 1 || cj[key].is_array();
     std::vector<json> patches;
     for (size_t i = 0; i < values.size(); ++i) {
+      json controller = first;
+      controller[key] = values[i];
       try {
-        EpisodeConfigFromJson({{"scenario", scenario_name},
-                               {"controller", {{"name", name}, {it.key(), values[i]}}},
-                               {"episode", episode}});
+        EpisodeConfigFromJson({{"scenario", scenario_name}, {"controller", controller}, {"episode", episode}});
       } catch (const ConfigError& e) {
-        Fail(values.size() > 1 || it.value().is_array() ? pp + "[" + std::to_string(i) + "]" : pp, e.what());
+        Fail(listed ? pp + "[" + std::to_string(i) + "]" : pp, e.what());
       }
-      patches.push_back({{it.key(), values[i]}});
+      patches.push_back({{key, values[i]}});
     }
     params.push_back(patches);
   }
@@ -365,7 +375,7 @@ std::vector<json> PerturbationVariants(const json& j, const json& episode) {
     if (!list[i].is_object()) Fail(p, "expected an object of perturbation fields, e.g. {\"pixel_noise_px\": 1}");
     json e = episode;
     json perturbation = e.value("perturbation", json::object());
-    perturbation.update(list[i]);
+    perturbation.update(list[i], true);   // nested objects (image) merged, not replaced
     e["perturbation"] = perturbation;
     PerturbationConfig check;
     try {

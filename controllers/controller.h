@@ -6,6 +6,7 @@
 
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include <Eigen/Core>
@@ -72,6 +73,17 @@ struct TwistLawParams {
   static std::vector<FlagAlias> Flags();
 };
 
+/// What a law throws when it cannot go on for a reason of its own (feature_ibvs: too few
+/// RANSAC inliers): the loop ends the episode with reason() and what() as its detail.
+class LawFailure : public std::runtime_error {
+ public:
+  LawFailure(std::string reason, const std::string& detail) : std::runtime_error(detail), reason_(std::move(reason)) {}
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::string reason_;
+};
+
 struct ControlStep {
   Vector6d twist_E = Vector6d::Zero();   // T = (v, ω) of the end effector, in E
   Eigen::VectorXd features;              // s
@@ -79,6 +91,8 @@ struct ControlStep {
   Eigen::MatrixXd interaction;           // L (rows × 6)
   int rank = 0;                          // of L
   double condition = 0;                  // σ_max / σ_min of L (∞ below rank 6)
+  bool has_interaction = true;           // false: L is not the harness's to know (another
+                                         // process's law): no rank, no condition recorded
 };
 
 class Controller {

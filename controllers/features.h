@@ -7,6 +7,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <opencv2/core.hpp>
+
 #include "geometry/calibration.h"
 
 namespace servobench {
@@ -31,12 +33,25 @@ struct StereoBlobObservation {
   // rig): only image[kLeft] is measured, the camera is calibration.camera[kLeft], and the
   // stereo estimates (p_E, d_E, n_C) are absent; a law that needs them refuses it.
   int cameras = 2;
+  // the blobs have axes (the pliers' handles: θ and the stereo line estimates mean
+  // something), not discs or dots whose θ is 0 by convention
+  bool oriented_blobs = false;
   // where the scenario knows it (the free camera, the dots): each blob's true 3D point in
   // E, for laws told to take the true depth; empty elsewhere
   std::vector<Eigen::Vector3d> true_p_E;
   // what a law may know of the target (pose estimation from a model): the blobs' points
   // in the target frame T, in label order; empty where the scenario gives no model
   std::vector<Eigen::Vector3d> model_T;
+
+  // what a law declares besides the features (observables.h, ObservationNeeds), empty
+  // otherwise: each camera's image as the loop rendered and perturbed it (BGR, CV_8UC3,
+  // top row first; in the desired observation, as rendered at the goal), in camera order;
+  // each camera's rendered depth along its optical axis (CV_32F, metres; privileged);
+  // and the scalar depth prior, the target's distance along the optical axis at the goal
+  // (0 when not declared)
+  std::vector<cv::Mat> images;
+  std::vector<cv::Mat> depth_m;
+  double depth_prior_m = 0;
 };
 
 }  // namespace servobench

@@ -21,7 +21,44 @@ struct Observables {
   int points = 0;               // image points per camera (dots, blob centroids)
   bool oriented_blobs = false;  // each point a blob with an axis (the pliers' handles)
   bool target_points = false;   // the target's model (for PnP) and each observation's true points
+  bool planar_target = false;   // the target is one plane (a homography maps its images)
 };
+
+/// The depth a law asks for: none; one scalar prior, the target's distance along the
+/// optical axis at the goal (as photometric and feature-based IBVS take Z = Z*); or the
+/// rendered depth map of each camera, in metres (privileged: no camera measures it, and
+/// the record says the law had it).
+enum class DepthNeed { kNone, kScalar, kDense };
+inline const char* DepthNeedName(DepthNeed d) {
+  return d == DepthNeed::kScalar ? "scalar" : d == DepthNeed::kDense ? "dense" : "none";
+}
+
+/// What a law declares it sees. The loop renders and passes only what is declared: the
+/// scenario's features (the blobs or dots perception extracted) always, each camera's image
+/// (after the episode's image perturbations) and the desired images rendered at the goal
+/// when `images`, and the depth asked for. A law may define
+///   static ObservationNeeds Needs(const Params&);
+/// a law without one sees features only.
+struct ObservationNeeds {
+  bool images = false;
+  DepthNeed depth = DepthNeed::kNone;
+};
+
+template <typename T, typename = void>
+struct HasNeeds : std::false_type {};
+template <typename T>
+struct HasNeeds<T, std::void_t<decltype(T::Needs(std::declval<const typename T::Params&>()))>> : std::true_type {};
+
+/// What law T with params declares it sees (features only when it declares nothing).
+template <typename T>
+ObservationNeeds NeedsOf(const typename T::Params& params) {
+  if constexpr (HasNeeds<T>::value) {
+    return T::Needs(params);
+  } else {
+    (void)params;
+    return {};
+  }
+}
 
 template <typename T, typename = void>
 struct HasRefuses : std::false_type {};

@@ -44,6 +44,8 @@ struct LawEntry {
   /// Why the law with resolved parameters cannot work on what a scenario observes
   /// (observables.h), or nullopt; never for a law that declares no Refuses.
   std::function<std::optional<std::string>(const Json& params, const Observables&)> refuses;
+  /// What the law with resolved parameters sees besides features (observables.h).
+  std::function<ObservationNeeds(const Json& params)> needs;
   /// The law from resolved parameters; the period is the control period the loop runs.
   std::function<std::unique_ptr<Law>(const Json& params, double control_period_s)> make;
 };
@@ -67,6 +69,7 @@ auto LawEntryFor(std::string name, std::string description) {
     const Params p = ConfigFromJson<Params>(params);
     return RefusalOf<T>(p, o);
   };
+  e.needs = [](const Json& params) { return NeedsOf<T>(ConfigFromJson<Params>(params)); };
   e.make = [](const Json& params, double control_period_s) -> std::unique_ptr<Base> {
     const Params p = ConfigFromJson<Params>(params);
     if constexpr (std::is_base_of_v<Controller, T>) {

@@ -24,16 +24,17 @@ struct LawInfo {
   Json defaults;
   std::function<Json(const Json&, const std::string&)> resolve;
   std::function<std::optional<std::string>(const Json&, const Observables&)> refuses;
+  std::function<ObservationNeeds(const Json&)> needs;
 };
 
 LawInfo FindLaw(CommandKind kind, const std::string& name, const std::string& path) {
   try {
     if (kind == CommandKind::kTwist) {
       const auto& e = Controllers().Find(name);
-      return {e.defaults, e.resolve, e.refuses};
+      return {e.defaults, e.resolve, e.refuses, e.needs};
     }
     const auto& e = TcpServoLaws().Find(name);
-    return {e.defaults, e.resolve, e.refuses};
+    return {e.defaults, e.resolve, e.refuses, e.needs};
   } catch (const ConfigError& e) {
     throw ConfigError(path + ": " + e.what());
   }
@@ -92,6 +93,15 @@ EpisodeConfig EpisodeConfigFromJson(const Json& j, const std::string& path) {
       throw ConfigError(cpath + ".name: " + c.controller.name + " cannot work on scenario " + c.scenario +
                         " with these parameters: " + *why);
     }
+  }
+  if (c.episode.perception == "ideal" && c.episode.perturbation.image.Any()) {
+    throw ConfigError(path + ".episode.perturbation.image: ideal perception renders no image to perturb");
+  }
+  // images and depth maps are rendered: ideal perception has none to give
+  const ObservationNeeds needs = law.needs ? law.needs(c.controller.params) : ObservationNeeds{};
+  if (c.episode.perception == "ideal" && (needs.images || needs.depth == DepthNeed::kDense)) {
+    throw ConfigError(path + ".episode.perception: " + c.controller.name + " sees " +
+                      (needs.images ? "images" : "depth maps") + ", and ideal perception renders none");
   }
   return c;
 }

@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "config/json_archive.h"
+
 namespace servobench {
 
 void LoopConfig::Validate() const {
@@ -24,6 +26,27 @@ void LoopConfig::Validate() const {
   perturbation.Validate();
 }
 
+void ImagePerturbationConfig::Validate() const {
+  auto in = [](double x, double lo, double hi) { return x >= lo && x <= hi; };
+  const std::string at = "perturbation.image.";
+  Require(in(read_noise_dn, 0, 50), at + "read_noise_dn " + FormatNumber(read_noise_dn) + " is out of range [0, 50]");
+  Require(shot_noise_gain == 0 || in(shot_noise_gain, 0.001, 10),
+          at + "shot_noise_gain " + FormatNumber(shot_noise_gain) + " is out of range: 0 (none) or [0.001, 10]");
+  Require(in(defocus_sigma_px, 0, 20), at + "defocus_sigma_px " + FormatNumber(defocus_sigma_px) + " is out of range [0, 20]");
+  Require(in(motion_blur_exposure_s, 0, 0.5),
+          at + "motion_blur_exposure_s " + FormatNumber(motion_blur_exposure_s) + " is out of range [0, 0.5]");
+  Require(in(exposure_gain, 0.05, 20), at + "exposure_gain " + FormatNumber(exposure_gain) + " is out of range [0.05, 20]");
+  Require(in(light_change_at_s, 0, 3600),
+          at + "light_change_at_s " + FormatNumber(light_change_at_s) + " is out of range [0, 3600]");
+  Require(in(light_change_factor, 0, 10),
+          at + "light_change_factor " + FormatNumber(light_change_factor) + " is out of range [0, 10]");
+  Require(erase_count >= 0 && erase_count <= 100, at + "erase_count " + std::to_string(erase_count) + " is out of range [0, 100]");
+  Require(erase_size_px >= 1 && erase_size_px <= 4096,
+          at + "erase_size_px " + std::to_string(erase_size_px) + " is out of range [1, 4096]");
+  Require(jpeg_quality == 0 || (jpeg_quality >= 1 && jpeg_quality <= 100),
+          at + "jpeg_quality " + std::to_string(jpeg_quality) + " is out of range: 0 (none) or [1, 100]");
+}
+
 void PerturbationConfig::Validate() const {
   Require(pixel_noise_px >= 0 && pixel_noise_px <= 20,
           "perturbation.pixel_noise_px " + std::to_string(pixel_noise_px) + " is out of range [0, 20]");
@@ -33,6 +56,7 @@ void PerturbationConfig::Validate() const {
   Require(dropout >= 0 && dropout < 1, "perturbation.dropout " + std::to_string(dropout) + " is out of range [0, 1)");
   Require(on_dropout == "hold" || on_dropout == "stop",
           "unknown perturbation.on_dropout '" + on_dropout + "' (known: hold, stop)");
+  image.Validate();
 }
 
 std::vector<FlagAlias> EpisodeFlags() {

@@ -23,6 +23,10 @@ struct StageTimes {
   double cycle_ms = 0;        // the whole cycle: the stages and the loop's bookkeeping
 };
 
+/// The most components of the law's own error a trace row keeps: an image law's error
+/// (a component per pixel) is left out, the measurement's image_error kept.
+constexpr int kMaxTracedError = 256;
+
 /// One control cycle. Image features and their errors are pixels, except angles, which
 /// are degrees (line angles wrapped to ±90°); `error` is the law's own s − s*.
 struct CycleRecord {
@@ -31,7 +35,7 @@ struct CycleRecord {
   std::string phase;                // which servo of a multi-phase scenario (empty: one)
   Eigen::VectorXd image_features;
   Eigen::VectorXd image_error;      // against the goal images
-  Eigen::VectorXd error;            // the law's own error
+  Eigen::VectorXd error;            // the law's own error (empty above kMaxTracedError components)
   Vector6d twist_E = Vector6d::Zero();   // twist laws: the commanded (v, ω)
   Eigen::VectorXd tcp_step;         // TCP-increment laws: the increment C
   Eigen::Vector3d p_WE = Eigen::Vector3d::Zero();   // tool position when observed

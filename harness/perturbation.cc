@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "geometry/spatial.h"
+#include "perception/image_corruption.h"
 
 namespace servobench {
 namespace {
@@ -50,6 +51,21 @@ void FeaturePerturbation::PerturbBlobs(std::vector<Blob>* blobs) {
 
 bool FeaturePerturbation::DropFrame() {
   return config_.dropout > 0 && uniform_(dropout_rng_) < config_.dropout;
+}
+
+ImagePerturbation::ImagePerturbation(const ImagePerturbationConfig& config, uint64_t seed)
+    : config_(config), noise_rng_(Stream(seed, 0x73686f74u)), erase_rng_(Stream(seed, 0x65726173u)) {
+  config_.Validate();
+}
+
+void ImagePerturbation::Apply(cv::Mat* bgr, const Eigen::Vector2d& motion_px) {
+  const ImagePerturbationConfig& c = config_;
+  if (c.motion_blur_exposure_s > 0) MotionBlur(bgr, motion_px);
+  if (c.defocus_sigma_px > 0) DefocusBlur(bgr, c.defocus_sigma_px);
+  if (c.exposure_gain != 1) ScaleExposure(bgr, c.exposure_gain);
+  if (c.read_noise_dn > 0 || c.shot_noise_gain > 0) AddSensorNoise(bgr, c.read_noise_dn, c.shot_noise_gain, noise_rng_);
+  if (c.erase_count > 0) EraseRandomPatches(bgr, c.erase_count, c.erase_size_px, erase_rng_);
+  if (c.jpeg_quality > 0) JpegRoundTrip(bgr, c.jpeg_quality);
 }
 
 }  // namespace servobench

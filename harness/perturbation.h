@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 
 #include "harness/episode_config.h"
 #include "perception/blobs.h"
@@ -37,6 +38,23 @@ class FeaturePerturbation {
   std::mt19937_64 noise_rng_, dropout_rng_;   // separate streams: one never shifts the other
   std::normal_distribution<double> noise_{0, 1};
   std::uniform_real_distribution<double> uniform_{0, 1};
+};
+
+/// The image perturbations of ImagePerturbationConfig on one rendered image, drawn from
+/// the episode's seed, a stream for the sensor noise and one for the erasing (so that one
+/// never shifts the other, nor the feature perturbations). The light change acts on the
+/// scene (ServoLoop); the rest here, in the order the config lists.
+class ImagePerturbation {
+ public:
+  ImagePerturbation(const ImagePerturbationConfig& config, uint64_t seed);
+  const ImagePerturbationConfig& config() const { return config_; }
+  /// Perturbs a BGR image; motion_px is the image's motion during the exposure (the
+  /// principal point's, from the camera's velocity), used when motion blur is on.
+  void Apply(cv::Mat* bgr, const Eigen::Vector2d& motion_px);
+
+ private:
+  ImagePerturbationConfig config_;
+  std::mt19937_64 noise_rng_, erase_rng_;
 };
 
 }  // namespace servobench

@@ -8,6 +8,7 @@
 
 #include "controllers/blob2d.h"
 #include "controllers/registry.h"
+#include "harness/camera.h"
 #include "harness/renderer.h"
 #include "harness/scenes.h"
 
@@ -48,7 +49,17 @@ ServoLoop::ServoLoop(const EpisodeConfig& config, Renderer* renderer, const Fram
       renderer_(renderer),
       sink_(sink),
       perturbation_(config.episode.perturbation, config.seed),
-      wall_start_(Clock::now()) {}
+      image_perturbation_(config.episode.perturbation.image, config.seed),
+      wall_start_(Clock::now()) {
+  if (scenario_.command == CommandKind::kTwist) {
+    needs_ = Controllers().Find(config.controller.name).needs(config.controller.params);
+  }
+  if (needs_.images || needs_.depth != DepthNeed::kNone) {
+    record_.details["observation"] = {{"images", needs_.images}, {"depth", DepthNeedName(needs_.depth)},
+                                      {"privileged", needs_.depth == DepthNeed::kDense ? Json::array({"depth"})
+                                                                                       : Json::array()}};
+  }
+}
 
 World& ServoLoop::LoadScene(const std::string& scene_name) {
   const SceneInfo& scene = FindScene(scene_name);
@@ -94,6 +105,42 @@ cv::Mat ServoLoop::Render(int camera_id) {
   return RenderWindow(camera_id, cv::Rect(0, 0, renderer_->options().width, renderer_->options().height));
 }
 
+cv::Mat ServoLoop::Render(int camera_id, cv::Mat* depth_m) {
+  if (needs_.depth != DepthNeed::kDense) return Render(camera_id);
+  if (!renderer_) throw std::logic_error("rendering without a renderer (ideal perception renders nothing)");
+  const auto t0 = Clock::now();
+  const double raw0 = renderer_->raw_render_ms();
+  RenderedView view = renderer_->Render(*world_, camera_id, true);
+  if (cycle_times_) {
+    cycle_times_->render_ms += MsSince(t0);
+    cycle_times_->raw_render_ms += renderer_->raw_render_ms() - raw0;
+  }
+  *depth_m = view.depth_m;
+  return Perturbed(camera_id, view.bgr);
+}
+
+cv::Mat ServoLoop::Perturbed(int camera_id, cv::Mat view) {
+  if (!cycle_times_ || !image_perturbation_.config().Any()) return view;
+  const auto t0 = Clock::now();
+  const Eigen::Vector2d motion =
+      image_perturbation_.config().motion_blur_exposure_s > 0 ? ImageMotion(camera_id) : Eigen::Vector2d::Zero();
+  image_perturbation_.Apply(&view, motion);
+  cycle_times_->perception_ms += MsSince(t0);   // what a camera's pipeline would cost
+  return view;
+}
+
+Eigen::Vector2d ServoLoop::ImageMotion(int camera_id) const {
+  const CameraModel camera = ReadCamera(*world_, world_->CameraName(camera_id), width(), height());
+  const Eigen::Isometry3d X_CE = camera.X_WC.inverse() * tool_pose_();
+  const Vector6d T_C = TwistTransform(X_CE) * carried_twist_E_;   // the camera's (v, ω) in C
+  // the depth of the scene point on the optical axis, from a ray (the far floor when none)
+  const double Z = world_->RayDistance(camera.X_WC.translation(), camera.X_WC.linear().col(2), camera_id);
+  // the principal point's (x, y) = 0 moves as ẋ = −v_x/Z − ω_y, ẏ = −v_y/Z + ω_x
+  const double exposure = image_perturbation_.config().motion_blur_exposure_s;
+  const double xdot = -T_C[0] / Z - T_C[4], ydot = -T_C[1] / Z + T_C[3];
+  return exposure * Eigen::Vector2d(camera.intrinsics.fu * xdot, camera.intrinsics.fv * ydot);
+}
+
 cv::Mat ServoLoop::RenderWindow(int camera_id, const cv::Rect& window) {
   if (!renderer_) throw std::logic_error("rendering without a renderer (ideal perception renders nothing)");
   const auto t0 = Clock::now();
@@ -103,7 +150,7 @@ cv::Mat ServoLoop::RenderWindow(int camera_id, const cv::Rect& window) {
     cycle_times_->render_ms += MsSince(t0);
     cycle_times_->raw_render_ms += renderer_->raw_render_ms() - raw0;
   }
-  return view;
+  return Perturbed(camera_id, view);
 }
 
 void ServoLoop::Metric(const std::string& name, double value) {
@@ -166,6 +213,11 @@ Outcome<int> ServoLoop::Run(ServoPhase& phase) {
     cycle.k = static_cast<int>(record_.trace.size());
     cycle.t_s = world_->time();
     cycle.phase = phase.name();
+    const ImagePerturbationConfig& image = L.perturbation.image;
+    if (!lights_changed_ && image.light_change_factor != 1 && world_->time() >= image.light_change_at_s) {
+      world_->ScaleLighting(image.light_change_factor);   // once, from then on
+      lights_changed_ = true;
+    }
 
     // the first frame of a phase is always seen: there is nothing to hold before it
     const bool dropped = k > 0 && perturbation_.DropFrame();
@@ -210,6 +262,7 @@ Outcome<int> ServoLoop::Run(ServoPhase& phase) {
     cycle.twist_E = last_carried.twist_E;   // the trace keeps what was carried out
     cycle.tcp_step = last_carried.tcp_step;
     const ArmCommand command = Carry(phase, last_carried, &cycle);
+    carried_twist_E_ = command.speed_scale * last_carried.twist_E;
     Push(cycle);
     guard_streak = command.limit_guard_active ? guard_streak + 1 : 0;
     if (!world_->Warnings().empty()) {
@@ -248,6 +301,8 @@ Outcome<LawStep> ServoLoop::ObserveAndControl(ServoPhase& phase, const std::stri
     step = phase.Control(*m);
   } catch (const std::domain_error& e) {   // the law's: a rank-deficient Jacobian
     return EpisodeEnd{"diverged", prefix + e.what()};
+  } catch (const LawFailure& e) {   // a law's own reason (feature_ibvs: too_few_inliers)
+    return EpisodeEnd{e.reason(), prefix + e.what()};
   }
   cycle->times.control_ms = MsSince(t0);
   Observed(*m, step, cycle);
@@ -295,7 +350,9 @@ ArmCommand ServoLoop::Carry(ServoPhase& phase, const LawStep& step, CycleRecord*
 void ServoLoop::Observed(const Measurement& m, const LawStep& step, CycleRecord* cycle) {
   cycle->image_features = m.features;
   cycle->image_error = m.error;
-  cycle->error = step.error;
+  // an image law's error has a component per pixel: the trace keeps a law's error only
+  // up to kMaxTracedError components (the measurement's error is always kept)
+  if (step.error.size() <= kMaxTracedError) cycle->error = step.error;
   cycle->twist_E = step.twist_E;
   cycle->tcp_step = step.tcp_step;
   cycle->rank = step.rank;
@@ -369,7 +426,25 @@ Outcome<Measurement> TwistPhase::Observe() {
   for (int c = 0; c < sight.cameras; ++c) loop_.perturbation().PerturbBlobs(&sight.blobs[c]);
   Measurement m;
   current_ = Observation(sight, &m);
+  AttachDeclared(loop_, sight, desired_.depth_prior_m, &current_);
   return m;
+}
+
+void AttachDeclared(const ServoLoop& loop, const BlobSight& sight, double depth_prior_m, StereoBlobObservation* o) {
+  const ObservationNeeds& needs = loop.needs();
+  o->images.clear();
+  o->depth_m.clear();
+  for (int c = 0; c < sight.cameras; ++c) {
+    if (needs.images) {
+      if (sight.views[c].empty()) throw std::logic_error("a law declares images and the scenario rendered none");
+      o->images.push_back(sight.views[c]);
+    }
+    if (needs.depth == DepthNeed::kDense) {
+      if (sight.depth_m[c].empty()) throw std::logic_error("a law declares dense depth and the scenario rendered none");
+      o->depth_m.push_back(sight.depth_m[c]);
+    }
+  }
+  o->depth_prior_m = needs.depth == DepthNeed::kScalar ? depth_prior_m : 0;
 }
 
 LawStep TwistPhase::Control(const Measurement& m) {
@@ -379,6 +454,7 @@ LawStep TwistPhase::Control(const Measurement& m) {
   s.twist_E = step.twist_E;
   s.rank = step.rank;
   s.condition = step.condition;
+  s.has_law = step.has_interaction;
   double px = 0, deg = 0, sq = 0;
   int n = 0;
   for (int i = 0; i < m.error.size(); ++i) {

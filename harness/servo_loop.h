@@ -52,7 +52,8 @@ struct LawStep {
   double condition = 0;
   bool at_goal = false;              // the law's goal test holds this cycle
   double error_norm = 0;             // what the divergence test watches
-  bool has_law = true;               // false: a scripted phase (the insertion), no rank
+  bool has_law = true;               // false: a scripted phase (the insertion) or a law whose L
+                                     // the harness does not know (external): no rank, no condition
 };
 
 class ServoPhase {
@@ -108,8 +109,17 @@ class ServoLoop {
   /// constant Jacobian starts from that phase's J). TCP-increment scenarios only.
   std::unique_ptr<TcpServoLaw> NewTcpLaw() const;
 
-  /// Renders a camera of the world; the time counts as this cycle's render time.
+  /// What the episode's law declares it sees (observables.h): features only for a law
+  /// that declares nothing and for TCP-increment laws.
+  const ObservationNeeds& needs() const { return needs_; }
+
+  /// Renders a camera of the world; the time counts as this cycle's render time. Inside a
+  /// servo cycle the image is perturbed as episode.perturbation.image says, before anyone
+  /// sees it; outside (the goal's images, a calibration) it is as rendered.
   cv::Mat Render(int camera_id);
+  /// The same, and the camera's depth map (CV_32F, metres) into *depth_m when the law
+  /// declares dense depth (left empty otherwise: nothing is rendered that no one asked for).
+  cv::Mat Render(int camera_id, cv::Mat* depth_m);
   /// Renders only a window of a camera's image (Renderer::RenderWindow), as Render counts it.
   cv::Mat RenderWindow(int camera_id, const cv::Rect& window);
   /// Shows a frame to the video sink (if any and when rendered).
@@ -158,6 +168,10 @@ class ServoLoop {
                   const LawStep& last_carried) const;
   // carries the law's step out (physics included) and keeps its timing and peak twist
   ArmCommand Carry(ServoPhase& phase, const LawStep& step, CycleRecord* cycle);
+  // a servo cycle's render, perturbed (episode.perturbation.image); goal renders are not
+  cv::Mat Perturbed(int camera_id, cv::Mat view);
+  // the principal point's image motion over the exposure, from the camera's velocity
+  Eigen::Vector2d ImageMotion(int camera_id) const;
   // the cycle's trace row and the metrics kept as the cycles go, from what it observed
   void Observed(const Measurement& m, const LawStep& step, CycleRecord* cycle);
   void Push(const CycleRecord& cycle);
@@ -167,8 +181,12 @@ class ServoLoop {
   Renderer* renderer_;
   const FrameSink& sink_;
   FeaturePerturbation perturbation_;
+  ImagePerturbation image_perturbation_;
+  bool lights_changed_ = false;
+  Vector6d carried_twist_E_ = Vector6d::Zero();   // the twist carried out last (motion blur)
   std::unique_ptr<World> world_;
   std::unique_ptr<Controller> law_;
+  ObservationNeeds needs_;
   std::unique_ptr<Arm> arm_;
   std::function<Eigen::Isometry3d()> tool_pose_;   // X_WE: the arm's tool, or a free camera
   int substeps_ = 1;
@@ -185,12 +203,20 @@ class ServoLoop {
 };
 
 /// What a twist phase's perception found in one cycle's images: each camera's blobs, in
-/// the law's order, and the images themselves (for the video; empty when ideal).
+/// the law's order, and the images themselves (for the video and for a law that declares
+/// images; empty when ideal), with each camera's depth where the law declares it.
 struct BlobSight {
   int cameras = 2;
   std::vector<Blob> blobs[2];
   cv::Mat views[2];
+  cv::Mat depth_m[2];
 };
+
+/// Gives observation o what the loop's law declares besides features: the sight's images,
+/// its depth maps, and the scalar depth prior (observables.h). A scenario calls it on its
+/// desired observation at the goal; the twist phase on every cycle's.
+/// Throws std::logic_error when a declared image is missing (a scenario that did not render).
+void AttachDeclared(const ServoLoop& loop, const BlobSight& sight, double depth_prior_m, StereoBlobObservation* o);
 
 /// A phase whose law is a twist law (Controllers()): each cycle the scenario's blob
 /// observation and the believed calibration go to the law; its twist is carried out by

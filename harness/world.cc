@@ -93,6 +93,8 @@ int World::IdOrThrow(int type, const std::string& name, const char* what) const 
     case mjOBJ_ACTUATOR: count = model_->nu; break;
     case mjOBJ_GEOM: count = model_->ngeom; break;
     case mjOBJ_EQUALITY: count = model_->neq; break;
+    case mjOBJ_MATERIAL: count = model_->nmat; break;
+    case mjOBJ_LIGHT: count = model_->nlight; break;
   }
   std::string known;
   for (int i = 0; i < count; ++i) {
@@ -153,6 +155,49 @@ void World::SetMocapPose(int body, const Eigen::Isometry3d& X_WB) {
   for (int i = 0; i < 4; ++i) data_->mocap_quat[4 * mocap + i] = quat[i];
   mj_forward(model_, data_);
 }
+
+void World::SetGeomMaterial(int g, const std::string& material) {
+  model_->geom_matid[g] = IdOrThrow(mjOBJ_MATERIAL, material, "material");
+}
+
+void World::SetLight(int light, double diffuse, const Eigen::Vector3d& direction_W) {
+  const Eigen::Vector3d d = direction_W.normalized();
+  for (int i = 0; i < 3; ++i) {
+    model_->light_diffuse[3 * light + i] = static_cast<float>(diffuse);
+    model_->light_dir[3 * light + i] = d[i];
+  }
+  mj_forward(model_, data_);
+}
+
+void World::SetHeadlight(double ambient, double diffuse) {
+  for (int i = 0; i < 3; ++i) {
+    model_->vis.headlight.ambient[i] = static_cast<float>(ambient);
+    model_->vis.headlight.diffuse[i] = static_cast<float>(diffuse);
+  }
+}
+
+void World::ScaleLighting(double factor) {
+  for (int i = 0; i < 3 * model_->nlight; ++i) {
+    model_->light_diffuse[i] *= static_cast<float>(factor);
+    model_->light_ambient[i] *= static_cast<float>(factor);
+  }
+  for (int i = 0; i < 3; ++i) {
+    model_->vis.headlight.ambient[i] *= static_cast<float>(factor);
+    model_->vis.headlight.diffuse[i] *= static_cast<float>(factor);
+  }
+}
+
+const char* World::CameraName(int camera_id) const { return mj_id2name(model_, mjOBJ_CAMERA, camera_id); }
+
+double World::RayDistance(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, int exclude_camera_id) const {
+  const mjtNum p[3] = {origin.x(), origin.y(), origin.z()};
+  const mjtNum v[3] = {direction.x(), direction.y(), direction.z()};
+  int geom = -1;
+  const mjtNum d = mj_ray(model_, data_, p, v, nullptr, 1, model_->cam_bodyid[exclude_camera_id], &geom);
+  return geom >= 0 && d > 0 ? d : 100.0;
+}
+
+int World::LightId(const std::string& name) const { return IdOrThrow(mjOBJ_LIGHT, name, "light"); }
 
 void World::SetGeomPlacement(int g, const Eigen::Vector3d& p_BG, const Eigen::Vector3d& size) {
   for (int i = 0; i < 3; ++i) {

@@ -79,6 +79,22 @@ class World {
   /// target's layout, a hole's clearance). Takes effect at the next mj_forward.
   void SetGeomPlacement(int geom_id, const Eigen::Vector3d& p_BG, const Eigen::Vector3d& size);
   Eigen::Vector3d GeomLocalPosition(int geom_id) const;   // p_BG
+  /// Gives a geom a material of the model (a texture chosen at load time).
+  void SetGeomMaterial(int geom_id, const std::string& material);
+
+  /// The scene's lighting: the diffuse intensity (grey) and direction (in W, normalised)
+  /// of light light_id, and the headlight's ambient and diffuse intensity. The renderer
+  /// reads them at each render; the direction takes effect at the next mj_forward.
+  void SetLight(int light_id, double diffuse, const Eigen::Vector3d& direction_W);
+  void SetHeadlight(double ambient, double diffuse);
+  /// Every light's and the headlight's diffuse and ambient intensity times `factor` (a
+  /// light change during an episode); specular is left as it is.
+  void ScaleLighting(double factor);
+  int LightId(const std::string& name) const;
+  const char* CameraName(int camera_id) const;
+  /// The distance from `origin` along the unit `direction` (in W) to the first visible
+  /// geom, the body of camera exclude_camera_id (its own rig) left out; 100 m when none.
+  double RayDistance(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, int exclude_camera_id) const;
 
   /// A weld equality (body 1 to body 2) holding X_12, the pose body 2 has in body 1 now,
   /// switched on; mj_forward. Throws UsageError when it is not a weld.

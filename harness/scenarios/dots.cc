@@ -5,10 +5,8 @@
 
 #include <memory>
 
-#include "harness/arm.h"
 #include "harness/scenario.h"
 #include "harness/scenarios/dots_task.h"
-#include "harness/world.h"
 
 namespace servobench {
 namespace {
@@ -43,37 +41,8 @@ class DotsScenario : public Scenario, public dots_task::DotsScenarioTraits {
 };
 
 MaybeEnd DotsScenario::Run(ServoLoop& loop) {
-  const SceneInfo& scene = FindScene("dots");
-  World& world = loop.LoadScene("dots");
-  ArmConfig arm_config;
-  arm_config.tool_site = "eye_in_hand_E";
-  Arm& arm = loop.MakeArm(arm_config);
-
-  DotsEpisode& episode = episode_ = dots_task::MakeEpisode(world, params_);
-  const Eigen::VectorXd q_home = arm.JointPositions();
-  Eigen::VectorXd q_goal, q_start;
-  if (!arm.SolveInverseKinematics(episode.X_WE_goal, q_home, &q_goal)) {
-    return EpisodeEnd{"unreachable", "no joint configuration reaches the goal pose"};
-  }
-  // the arm is at the goal after the IK
-  if (MaybeEnd lost = dots_task::PerceiveGoal(loop, config_, &episode)) return lost;
-
-  const Eigen::Isometry3d X_ET_start = params_.StartX_ET();
-  dots_task::RecordStart(loop, X_ET_start);
-  if (!arm.SolveInverseKinematics(episode.X_WT * X_ET_start.inverse(), q_goal, &q_start)) {
-    return EpisodeEnd{"unreachable", "no joint configuration reaches the start pose"};
-  }
-  world.ResetToKeyframe(scene.keyframe);
-  world.SetJointPositions(arm_config.joints, q_start);
-  arm.Stop();
-
-  const double dt = loop.control_period();
-  dots_task::DotsPhase phase(loop, loop.law(), episode, [&](const Vector6d& twist_E) {
-    const ArmCommand command = arm.CommandTwist(twist_E, dt);
-    world.Step(loop.substeps());
-    return command;
-  });
-  return dots_task::RunServo(loop, phase);
+  loop.LoadScene("dots");
+  return dots_task::RunArm(loop, FindScene("dots").keyframe, config_, params_, &episode_);
 }
 
 [[maybe_unused]] const bool kRegistered = Scenarios().Register(ScenarioEntryFor<DotsScenario>(

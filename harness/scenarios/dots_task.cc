@@ -4,6 +4,7 @@
 #include <random>
 
 #include "geometry/path.h"
+#include "harness/arm.h"
 #include "harness/blob_observation.h"
 #include "harness/camera.h"
 #include "harness/world.h"
@@ -149,6 +150,19 @@ Eigen::Isometry3d PlaceTarget(World& world, const TargetLayout& layout) {
   return X_WT;
 }
 
+void Lighting::Validate() const {
+  Require(intensity >= 0 && intensity <= 2, "lighting.intensity " + FormatNumber(intensity) + " is out of range [0, 2]");
+  Require(direction_W.cwiseAbs().maxCoeff() <= 1 && direction_W.norm() > 1e-6,
+          "lighting.direction_W must have components in [-1, 1] and not be zero");
+  Require(ambient >= 0 && ambient <= 1, "lighting.ambient " + FormatNumber(ambient) + " is out of range [0, 1]");
+  Require(headlight >= 0 && headlight <= 1, "lighting.headlight " + FormatNumber(headlight) + " is out of range [0, 1]");
+}
+
+void Light(World& world, const Lighting& lighting) {
+  world.SetLight(world.LightId("top"), lighting.intensity, lighting.direction_W);
+  world.SetHeadlight(lighting.ambient, lighting.headlight);
+}
+
 DotsCameras FindDotsCameras(const World& world, const std::string& camera) {
   DotsCameras c;
   if (camera == "mono") {
@@ -179,6 +193,8 @@ MaybeEnd PerceiveGoal(ServoLoop& loop, const EpisodeConfig& config, DotsEpisode*
   BlobSight sight;   // the goal's images: unperturbed
   if (MaybeEnd lost = SeeDots(loop, *e, &sight)) return lost;
   e->desired = DotsObservation(loop, *e, sight);
+  // the depth prior: the goal's distance to the target along the optical axis
+  AttachDeclared(loop, sight, e->params->goal.X_ET().translation().z(), &e->desired);
   for (int c = 0; c < 2; ++c) e->desired_blobs[c] = sight.blobs[c];
   e->desired_features = DotsMeasurement(e->desired, Eigen::VectorXd()).features;
   EpisodeRecord& record = loop.record();
@@ -223,7 +239,7 @@ MaybeEnd SeeDots(ServoLoop& loop, const DotsEpisode& e, BlobSight* sight, Window
       }
     }
     if (loop.rendered()) {
-      views[c] = loop.Render(e.cameras.ids[c]);
+      views[c] = loop.Render(e.cameras.ids[c], &sight->depth_m[c]);
       const DotDetection detected =
           detectors ? detectors[c].Detect(views[c]) : DetectDots(views[c], layout.count, layout.detection);
       if (!detected.all_found()) return EpisodeEnd{"features_lost", which + " does not find " + detected.Missing()};
@@ -324,6 +340,65 @@ void Judge(ServoLoop& loop, const DotsEpisode& e) {
 void RecordStart(ServoLoop& loop, const Eigen::Isometry3d& X_ET_start) {
   loop.record().details["start"] = {{"t_m", ToJson3(X_ET_start.translation())},
                                     {"thetau_deg", ToJson3(RotationLog(X_ET_start.linear()) * 180 / M_PI)}};
+}
+
+MaybeEnd RunFreeCamera(ServoLoop& loop, const EpisodeConfig& config, const DotsParams& params, DotsEpisode* e) {
+  World& world = loop.world();
+  const int body = world.BodyId("free_camera");
+  *e = MakeEpisode(world, params);
+  loop.UseToolPose([e] { return e->X_WE; });
+  auto place = [&](const Eigen::Isometry3d& X_WE) {
+    e->X_WE = X_WE;
+    world.SetMocapPose(body, X_WE * Eigen::Translation3d(0, 0, -0.06));
+  };
+  place(e->X_WE_goal);
+  if (MaybeEnd lost = PerceiveGoal(loop, config, e)) return lost;
+
+  const Eigen::Isometry3d X_ET_start = params.StartX_ET();
+  RecordStart(loop, X_ET_start);
+  place(e->X_WT * X_ET_start.inverse());
+
+  const double dt = loop.control_period();
+  DotsPhase phase(loop, loop.law(), *e, [&](const Vector6d& twist_E) {
+    place(e->X_WE * SE3Exp(twist_E * dt));
+    world.Step(loop.substeps());   // time goes on; nothing in the scene has dynamics
+    return ArmCommand{};
+  });
+  return RunServo(loop, phase);
+}
+
+MaybeEnd RunArm(ServoLoop& loop, const std::string& keyframe, const EpisodeConfig& config, const DotsParams& params,
+                DotsEpisode* e) {
+  World& world = loop.world();
+  ArmConfig arm_config;
+  arm_config.tool_site = "eye_in_hand_E";
+  Arm& arm = loop.MakeArm(arm_config);
+
+  *e = MakeEpisode(world, params);
+  const Eigen::VectorXd q_home = arm.JointPositions();
+  Eigen::VectorXd q_goal, q_start;
+  if (!arm.SolveInverseKinematics(e->X_WE_goal, q_home, &q_goal)) {
+    return EpisodeEnd{"unreachable", "no joint configuration reaches the goal pose"};
+  }
+  // the arm is at the goal after the IK
+  if (MaybeEnd lost = PerceiveGoal(loop, config, e)) return lost;
+
+  const Eigen::Isometry3d X_ET_start = params.StartX_ET();
+  RecordStart(loop, X_ET_start);
+  if (!arm.SolveInverseKinematics(e->X_WT * X_ET_start.inverse(), q_goal, &q_start)) {
+    return EpisodeEnd{"unreachable", "no joint configuration reaches the start pose"};
+  }
+  world.ResetToKeyframe(keyframe);
+  world.SetJointPositions(arm_config.joints, q_start);
+  arm.Stop();
+
+  const double dt = loop.control_period();
+  DotsPhase phase(loop, loop.law(), *e, [&](const Vector6d& twist_E) {
+    const ArmCommand command = arm.CommandTwist(twist_E, dt);
+    world.Step(loop.substeps());
+    return command;
+  });
+  return RunServo(loop, phase);
 }
 
 MaybeEnd RunServo(ServoLoop& loop, DotsPhase& phase) {

@@ -143,6 +143,27 @@ struct DotsParams {
 /// returns X_WT.
 Eigen::Isometry3d PlaceTarget(World& world, const TargetLayout& layout);
 
+/// The textured scenes' lighting (poster, clutter): the scene's light "top" (a directional
+/// light) and the headlight that moves with the viewer, as OpenGL's fixed pipeline mixes
+/// them (MuJoCo's renderer).
+struct Lighting {
+  double intensity = 0.6;    // the top light's diffuse intensity
+  Eigen::Vector3d direction_W = Eigen::Vector3d(0, 0, -1);   // where it shines, in W
+  double ambient = 0.3;      // the headlight's ambient intensity
+  double headlight = 0.4;    // the headlight's diffuse intensity
+
+  template <typename V>
+  void Describe(V& v) {
+    v("intensity", intensity, "the top light's diffuse intensity (grey); [0, 2]");
+    v("direction_W", direction_W, "where the top light shines, in W (normalised); [-1, 1], not zero");
+    v("ambient", ambient, "the headlight's ambient intensity; [0, 1]");
+    v("headlight", headlight, "the headlight's diffuse intensity; [0, 1]");
+  }
+  void Validate() const;
+};
+/// Sets a loaded textured scene's lighting.
+void Light(World& world, const Lighting& lighting);
+
 /// The cameras a scenario observes through: the rig's two, or the mono camera.
 struct DotsCameras {
   RigInfo rig;        // for the true calibration (mono: the one camera twice)
@@ -163,6 +184,7 @@ struct DotsEpisode {
   StereoBlobObservation desired;
   Eigen::VectorXd desired_features;   // the image features (px) at the goal
   std::vector<Blob> desired_blobs[2];
+  Eigen::Isometry3d X_WE = Eigen::Isometry3d::Identity();   // the free camera now (RunFreeCamera)
 };
 /// The episode in a loaded dots scene: the target laid out, the cameras, the goal pose.
 DotsEpisode MakeEpisode(World& world, const DotsParams& params);
@@ -217,6 +239,15 @@ struct DotsScenarioTraits {
   // the dots, one point each, in one or two cameras; the target's model and true points known
   static Observables ObservablesOf(const DotsParams& p) { return {p.camera == "mono" ? 1 : 2, p.target.count, false, true}; }
 };
+
+/// The free camera's episode in a loaded scene with the mocap body "free_camera" (the
+/// flange, E 0.06 m along its z): the camera at the goal, the goal perceived, then at the
+/// start, servoing by X_WE ← X_WE · exp(T Δt) each period.
+MaybeEnd RunFreeCamera(ServoLoop& loop, const EpisodeConfig& config, const DotsParams& params, DotsEpisode* episode);
+/// The eye-in-hand arm's episode in a loaded scene with the PA-10 (at `keyframe`): goal and
+/// start reached by inverse kinematics, the twist carried out by the arm.
+MaybeEnd RunArm(ServoLoop& loop, const std::string& keyframe, const EpisodeConfig& config, const DotsParams& params,
+                DotsEpisode* episode);
 
 /// Writes the start as drawn (the target's pose in E) into the record.
 void RecordStart(ServoLoop& loop, const Eigen::Isometry3d& X_ET_start);

@@ -31,13 +31,6 @@ class FreeCameraScenario : public Scenario, public dots_task::DotsScenarioTraits
   const EpisodeConfig& config_;
   Params params_;
   dots_task::DotsEpisode episode_;   // once Run has set it up
-
- private:
-  // the mocap body is the flange: E sits 0.06 m along its z (models/rigs/eye_in_hand.xml)
-  void PlaceCamera(World& world, const Eigen::Isometry3d& X_WE);
-
-  int body_ = -1;
-  Eigen::Isometry3d X_WE_ = Eigen::Isometry3d::Identity();   // the camera now
 };
 
 }  // namespace servobench

@@ -164,7 +164,8 @@ class PliersScenario : public Scenario {
  private:
   class Phase;
   Eigen::Isometry3d StartPose(const Eigen::Isometry3d& X_WT) const;
-  std::vector<Blob> Perceive(ServoLoop& loop, int c, cv::Mat* view, WindowedBlobDetector* detector = nullptr) const;
+  std::vector<Blob> Perceive(ServoLoop& loop, int c, cv::Mat* view, cv::Mat* depth_m,
+                             WindowedBlobDetector* detector = nullptr) const;
   const EpisodeConfig& config_;
   Params params_;
   Eigen::Isometry3d X_WE_goal_ = Eigen::Isometry3d::Identity();
@@ -193,17 +194,18 @@ Eigen::Isometry3d PliersScenario::StartPose(const Eigen::Isometry3d& X_WT) const
   return X;
 }
 
-// one camera's blobs in the world's current state (and the view, when rendered): through
+// one camera's blobs in the world's current state (and the view, when rendered, with its
+// depth where the law declares it): through
 // the detector where one is given (its window around the last frame's blobs gives the same
 // blobs as the whole image, faster), else from the whole image
-std::vector<Blob> PliersScenario::Perceive(ServoLoop& loop, int c, cv::Mat* view,
+std::vector<Blob> PliersScenario::Perceive(ServoLoop& loop, int c, cv::Mat* view, cv::Mat* depth_m,
                                            WindowedBlobDetector* detector) const {
   const LoopConfig& L = loop.loop();
   if (!loop.rendered()) {
     return IdealBlobs(loop.world(), ReadCamera(loop.world(), c == kLeft ? rig_->left_camera : rig_->right_camera,
                                                L.width, L.height));
   }
-  *view = loop.Render(cameras_[c]);
+  *view = loop.Render(cameras_[c], depth_m);
   return detector ? detector->Detect(*view) : DetectBlobs(*view, params_.blobs);
 }
 
@@ -222,7 +224,7 @@ class PliersScenario::Phase : public TwistPhase {
   MaybeEnd SeeBlobs(BlobSight* sight) override {
     TrackResult tracked[2];
     for (int c = 0; c < 2; ++c) {
-      tracked[c] = trackers_[c].Update(scenario_.Perceive(loop_, c, &sight->views[c], &detectors_[c]));
+      tracked[c] = trackers_[c].Update(scenario_.Perceive(loop_, c, &sight->views[c], &sight->depth_m[c], &detectors_[c]));
       sight->blobs[c] = tracked[c].blobs;
     }
     loop_.Show({&sight->views[0], &sight->views[1], {&tracked[0].blobs, &tracked[1].blobs},
@@ -237,7 +239,8 @@ class PliersScenario::Phase : public TwistPhase {
   }
 
   StereoBlobObservation Observation(const BlobSight& sight, Measurement* m) override {
-    const StereoBlobObservation o = MakeStereoBlobObservation(sight.blobs[kLeft], sight.blobs[kRight], believed_);
+    StereoBlobObservation o = MakeStereoBlobObservation(sight.blobs[kLeft], sight.blobs[kRight], believed_);
+    o.oriented_blobs = true;
     *m = BlobMeasurement(o, desired_rad_);
     return o;
   }
@@ -293,9 +296,9 @@ MaybeEnd PliersScenario::Run(ServoLoop& loop) {
 
   // desired features: perceived at the goal (the arm is there after the IK)
   std::vector<Blob> desired[2];
+  BlobSight goal_sight;
   for (int c = 0; c < 2; ++c) {
-    cv::Mat view;
-    desired[c] = CanonicalOrder(Perceive(loop, c, &view));
+    desired[c] = CanonicalOrder(Perceive(loop, c, &goal_sight.views[c], &goal_sight.depth_m[c]));
     if (desired[c].size() != 2) {
       return EpisodeEnd{"features_lost", std::string(c == kLeft ? "left" : "right") + " camera sees " +
                                              std::to_string(desired[c].size()) + " blobs at the goal, 2 expected"};
@@ -303,8 +306,10 @@ MaybeEnd PliersScenario::Run(ServoLoop& loop) {
   }
   const StereoCalibration truth = TrueCalibration(world, *rig_, arm_config.tool_site, L.width, L.height);
   const StereoCalibration believed = PerturbCalibration(truth, params_.calibration_noise, config_.seed);
-  const StereoBlobObservation desired_observation =
-      MakeStereoBlobObservation(desired[kLeft], desired[kRight], believed);
+  StereoBlobObservation desired_observation = MakeStereoBlobObservation(desired[kLeft], desired[kRight], believed);
+  desired_observation.oriented_blobs = true;
+  // the depth prior: the goal's distance to the target, along the optical axis
+  AttachDeclared(loop, goal_sight, params_.goal_distance_m, &desired_observation);
   const Eigen::VectorXd desired_rad = StackImageFeatures(desired_observation);
   EpisodeRecord& record = loop.record();
   record.details["desired"] = {{"image_features", ToJson(BlobMeasurement(desired_observation, desired_rad).features)},
