@@ -48,6 +48,9 @@ TEST(LawScenarioRefusalTest, WhatCannotWorkIsRefusedNamingTheLawTheScenarioAndWh
       {"pliers", {{"name", "point_ibvs"}}, Json::object(), "needs 3 or more image points; the scenario gives 2"},
       {"pliers", {{"name", "pbvs"}}, Json::object(), "needs the target's model"},
       {"pliers", {{"name", "point_ibvs"}, {"depth", "truth"}}, Json::object(), "needs 3 or more image points"},
+      {"poster", {{"name", "photometric"}, {"cameras", "stereo"}}, mono, "cameras=stereo needs two cameras"},
+      {"poster", {{"name", "feature_ibvs"}, {"cameras", "stereo"}}, mono, "cameras=stereo needs two cameras"},
+      {"pliers", {{"name", "feature_ibvs"}}, Json::object(), "model=homography needs a planar target"},
   };
   for (const Case& c : cases) {
     const std::string refusal = Refusal(c.scenario, c.controller, c.params);
@@ -66,6 +69,11 @@ TEST(LawScenarioRefusalTest, WhatCanWorkIsNotRefused) {
   EXPECT_EQ(Refusal("dots", {{"name", "partitioned"}, {"depth", "stereo"}}), "");
   EXPECT_EQ(Refusal("pliers", {{"name", "blob2d"}}), "");
   EXPECT_EQ(Refusal("pliers", {{"name", "blob3d"}}), "");
+  EXPECT_EQ(Refusal("pliers", {{"name", "feature_ibvs"}, {"model", "fundamental"}}), "");
+  EXPECT_EQ(Refusal("poster", {{"name", "feature_ibvs"}, {"cameras", "stereo"}, {"depth", "stereo"}},
+                    {{"camera", "stereo"}}),
+            "");
+  EXPECT_EQ(Refusal("poster", {{"name", "photometric"}, {"cameras", "stereo"}}, {{"camera", "stereo"}}), "");
   // a law in another process states nothing: it is never refused
   EXPECT_EQ(Refusal("free_camera", {{"name", "external"}, {"command", "/bin/true"}}, {{"camera", "mono"}}), "");
 }
@@ -86,6 +94,26 @@ TEST(LawScenarioRefusalTest, TheCommandLineRefusesInOneLineAndWritesNothing) {
   EXPECT_EQ(sweep.exit_code, 2) << sweep.err;
   EXPECT_NE(sweep.err.find("pbvs cannot work on scenario dots"), std::string::npos) << sweep.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "sweep"));
+}
+
+// an image law needs images, and an image perturbation an image: ideal perception renders none
+TEST(LawScenarioRefusalTest, ImagesAreRefusedWhereNothingIsRendered) {
+  auto refusal = [](const Json& controller, const Json& episode) {
+    try {
+      EpisodeConfigFromJson({{"scenario", "poster"}, {"controller", controller}, {"episode", episode}});
+      return std::string();
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+  };
+  const Json ideal = {{"perception", "ideal"}};
+  EXPECT_NE(refusal({{"name", "photometric"}}, ideal).find("photometric sees images, and ideal perception renders none"),
+            std::string::npos);
+  EXPECT_NE(refusal({{"name", "feature_ibvs"}}, ideal).find("ideal perception renders none"), std::string::npos);
+  EXPECT_NE(refusal({{"name", "point_ibvs"}}, {{"perception", "ideal"}, {"perturbation", {{"image", {{"jpeg_quality", 50}}}}}})
+                .find("perturbation.image: ideal perception renders no image"),
+            std::string::npos);
+  EXPECT_EQ(refusal({{"name", "point_ibvs"}}, ideal), "");
 }
 
 }  // namespace
