@@ -4,11 +4,13 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/mman.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -19,6 +21,7 @@
 #include <vector>
 
 #include <Eigen/SVD>
+#include <opencv2/imgproc.hpp>
 
 #include "config/json_archive.h"
 #include "controllers/blob2d.h"
@@ -28,6 +31,7 @@ namespace servobench {
 namespace {
 
 constexpr const char* kProtocol = "servobench.controller/1";
+constexpr const char* kProtocol2 = "servobench.controller/2";
 
 nlohmann::json Vector(const Eigen::VectorXd& v) {
   nlohmann::json a = nlohmann::json::array();
@@ -53,9 +57,9 @@ nlohmann::json Stereo(const StereoBlobObservation& o) {
 }
 
 // per camera of the believed calibration: intrinsics and X_EC (rotation by rows)
-nlohmann::json CalibrationJson(const StereoCalibration& calibration) {
+nlohmann::json CalibrationJson(const StereoCalibration& calibration, int count) {
   nlohmann::json cameras = nlohmann::json::array();
-  for (int c = 0; c < 2; ++c) {
+  for (int c = 0; c < count; ++c) {
     const CameraCalibration& cam = calibration.camera[c];
     cameras.push_back({{"fu", cam.intrinsics.fu}, {"fv", cam.intrinsics.fv}, {"u0", cam.intrinsics.u0},
                        {"v0", cam.intrinsics.v0}, {"width", cam.intrinsics.width}, {"height", cam.intrinsics.height},
@@ -210,10 +214,14 @@ ExternalProcess::ExternalProcess(const ExternalCommand& command, const char* law
                                  double period_s)
     : command_(command), child_(CheckedCommand(command.command)) {
   // a failed handshake throws from here: child_ is destroyed, and its processes killed
-  const nlohmann::json hello = {{"protocol", kProtocol}, {"law", law}, {"params", params}, {"period_s", period_s}};
+  const char* protocol = params.value("protocol", 1) == 2 ? kProtocol2 : kProtocol;
+  nlohmann::json hello = {{"protocol", protocol}, {"law", law}, {"params", params}, {"period_s", period_s}};
+  if (protocol == kProtocol2) {
+    hello["observation"] = {{"images", params.value("images", false)}, {"depth", params.value("depth", "none")}};
+  }
   const nlohmann::json reply = Exchange(hello.dump() + "\n", "handshake");
-  if (!reply.is_object() || reply.value("protocol", "") != kProtocol) {
-    Fail("the handshake answered " + reply.dump().substr(0, 80) + ", not {\"protocol\": \"" + kProtocol + "\"}");
+  if (!reply.is_object() || reply.value("protocol", "") != protocol) {
+    Fail("the handshake answered " + reply.dump().substr(0, 80) + ", not {\"protocol\": \"" + protocol + "\"}");
   }
 }
 
@@ -320,10 +328,58 @@ Eigen::VectorXd ExternalProcess::Numbers(const nlohmann::json& reply, const char
 
 // --- twist laws ---------------------------------------------------------------------
 
+void ExternalObservation::Validate() const {
+  Require(protocol == 1 || protocol == 2, "protocol " + std::to_string(protocol) + " is out of range: 1 | 2");
+  Require(depth == "none" || depth == "scalar" || depth == "dense",
+          "depth: unknown depth '" + depth + "' (known: none, scalar, dense)");
+  Require(protocol == 2 || (!images && depth == "none"), "images and depth need protocol 2");
+}
+
+namespace {
+std::atomic<unsigned> shared_frames_made{0};
+}  // namespace
+
+SharedFrames::SharedFrames(size_t bytes) : size_(bytes) {
+  name_ = "/servobench-" + std::to_string(getpid()) + "-" + std::to_string(shared_frames_made++);
+  path_ = "/dev/shm" + name_;
+  const int fd = shm_open(name_.c_str(), O_CREAT | O_EXCL | O_RDWR, 0600);
+  if (fd < 0) throw ControllerProcessError("external: cannot make shared memory " + path_ + ": " + std::strerror(errno));
+  linked_ = true;
+  if (ftruncate(fd, static_cast<off_t>(bytes)) != 0) {
+    const std::string why = std::strerror(errno);
+    close(fd);
+    Unlink();
+    throw ControllerProcessError("external: cannot size shared memory " + path_ + ": " + why);
+  }
+  void* p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+  close(fd);
+  if (p == MAP_FAILED) {
+    Unlink();
+    throw ControllerProcessError("external: cannot map shared memory " + path_ + ": " + std::strerror(errno));
+  }
+  data_ = static_cast<unsigned char*>(p);
+}
+
+SharedFrames::~SharedFrames() {
+  if (data_) munmap(data_, size_);
+  Unlink();
+}
+
+void SharedFrames::Unlink() {
+  if (linked_) shm_unlink(name_.c_str());
+  linked_ = false;
+}
+
 ExternalController::ExternalController(const Params& params, double control_period_s)
-    : Controller(params, control_period_s) {
+    : Controller(params, control_period_s), params_(params) {
   params.Validate();
   process_ = std::make_unique<ExternalProcess>(params, "twist", ToJson(params), control_period_s);
+}
+
+ExternalController::~ExternalController() = default;
+
+ObservationNeeds ExternalController::Needs(const Params& p) {
+  return {p.images, p.depth == "dense" ? DepthNeed::kDense : p.depth == "scalar" ? DepthNeed::kScalar : DepthNeed::kNone};
 }
 
 Eigen::VectorXd ExternalController::Features(const StereoBlobObservation& o) const { return StackImageFeatures(o); }
@@ -342,18 +398,106 @@ ControlStep ExternalController::Compute(const StereoBlobObservation& current, co
   step.features = Features(current);
   step.error = Error(step.features, Features(desired));
   step.interaction = Eigen::MatrixXd(0, 6);
-  step.rank = 6;   // not the harness's to know
+  step.has_interaction = false;   // its L (if any) is not the harness's to know
   // the calibration's text is kept while it stays the same: most of the line, and the
   // same every cycle of an episode
   if (calibration_text_.empty() || !SameCalibration(calibration, calibration_)) {
     calibration_ = calibration;
-    calibration_text_ = CalibrationJson(calibration).dump();
+    // protocol 1 always sends two cameras (a mono rig's twice); 2 the cameras there are
+    calibration_text_ = CalibrationJson(calibration, params_.protocol == 2 ? current.cameras : 2).dump();
+  }
+  if (params_.protocol == 2) {
+    step.twist_E = process_->Numbers(process_->Exchange(ObservationV2(current, desired), "cycle"), "twist_E", 6);
+    // mapped by now (it answered the line that named it): the name can go
+    if (frames_) frames_->Unlink();
+    ++cycle_;
+    return step;
   }
   const std::string line = "{\"blobs\":" + Stereo(current).dump() + ",\"calibration\":" + calibration_text_ +
                            ",\"cycle\":" + std::to_string(cycle_++) + ",\"desired\":" + Stereo(desired).dump() +
                            ",\"period_s\":" + nlohmann::json(control_period_s()).dump() + "}\n";
   step.twist_E = process_->Numbers(process_->Exchange(line, "cycle"), "twist_E", 6);
   return step;
+}
+
+namespace {
+
+// what a scenario's points are in protocol 2: (u, v) per point, per camera
+nlohmann::json Points(const StereoBlobObservation& o) {
+  nlohmann::json cameras = nlohmann::json::array();
+  for (int c = 0; c < o.cameras; ++c) {
+    nlohmann::json points = nlohmann::json::array();
+    for (const StereoBlob& b : o.blobs) points.push_back({b.image[c].u, b.image[c].v});
+    cameras.push_back(points);
+  }
+  return cameras;
+}
+
+// the bytes of an observation's frames: each image RGB8, each depth map float32
+size_t FrameBytes(const StereoBlobObservation& o) {
+  size_t bytes = 0;
+  for (const cv::Mat& image : o.images) bytes += image.total() * 3;
+  for (const cv::Mat& depth : o.depth_m) bytes += depth.total() * sizeof(float);
+  return bytes;
+}
+
+}  // namespace
+
+nlohmann::json ExternalController::WriteFrames(const StereoBlobObservation& o, size_t* offset) const {
+  nlohmann::json images = nlohmann::json::array(), depth = nlohmann::json::array();
+  for (const cv::Mat& bgr : o.images) {
+    // straight into the shared memory, swapping the channels on the way: the one copy
+    cv::Mat rgb(bgr.rows, bgr.cols, CV_8UC3, frames_->data() + *offset);
+    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    images.push_back({{"offset", *offset}, {"width", bgr.cols}, {"height", bgr.rows}});
+    *offset += bgr.total() * 3;
+  }
+  for (const cv::Mat& d : o.depth_m) {
+    cv::Mat view(d.rows, d.cols, CV_32F, frames_->data() + *offset);
+    d.copyTo(view);
+    depth.push_back({{"offset", *offset}, {"width", d.cols}, {"height", d.rows}});
+    *offset += d.total() * sizeof(float);
+  }
+  nlohmann::json frames = {{"images", images}};
+  if (!o.depth_m.empty()) frames["depth_m"] = depth;
+  return frames;
+}
+
+std::string ExternalController::ObservationV2(const StereoBlobObservation& current,
+                                              const StereoBlobObservation& desired) const {
+  nlohmann::json o = {{"cycle", cycle_}, {"period_s", control_period_s()}, {"cameras", current.cameras}};
+  o["points"] = Points(current);
+  o["desired_points"] = Points(desired);
+  // the pliers' oriented blobs and their stereo estimates, only where there are such
+  if (current.oriented_blobs) {
+    o["blobs"] = Stereo(current);
+    o["desired_blobs"] = Stereo(desired);
+  }
+  if (params_.depth == "scalar") o["depth_prior_m"] = current.depth_prior_m;
+  if (params_.depth == "dense" && !current.true_p_E.empty()) {
+    nlohmann::json points = nlohmann::json::array();
+    for (const Eigen::Vector3d& p : current.true_p_E) points.push_back(Vector(p));
+    o["true_points_E"] = points;   // privileged, as the depth maps
+  }
+  const size_t current_bytes = FrameBytes(current);
+  if (current_bytes > 0) {
+    // the current frames first, then the desired ones (written on the first cycle only)
+    const size_t bytes = current_bytes + FrameBytes(desired);
+    if (!frames_ || frames_->size() != bytes) {
+      frames_ = std::make_unique<SharedFrames>(bytes);
+      frames_announced_ = false;
+    }
+    size_t offset = 0;
+    o["frames"] = WriteFrames(current, &offset);
+    if (!frames_announced_) {
+      o["desired_frames"] = WriteFrames(desired, &offset);
+      o["shm"] = {{"path", frames_->path()}, {"bytes", frames_->size()}};
+      frames_announced_ = true;
+    }
+  }
+  std::string line = o.dump();
+  line.pop_back();   // the calibration's text, kept from cycle to cycle, spliced in
+  return line + ",\"calibration\":" + calibration_text_ + "}\n";
 }
 
 // --- TCP-increment laws -------------------------------------------------------------

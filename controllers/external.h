@@ -1,7 +1,10 @@
 #pragma once
 // external: a law computed by another process, in any language. The harness starts
 // `command` (through /bin/sh) once per episode and speaks JSON Lines on its stdin and
-// stdout, protocol "servobench.controller/1" (docs/extending.md, "In any language: external controllers"):
+// stdout. Protocol "servobench.controller/2" (twist laws with `protocol` 2) sends what the
+// scenario has and the law declares, images in shared memory (SharedFrames; the full
+// grammar in docs/extending.md, python/servobench_client.py a client). Protocol
+// "servobench.controller/1" (docs/extending.md, "In any language: external controllers"):
 //   harness → {"protocol": "servobench.controller/1", "law": "twist" | "tcp_increment",
 //              "params": {...}, "period_s": Δt}
 //   process → {"protocol": "servobench.controller/1"}
@@ -25,11 +28,13 @@
 // Its stderr is read all along (the last lines kept for a failure's reason), so a law that
 // logs never blocks on a full pipe.
 
+#include <memory>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "controllers/controller.h"
+#include "controllers/observables.h"
 #include "controllers/tcp_servo.h"
 
 namespace servobench {
@@ -118,11 +123,65 @@ struct ExternalParams : LawParams, ExternalCommand {
   }
 };
 
-/// A twist law in another process (the pliers).
+/// What a twist law in another process asks to see, and so which protocol it speaks: 1
+/// (features only, the pliers' blob fields) or 2 (what the scenario has: points, the
+/// pliers' blobs only where they are, the images and depth declared, in shared memory).
+struct ExternalObservation {
+  int protocol = 1;
+  bool images = false;          // protocol 2: each camera's RGB image, and the desired ones
+  std::string depth = "none";   // protocol 2: none | scalar | dense (privileged)
+
+  template <typename V>
+  void Describe(V& v) {
+    v("protocol", protocol, "servobench.controller/1 (features) or /2 (what the scenario has, images in shared memory); "
+                            "1 | 2, 2 for images or depth");
+    v("images", images, "protocol 2: send each camera's RGB image and the desired ones, in shared memory");
+    v("depth", depth, "protocol 2: the depth sent: none, the scalar prior, or the dense depth maps and true points "
+                      "(privileged); none | scalar | dense");
+  }
+  void Validate() const;
+};
+
+/// Shared memory for protocol 2's images: a POSIX shared-memory object made by the
+/// harness and named in the first observation that uses it; the process maps it
+/// read-only. The name is unlinked once that observation is answered (the mappings
+/// stay), so nothing is left behind however either side ends.
+class SharedFrames {
+ public:
+  explicit SharedFrames(size_t bytes);   // throws ControllerProcessError
+  ~SharedFrames();
+  SharedFrames(const SharedFrames&) = delete;
+  SharedFrames& operator=(const SharedFrames&) = delete;
+  unsigned char* data() { return data_; }
+  size_t size() const { return size_; }
+  const std::string& path() const { return path_; }   // /dev/shm/servobench-PID-N
+  void Unlink();
+
+ private:
+  std::string name_, path_;
+  unsigned char* data_ = nullptr;
+  size_t size_ = 0;
+  bool linked_ = false;
+};
+
+/// A twist law in another process: the pliers' laws (protocol 1), or any twist law on
+/// any scenario with what it declares (protocol 2).
 class ExternalController : public Controller {
  public:
-  using Params = ExternalParams<TwistLawParams>;
+  struct Params : ExternalParams<TwistLawParams>, ExternalObservation {
+    template <typename V>
+    void Describe(V& v) {
+      ExternalParams<TwistLawParams>::Describe(v);
+      ExternalObservation::Describe(v);
+    }
+    void Validate() const {
+      ExternalParams<TwistLawParams>::Validate();
+      ExternalObservation::Validate();
+    }
+  };
   ExternalController(const Params& params, double control_period_s);
+  ~ExternalController() override;
+  static ObservationNeeds Needs(const Params& params);
 
   /// (u, v, θ) per blob, left camera then right (θ in rad), for the trace.
   Eigen::VectorXd Features(const StereoBlobObservation& o) const override;
@@ -134,10 +193,18 @@ class ExternalController : public Controller {
                       const StereoCalibration& calibration) const override;
 
  private:
+  // protocol 2's observation line (the frames written into shared memory first)
+  std::string ObservationV2(const StereoBlobObservation& current, const StereoBlobObservation& desired) const;
+  // writes images (RGB) and depth maps from `offset` on; their layout as JSON
+  nlohmann::json WriteFrames(const StereoBlobObservation& o, size_t* offset) const;
+
+  Params params_;
   std::unique_ptr<ExternalProcess> process_;
   mutable int cycle_ = 0;
   mutable StereoCalibration calibration_;   // the last one sent, and its JSON text
   mutable std::string calibration_text_;
+  mutable std::unique_ptr<SharedFrames> frames_;   // protocol 2 with images or depth maps
+  mutable bool frames_announced_ = false;
 };
 
 /// A TCP-increment law in another process (the head scenarios). Its C is clipped to
