@@ -149,6 +149,55 @@ void BM_ExternalRoundTrip(benchmark::State& state) {
 }
 BENCHMARK(BM_ExternalRoundTrip)->Unit(benchmark::kMicrosecond);
 
+// protocol 2's round trip with a stereo pair of images (0: none, the image-less round trip
+// of the same protocol), against a Python law that maps the frames (python/
+// servobench_client.py), views both images as numpy arrays, and answers a zero twist
+void BM_ExternalRoundTripImages(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = w * 3 / 4;
+  const HomeView view = PliersHomeView();
+  StereoBlobObservation o = MakeStereoBlobObservation(view.left, view.right, view.calibration);
+  if (w > 0) {
+    for (int c = 0; c < 2; ++c) {
+      cv::Mat image(h, w, CV_8UC3);
+      cv::randu(image, 0, 255);
+      o.images.push_back(image);
+    }
+  }
+  ExternalController::Params params;
+  params.protocol = 2;
+  params.images = w > 0;
+  params.command = "/usr/bin/python3 -c 'import sys; sys.path.insert(0, \"" SERVOBENCH_SOURCE_DIR "/python\")\n"
+                   "from servobench_client import Client\n"
+                   "c = Client()\n"
+                   "for o in c.observations(): [i.shape for i in (o.images or [])]; c.reply([0] * 6)'";
+  ExternalController law(params, 1.0 / 30);
+  for (auto _ : state) benchmark::DoNotOptimize(law.Compute(o, o, view.calibration).twist_E);
+  state.SetLabel(w > 0 ? "protocol 2, 2x" + std::to_string(w) + "x" + std::to_string(h) + " RGB in shared memory"
+                       : "protocol 2, no images");
+}
+BENCHMARK(BM_ExternalRoundTripImages)->Arg(0)->Arg(320)->Arg(640)->Unit(benchmark::kMicrosecond);
+
+// the textured poster's raw render at 640x480, without and with 4x MSAA, for the frames
+// per second other benchmarks quote
+void BM_RenderPoster(benchmark::State& state) {
+  const int multisamples = static_cast<int>(state.range(0));
+  Renderer& renderer = RendererOfSize(640, 480, multisamples);
+  std::unique_ptr<World> world = World::Load(ModelPath(FindScene("poster_free_camera")));
+  world->ResetToKeyframe("home");
+  const int camera = world->CameraId("free_camera_mono");
+  for (int i = 0; i < 20; ++i) renderer.Render(*world, camera);
+  const double raw0 = renderer.raw_render_ms();
+  int64_t frames = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(renderer.Render(*world, camera).bgr.data);
+    ++frames;
+  }
+  state.counters["raw_render_ms"] = (renderer.raw_render_ms() - raw0) / std::max<int64_t>(1, frames);
+  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
+  state.SetLabel("poster, 640x480" + std::string(multisamples ? ", 4x MSAA, " : ", no MSAA, ") + renderer.gl_renderer());
+}
+BENCHMARK(BM_RenderPoster)->Arg(0)->Arg(4)->Unit(benchmark::kMillisecond);
+
 void BM_PhysicsStep(benchmark::State& state) {
   std::unique_ptr<World> world = World::Load(ModelPath(FindScene(state.range(0) ? "peg_in_hole" : "pliers")));
   world->ResetToKeyframe("home");
@@ -212,6 +261,12 @@ struct CycleCase {
   const char* label;
   Json config;
 };
+Json PosterStereo(const Json& controller) {
+  return {{"scenario", "poster"},
+          {"controller", controller},
+          {"episode", {{"width", 640}, {"height", 480}, {"max_cycles_per_phase", 60}}},
+          {"scenario_params", {{"camera", "stereo"}, {"start", {{"t_m", {0.01, -0.01, 0.51}}, {"thetau_deg", {1, -1, 3}}}}}}};
+}
 const std::vector<CycleCase>& CycleCases() {
   static const std::vector<CycleCase> cases = {
       {"pliers, blob3d at the paper's gains, coarse calibration",
@@ -223,6 +278,11 @@ const std::vector<CycleCase>& CycleCases() {
       {"inspection, cylinder", {{"scenario", "inspection"}}},
       {"peg_in_hole, cylinder into the circle", {{"scenario", "peg_in_hole"}, {"scenario_params", {{"peg", "cylinder"}, {"hole", "circle"}}}}},
       {"peg_in_hole, cuboid into the rectangle", {{"scenario", "peg_in_hole"}, {"scenario_params", {{"peg", "cuboid"}, {"hole", "rectangle"}}}}},
+      // the image laws on the textured poster, the stereo rig at 640x480, 60 cycles each
+      {"poster, feature_ibvs orb, stereo", PosterStereo({{"name", "feature_ibvs"}, {"detector", "orb"}, {"cameras", "stereo"}})},
+      {"poster, feature_ibvs akaze, stereo", PosterStereo({{"name", "feature_ibvs"}, {"detector", "akaze"}, {"cameras", "stereo"}})},
+      {"poster, feature_ibvs sift, stereo", PosterStereo({{"name", "feature_ibvs"}, {"detector", "sift"}, {"cameras", "stereo"}})},
+      {"poster, photometric, stereo", PosterStereo({{"name", "photometric"}, {"cameras", "stereo"}})},
   };
   return cases;
 }
@@ -264,7 +324,7 @@ void BM_ScenarioCycle(benchmark::State& state) {
                  (L.multisamples ? " " + std::to_string(L.multisamples) + "x MSAA" : "") + ", " + reason + ", " +
                  renderer.gl_renderer());
 }
-BENCHMARK(BM_ScenarioCycle)->DenseRange(0, 6)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_ScenarioCycle)->DenseRange(0, 10)->Iterations(1)->Unit(benchmark::kSecond);
 
 // `servobench summary` over N synthetic records of a 40-group pliers spec (20 laws x 2
 // noise levels x 50 sampled starts x N/2000 seeds), in either layout: what a cluster-scale sweep costs to

@@ -133,14 +133,27 @@ ControlStep PhotometricController::Compute(const StereoBlobObservation& current,
     desired_features_ = Features(desired);
     desired_interaction_.resize(0, 6);
   }
+  if (desired_interaction_.rows() == 0) {
+    desired_interaction_ = InteractionMatrix(desired, calibration);
+    desired_inverse_.resize(0, 0);
+  }
   ControlStep step;
   step.features = Features(current);
   step.error = Error(step.features, desired_features_);
+  if (params_.interaction == "desired") {
+    // L, its inverse, rank and condition are the episode's: computed once
+    if (desired_inverse_.size() == 0) {
+      desired_inverse_ = Inverse(desired_interaction_);
+      RankAndCondition(desired_interaction_, &desired_rank_, &desired_condition_);
+    }
+    step.rank = desired_rank_;
+    step.condition = desired_condition_;
+    step.twist_E = -(Gains(step.error).asDiagonal() * (desired_inverse_ * step.error)) / control_period_s();
+    return step;
+  }
   step.interaction = ChosenInteraction(
       [&](const StereoBlobObservation& o) -> Eigen::MatrixXd {
-        if (&o != &desired) return InteractionMatrix(o, calibration);
-        if (desired_interaction_.rows() == 0) desired_interaction_ = InteractionMatrix(desired, calibration);
-        return desired_interaction_;
+        return &o == &desired ? desired_interaction_ : InteractionMatrix(o, calibration);
       },
       current, desired);
   SolveTwist(&step);

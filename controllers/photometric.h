@@ -78,7 +78,9 @@ class PhotometricController : public Controller {
   Eigen::VectorXd Error(const Eigen::VectorXd& s, const Eigen::VectorXd& s_star) const override;
   /// (H + μ diag(H))⁻¹ Lᵀ, H = Lᵀ L.
   Eigen::MatrixXd Inverse(const Eigen::MatrixXd& L) const override;
-  /// The base law, with the desired image's features and L computed once per episode.
+  /// The base law, with the desired image's features and L computed once per episode; with
+  /// L at the desired image (the default) its inverse, rank and condition too, and the
+  /// step's `interaction` left empty (L has a row per pixel: not copied every cycle).
   ControlStep Compute(const StereoBlobObservation& current, const StereoBlobObservation& desired,
                       const StereoCalibration& calibration) const override;
 
@@ -90,6 +92,9 @@ class PhotometricController : public Controller {
   mutable cv::Mat desired_image_;
   mutable Eigen::VectorXd desired_features_;
   mutable Eigen::MatrixXd desired_interaction_;
+  mutable Eigen::MatrixXd desired_inverse_;   // (H + μ diag H)⁻¹ Lᵀ at the desired image
+  mutable int desired_rank_ = 0;
+  mutable double desired_condition_ = 0;
 };
 
 }  // namespace servobench
