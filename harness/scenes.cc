@@ -24,6 +24,10 @@ const std::vector<SceneInfo>& Scenes() {
        "the free camera over a textured poster with the dots on it (image-based laws)"},
       {"poster_arm", "scenes/poster/arm.xml", "home", {kEyeInHand},
        "the eye-in-hand arm over a textured poster with the dots on it (image-based laws)"},
+      {"clutter_free_camera", "scenes/clutter/free_camera.xml", "home", {kEyeInHand},
+       "the free camera over the dots' poster among textured objects on a textured floor"},
+      {"clutter_arm", "scenes/clutter/arm.xml", "home", {kEyeInHand},
+       "the eye-in-hand arm over the dots' poster among textured objects on a textured floor"},
   };
   return kScenes;
 }

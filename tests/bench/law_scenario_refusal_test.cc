@@ -51,6 +51,7 @@ TEST(LawScenarioRefusalTest, WhatCannotWorkIsRefusedNamingTheLawTheScenarioAndWh
       {"poster", {{"name", "photometric"}, {"cameras", "stereo"}}, mono, "cameras=stereo needs two cameras"},
       {"poster", {{"name", "feature_ibvs"}, {"cameras", "stereo"}}, mono, "cameras=stereo needs two cameras"},
       {"pliers", {{"name", "feature_ibvs"}}, Json::object(), "model=homography needs a planar target"},
+      {"clutter", {{"name", "feature_ibvs"}}, Json::object(), "model=homography needs a planar target"},
   };
   for (const Case& c : cases) {
     const std::string refusal = Refusal(c.scenario, c.controller, c.params);
@@ -70,6 +71,8 @@ TEST(LawScenarioRefusalTest, WhatCanWorkIsNotRefused) {
   EXPECT_EQ(Refusal("pliers", {{"name", "blob2d"}}), "");
   EXPECT_EQ(Refusal("pliers", {{"name", "blob3d"}}), "");
   EXPECT_EQ(Refusal("pliers", {{"name", "feature_ibvs"}, {"model", "fundamental"}}), "");
+  EXPECT_EQ(Refusal("clutter", {{"name", "feature_ibvs"}, {"model", "fundamental"}}), "");
+  EXPECT_EQ(Refusal("poster", {{"name", "feature_ibvs"}}), "");
   EXPECT_EQ(Refusal("poster", {{"name", "feature_ibvs"}, {"cameras", "stereo"}, {"depth", "stereo"}},
                     {{"camera", "stereo"}}),
             "");

@@ -103,6 +103,19 @@ TEST(FeatureIbvsTest, ConvergesFromThePostersStartWithEachDetector) {
   }
 }
 
+// not one plane: RANSAC on the fundamental matrix (a homography is refused there); the
+// distractor poster and the objects at other depths around the target
+TEST(FeatureIbvsTest, OnTheClutterTheFundamentalMatrixConverges) {
+  // measured: 60 cycles, 1.4 mm and 0.11° at the end (orb)
+  const Json config = {{"scenario", "clutter"},
+                       {"controller", {{"name", "feature_ibvs"}, {"model", "fundamental"}}},
+                       {"episode", {{"timeout_s", 20}}}};
+  const EpisodeRecord r = RunEpisode(EpisodeConfigFromJson(config), &testing::SharedRenderer());
+  ASSERT_EQ(r.metrics.reason, "converged") << r.metrics.reason_detail;
+  EXPECT_LT(r.metrics.values.at("final_position_error_mm"), 3);
+  EXPECT_LT(r.metrics.values.at("final_rotation_error_deg"), 0.3);
+}
+
 TEST(FeatureIbvsTest, TooFewInliersIsAReasonOfItsOwn) {
   const EpisodeRecord r = RunEpisode(EpisodeConfigFromJson(PosterRun({{"name", "feature_ibvs"}, {"min_inliers", 10000}})),
                                      &testing::SharedRenderer());
