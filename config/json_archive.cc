@@ -195,7 +195,20 @@ std::string DifferingFields(const Json& params, const Json& defaults,
   for (auto it = params.begin(); it != params.end(); ++it) {
     if (skip.count(it.key())) continue;
     if (defaults.contains(it.key()) && defaults[it.key()] == it.value()) continue;
-    out += (out.empty() ? "" : ",") + it.key() + "=" + Label(it.value());
+    std::string field;
+    if (it.value().is_object() && defaults.contains(it.key()) && defaults[it.key()].is_object()) {
+      // a nested section: its own differing fields, by their dotted paths
+      const std::string inner = DifferingFields(it.value(), defaults[it.key()]);
+      size_t start = 0;
+      for (size_t comma; start <= inner.size(); start = comma + 1) {
+        comma = inner.find(',', start);
+        if (comma == std::string::npos) comma = inner.size();
+        field += (field.empty() ? "" : ",") + it.key() + "." + inner.substr(start, comma - start);
+      }
+    } else {
+      field = it.key() + "=" + Label(it.value());
+    }
+    out += (out.empty() ? "" : ",") + field;
   }
   return out;
 }

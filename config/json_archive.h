@@ -273,7 +273,8 @@ Json ParseJsonStrict(const std::string& text);
 /// ConfigError for a path through a non-object.
 void SetJsonPath(Json* root, const std::string& dotted_path, const std::string& text);
 
-/// The members of `params` that differ from `defaults`, as "name=value" joined by ",".
+/// The members of `params` that differ from `defaults`, as "name=value" joined by ","; a
+/// nested object's by their dotted paths ("image.jpeg_quality=30").
 std::string DifferingFields(const Json& params, const Json& defaults,
                             const std::set<std::string>& skip = {});
 

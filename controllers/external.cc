@@ -332,7 +332,8 @@ void ExternalObservation::Validate() const {
   Require(protocol == 1 || protocol == 2, "protocol " + std::to_string(protocol) + " is out of range: 1 | 2");
   Require(depth == "none" || depth == "scalar" || depth == "dense",
           "depth: unknown depth '" + depth + "' (known: none, scalar, dense)");
-  Require(protocol == 2 || (!images && depth == "none"), "images and depth need protocol 2");
+  Require(protocol == 2 || !images, "images: images need protocol 2");
+  Require(protocol == 2 || depth == "none", "depth: depth " + depth + " needs protocol 2");
 }
 
 namespace {

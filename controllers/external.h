@@ -137,7 +137,7 @@ struct ExternalObservation {
                             "1 | 2, 2 for images or depth");
     v("images", images, "protocol 2: send each camera's RGB image and the desired ones, in shared memory");
     v("depth", depth, "protocol 2: the depth sent: none, the scalar prior, or the dense depth maps and true points "
-                      "(privileged); none | scalar | dense");
+                      "(privileged); none | scalar | dense, scalar and dense with protocol 2");
   }
   void Validate() const;
 };

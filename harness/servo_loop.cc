@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <optional>
 #include <stdexcept>
@@ -138,7 +139,11 @@ Eigen::Vector2d ServoLoop::ImageMotion(int camera_id) const {
   // the principal point's (x, y) = 0 moves as ẋ = −v_x/Z − ω_y, ẏ = −v_y/Z + ω_x
   const double exposure = image_perturbation_.config().motion_blur_exposure_s;
   const double xdot = -T_C[0] / Z - T_C[4], ydot = -T_C[1] / Z + T_C[3];
-  return exposure * Eigen::Vector2d(camera.intrinsics.fu * xdot, camera.intrinsics.fv * ydot);
+  Eigen::Vector2d motion = exposure * Eigen::Vector2d(camera.intrinsics.fu * xdot, camera.intrinsics.fv * ydot);
+  // a streak longer than the image's diagonal smears it all alike: capped there
+  const double diagonal = std::hypot(width(), height());
+  if (motion.norm() > diagonal) motion *= diagonal / motion.norm();
+  return motion;
 }
 
 cv::Mat ServoLoop::RenderWindow(int camera_id, const cv::Rect& window) {

@@ -190,11 +190,14 @@ void World::ScaleLighting(double factor) {
 const char* World::CameraName(int camera_id) const { return mj_id2name(model_, mjOBJ_CAMERA, camera_id); }
 
 double World::RayDistance(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, int exclude_camera_id) const {
-  const mjtNum p[3] = {origin.x(), origin.y(), origin.z()};
+  // from 5 cm ahead: the camera sits inside its rig's geoms (in bodies below the camera's)
+  constexpr double kAhead = 0.05;
+  const Eigen::Vector3d start = origin + kAhead * direction;
+  const mjtNum p[3] = {start.x(), start.y(), start.z()};
   const mjtNum v[3] = {direction.x(), direction.y(), direction.z()};
   int geom = -1;
   const mjtNum d = mj_ray(model_, data_, p, v, nullptr, 1, model_->cam_bodyid[exclude_camera_id], &geom);
-  return geom >= 0 && d > 0 ? d : 100.0;
+  return geom >= 0 && d >= 0 ? kAhead + d : 100.0;
 }
 
 int World::LightId(const std::string& name) const { return IdOrThrow(mjOBJ_LIGHT, name, "light"); }

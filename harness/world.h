@@ -93,7 +93,8 @@ class World {
   int LightId(const std::string& name) const;
   const char* CameraName(int camera_id) const;
   /// The distance from `origin` along the unit `direction` (in W) to the first visible
-  /// geom, the body of camera exclude_camera_id (its own rig) left out; 100 m when none.
+  /// geom beyond 5 cm (a camera sits inside its rig's geoms), the body of camera
+  /// exclude_camera_id left out; 100 m when none.
   double RayDistance(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, int exclude_camera_id) const;
 
   /// A weld equality (body 1 to body 2) holding X_12, the pose body 2 has in body 1 now,

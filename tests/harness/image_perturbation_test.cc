@@ -15,6 +15,7 @@
 #include "controllers/controller.h"
 #include "controllers/registry.h"
 #include "harness/episode.h"
+#include "perception/image_corruption.h"
 #include "tests/harness/shared_renderer.h"
 
 namespace servobench {
@@ -51,6 +52,20 @@ class ImageProbe : public Controller {
 };
 [[maybe_unused]] const bool kRegistered = Controllers().Register(
     LawEntryFor<ImageProbe>("test_image_probe", "keeps the images it sees (tests/harness/image_perturbation_test.cc)"));
+
+// the same, moving sideways at 5 cm/s along E's x whatever it sees (for the motion blur)
+class MovingImageProbe : public ImageProbe {
+ public:
+  using ImageProbe::ImageProbe;
+  ControlStep Compute(const StereoBlobObservation& current, const StereoBlobObservation& desired,
+                      const StereoCalibration& calibration) const override {
+    ControlStep step = ImageProbe::Compute(current, desired, calibration);
+    step.twist_E << 0.05, 0, 0, 0, 0, 0;
+    return step;
+  }
+};
+[[maybe_unused]] const bool kRegisteredMoving = Controllers().Register(LawEntryFor<MovingImageProbe>(
+    "test_image_probe_moving", "moves at 5 cm/s along x, keeps its images (tests/harness/image_perturbation_test.cc)"));
 
 // the image the law sees on cycle `cycles` − 1 of a poster episode under `image` perturbations
 Seen SeenUnder(const Json& image, int cycles = 1, int seed = 1) {
@@ -144,6 +159,34 @@ TEST(ImagePerturbationTest, EachIsMeasuredOnTheRenderedImagesTheLawSees) {
     cv::absdiff(dimmed.desired, clean.desired, diff);
     EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0) << "the desired image is rendered unperturbed";
   }
+}
+
+// motion blur from the camera's own velocity: the free camera 0.5 m above the poster,
+// looking straight down and moving at 5 cm/s along E's x; over a 0.1 s exposure the
+// principal point's image moves by −fu · 0.1 · 0.05 / 0.5 px along u. The blurred image is
+// the clean one (same cycle, same pose) blurred along that, and not across it
+TEST(ImagePerturbationTest, MotionBlurFollowsTheCamerasVelocity) {
+  auto seen = [](const Json& image) {
+    const Json config = {{"scenario", "poster"},
+                         {"controller", {{"name", "test_image_probe_moving"}}},
+                         {"scenario_params", {{"start", {{"t_m", {0, 0, 0.5}}, {"thetau_deg", {0, 0, 0}}}}}},
+                         {"episode", {{"max_cycles_per_phase", 4}, {"perturbation", {{"image", image}}}}}};
+    RunEpisode(EpisodeConfigFromJson(config), &testing::SharedRenderer());
+    return LastSeen().current;
+  };
+  const cv::Mat clean = seen(Json::object()), blurred = seen({{"motion_blur_exposure_s", 0.1}});
+  const double f = 120 / std::tan(22.5 * M_PI / 180);   // fovy 45° at 240 rows (square pixels)
+  const double along_px = f * 0.1 * 0.05 / 0.5;   // about 2.9 px
+  auto worst_against = [&](const Eigen::Vector2d& d) {
+    cv::Mat expected = clean.clone(), diff;
+    MotionBlur(&expected, d);
+    cv::absdiff(blurred, expected, diff);
+    double worst = 0;
+    cv::minMaxLoc(diff.reshape(1), nullptr, &worst);
+    return worst;
+  };
+  EXPECT_LE(worst_against({-along_px, 0}), 3);   // the depth from a ray, the twist as carried
+  EXPECT_GT(worst_against({0, along_px}), 20);    // across the motion: not what was done
 }
 
 TEST(ImagePerturbationTest, TheSameSeedGivesTheSameImageAnotherSeedAnother) {
