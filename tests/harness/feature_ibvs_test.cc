@@ -20,22 +20,14 @@
 #include "harness/scenes.h"
 #include "harness/world.h"
 #include "tests/harness/shared_renderer.h"
+#include "tests/harness/wrong_sign_law.h"
 
 namespace servobench {
 namespace {
 
-class WrongSignFeatureIbvs : public FeatureIbvsController {
- public:
-  using FeatureIbvsController::FeatureIbvsController;
-  ControlStep Compute(const StereoBlobObservation& current, const StereoBlobObservation& desired,
-                      const StereoCalibration& calibration) const override {
-    ControlStep step = FeatureIbvsController::Compute(current, desired, calibration);
-    step.twist_E = -step.twist_E;
-    return step;
-  }
-};
-[[maybe_unused]] const bool kRegistered = Controllers().Register(LawEntryFor<WrongSignFeatureIbvs>(
-    "test_feature_ibvs_wrong_sign", "feature_ibvs with its twist negated (tests/harness/feature_ibvs_test.cc)"));
+[[maybe_unused]] const bool kRegistered = Controllers().Register(
+    LawEntryFor<testing::WrongSign<FeatureIbvsController>>(
+        "test_feature_ibvs_wrong_sign", "feature_ibvs with its twist negated (tests/harness/feature_ibvs_test.cc)"));
 
 TEST(FeatureIbvsTest, InteractionMatchesFiniteDifferencesOfMatchedKeypoints) {
   const int width = 320, height = 240;

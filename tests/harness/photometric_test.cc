@@ -18,23 +18,14 @@
 #include "harness/scenes.h"
 #include "harness/world.h"
 #include "tests/harness/shared_renderer.h"
+#include "tests/harness/wrong_sign_law.h"
 
 namespace servobench {
 namespace {
 
-// the same law, its twist negated: a sign error in L or in the law must show
-class WrongSignPhotometric : public PhotometricController {
- public:
-  using PhotometricController::PhotometricController;
-  ControlStep Compute(const StereoBlobObservation& current, const StereoBlobObservation& desired,
-                      const StereoCalibration& calibration) const override {
-    ControlStep step = PhotometricController::Compute(current, desired, calibration);
-    step.twist_E = -step.twist_E;
-    return step;
-  }
-};
-[[maybe_unused]] const bool kRegistered = Controllers().Register(LawEntryFor<WrongSignPhotometric>(
-    "test_photometric_wrong_sign", "photometric with its twist negated (tests/harness/photometric_test.cc)"));
+[[maybe_unused]] const bool kRegistered = Controllers().Register(
+    LawEntryFor<testing::WrongSign<PhotometricController>>(
+        "test_photometric_wrong_sign", "photometric with its twist negated (tests/harness/photometric_test.cc)"));
 
 // over the poster, 0.45 m above its face, looking straight down: the mono camera (at E)
 // or the stereo rig (each camera off E: its screw transform is checked too)
