@@ -66,21 +66,25 @@ const Keypoints& FeatureIbvsController::DesiredKeypoints(const StereoBlobObserva
   return desired_keypoints_[c];
 }
 
-std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> FeatureIbvsController::Inliers(
-    const StereoBlobObservation& current, const StereoBlobObservation& desired, int c) const {
-  RequireImage(current, c);
-  const Keypoints& wanted = DesiredKeypoints(desired, c);
-  const Keypoints seen = DetectKeypoints(current.images[c], detector_, params_.max_features);
+std::vector<KeypointMatch> FeatureIbvsController::Matched(const Keypoints& seen, const Keypoints& wanted, int c) const {
   const std::vector<KeypointMatch> matches = MatchKeypoints(seen, wanted, params_.ratio);
-  const std::vector<KeypointMatch> inliers = GeometricInliers(seen, wanted, matches, model_, params_.ransac_px);
+  std::vector<KeypointMatch> inliers = GeometricInliers(seen, wanted, matches, model_, params_.ransac_px);
   if (static_cast<int>(inliers.size()) < params_.min_inliers) {
     throw LawFailure("too_few_inliers", "feature_ibvs (" + params_.detector + "): " + std::to_string(inliers.size()) +
                                             " inliers of " + std::to_string(matches.size()) + " matches in camera " +
                                             std::to_string(c) + ", fewer than min_inliers " +
                                             std::to_string(params_.min_inliers));
   }
+  return inliers;
+}
+
+std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> FeatureIbvsController::Inliers(
+    const StereoBlobObservation& current, const StereoBlobObservation& desired, int c) const {
+  RequireImage(current, c);
+  const Keypoints& wanted = DesiredKeypoints(desired, c);
+  const Keypoints seen = DetectKeypoints(current.images[c], detector_, params_.max_features);
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> pairs;
-  for (const KeypointMatch& m : inliers) pairs.emplace_back(seen.uv[m.a], wanted.uv[m.b]);
+  for (const KeypointMatch& m : Matched(seen, wanted, c)) pairs.emplace_back(seen.uv[m.a], wanted.uv[m.b]);
   return pairs;
 }
 
@@ -141,12 +145,9 @@ Eigen::VectorXd FeatureIbvsController::Error(const Eigen::VectorXd& s, const Eig
   return s - s_star;
 }
 
-std::vector<double> FeatureIbvsController::StereoDepths(const StereoBlobObservation& current,
-                                                        const std::vector<Eigen::Vector2d>& uv_left,
+std::vector<double> FeatureIbvsController::StereoDepths(const Keypoints& left, const Keypoints& right,
+                                                        const std::vector<KeypointMatch>& inliers,
                                                         const StereoCalibration& calibration, double fallback) const {
-  RequireImage(current, kRight);
-  const Keypoints left = DetectKeypoints(current.images[kLeft], detector_, params_.max_features);
-  const Keypoints right = DetectKeypoints(current.images[kRight], detector_, params_.max_features);
   const CameraCalibration& l = calibration.camera[kLeft];
   const CameraCalibration& r = calibration.camera[kRight];
   const Eigen::Isometry3d X_LR = l.X_EC.inverse() * r.X_EC;
@@ -174,13 +175,8 @@ std::vector<double> FeatureIbvsController::StereoDepths(const StereoBlobObservat
     std::nth_element(found.begin(), found.begin() + found.size() / 2, found.end());
     fallback = found[found.size() / 2];
   }
-  // each inlier is one of the left keypoints (the same detection of the same image)
-  std::vector<double> Z(uv_left.size(), fallback);
-  for (size_t i = 0; i < uv_left.size(); ++i) {
-    for (size_t j = 0; j < left.uv.size(); ++j) {
-      if (depth_of_left[j] > 0 && (left.uv[j] - uv_left[i]).squaredNorm() < 1e-12) Z[i] = depth_of_left[j];
-    }
-  }
+  std::vector<double> Z;
+  for (const KeypointMatch& m : inliers) Z.push_back(depth_of_left[m.a] > 0 ? depth_of_left[m.a] : fallback);
   return Z;
 }
 
@@ -188,20 +184,31 @@ ControlStep FeatureIbvsController::Compute(const StereoBlobObservation& current,
                                            const StereoCalibration& calibration) const {
   const double prior = desired.depth_prior_m;
   if (!(prior > 0)) throw std::domain_error("feature_ibvs: no depth prior");
+  // each camera's keypoints detected once a cycle: matched to the desired ones and, for
+  // stereo depth, the left to the right
+  Keypoints seen[2];
+  std::vector<KeypointMatch> inliers[2];
+  for (int c = 0; c < cameras_; ++c) {
+    RequireImage(current, c);
+    seen[c] = DetectKeypoints(current.images[c], detector_, params_.max_features);
+    inliers[c] = Matched(seen[c], DesiredKeypoints(desired, c), c);
+  }
   std::vector<double> s, s_star;
   std::vector<Eigen::MatrixXd> at_current, at_desired;
   for (int c = 0; c < cameras_; ++c) {
-    std::vector<Eigen::Vector2d> now, wanted;
-    for (const auto& [uv, uv_star] : Inliers(current, desired, c)) {
-      now.push_back(uv);
-      wanted.push_back(uv_star);
-      s.insert(s.end(), {uv.x(), uv.y()});
-      s_star.insert(s_star.end(), {uv_star.x(), uv_star.y()});
+    const Keypoints& wanted = DesiredKeypoints(desired, c);
+    std::vector<Eigen::Vector2d> now, goal;
+    for (const KeypointMatch& m : inliers[c]) {
+      now.push_back(seen[c].uv[m.a]);
+      goal.push_back(wanted.uv[m.b]);
+      s.insert(s.end(), {now.back().x(), now.back().y()});
+      s_star.insert(s_star.end(), {goal.back().x(), goal.back().y()});
     }
-    std::vector<double> Z(now.size(), prior);
-    if (params_.depth == "stereo" && c == kLeft) Z = StereoDepths(current, now, calibration, prior);
+    const std::vector<double> Z = params_.depth == "stereo" && c == kLeft
+                                      ? StereoDepths(seen[kLeft], seen[kRight], inliers[kLeft], calibration, prior)
+                                      : std::vector<double>(now.size(), prior);
     at_current.push_back(PointRows(now, Z, calibration.camera[c]));
-    at_desired.push_back(PointRows(wanted, std::vector<double>(wanted.size(), prior), calibration.camera[c]));
+    at_desired.push_back(PointRows(goal, std::vector<double>(goal.size(), prior), calibration.camera[c]));
   }
   ControlStep step;
   step.features = Eigen::Map<const Eigen::VectorXd>(s.data(), static_cast<Eigen::Index>(s.size()));

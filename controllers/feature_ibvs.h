@@ -84,9 +84,14 @@ class FeatureIbvsController : public Controller {
 
  private:
   const Keypoints& DesiredKeypoints(const StereoBlobObservation& desired, int c) const;
-  // each current left inlier's depth in camera c = left, by stereo (the header's rule)
-  std::vector<double> StereoDepths(const StereoBlobObservation& current, const std::vector<Eigen::Vector2d>& uv_left,
-                                   const StereoCalibration& calibration, double fallback) const;
+  // the RANSAC inliers of camera c's keypoints `seen` against the desired ones;
+  // too_few_inliers below min_inliers
+  std::vector<KeypointMatch> Matched(const Keypoints& seen, const Keypoints& wanted, int c) const;
+  // the depth in the left camera of each left keypoint of `inliers` (their index a in
+  // `left`), by stereo against the current right keypoints (the header's rule)
+  std::vector<double> StereoDepths(const Keypoints& left, const Keypoints& right,
+                                   const std::vector<KeypointMatch>& inliers, const StereoCalibration& calibration,
+                                   double fallback) const;
 
   Params params_;
   KeypointDetector detector_;

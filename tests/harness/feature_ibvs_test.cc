@@ -95,6 +95,19 @@ TEST(FeatureIbvsTest, ConvergesFromThePostersStartWithEachDetector) {
   }
 }
 
+// the stereo variant with depth triangulated from the current pair
+TEST(FeatureIbvsTest, TheStereoVariantWithStereoDepthConverges) {
+  // measured: 58 cycles, 3.4 mm at the end
+  const Json config = {{"scenario", "poster"},
+                       {"controller", {{"name", "feature_ibvs"}, {"cameras", "stereo"}, {"depth", "stereo"}}},
+                       {"scenario_params", {{"camera", "stereo"}}},
+                       {"episode", {{"timeout_s", 20}}}};
+  const EpisodeRecord r = RunEpisode(EpisodeConfigFromJson(config), &testing::SharedRenderer());
+  ASSERT_EQ(r.metrics.reason, "converged") << r.metrics.reason_detail;
+  EXPECT_LT(r.metrics.values.at("cycles_to_converge"), 90);
+  EXPECT_LT(r.metrics.values.at("final_position_error_mm"), 5);
+}
+
 // not one plane: RANSAC on the fundamental matrix (a homography is refused there); the
 // distractor poster and the objects at other depths around the target
 TEST(FeatureIbvsTest, OnTheClutterTheFundamentalMatrixConverges) {
