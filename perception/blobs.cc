@@ -89,6 +89,28 @@ cv::Mat Saturation(const cv::Mat& bgr) {
 
 namespace {
 
+// each blob's central moments to order 4 (RegionMoments), in a second pass over the
+// labels once the centroids are known: summing about the centroid keeps the high orders
+// exact where raw sums of absolute coordinates (640⁴ per pixel) would cancel
+void AccumulateCentralMoments(const cv::Mat& labels, int x0, int y0, const std::vector<int>& index_of,
+                              std::vector<Blob>* blobs) {
+  for (int r = 0; r < labels.rows; ++r) {
+    const int* row = labels.ptr<int>(r);
+    for (int c = 0; c < labels.cols; ++c) {
+      if (row[c] == 0 || index_of[row[c]] < 0) continue;
+      Blob& b = (*blobs)[index_of[row[c]]];
+      const double du = c + x0 - b.centroid.x(), dv = r + y0 - b.centroid.y();
+      double u_power = 1;
+      for (int p = 0; p <= 4; ++p, u_power *= du) {
+        double v_power = 1;
+        for (int q = 0; p + q <= 4; ++q, v_power *= dv) {
+          if (p + q >= 2) b.moments.mu[p][q] += u_power * v_power;
+        }
+      }
+    }
+  }
+}
+
 // the components of `mask`, which holds the pixels of `window` of an image of size
 // `image`, in the image's coordinates. The moment sums run over absolute pixel
 // coordinates in row-major order, as for the whole image, so that a component's sums (and
@@ -130,6 +152,7 @@ WindowBlobs FindBlobsInWindow(const cv::Mat& mask, const cv::Rect& window, const
       s.top = std::min(s.top, r + y0), s.bottom = std::max(s.bottom, r + y0);
     }
   }
+  std::vector<int> index_of(n, -1);   // each label's blob in found.blobs (−1: none)
   for (int l = 1; l < n; ++l) {
     const cv::Rect box(cv::Point(sums[l].left, sums[l].top), cv::Point(sums[l].right + 1, sums[l].bottom + 1));
     // an edge of the window that is not the image's own: what reaches it may go on beyond
@@ -156,8 +179,10 @@ WindowBlobs FindBlobsInWindow(const cv::Mat& mask, const cv::Rect& window, const
     b.axis_reliable = b.elongation >= options.min_elongation;
     b.bounding_box = box;
     b.touches_border = box.x == 0 || box.y == 0 || box.br().x == image.width || box.br().y == image.height;
+    index_of[l] = static_cast<int>(found.blobs.size());
     found.blobs.push_back(b);
   }
+  AccumulateCentralMoments(labels, x0, y0, index_of, &found.blobs);
   // largest first; equal areas by position, so that the order depends on the blobs alone
   // and not on how the labelling numbered them (a window numbers them differently)
   std::sort(found.blobs.begin(), found.blobs.end(), [](const Blob& a, const Blob& b) {

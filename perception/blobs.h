@@ -43,6 +43,13 @@ struct BlobOptions {
   void Validate() const;   // throws ConfigError naming the field
 };
 
+/// A region's central moments μ_pq = Σ (u − ū)^p (v − v̄)^q over its pixels, in pixels,
+/// for 2 ≤ p + q ≤ 4 (μ00 is the area, μ10 = μ01 = 0): what the image-moment laws need
+/// beyond the centroid (the interaction of order-3 moments takes order 4; Chaumette 2004).
+struct RegionMoments {
+  double mu[5][5] = {};   // mu[p][q], zero where p + q > 4
+};
+
 struct Blob {
   double area_px = 0;
   Eigen::Vector2d centroid;            // (u, v) in pixels, top-left pixel centre at (0, 0)
@@ -57,6 +64,7 @@ struct Blob {
   bool axis_reliable = false;          // elongation ≥ min_elongation
   bool touches_border = false;         // cut by the image edge: its moments are biased
   cv::Rect bounding_box;
+  RegionMoments moments;               // all zero where no region was measured (ideal perception)
 };
 
 /// Binary mask of the pixels inside the thresholds (CV_8U, 255 inside).

@@ -61,6 +61,48 @@ TEST(BlobsTest, RoundBlobHasNoReliableAxisAndBorderBlobsAreFlagged) {
   }
 }
 
+// a filled ellipse of semi-axes a along u and b along v: in the plane its central moments
+// are μ20 = π a³b/4, μ02 = π ab³/4, μ40 = π a⁵b/8, μ04 = π ab⁵/8, μ22 = π a³b³/24 and the
+// odd ones 0; a drawn triangle's, to order 3, are OpenCV's own (cv::moments of the mask)
+TEST(BlobsTest, CentralMomentsToOrderFourOfADrawnEllipseAndTriangle) {
+  cv::Mat image(300, 400, CV_8UC3, cv::Scalar(0, 0, 0));
+  const double a = 60, b = 30;
+  // every pixel whose centre lies inside (OpenCV's drawn ellipse is half a pixel larger)
+  for (int v = 0; v < image.rows; ++v) {
+    for (int u = 0; u < 200; ++u) {
+      if (std::pow((u - 120.3) / a, 2) + std::pow((v - 150.6) / b, 2) <= 1) image.at<cv::Vec3b>(v, u) = {0, 107, 255};
+    }
+  }
+  const std::vector<cv::Point> triangle = {{250, 60}, {380, 110}, {280, 260}};
+  cv::fillConvexPoly(image, triangle, cv::Scalar(0, 107, 255));
+  const std::vector<Blob> blobs = DetectBlobs(image, BlobOptions());
+  ASSERT_EQ(blobs.size(), 2u);
+  const Blob& ellipse = blobs[0].centroid.x() < 200 ? blobs[0] : blobs[1];
+  const Blob& tri = blobs[0].centroid.x() < 200 ? blobs[1] : blobs[0];
+  const double (&mu)[5][5] = ellipse.moments.mu;
+  const double scale4 = M_PI * a * a * a * b / 4, scale6 = M_PI * std::pow(a, 5) * b / 8;
+  EXPECT_NEAR(mu[2][0] / scale4, 1, 0.01);
+  EXPECT_NEAR(mu[0][2] / (M_PI * a * b * b * b / 4), 1, 0.01);
+  EXPECT_NEAR(mu[4][0] / scale6, 1, 0.01);
+  EXPECT_NEAR(mu[0][4] / (M_PI * a * std::pow(b, 5) / 8), 1, 0.01);
+  EXPECT_NEAR(mu[2][2] / (M_PI * std::pow(a * b, 3) / 24), 1, 0.01);
+  EXPECT_NEAR(mu[1][1] / scale4, 0, 1e-3);
+  for (const auto& [p, q] : {std::pair{3, 0}, {2, 1}, {1, 2}, {0, 3}, {3, 1}, {1, 3}}) {
+    EXPECT_NEAR(mu[p][q] / (p + q == 3 ? scale4 * a : scale6), 0, 1e-3) << p << q;
+  }
+  cv::Mat mask = cv::Mat::zeros(image.size(), CV_8U);
+  cv::fillConvexPoly(mask, triangle, 255);
+  const cv::Moments m = cv::moments(mask, true);
+  const double (&t)[5][5] = tri.moments.mu;
+  EXPECT_NEAR(t[2][0] / m.mu20, 1, 1e-9);
+  EXPECT_NEAR(t[1][1] / m.mu11, 1, 1e-9);
+  EXPECT_NEAR(t[0][2] / m.mu02, 1, 1e-9);
+  EXPECT_NEAR(t[3][0] / m.mu30, 1, 1e-6);
+  EXPECT_NEAR(t[2][1] / m.mu21, 1, 1e-6);
+  EXPECT_NEAR(t[1][2] / m.mu12, 1, 1e-6);
+  EXPECT_NEAR(t[0][3] / m.mu03, 1, 1e-6);
+}
+
 TEST(BlobsTest, ThresholdsRejectOtherColoursAndBadRanges) {
   cv::Mat image(100, 100, CV_8UC3, cv::Scalar(0, 0, 0));
   cv::circle(image, {50, 50}, 10, cv::Scalar(255, 0, 0), cv::FILLED);   // blue

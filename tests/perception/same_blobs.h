@@ -20,6 +20,9 @@ inline void ExpectSameBlob(const Blob& got, const Blob& want, const std::string&
   EXPECT_EQ(got.axis_reliable, want.axis_reliable) << where;
   EXPECT_EQ(got.touches_border, want.touches_border) << where;
   EXPECT_EQ(got.bounding_box, want.bounding_box) << where;
+  for (int p = 0; p <= 4; ++p) {
+    for (int q = 0; p + q <= 4; ++q) EXPECT_EQ(got.moments.mu[p][q], want.moments.mu[p][q]) << where << ", mu" << p << q;
+  }
 }
 
 inline void ExpectSameBlobs(const std::vector<Blob>& got, const std::vector<Blob>& want, const std::string& where) {
