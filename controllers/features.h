@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include "geometry/calibration.h"
+#include "perception/blobs.h"   // RegionMoments
 
 namespace servobench {
 
@@ -17,6 +18,10 @@ namespace servobench {
 /// (−π/2, π/2], direction (−sin θ, cos θ) in pixels; θ = 0 is vertical).
 struct BlobImageFeature {
   double u = 0, v = 0, theta = 0;
+  // the region perception measured on the rendered image: its area and central moments
+  // in pixels (the image-moment laws'); zero where none was measured (ideal perception)
+  double area_px = 0;
+  RegionMoments moments;
 };
 
 struct StereoBlob {

@@ -22,6 +22,10 @@ struct Observables {
   bool oriented_blobs = false;  // each point a blob with an axis (the pliers' handles)
   bool target_points = false;   // the target's model (for PnP) and each observation's true points
   bool planar_target = false;   // the target is one plane (a homography maps its images)
+  // the points lie on a regular polygon (the dots' default layout): their second-order
+  // moments are isotropic, so no orientation or out-of-plane invariant is defined at a
+  // fronto-parallel view of them (Tahri & Chaumette 2005 take non-symmetric objects)
+  bool regular_polygon = false;
 };
 
 /// The depth a law asks for: none; one scalar prior, the target's distance along the
@@ -42,6 +46,9 @@ inline const char* DepthNeedName(DepthNeed d) {
 struct ObservationNeeds {
   bool images = false;
   DepthNeed depth = DepthNeed::kNone;
+  // each blob's region as perception measured it on the rendered image (area and central
+  // moments, BlobImageFeature): not the features alone, so ideal perception has none
+  bool regions = false;
 };
 
 template <typename T, typename = void>

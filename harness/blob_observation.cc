@@ -6,6 +6,10 @@
 
 namespace servobench {
 
+BlobImageFeature ImageFeatureOf(const Blob& b) {
+  return {b.centroid.x(), b.centroid.y(), b.theta, b.area_px, b.moments};
+}
+
 StereoBlobObservation MakeStereoBlobObservation(const std::vector<Blob>& left,
                                                 const std::vector<Blob>& right,
                                                 const StereoCalibration& believed) {
@@ -19,8 +23,8 @@ StereoBlobObservation MakeStereoBlobObservation(const std::vector<Blob>& left,
   StereoBlobObservation o;
   for (size_t i = 0; i < left.size(); ++i) {
     StereoBlob blob;
-    blob.image[kLeft] = {left[i].centroid.x(), left[i].centroid.y(), left[i].theta};
-    blob.image[kRight] = {right[i].centroid.x(), right[i].centroid.y(), right[i].theta};
+    blob.image[kLeft] = ImageFeatureOf(left[i]);
+    blob.image[kRight] = ImageFeatureOf(right[i]);
     const Eigen::Vector3d p_L =
         TriangulateMidpoint(L.intrinsics, R.intrinsics, X_LR, left[i].centroid, right[i].centroid);
     blob.p_E = L.X_EC * p_L;

@@ -10,6 +10,9 @@
 
 namespace servobench {
 
+/// One camera's image feature of a blob: centroid, line angle, and the region measured.
+BlobImageFeature ImageFeatureOf(const Blob& b);
+
 /// left[i] and right[i] are the same blob (labelled alike). Throws std::invalid_argument
 /// when the counts differ.
 StereoBlobObservation MakeStereoBlobObservation(const std::vector<Blob>& left,

@@ -99,9 +99,10 @@ EpisodeConfig EpisodeConfigFromJson(const Json& j, const std::string& path) {
   }
   // images and depth maps are rendered: ideal perception has none to give
   const ObservationNeeds needs = law.needs ? law.needs(c.controller.params) : ObservationNeeds{};
-  if (c.episode.perception == "ideal" && (needs.images || needs.depth == DepthNeed::kDense)) {
+  if (c.episode.perception == "ideal" && (needs.images || needs.depth == DepthNeed::kDense || needs.regions)) {
     throw ConfigError(path + ".episode.perception: " + c.controller.name + " sees " +
-                      (needs.images ? "images" : "depth maps") + ", and ideal perception renders none");
+                      (needs.images ? "images" : needs.regions ? "the blobs' rendered regions" : "depth maps") +
+                      ", and ideal perception renders none");
   }
   return c;
 }

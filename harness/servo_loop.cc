@@ -55,8 +55,9 @@ ServoLoop::ServoLoop(const EpisodeConfig& config, Renderer* renderer, const Fram
   if (scenario_.command == CommandKind::kTwist) {
     needs_ = Controllers().Find(config.controller.name).needs(config.controller.params);
   }
-  if (needs_.images || needs_.depth != DepthNeed::kNone) {
+  if (needs_.images || needs_.depth != DepthNeed::kNone || needs_.regions) {
     record_.details["observation"] = {{"images", needs_.images}, {"depth", DepthNeedName(needs_.depth)},
+                                      {"regions", needs_.regions},
                                       {"privileged", needs_.depth == DepthNeed::kDense ? Json::array({"depth"})
                                                                                        : Json::array()}};
   }

@@ -58,12 +58,31 @@ Eigen::Isometry3d StartPose::Draw() const {
 void TargetLayout::Validate() const {
   Require(count >= 3 && count <= kMaxDots, "target.count " + std::to_string(count) + " is out of range [3, 6]");
   Require(side_m >= 0.02 && side_m <= 0.5, "target.side_m " + std::to_string(side_m) + " is out of range [0.02, 0.5]");
+  Require(layout == "polygon" || layout == "irregular",
+          "target.layout: unknown layout '" + layout + "' (known: polygon, irregular)");
   Require(radius_m >= 0.002 && radius_m <= side_m / 4, "target.radius_m must be in [0.002, side_m / 4]");
+  // the irregular points are 0.64 half-sides apart at the closest: discs of at most a
+  // quarter half-side keep a gap between them
+  Require(layout == "polygon" || radius_m <= side_m / 8, "target.radius_m: at most side_m / 8 with layout irregular");
   detection.Validate();
 }
 
+namespace {
+// the irregular layout's points in T, in half-sides: inside the square, no two alike by
+// any turn or mirror, and any first three or more of them with distinct second-order
+// moments (μ20 ≠ μ02 or μ11 ≠ 0) and non-zero third-order ones
+constexpr double kIrregularDots_T[kMaxDots][2] = {{1.0, 0.9},  {-0.9, 0.5},  {-0.6, -0.7},
+                                                  {0.7, -0.2}, {0.15, 0.35}, {-0.2, -0.2}};
+}  // namespace
+
 std::vector<Eigen::Vector3d> TargetLayout::Points_T() const {
   std::vector<Eigen::Vector3d> points;
+  if (layout == "irregular") {
+    for (int k = 0; k < count; ++k) {
+      points.emplace_back(kIrregularDots_T[k][0] * side_m / 2, kIrregularDots_T[k][1] * side_m / 2, -2 * kDotHalfHeight);
+    }
+    return points;
+  }
   const double r = side_m / std::sqrt(2.0);
   for (int k = 0; k < count; ++k) {
     const double a = M_PI / 4 + 2 * M_PI * k / count;
@@ -261,7 +280,7 @@ StereoBlobObservation DotsObservation(const ServoLoop& loop, const DotsEpisode& 
     o.cameras = 1;
     for (const Blob& b : blobs[kLeft]) {
       StereoBlob s;
-      s.image[kLeft] = {b.centroid.x(), b.centroid.y(), b.theta};
+      s.image[kLeft] = ImageFeatureOf(b);
       o.blobs.push_back(s);
     }
   }

@@ -62,10 +62,14 @@ struct StartPose : TargetPose {
   Eigen::Isometry3d Draw() const;
 };
 
-/// The dots: `count` of them on a regular polygon inscribed in the circle through the
-/// corners of a square of side side_m (count 4: that square), the first at the corner
-/// (+x, +y) of T, colours in label order (perception/dots.h).
+/// The dots, colours in label order (perception/dots.h). "polygon": `count` of them on a
+/// regular polygon inscribed in the circle through the corners of a square of side side_m
+/// (count 4: that square), the first at the corner (+x, +y) of T. "irregular": the first
+/// `count` of six fixed points inside that square, with no symmetry (kIrregularDots_T,
+/// in half-sides), for the image-moment laws, whose orientation and out-of-plane
+/// invariants a regular polygon leaves undefined.
 struct TargetLayout {
+  std::string layout = "polygon";
   int count = 4;
   double side_m = 0.1;
   double radius_m = 0.008;
@@ -73,9 +77,10 @@ struct TargetLayout {
 
   template <typename V>
   void Describe(V& v) {
+    v("layout", layout, "the dots on a regular polygon, or at fixed points with no symmetry; polygon | irregular");
     v("count", count, "how many dots, on a regular polygon; [3, 6]");
     v("side_m", side_m, "side of the square whose circumcircle the dots lie on, m; [0.02, 0.5], at least 4 radius_m");
-    v("radius_m", radius_m, "each dot's radius, m; [0.002, 0.125], at most side_m / 4");
+    v("radius_m", radius_m, "each dot's radius, m; [0.002, 0.125], at most side_m / 4 (irregular: side_m / 8)");
     v("detection", detection);
   }
   void Validate() const;
@@ -237,7 +242,11 @@ struct DotsScenarioTraits {
   // the seed draws the calibration noise, and nothing else (the start has its own)
   static bool DrawsFromSeed(const DotsParams& p) { return !p.calibration_noise.IsZero(); }
   // the dots, one point each, in one or two cameras; the target's model and true points known
-  static Observables ObservablesOf(const DotsParams& p) { return {p.camera == "mono" ? 1 : 2, p.target.count, false, true}; }
+  static Observables ObservablesOf(const DotsParams& p) {
+    Observables o{p.camera == "mono" ? 1 : 2, p.target.count, false, true};
+    o.regular_polygon = p.target.layout == "polygon";
+    return o;
+  }
 };
 
 /// The free camera's episode in a loaded scene with the mocap body "free_camera" (the
