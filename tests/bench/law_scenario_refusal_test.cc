@@ -52,6 +52,11 @@ TEST(LawScenarioRefusalTest, WhatCannotWorkIsRefusedNamingTheLawTheScenarioAndWh
       {"poster", {{"name", "feature_ibvs"}, {"cameras", "stereo"}}, mono, "cameras=stereo needs two cameras"},
       {"pliers", {{"name", "feature_ibvs"}}, Json::object(), "model=homography needs a planar target"},
       {"clutter", {{"name", "feature_ibvs"}}, Json::object(), "model=homography needs a planar target"},
+      {"free_camera", {{"name", "moments_ibvs"}}, mono, "the dots lie on a regular polygon"},
+      {"poster", {{"name", "moments_ibvs"}}, mono, "use target.layout irregular"},
+      {"pliers", {{"name", "moments_ibvs"}}, Json::object(), "image moments of fewer than 3 dots"},
+      {"free_camera", {{"name", "moments_ibvs"}, {"cameras", "stereo"}}, {{"camera", "mono"}, {"target", {{"layout", "irregular"}}}},
+       "cameras=stereo needs two cameras"},
   };
   for (const Case& c : cases) {
     const std::string refusal = Refusal(c.scenario, c.controller, c.params);
@@ -77,6 +82,10 @@ TEST(LawScenarioRefusalTest, WhatCanWorkIsNotRefused) {
                     {{"camera", "stereo"}}),
             "");
   EXPECT_EQ(Refusal("poster", {{"name", "photometric"}, {"cameras", "stereo"}}, {{"camera", "stereo"}}), "");
+  const Json irregular = {{"layout", "irregular"}};
+  EXPECT_EQ(Refusal("free_camera", {{"name", "moments_ibvs"}}, {{"target", irregular}}), "");
+  EXPECT_EQ(Refusal("dots", {{"name", "moments_ibvs"}, {"cameras", "stereo"}, {"moments", "regions"}}, {{"target", irregular}}), "");
+  EXPECT_EQ(Refusal("poster", {{"name", "moments_ibvs"}, {"depth", "truth"}}, {{"target", irregular}}), "");
   // a law in another process states nothing: it is never refused
   EXPECT_EQ(Refusal("free_camera", {{"name", "external"}, {"command", "/bin/true"}}, {{"camera", "mono"}}), "");
 }
@@ -117,6 +126,23 @@ TEST(LawScenarioRefusalTest, ImagesAreRefusedWhereNothingIsRendered) {
                 .find("perturbation.image: ideal perception renders no image"),
             std::string::npos);
   EXPECT_EQ(refusal({{"name", "point_ibvs"}}, ideal), "");
+  // the regions' moments are measured on the rendered image; the points' centroids are
+  // what ideal perception projects
+  auto moments = [&](const char* which) {
+    try {
+      EpisodeConfigFromJson({{"scenario", "free_camera"},
+                             {"controller", {{"name", "moments_ibvs"}, {"moments", which}}},
+                             {"episode", ideal},
+                             {"scenario_params", {{"target", {{"layout", "irregular"}}}}}});
+      return std::string();
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+  };
+  EXPECT_NE(moments("regions").find("moments_ibvs sees the blobs' rendered regions, and ideal perception renders none"),
+            std::string::npos)
+      << moments("regions");
+  EXPECT_EQ(moments("points"), "");
 }
 
 }  // namespace
