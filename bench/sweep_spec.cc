@@ -250,11 +250,28 @@ std::vector<uint64_t> Seeds(const json& j) {
 std::vector<json> ScenarioVariants(const json& j, const ScenarioEntry& scenario, int seed_count, int64_t limit) {
   // each variant runs once per seed
   std::vector<std::vector<json>> axes;
+  // the parameters the spec sets to one value (each valid alone), which every patch is
+  // checked among, so that a constraint across parameters (the poster's side against its
+  // dots' extent) is checked as the episodes will have it, not against the defaults
+  json set_once = json::object();
+  for (auto it = scenario.defaults.begin(); it != scenario.defaults.end(); ++it) {
+    if (!j.contains(it.key()) || it.key() == "start") continue;
+    try {
+      const std::vector<json> values = Values(j[it.key()], it.value(), "$." + it.key());
+      const json alone = {{it.key(), values.at(0)}};
+      scenario.resolve(alone, "$.scenario_params");
+      if (values.size() == 1) set_once.update(alone);
+    } catch (const std::exception&) {
+      // reported where that parameter's own values are checked, below
+    }
+  }
   auto checked = [&](std::vector<json> patches, const json& given, const std::string& path) {
     for (size_t i = 0; i < patches.size(); ++i) {
       const bool per_item = given.is_array() && given.size() == patches.size();
       try {
-        scenario.resolve(patches[i], "$.scenario_params");
+        json among = set_once;
+        among.merge_patch(patches[i]);
+        scenario.resolve(among, "$.scenario_params");
       } catch (const ConfigError& e) {
         Fail(per_item ? path + "[" + std::to_string(i) + "]" : path, e.what());
       }
@@ -289,10 +306,12 @@ std::vector<json> ScenarioVariants(const json& j, const ScenarioEntry& scenario,
 }
 
 // Every law configuration one controller entry asks for: its parameters set or swept
-// (the twist laws' gains in their own grammar), each value checked where the spec gives it.
+// (the twist laws' gains in their own grammar), each value checked where the spec gives it,
+// on the spec's first scenario variant (whether a law can work on a scenario depends on its
+// parameters: the moments law on the dots' layout; every variant is checked below).
 std::vector<json> ControllerVariants(const json& cj, const std::string& p, const std::string& scenario_name,
-                                     const ScenarioEntry& scenario, const json& episode, int64_t limit,
-                                     int64_t episodes_each) {
+                                     const ScenarioEntry& scenario, const json& scenario_params, const json& episode,
+                                     int64_t limit, int64_t episodes_each) {
   if (!cj.is_object()) Fail(p, "expected an object {name, parameters…}");
   if (!cj.contains("name")) Fail(p, "missing 'name'");
   const std::string name = String(cj["name"], p + ".name");
@@ -330,7 +349,10 @@ std::vector<json> ControllerVariants(const json& cj, const std::string& p, const
       json controller = first;
       controller[key] = values[i];
       try {
-        EpisodeConfigFromJson({{"scenario", scenario_name}, {"controller", controller}, {"episode", episode}});
+        EpisodeConfigFromJson({{"scenario", scenario_name},
+                               {"controller", controller},
+                               {"episode", episode},
+                               {"scenario_params", scenario_params}});
       } catch (const ConfigError& e) {
         Fail(listed ? pp + "[" + std::to_string(i) + "]" : pp, e.what());
       }
@@ -349,14 +371,15 @@ std::vector<json> ControllerVariants(const json& cj, const std::string& p, const
 // Every controller entry's law configurations, each making episodes_each episodes: the
 // whole count is known (and refused above max_episodes) before any episode is made.
 std::vector<std::vector<json>> LawConfigurations(const json& controllers, const std::string& scenario_name,
-                                                 const ScenarioEntry& scenario, const json& episode,
-                                                 int64_t episodes_each, int64_t max_episodes) {
+                                                 const ScenarioEntry& scenario, const json& scenario_params,
+                                                 const json& episode, int64_t episodes_each, int64_t max_episodes) {
   CheckEpisodeCount(episodes_each, max_episodes, "$");
   std::vector<std::vector<json>> laws;
   int64_t count = 0;
   for (size_t c = 0; c < controllers.size(); ++c) {
     const std::string p = "$.controllers[" + std::to_string(c) + "]";
-    laws.push_back(ControllerVariants(controllers[c], p, scenario_name, scenario, episode, max_episodes, episodes_each));
+    laws.push_back(
+        ControllerVariants(controllers[c], p, scenario_name, scenario, scenario_params, episode, max_episodes, episodes_each));
     count = std::min(std::numeric_limits<int64_t>::max() - 1, count) +
             TimesSaturated(episodes_each, static_cast<int64_t>(laws.back().size()));
     CheckEpisodeCount(count, max_episodes, "$");
@@ -508,7 +531,8 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version, int64_t
   const int64_t per_law = TimesSaturated(TimesSaturated(static_cast<int64_t>(seeds.size()), episodes.size()),
                                          static_cast<int64_t>(variants.size()));
   const std::vector<std::vector<json>> laws =
-      LawConfigurations(controllers, scenario_name, *scenario, episode, per_law, max_episodes);
+      LawConfigurations(controllers, scenario_name, *scenario, variants.empty() ? json::object() : variants.front(),
+                        episode, per_law, max_episodes);
   for (size_t c = 0; c < controllers.size(); ++c) {
     const std::string p = "$.controllers[" + std::to_string(c) + "]";
     for (const json& controller : laws[c]) {

@@ -107,6 +107,33 @@ TEST(ExtensionTest, ALawsParameterIsCheckedWhereTheSpecGivesIt) {
   }
 }
 
+// a spec's scenario parameters are checked together, as its episodes have them: the
+// poster's side set to fit dots set larger than the default side allows is accepted; a law
+// that can work only on some of the scenario's parameters (moments_ibvs, on the irregular
+// dots) is checked on the spec's, and refused where a variant does not allow it
+TEST(ExtensionTest, ScenarioParametersAreCheckedTogetherAndTheLawOnThem) {
+  Json j = {{"format", 1},
+            {"scenario", "poster"},
+            {"controllers", {{{"name", "moments_ibvs"}, {"gains", {0.1}}}}},
+            {"side_m", 0.5},
+            {"target", {{"layout", "irregular"}, {"side_m", 0.25}, {"radius_m", 0.03}}}};
+  EXPECT_EQ(ParseSweepSpec(j, CodeVersion()).episodes.size(), 1u);
+  auto refusal = [](const Json& spec) {
+    try {
+      ParseSweepSpec(spec, CodeVersion());
+      return std::string();
+    } catch (const UsageError& e) {
+      return std::string(e.what());
+    }
+  };
+  Json small = j;
+  small["side_m"] = 0.4;   // alone valid, but not for these dots
+  EXPECT_NE(refusal(small).find("smaller than the dots' extent"), std::string::npos) << refusal(small);
+  Json both = j;
+  both["target"] = Json::array({j["target"], {{"layout", "polygon"}}});
+  EXPECT_NE(refusal(both).find("moments_ibvs cannot work on scenario poster"), std::string::npos) << refusal(both);
+}
+
 // the embedded default spec is a sweep spec, not only JSON: it expands into the 120
 // distinct episodes docs/sweeps.md describes (144 in the product: 2 laws x 6 gains x 2
 // calibrations x 2 perturbations x 3 seeds; the 24 repeats of exact calibration without
