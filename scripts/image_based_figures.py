@@ -53,6 +53,9 @@ def law_label(record):
     name = c["name"]
     if name == "feature_ibvs":
         name += " " + c["detector"]
+    if name == "moments_ibvs":
+        # on the irregular dots, 0.25 m across (results/specs/image_based_moments_*.json)
+        name += " " + c["moments"]
     scenario = record["config"]["scenario"]
     return name + (" (dots)" if scenario != "poster" else "")
 

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# The image-based laws (feature_ibvs with orb, akaze and sift; photometric) on the textured
-# poster, and point_ibvs on the dots (free_camera) as the reference, into
+# The image-based laws (feature_ibvs with orb, akaze and sift; photometric; moments_ibvs on
+# points and on regions, of the irregular 0.25 m dots) on the textured poster, and
+# point_ibvs on the dots (free_camera) as the reference, into
 # results/figures/image_based/ (or OUT): the canonical tasks and sampled starts of
 # results/specs/image_based_*.json, each ideal and under image perturbation (read noise
 # 2 DN, defocus σ 1 px), summarised by scripts/image_based_figures.py (success by the
 # initial rotation's thirds with Wilson intervals, the canonical tasks per law).
-# Run after a build: bash scripts/reproduce_image_based.sh [OUT]   (about 15 minutes on 2 cores)
+# Run after a build: bash scripts/reproduce_image_based.sh [OUT]   (about 4 minutes on 2 cores)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 servobench=${BUILD_DIR:-$root/build}/bench/servobench
@@ -15,7 +16,8 @@ trap 'rm -rf "$work"' EXIT
 mkdir -p "$out"
 start=$(date +%s)
 sweeps=()
-for spec in image_based_poster_canonical image_based_poster_sampled image_based_dots_canonical image_based_dots_sampled; do
+for spec in image_based_poster_canonical image_based_poster_sampled image_based_moments_canonical \
+    image_based_moments_sampled image_based_dots_canonical image_based_dots_sampled; do
   "$servobench" sweep "$root/results/specs/$spec.json" --out "$work/$spec" --quiet
   sweeps+=("$work/$spec")
 done
