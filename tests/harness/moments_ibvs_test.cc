@@ -194,10 +194,7 @@ TEST(MomentsIbvsRenderedTest, ConvergesFromTheFreeCamerasDefaultStart) {
 TEST(MomentsIbvsRenderedTest, TheWrongSignDoesNotConverge) {
   const EpisodeRecord r = RunEpisode(EpisodeConfigFromJson(FromTheDefaultStart("test_moments_ibvs_wrong_sign", "points")),
                                      &testing::SharedRenderer());
-  EXPECT_NE(r.metrics.reason, "converged");
-  EXPECT_TRUE(r.metrics.reason == "diverged" || r.metrics.reason == "features_left_image" ||
-              r.metrics.reason == "features_lost")
-      << r.metrics.reason;
+  testing::ExpectDrivenAway(r);
 }
 
 }  // namespace

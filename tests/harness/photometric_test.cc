@@ -113,10 +113,7 @@ TEST(PhotometricTest, ConvergesFromANearStartOnThePoster) {
 TEST(PhotometricTest, TheWrongSignDoesNotConverge) {
   const EpisodeRecord r =
       RunEpisode(EpisodeConfigFromJson(NearStart("test_photometric_wrong_sign")), &testing::SharedRenderer());
-  EXPECT_NE(r.metrics.reason, "converged");
-  EXPECT_TRUE(r.metrics.reason == "diverged" || r.metrics.reason == "features_left_image" ||
-              r.metrics.reason == "features_lost")
-      << r.metrics.reason;
+  testing::ExpectDrivenAway(r);
 }
 
 }  // namespace

@@ -3,7 +3,10 @@
 // error in L or in the law must show as an episode that does not converge). Register it
 // under a test-only name: LawEntryFor<WrongSign<MyLaw>>("test_my_law_wrong_sign", "...").
 
+#include <gtest/gtest.h>
+
 #include "controllers/controller.h"
+#include "harness/episode.h"
 
 namespace servobench::testing {
 
@@ -18,5 +21,12 @@ class WrongSign : public Law {
     return step;
   }
 };
+
+/// What a wrong-signed law's episode must end in: away from the goal, not converged.
+inline void ExpectDrivenAway(const EpisodeRecord& r) {
+  EXPECT_TRUE(r.metrics.reason == "diverged" || r.metrics.reason == "features_left_image" ||
+              r.metrics.reason == "features_lost")
+      << r.metrics.reason;
+}
 
 }  // namespace servobench::testing
