@@ -48,6 +48,7 @@ set_target_properties(servobench_plugin PROPERTIES EXPORT_NAME plugin)
 # models and figures.py, and a package: find_package(servobench CONFIG) gives
 # servobench::geometry, ::config, ::controllers, ::perception, ::harness and ::plugin
 include(GNUInstallDirs)
+add_subdirectory(python)
 include(CMakePackageConfigHelpers)
 install(TARGETS servobench_geometry servobench_config servobench_controllers servobench_perception
                 servobench_harness servobench_plugin

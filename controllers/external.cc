@@ -56,6 +56,8 @@ nlohmann::json Stereo(const StereoBlobObservation& o) {
   return blobs;
 }
 
+}  // namespace
+
 // per camera of the believed calibration: intrinsics and X_EC (rotation by rows)
 nlohmann::json CalibrationJson(const StereoCalibration& calibration, int count) {
   nlohmann::json cameras = nlohmann::json::array();
@@ -67,6 +69,8 @@ nlohmann::json CalibrationJson(const StereoCalibration& calibration, int count) 
   }
   return cameras;
 }
+
+namespace {
 
 bool SameCalibration(const StereoCalibration& a, const StereoCalibration& b) {
   for (int c = 0; c < 2; ++c) {
@@ -464,9 +468,9 @@ nlohmann::json ExternalController::WriteFrames(const StereoBlobObservation& o, s
   return frames;
 }
 
-std::string ExternalController::ObservationV2(const StereoBlobObservation& current,
-                                              const StereoBlobObservation& desired) const {
-  nlohmann::json o = {{"cycle", cycle_}, {"period_s", control_period_s()}, {"cameras", current.cameras}};
+nlohmann::json ObservationMessage(const StereoBlobObservation& current, const StereoBlobObservation& desired,
+                                  int cycle, double period_s, const std::string& depth) {
+  nlohmann::json o = {{"cycle", cycle}, {"period_s", period_s}, {"cameras", current.cameras}};
   o["points"] = Points(current);
   o["desired_points"] = Points(desired);
   // the pliers' oriented blobs and their stereo estimates, only where there are such
@@ -474,12 +478,18 @@ std::string ExternalController::ObservationV2(const StereoBlobObservation& curre
     o["blobs"] = Stereo(current);
     o["desired_blobs"] = Stereo(desired);
   }
-  if (params_.depth == "scalar") o["depth_prior_m"] = current.depth_prior_m;
-  if (params_.depth == "dense" && !current.true_p_E.empty()) {
+  if (depth == "scalar") o["depth_prior_m"] = current.depth_prior_m;
+  if (depth == "dense" && !current.true_p_E.empty()) {
     nlohmann::json points = nlohmann::json::array();
     for (const Eigen::Vector3d& p : current.true_p_E) points.push_back(Vector(p));
     o["true_points_E"] = points;   // privileged, as the depth maps
   }
+  return o;
+}
+
+std::string ExternalController::ObservationV2(const StereoBlobObservation& current,
+                                              const StereoBlobObservation& desired) const {
+  nlohmann::json o = ObservationMessage(current, desired, cycle_, control_period_s(), params_.depth);
   const size_t current_bytes = FrameBytes(current);
   if (current_bytes > 0) {
     // the current frames first, then the desired ones (written on the first cycle only)

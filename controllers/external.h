@@ -142,6 +142,15 @@ struct ExternalObservation {
   void Validate() const;
 };
 
+/// What protocol 2 says of a cycle's observation but its frames and calibration (docs/
+/// extending.md): the cycle, the period, the cameras, each camera's points and the desired
+/// ones, the pliers' blobs only where blobs have axes, the prior with depth "scalar", the
+/// true points with depth "dense". The in-process Python law (python/) gets the same.
+nlohmann::json ObservationMessage(const StereoBlobObservation& current, const StereoBlobObservation& desired,
+                                  int cycle, double period_s, const std::string& depth);
+/// The calibration of the first `count` cameras, as protocol 2 sends it.
+nlohmann::json CalibrationJson(const StereoCalibration& calibration, int count);
+
 /// Shared memory for protocol 2's images: a POSIX shared-memory object made by the
 /// harness and named in the first observation that uses it; the process maps it
 /// read-only. The name is unlinked once that observation is answered (the mappings

@@ -3,7 +3,9 @@
 #   bash scripts/quickstart.sh benchmark   # install, build, run the default job into results/
 #   bash scripts/quickstart.sh test        # install, build, run the whole test suite
 # Installs the Debian packages that are missing (as root, or through sudo), configures
-# and builds into build/ (override with BUILD_DIR), and never touches anything else.
+# and builds into build/ (override with BUILD_DIR), and installs the Python package into
+# /usr/local's dist-packages (cmake --install --component python), so that Debian's
+# /usr/bin/python3 imports servobench; it touches nothing else.
 set -euo pipefail
 
 mode=${1:-}
@@ -22,6 +24,7 @@ packages=(
   libegl-dev libegl-mesa0 libgl1-mesa-dri  # headless EGL; llvmpipe where there is no GPU
   libgtest-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy
+  pybind11-dev python3-dev python3-pytest python3-pandas   # import servobench, and its tests
   slurm-wlm munge                # the cluster test: a real single-node Slurm
   procps util-linux              # pgrep, setsid: the external-controller tests look for leftovers
 )
@@ -41,6 +44,9 @@ fi
 jobs=$(nproc)
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" -j "$jobs"
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo=sudo
+$sudo cmake --install "$build" --component python --prefix /usr/local >/dev/null
 
 servobench="$build/bench/servobench"
 case "$mode" in

@@ -87,6 +87,16 @@ foreach(kind IN LISTS test_plugin_kinds)
 endforeach()
 target_compile_definitions(bench_test PRIVATE SERVOBENCH_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
+# `import servobench` (python/), by pytest: records equal to the CLI's, in-process Python
+# laws, sweeps into DataFrames (built where pybind11 is: python/CMakeLists.txt)
+if(SERVOBENCH_PYTHON_MODULE)
+  add_test(NAME python.TheModuleRunsAsTheCommandLineDoes
+    COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider --basetemp=${SERVOBENCH_TEST_TMPDIR}python
+            ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.TheModuleRunsAsTheCommandLineDoes PROPERTIES TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SERVOBENCH_EXECUTABLE=$<TARGET_FILE:servobench>")
+endif()
+
 # the installed package and the out-of-tree example controller built against it
 add_test(NAME install.AnOutOfTreePluginBuildsAgainstThePackageAndRuns
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR} ${SERVOBENCH_TEST_TMPDIR}install)

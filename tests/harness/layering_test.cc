@@ -46,6 +46,7 @@ TEST(LayeringTest, EachFolderIncludesOnlyTheFoldersBelowIt) {
       {"harness", {"geometry", "config", "perception", "controllers"}},
       {"bench", {"geometry", "config", "perception", "controllers", "harness"}},
       {"benchmarks", {"geometry", "config", "perception", "controllers", "harness", "bench"}},
+      {"python", {"geometry", "config", "perception", "controllers", "harness", "bench"}},
   };
   int files = 0;
   for (const auto& [folder, allowed] : below) {

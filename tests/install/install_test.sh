@@ -39,4 +39,19 @@ builtin = episodes["blob2d gains=0.2 calibration=exact"]
 assert same["metrics"] == builtin["metrics"] and same["reason"] == builtin["reason"], (same, builtin)
 assert half["metrics"] != builtin["metrics"], half
 PY
+# the Python package, where a build with pybind11 installed it: it runs from the prefix
+# and finds the prefix's models
+package=$(ls -d "$work"/prefix/lib/python3.*/dist-packages 2>/dev/null | head -1 || true)
+if [[ -n "$package" && -d "$package/servobench" ]]; then
+  (cd "$work" && SERVOBENCH_MODELS= PYTHONPATH="$package" /usr/bin/python3 - "$work/prefix" <<'PY') ||
+import os, sys
+os.environ.pop("SERVOBENCH_MODELS")
+import servobench
+assert servobench.__file__.startswith(sys.argv[1]), servobench.__file__
+assert os.environ["SERVOBENCH_MODELS"] == os.path.join(sys.argv[1], "share", "servobench", "models")
+record = servobench.run({"scenario": "free_camera", "episode": {"perception": "ideal"}})
+assert record["metrics"]["reason"] == "converged", record["metrics"]
+PY
+    fail "the installed Python package did not run an episode from the prefix"
+fi
 echo "install_test: installed, the example built with find_package(servobench), its law ran as blob2d at weight 1"

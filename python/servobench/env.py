@@ -1,0 +1,317 @@
+"""A Gymnasium-style environment on any twist scenario: reset(seed) -> (obs, info),
+step(twist) -> (obs, reward, terminated, truncated, info), render(), close(), record().
+
+The episode is servobench's own loop, run as `servobench run` runs it, with the twist law
+"python" whose callable hands each cycle's observation to step() and waits for its action
+(the loop runs on the module's episode thread: _servobench.start). So the loop's limits,
+perturbations, goal test and record are exactly run()'s: env.record() is the record
+servobench.run() writes for the same configuration and the same actions.
+
+obs:  "images"  per camera an H×W×3 uint8 RGB image, a read-only view of the loop's own
+                frame (no copy; kept valid by the array itself)
+      "points"  the features the scenario measures: (cameras, points, 2) pixel centroids
+      "depth_m" per camera the rendered depth (H×W float32, metres; privileged), with
+                depth="dense"
+info at reset: "desired_images", "desired_points", "calibration", "period_s"; with
+depth="dense" at every step "true_points_E" (the points in E: privileged); at the end
+"reason" and "reason_detail" (the record's).
+reward: -(the mean distance of the points from the desired ones) / (the image diagonal),
+or, with reward=NAME, 0 each step and the declared metric NAME at the end (negated where
+lower is better).
+terminated: the episode ended (converged, or a failure reason); truncated: at its timeout.
+
+With gymnasium importable the class subclasses gymnasium.Env and its spaces are
+gymnasium.spaces; without it (Debian 12 ships none) the same class runs with the
+equivalent Box, Tuple and Dict below.
+"""
+import atexit
+import json
+import queue
+import weakref
+
+import numpy as np
+
+from . import _servobench
+
+try:  # pragma: no cover - only where gymnasium is installed
+    import gymnasium
+    from gymnasium import spaces as _spaces
+
+    _EnvBase = gymnasium.Env
+except ImportError:
+    gymnasium = None
+    _spaces = None
+    _EnvBase = object
+
+
+class Box:
+    """gymnasium.spaces.Box's contract: shape, dtype, low/high bounds, contains, sample, seed."""
+
+    def __init__(self, low, high, shape, dtype):
+        self.shape, self.dtype = tuple(shape), np.dtype(dtype)
+        self.low = np.full(self.shape, low, dtype=self.dtype)
+        self.high = np.full(self.shape, high, dtype=self.dtype)
+        self._rng = np.random.default_rng()
+
+    def seed(self, seed=None):
+        self._rng = np.random.default_rng(seed)
+        return [seed]
+
+    def contains(self, x):
+        x = np.asarray(x)
+        return (x.shape == self.shape and x.dtype == self.dtype and bool(np.all(x >= self.low))
+                and bool(np.all(x <= self.high)))
+
+    def sample(self):
+        if np.issubdtype(self.dtype, np.integer):
+            return self._rng.integers(self.low, self.high, endpoint=True, dtype=self.dtype)
+        low = np.where(np.isfinite(self.low), self.low, -1.0)
+        high = np.where(np.isfinite(self.high), self.high, 1.0)
+        return self._rng.uniform(low, high).astype(self.dtype)
+
+    def __repr__(self):
+        return f"Box({self.low.min()}, {self.high.max()}, {self.shape}, {self.dtype})"
+
+
+class Tuple:
+    def __init__(self, spaces):
+        self.spaces = tuple(spaces)
+
+    def seed(self, seed=None):
+        return [s.seed(None if seed is None else seed + i) for i, s in enumerate(self.spaces)]
+
+    def contains(self, x):
+        return isinstance(x, tuple) and len(x) == len(self.spaces) and all(
+            s.contains(v) for s, v in zip(self.spaces, x))
+
+    def sample(self):
+        return tuple(s.sample() for s in self.spaces)
+
+
+class Dict:
+    def __init__(self, spaces):
+        self.spaces = dict(spaces)
+
+    def __getitem__(self, key):
+        return self.spaces[key]
+
+    def seed(self, seed=None):
+        return [s.seed(None if seed is None else seed + i) for i, s in enumerate(self.spaces.values())]
+
+    def contains(self, x):
+        return isinstance(x, dict) and set(x) == set(self.spaces) and all(
+            s.contains(x[k]) for k, s in self.spaces.items())
+
+    def sample(self):
+        return {k: s.sample() for k, s in self.spaces.items()}
+
+
+def _box(low, high, shape, dtype):
+    return _spaces.Box(low, high, shape, dtype) if _spaces else Box(low, high, shape, dtype)
+
+
+def _tuple(items):
+    return _spaces.Tuple(items) if _spaces else Tuple(items)
+
+
+def _dict(items):
+    return _spaces.Dict(items) if _spaces else Dict(items)
+
+
+class _Aborted(Exception):
+    """The environment was reset or closed while its episode waited for an action."""
+
+
+_ABORT = object()
+_LAW_NAME = "servobench.env.Env.step"   # the record's name of the law an environment steps
+_in_flight = None           # the environment whose episode the episode thread runs, if any
+_environments = weakref.WeakSet()
+
+
+@atexit.register
+def _close_all():
+    for env in list(_environments):
+        env.close()
+
+
+class Env(_EnvBase):
+    """servobench.make(scenario, **scenario_params): see the module's docstring. images=False
+    leaves the images out (ideal perception renders none)."""
+
+    metadata = {"render_modes": ["rgb_array"]}
+    render_mode = "rgb_array"
+
+    def __init__(self, scenario, episode=None, seed=1, images=True, depth="none", reward="feature_error",
+                 **scenario_params):
+        if depth not in ("none", "dense"):
+            raise ValueError(f"depth: '{depth}' (known: none, dense)")
+        self._config = {"scenario": scenario, "scenario_params": scenario_params, "episode": dict(episode or {}),
+                        "seed": seed, "controller": {"name": "python", "images": bool(images), "depth": depth}}
+        self._config["controller"]["callable"] = _LAW_NAME
+        resolved = json.loads(_servobench.resolve(json.dumps(self._config)))
+        if resolved["command"] != "twist":
+            raise NotImplementedError(f"scenario {scenario}: its laws give TCP increments; the environment "
+                                      "steps twist scenarios (free_camera, dots, poster, clutter, pliers) so far")
+        self._config = resolved["config"]
+        cameras, points = resolved["observables"]["cameras"], resolved["observables"]["points"]
+        width, height = self._config["episode"]["width"], self._config["episode"]["height"]
+        self._diagonal = float(np.hypot(width, height))
+        observation = {"points": _box(-np.inf, np.inf, (cameras, points, 2), np.float64)}
+        if images:
+            observation["images"] = _tuple([_box(0, 255, (height, width, 3), np.uint8) for _ in range(cameras)])
+        if depth == "dense":
+            observation["depth_m"] = _tuple([_box(0, np.inf, (height, width), np.float32) for _ in range(cameras)])
+        self.observation_space = _dict(observation)
+        self.action_space = _box(-np.inf, np.inf, (6,), np.float64)
+        self._reward_metric = None
+        if reward != "feature_error":
+            metrics = {m["name"]: m for m in json.loads(_servobench.metrics())}
+            if reward not in metrics:
+                raise ValueError(f"reward: unknown metric '{reward}' (known: feature_error, {', '.join(sorted(metrics))})")
+            self._reward_metric = metrics[reward]
+        self._inbox, self._outbox = queue.Queue(), queue.Queue()
+        self._obs = None
+        self._record = None
+        self._running = False
+        _environments.add(self)
+
+    # on the episode thread: the loop's law
+    def _law(self, obs):
+        self._inbox.put(("obs", obs))
+        action = self._outbox.get()
+        if action is _ABORT:
+            raise _Aborted("the environment was reset or closed")
+        return action
+
+    def _done(self, record, error):
+        self._inbox.put(("end", record, error))
+
+    def _observation(self, message):
+        obs = {"points": np.asarray(message["points"], dtype=np.float64)}
+        if "images" in message:
+            obs["images"] = tuple(message["images"])
+        if "depth_m" in message:
+            obs["depth_m"] = tuple(message["depth_m"])
+        return obs
+
+    def _feature_reward(self, message):
+        error = np.asarray(message["points"], dtype=float) - np.asarray(message["desired_points"], dtype=float)
+        return -float(np.mean(np.linalg.norm(error, axis=-1))) / self._diagonal
+
+    def _finish(self):
+        """Ends the episode in flight, if any, and waits for its record."""
+        global _in_flight
+        if not self._running:
+            return
+        self._outbox.put(_ABORT)
+        while True:
+            item = self._inbox.get()
+            if item[0] == "end":
+                self._end(item)
+                break
+            self._outbox.put(_ABORT)   # a cycle that came before the abort was read
+        self._running = False
+        _in_flight = None
+
+    def _end(self, item):
+        _, record, error = item
+        if error:
+            raise RuntimeError(error)
+        self._record = json.loads(record)
+        return self._record
+
+    def reset(self, seed=None, options=None):
+        """A new episode (seed: the configuration's seed, which draws calibration noise,
+        perturbations and sampled starts; options: {"scenario_params": {...}, "episode":
+        {...}} patches for this episode). Returns (obs, info)."""
+        global _in_flight
+        self._finish()
+        if _in_flight is not None:
+            raise RuntimeError("another environment's episode is in flight in this process: close() it first")
+        config = json.loads(json.dumps(self._config))
+        if seed is not None:
+            config["seed"] = int(seed)
+        for key in ("scenario_params", "episode"):
+            config[key].update((options or {}).get(key, {}))
+        self._inbox, self._outbox = queue.Queue(), queue.Queue()
+        # one episode in flight per process: the name is this environment's while it runs
+        _servobench.bind_law(_LAW_NAME, self._law)
+        _servobench.start(json.dumps(config), self._done)
+        self._running = True
+        _in_flight = self
+        item = self._inbox.get()
+        if item[0] == "end":
+            self._running = False
+            _in_flight = None
+            record = self._end(item)
+            raise RuntimeError("the episode ended before its first cycle: " + record["metrics"]["reason"] + ": " +
+                               record["metrics"].get("reason_detail", ""))
+        message = item[1]
+        self._obs, self._message = self._observation(message), message
+        info = {"desired_points": np.asarray(message["desired_points"], dtype=np.float64),
+                "calibration": message["calibration"], "period_s": message["period_s"], "cycle": message["cycle"]}
+        if "desired_images" in message:
+            info["desired_images"] = tuple(message["desired_images"])
+        if "true_points_E" in message:
+            info["true_points_E"] = np.asarray(message["true_points_E"])   # privileged, with depth "dense"
+        return self._obs, info
+
+    def step(self, action):
+        """Carries out the twist (v, ω) of E, m/s and rad/s, for one control period (the
+        loop's limits apply); returns (obs, reward, terminated, truncated, info)."""
+        twist = np.array(action, dtype=np.float64, copy=True)
+        if twist.shape != (6,):
+            raise ValueError(f"action: the twist (v, ω) of E has shape (6,), not {twist.shape}")
+        if not np.all(np.isfinite(twist)):
+            raise ValueError(f"action: the twist must be finite, got {twist.tolist()}")
+        if not self._running:
+            raise RuntimeError("step() without an episode: reset() first (the last one ended)")
+        self._outbox.put(twist)
+        item = self._inbox.get()
+        if item[0] == "obs":
+            message = item[1]
+            self._obs, self._message = self._observation(message), message
+            reward = 0.0 if self._reward_metric else self._feature_reward(message)
+            info = {"cycle": message["cycle"]}
+            if "true_points_E" in message:
+                info["true_points_E"] = np.asarray(message["true_points_E"])   # privileged, with depth "dense"
+            return self._obs, reward, False, False, info
+        global _in_flight
+        self._running = False
+        _in_flight = None
+        record = self._end(item)
+        metrics = record["metrics"]
+        reason = metrics["reason"]
+        if self._reward_metric:
+            value = metrics.get(self._reward_metric["name"], 0.0)
+            reward = -value if self._reward_metric["better"] == "lower" else value
+        else:
+            reward = self._feature_reward(self._message)
+        info = {"reason": reason, "reason_detail": metrics.get("reason_detail", "")}
+        return self._obs, float(reward), reason != "timeout", reason == "timeout", info
+
+    def render(self):
+        """The current frame: the first camera's image of the last observation (RGB; None
+        without images)."""
+        return None if self._obs is None or "images" not in self._obs else self._obs["images"][0]
+
+    def record(self):
+        """The record of the last episode that ended (as servobench.run returns it)."""
+        return self._record
+
+    def close(self):
+        if self._running:
+            self._finish()
+
+
+def make(scenario, **kwargs):
+    """An environment on `scenario` (its scenario_params as keywords; episode={...} the
+    loop's settings; seed, depth "none"|"dense", reward "feature_error"|a declared metric)."""
+    return Env(scenario, **kwargs)
+
+
+# Gymnasium's ids, where gymnasium is there to register them
+_IDS = {"FreeCamera": "free_camera", "Dots": "dots", "Poster": "poster", "Clutter": "clutter", "Pliers": "pliers"}
+if gymnasium is not None:  # pragma: no cover
+    for _name, _scenario in _IDS.items():
+        gymnasium.register(id=f"servobench/{_name}-v0", entry_point=make, kwargs={"scenario": _scenario})

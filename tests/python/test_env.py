@@ -1,0 +1,107 @@
+"""servobench.make (python/servobench/env.py): the contract gymnasium's check_env checks (a
+seeded reset deterministic, observations in their space, the step signature, the action
+not mutated), an episode driven from Python equal to the built-in law's, the record equal
+to run()'s for the same actions, zero-copy images, bad actions as ValueError."""
+import numpy as np
+import pytest
+
+import servobench
+
+from test_module import point_ibvs, stable
+
+
+def test_the_contract_check_env_checks():
+    env = servobench.make("free_camera", episode={"timeout_s": 1})
+    assert env.action_space.shape == (6,) and env.action_space.dtype == np.float64
+    first, info = env.reset(seed=3)
+    again, info_again = env.reset(seed=3)
+    for a, b in zip(first["images"] + (first["points"],), again["images"] + (again["points"],)):
+        assert np.array_equal(a, b)
+    assert np.array_equal(info["desired_points"], info_again["desired_points"])
+    assert env.observation_space.contains(first)
+    action = np.array([0.01, 0, 0, 0, 0, 0.02])
+    kept = action.copy()
+    result = env.step(action)
+    assert np.array_equal(action, kept)   # not mutated
+    assert len(result) == 5
+    obs, reward, terminated, truncated, info = result
+    assert env.observation_space.contains(obs)
+    assert isinstance(reward, float) and reward <= 0
+    assert terminated is False and truncated is False and isinstance(info, dict)
+    assert env.render().shape == (240, 320, 3)
+    # to the timeout: truncated, with its reason
+    while not (terminated or truncated):
+        obs, reward, terminated, truncated, info = env.step(np.zeros(6))
+        assert env.observation_space.contains(obs)
+    assert truncated and not terminated and info["reason"] == "timeout"
+    env.close()
+
+
+def test_images_are_read_only_views_of_the_loops_frames():
+    env = servobench.make("poster")
+    obs, info = env.reset()
+    image = obs["images"][0]
+    # a view (it owns nothing), over BGR memory read backwards along the channels: no copy
+    assert not image.flags.owndata and not image.flags.writeable
+    assert image.strides == (320 * 3, 3, -1)
+    assert type(image.base).__name__ == "PyCapsule"
+    assert info["desired_images"][0].shape == (240, 320, 3)
+    env.close()
+
+
+def test_an_episode_driven_from_python_equals_the_built_in_laws():
+    env = servobench.make("free_camera", depth="dense", episode={"timeout_s": 10})
+    obs, info = env.reset(seed=1)
+    twists = []
+    terminated = truncated = False
+    while not (terminated or truncated):
+        message = {"points": obs["points"].tolist(), "desired_points": info["desired_points"].tolist(),
+                   "true_points_E": info["true_points_E"].tolist(), "calibration": info["calibration"],
+                   "period_s": info["period_s"]}
+        twist = point_ibvs(message)
+        twists.append(twist)
+        obs, reward, terminated, truncated, step_info = env.step(twist)
+        info.update(step_info)
+    builtin = servobench.run({**env.record()["config"], "controller": {"name": "point_ibvs", "depth": "truth"}})
+    assert env.record()["metrics"]["reason"] == builtin["metrics"]["reason"] == "converged"
+    assert len(twists) == len(builtin["trace"])
+    for mine, theirs in zip(twists, builtin["trace"]):
+        assert np.max(np.abs(mine - np.asarray(theirs["twist_E"]))) < 1e-9
+    env.close()
+
+
+def test_the_record_is_runs_for_the_same_actions():
+    env = servobench.make("free_camera", episode={"timeout_s": 0.5})
+    env.reset(seed=2)
+    truncated = False
+    while not truncated:
+        truncated = env.step(np.full(6, 0.01))[3]
+    mine = env.record()
+
+    def same(obs):
+        return np.full(6, 0.01)
+
+    same.images = True
+    theirs = servobench.run({**mine["config"], "controller": {**mine["config"]["controller"], "name": "python"}},
+                            law=same)
+    for record in (mine, theirs):
+        record["config"]["controller"].pop("callable")
+    assert stable(mine) == stable(theirs)
+
+
+def test_a_bad_action_raises_naming_it_and_the_environment_goes_on():
+    env = servobench.make("free_camera", episode={"perception": "ideal", "timeout_s": 1}, images=False)
+    env.reset()
+    with pytest.raises(ValueError, match=r"shape \(6,\), not \(5,\)"):
+        env.step(np.zeros(5))
+    with pytest.raises(ValueError, match="finite"):
+        env.step([0, 0, np.nan, 0, 0, 0])
+    obs, reward, terminated, truncated, info = env.step(np.zeros(6))   # the episode goes on
+    assert not (terminated or truncated)
+    obs, info = env.reset(seed=5)
+    assert env.observation_space.contains(obs)
+    with pytest.raises(RuntimeError, match="in flight"):
+        servobench.run({"scenario": "free_camera"})
+    env.close()
+    with pytest.raises(RuntimeError, match="reset\\(\\) first"):
+        env.step(np.zeros(6))
