@@ -24,8 +24,11 @@ if "SERVOBENCH_MODELS" not in os.environ and _installed_models.is_dir():
 from . import _servobench  # noqa: E402
 from . import env as _env  # noqa: E402
 from .env import Env, make  # noqa: E402
+from .vector import VectorEnv, vector  # noqa: E402
+from .datasets import collect, load_dataset  # noqa: E402
 
-__all__ = ["scenarios", "laws", "metrics", "run", "sweep", "load", "Records", "law_name", "make", "Env"]
+__all__ = ["scenarios", "laws", "metrics", "run", "sweep", "load", "Records", "law_name", "make", "Env", "vector",
+           "VectorEnv", "collect", "load_dataset"]
 
 
 def scenarios():

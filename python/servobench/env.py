@@ -221,8 +221,8 @@ class Env(_EnvBase):
         return self._record
 
     def reset(self, seed=None, options=None):
-        """A new episode (seed: the configuration's seed, which draws calibration noise,
-        perturbations and sampled starts; options: {"scenario_params": {...}, "episode":
+        """A new episode (seed: the configuration's seed, which draws calibration noise and
+        perturbations, and with a sampled start, the start as a sweep's seed does; options: {"scenario_params": {...}, "episode":
         {...}} patches for this episode). Returns (obs, info)."""
         global _in_flight
         self._finish()
@@ -231,6 +231,11 @@ class Env(_EnvBase):
         config = json.loads(json.dumps(self._config))
         if seed is not None:
             config["seed"] = int(seed)
+            # a sampled start draws from its own stream and the seed, as a sweep's seeds do
+            # (bench/sweep_spec.cc): so each seed is its own start
+            start = config["scenario_params"].get("start")
+            if isinstance(start, dict) and start.get("sampled"):
+                start["seed"] = start["seed"] * 7919 + int(seed)
         for key in ("scenario_params", "episode"):
             config[key].update((options or {}).get(key, {}))
         self._inbox, self._outbox = queue.Queue(), queue.Queue()

@@ -7,7 +7,8 @@ import pytest
 
 import servobench
 
-from test_module import point_ibvs, stable
+from servobench.experts import point_ibvs
+from test_module import stable
 
 
 def test_the_contract_check_env_checks():
@@ -55,10 +56,7 @@ def test_an_episode_driven_from_python_equals_the_built_in_laws():
     twists = []
     terminated = truncated = False
     while not (terminated or truncated):
-        message = {"points": obs["points"].tolist(), "desired_points": info["desired_points"].tolist(),
-                   "true_points_E": info["true_points_E"].tolist(), "calibration": info["calibration"],
-                   "period_s": info["period_s"]}
-        twist = point_ibvs(message)
+        twist = point_ibvs(obs, info)
         twists.append(twist)
         obs, reward, terminated, truncated, step_info = env.step(twist)
         info.update(step_info)
@@ -105,3 +103,44 @@ def test_a_bad_action_raises_naming_it_and_the_environment_goes_on():
     env.close()
     with pytest.raises(RuntimeError, match="reset\\(\\) first"):
         env.step(np.zeros(6))
+
+
+def proportional(obs, info):
+    """A plain law for the vector test: the twist that pulls the points' centroid to the
+    desired one's (not a servo law of record, only deterministic)."""
+    error = (obs["points"] - info["desired_points"]).mean(axis=(0, 1))
+    return np.array([-2e-4 * error[0], -2e-4 * error[1], 0, 0, 0, 0])
+
+
+def test_a_vector_of_environments_runs_each_as_one_environment_would():
+    kwargs = {"episode": {"timeout_s": 0.4}, "start": {"sampled": True}}
+    envs = servobench.vector(2, "free_camera", **kwargs)
+    obs, infos = envs.reset(seed=11)
+    assert obs["points"].shape == (2, 1, 4, 2) and obs["images"][0].shape == (2, 240, 320, 3)
+    batched = [[obs["points"][i].copy()] for i in range(2)]
+    ended = [False, False]
+    while not all(ended):
+        actions = np.stack([proportional({"points": obs["points"][i]}, infos[i]) for i in range(2)])
+        obs, rewards, terminated, truncated, step_infos = envs.step(actions)
+        for i in range(2):
+            if not ended[i]:
+                batched[i].append(obs["points"][i].copy())
+                ended[i] = bool(terminated[i] or truncated[i])
+    records = envs.records()
+    envs.close()
+    for i, seed in enumerate([11, 12]):
+        env = servobench.make("free_camera", **kwargs)
+        single_obs, info = env.reset(seed=seed)
+        alone = [single_obs["points"].copy()]
+        done = False
+        while not done:
+            single_obs, reward, terminated, truncated, _ = env.step(proportional(single_obs, info))
+            alone.append(single_obs["points"].copy())
+            done = terminated or truncated
+        assert len(alone) == len(batched[i])
+        for a, b in zip(alone, batched[i]):
+            assert np.array_equal(a, b)
+        assert stable(env.record()) == stable(records[i])
+        env.close()
+    # the two seeds drew two starts
+    assert not np.array_equal(batched[0][0], batched[1][0])

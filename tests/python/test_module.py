@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import servobench
+from servobench.experts import point_ibvs
 
 SERVOBENCH = os.environ["SERVOBENCH_EXECUTABLE"]
 
@@ -50,35 +51,12 @@ def test_a_runs_record_is_the_clis(tmp_path):
     assert record["metrics"]["reason"] == "converged"
 
 
-def point_ibvs(obs):
-    """Chaumette & Hutchinson 2006's point IBVS at the current points and their true
-    depths, in numpy: what the built-in point_ibvs with depth truth computes."""
-    camera = obs["calibration"][0]
-    R_EC = np.array(camera["X_EC"]["rotation"])
-    p_EC = np.array(camera["X_EC"]["translation"])
-    R_CE, p_CE = R_EC.T, -R_EC.T @ p_EC
-    skew = np.array([[0, -p_CE[2], p_CE[1]], [p_CE[2], 0, -p_CE[0]], [-p_CE[1], p_CE[0], 0]])
-    M = np.block([[R_CE, skew @ R_CE], [np.zeros((3, 3)), R_CE]])   # end-effector twist → camera twist
-    rows, error = [], []
-    for (u, v), (ud, vd), p_E in zip(obs["points"][0], obs["desired_points"][0], obs["true_points_E"]):
-        Z = (R_CE @ np.array(p_E) + p_CE)[2]
-        x, y = (u - camera["u0"]) / camera["fu"], (v - camera["v0"]) / camera["fv"]
-        rows.append(camera["fu"] * np.array([-1 / Z, 0, x / Z, x * y, -(1 + x * x), y]))
-        rows.append(camera["fv"] * np.array([0, -1 / Z, y / Z, 1 + y * y, -x * y, -x]))
-        error += [u - ud, v - vd]
-    L = np.array(rows) @ M
-    return -0.1 * np.linalg.pinv(L) @ np.array(error) / obs["period_s"]
-
-
-point_ibvs.depth = "dense"
-
-
 def test_a_python_law_in_process_equals_the_built_in_law_it_re_implements():
     # rendered: the true points come with dense depth, which only rendering gives
     config = {"scenario": "free_camera", "episode": {"timeout_s": 10}}
     builtin = servobench.run({**config, "controller": {"name": "point_ibvs", "depth": "truth"}})
     mine = servobench.run(config, law=point_ibvs)
-    assert mine["config"]["controller"]["callable"] == "test_module.point_ibvs"
+    assert mine["config"]["controller"]["callable"] == "servobench.experts.point_ibvs"
     assert mine["metrics"]["reason"] == builtin["metrics"]["reason"] == "converged"
     assert len(mine["trace"]) == len(builtin["trace"]) > 10
     for a, b in zip(mine["trace"], builtin["trace"]):

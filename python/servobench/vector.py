@@ -1,0 +1,143 @@
+"""servobench.vector(n, scenario, **kwargs): n environments in n processes, each with its own
+EGL context and episode thread, stepped in parallel as Gymnasium's AsyncVectorEnv steps its
+environments.
+
+    envs = servobench.vector(2, "free_camera", sampled=...)
+    obs, infos = envs.reset(seed=1)          # environment i reset with seed 1 + i
+    obs, rewards, terminated, truncated, infos = envs.step(actions)   # actions: (n, 6)
+
+Observations are batched: each array of an environment's observation stacked along a
+first axis of n ("points": (n, cameras, points, 2); "images": per camera (n, H, W, 3)).
+infos is one dict per environment. An environment whose episode ended is reset by the
+next step() (its action then ignored: Gymnasium 1.x's next-step autoreset), with seed
+None: its configuration's seed, so given seeds, the episodes are the same as one
+environment's. The workers are spawned (not forked): each imports servobench anew.
+"""
+import multiprocessing
+
+import numpy as np
+
+
+def _worker(connection, scenario, kwargs):
+    from . import env as env_module
+
+    env = env_module.make(scenario, **kwargs)
+    try:
+        while True:
+            command, argument = connection.recv()
+            if command == "reset":
+                seed, options = argument
+                connection.send(("ok", env.reset(seed=seed, options=options)))
+            elif command == "step":
+                connection.send(("ok", env.step(argument)))
+            elif command == "record":
+                connection.send(("ok", env.record()))
+            elif command == "close":
+                env.close()
+                connection.send(("ok", None))
+                return
+    except Exception as e:  # noqa: BLE001 - what went wrong goes back to the caller, named
+        connection.send(("error", f"{type(e).__name__}: {e}"))
+
+
+def _stack(observations):
+    first = observations[0]
+    out = {}
+    for key, value in first.items():
+        if isinstance(value, tuple):
+            out[key] = tuple(np.stack([o[key][c] for o in observations]) for c in range(len(value)))
+        else:
+            out[key] = np.stack([o[key] for o in observations])
+    return out
+
+
+class VectorEnv:
+    def __init__(self, n, scenario, **kwargs):
+        if n < 1:
+            raise ValueError(f"vector: n is {n}, at least 1")
+        context = multiprocessing.get_context("spawn")
+        self.num_envs = n
+        self._connections, self._processes = [], []
+        for _ in range(n):
+            parent, child = context.Pipe()
+            process = context.Process(target=_worker, args=(child, scenario, kwargs), daemon=True)
+            process.start()
+            self._connections.append(parent)
+            self._processes.append(process)
+        self._ended = [False] * n
+        self._closed = False
+
+    def _all(self, messages):
+        for connection, message in zip(self._connections, messages):
+            connection.send(message)
+        results = []
+        for i, connection in enumerate(self._connections):
+            status, value = connection.recv()
+            if status == "error":
+                raise RuntimeError(f"vector environment {i}: {value}")
+            results.append(value)
+        return results
+
+    def reset(self, seed=None, options=None):
+        """Resets every environment: seed an int (environment i gets seed + i), a list of
+        n seeds, or None. Returns (batched obs, infos)."""
+        seeds = [None] * self.num_envs if seed is None else (
+            list(seed) if isinstance(seed, (list, tuple)) else [seed + i for i in range(self.num_envs)])
+        if len(seeds) != self.num_envs:
+            raise ValueError(f"reset: {len(seeds)} seeds for {self.num_envs} environments")
+        results = self._all([("reset", (s, options)) for s in seeds])
+        self._ended = [False] * self.num_envs
+        return _stack([r[0] for r in results]), [r[1] for r in results]
+
+    def step(self, actions):
+        actions = np.asarray(actions, dtype=np.float64)
+        if actions.shape != (self.num_envs, 6):
+            raise ValueError(f"step: actions of shape ({self.num_envs}, 6), not {actions.shape}")
+        messages = [("reset", (None, None)) if ended else ("step", a) for ended, a in zip(self._ended, actions)]
+        results = self._all(messages)
+        observations, rewards, terminated, truncated, infos = [], [], [], [], []
+        for i, (ended, result) in enumerate(zip(self._ended, results)):
+            if ended:   # reset by this step: its first observation, no reward
+                obs, info = result
+                observations.append(obs)
+                rewards.append(0.0)
+                terminated.append(False)
+                truncated.append(False)
+                infos.append(info)
+                self._ended[i] = False
+            else:
+                obs, reward, term, trunc, info = result
+                observations.append(obs)
+                rewards.append(reward)
+                terminated.append(term)
+                truncated.append(trunc)
+                infos.append(info)
+                self._ended[i] = term or trunc
+        return (_stack(observations), np.asarray(rewards), np.asarray(terminated), np.asarray(truncated), infos)
+
+    def records(self):
+        """Each environment's record of its last ended episode."""
+        return self._all([("record", None)] * self.num_envs)
+
+    def close(self):
+        if self._closed:
+            return
+        self._closed = True
+        for connection in self._connections:
+            try:
+                connection.send(("close", None))
+                connection.recv()
+            except (OSError, EOFError):
+                pass
+        for process in self._processes:
+            process.join(timeout=10)
+            if process.is_alive():
+                process.kill()
+
+    def __del__(self):
+        self.close()
+
+
+def vector(n, scenario, **kwargs):
+    """n environments of make(scenario, **kwargs), each in a process of its own."""
+    return VectorEnv(n, scenario, **kwargs)
