@@ -86,7 +86,7 @@ class PythonLaw : public Controller {
   ~PythonLaw() override {
     py::gil_scoped_acquire gil;
     callable_ = py::object();
-    desired_images_ = py::object();
+    desired_images_ = desired_points_ = calibration_ = py::object();
   }
   static ObservationNeeds Needs(const Params& p) {
     return {p.images, p.depth == "dense" ? DepthNeed::kDense : p.depth == "scalar" ? DepthNeed::kScalar : DepthNeed::kNone};
@@ -107,26 +107,43 @@ class PythonLaw : public Controller {
     step.error = Error(step.features, Features(desired));
     step.interaction = Eigen::MatrixXd(0, 6);
     step.has_interaction = false;   // the callable's L (if any) is not the harness's to know
-    nlohmann::json message = ObservationMessage(current, desired, cycle_++, control_period_s(), params_.depth);
-    message["calibration"] = CalibrationJson(calibration, current.cameras);
     const std::string name = "python law " + params_.callable;
     py::gil_scoped_acquire gil;
     try {
-      py::dict obs = py::module_::import("json").attr("loads")(message.dump());
+      // protocol 2's observation (ObservationMessage), built as Python objects directly:
+      // the points as numpy arrays, what does not change in an episode made once
+      py::dict obs;
+      obs["cycle"] = cycle_++;
+      obs["period_s"] = control_period_s();
+      obs["cameras"] = current.cameras;
+      obs["points"] = Points(current);
+      if (desired_points_.is_none()) desired_points_ = Points(desired);
+      obs["desired_points"] = desired_points_;
+      const std::string calibration_text = CalibrationJson(calibration, current.cameras).dump();
+      if (calibration_text != calibration_text_) {
+        calibration_text_ = calibration_text;
+        calibration_ = py::module_::import("json").attr("loads")(calibration_text);
+      }
+      obs["calibration"] = calibration_;
+      if (current.oriented_blobs) {   // the pliers' blobs and stereo estimates, as protocol 2's
+        const nlohmann::json message = ObservationMessage(current, desired, 0, 0, "none");
+        obs["blobs"] = py::module_::import("json").attr("loads")(message["blobs"].dump());
+        obs["desired_blobs"] = py::module_::import("json").attr("loads")(message["desired_blobs"].dump());
+      }
+      if (params_.depth == "scalar") obs["depth_prior_m"] = current.depth_prior_m;
+      if (params_.depth == "dense" && !current.true_p_E.empty()) {
+        py::array_t<double> points({static_cast<py::ssize_t>(current.true_p_E.size()), py::ssize_t{3}});
+        for (size_t i = 0; i < current.true_p_E.size(); ++i) {
+          for (int k = 0; k < 3; ++k) points.mutable_at(i, k) = current.true_p_E[i][k];
+        }
+        obs["true_points_E"] = points;   // privileged, as the depth maps
+      }
       if (!current.images.empty()) {
         obs["images"] = Images(current.images);
         if (desired_images_.is_none()) desired_images_ = Images(desired.images);
         obs["desired_images"] = desired_images_;
       }
-      if (!current.depth_m.empty()) {
-        py::list depth;
-        for (const cv::Mat& d : current.depth_m) {
-          py::array_t<float> a({d.rows, d.cols});
-          d.copyTo(cv::Mat(d.rows, d.cols, CV_32F, a.mutable_data()));
-          depth.append(a);
-        }
-        obs["depth_m"] = depth;
-      }
+      if (!current.depth_m.empty()) obs["depth_m"] = DepthMaps(current.depth_m);
       const py::object answer = callable_(obs);
       const py::array_t<double, py::array::c_style | py::array::forcecast> twist(answer);
       if (twist.size() != 6) {
@@ -149,6 +166,40 @@ class PythonLaw : public Controller {
   }
 
  private:
+  // each camera's points (u, v), shape (cameras, points, 2)
+  static py::array_t<double> Points(const StereoBlobObservation& o) {
+    const py::ssize_t n = static_cast<py::ssize_t>(o.blobs.size());
+    py::array_t<double> points({static_cast<py::ssize_t>(o.cameras), n, py::ssize_t{2}});
+    for (int c = 0; c < o.cameras; ++c) {
+      for (py::ssize_t i = 0; i < n; ++i) {
+        points.mutable_at(c, i, 0) = o.blobs[i].image[c].u;
+        points.mutable_at(c, i, 1) = o.blobs[i].image[c].v;
+      }
+    }
+    return points;
+  }
+
+  // a read-only numpy view of a cv::Mat that it keeps alive (cv::Mat counts references)
+  static py::array View(const cv::Mat& mat, std::vector<py::ssize_t> shape, std::vector<py::ssize_t> strides,
+                        const unsigned char* first, const py::dtype& dtype) {
+    auto* held = new cv::Mat(mat);
+    py::capsule owner(held, [](void* p) { delete static_cast<cv::Mat*>(p); });
+    py::array view(dtype, shape, strides, first - mat.data + held->data, owner);
+    py::detail::array_proxy(view.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+    return view;
+  }
+
+  // each depth map, H×W float32 metres, a view
+  static py::list DepthMaps(const std::vector<cv::Mat>& maps) {
+    py::list out;
+    for (const cv::Mat& d : maps) {
+      if (d.type() != CV_32F || !d.isContinuous()) throw std::logic_error("python law: a depth map not continuous float");
+      out.append(View(d, {d.rows, d.cols}, {static_cast<py::ssize_t>(d.step[0]), py::ssize_t{4}}, d.data,
+                      py::dtype::of<float>()));
+    }
+    return out;
+  }
+
   // each image as a read-only RGB numpy view of the loop's own BGR image, no copy: the
   // channel axis runs backwards from the pixel's last byte (strides (3W, 3, −1)); the
   // view holds the image (cv::Mat counts references), so it stays valid however long it
@@ -157,13 +208,8 @@ class PythonLaw : public Controller {
     py::list images;
     for (const cv::Mat& bgr : bgr_images) {
       if (bgr.type() != CV_8UC3 || !bgr.isContinuous()) throw std::logic_error("python law: an image not continuous BGR");
-      auto* held = new cv::Mat(bgr);
-      py::capsule owner(held, [](void* p) { delete static_cast<cv::Mat*>(p); });
-      py::array_t<uint8_t> rgb({bgr.rows, bgr.cols, 3},
-                               {static_cast<py::ssize_t>(bgr.step[0]), py::ssize_t{3}, py::ssize_t{-1}},
-                               held->data + 2, owner);
-      py::detail::array_proxy(rgb.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
-      images.append(rgb);
+      images.append(View(bgr, {bgr.rows, bgr.cols, 3}, {static_cast<py::ssize_t>(bgr.step[0]), 3, -1}, bgr.data + 2,
+                         py::dtype::of<uint8_t>()));
     }
     return images;
   }
@@ -171,7 +217,9 @@ class PythonLaw : public Controller {
   Params params_;
   py::object callable_;
   mutable int cycle_ = 0;
-  mutable py::object desired_images_ = py::none();
+  // what does not change within an episode (one law serves one), made on the first cycle
+  mutable py::object desired_images_ = py::none(), desired_points_ = py::none(), calibration_ = py::none();
+  mutable std::string calibration_text_;
 };
 
 // The one thread every episode runs on (see the top): jobs in order, each to its end.
@@ -251,6 +299,42 @@ std::string RunOnThisThread(const EpisodeConfig& config) {
   const EpisodeRecord record = RunEpisode(config, renderer);
   return RunRecordJson(config, record, renderer).dump(1) + "\n";
 }
+
+// A one-way hand-over of Python objects between two threads, the GIL released while one
+// waits: the environment's law (episode thread) and step() (the caller's) trade each
+// cycle's observation and action through two of them, with less to do than queue.Queue
+class Mailbox {
+ public:
+  ~Mailbox() {
+    py::gil_scoped_acquire gil;
+    items_.clear();
+  }
+  void Put(py::object item) {   // with the GIL
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      items_.push_back(std::move(item));
+    }
+    ready_.notify_one();
+  }
+  py::object Get() {   // with the GIL, which it releases while it waits
+    py::object item;
+    {
+      py::gil_scoped_release no_gil;
+      // the item is moved out under the lock and without the GIL (a move touches no
+      // reference count), so no thread ever holds the lock while it waits for the GIL
+      std::unique_lock<std::mutex> lock(mutex_);
+      ready_.wait(lock, [this] { return !items_.empty(); });
+      item = std::move(items_.front());
+      items_.pop_front();
+    }
+    return item;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  std::deque<py::object> items_;
+};
 
 // a registry's laws or scenarios with their parameters, as JSON text
 nlohmann::json ParametersJson(const std::vector<ParameterDoc>& parameters) {
@@ -367,6 +451,10 @@ PYBIND11_MODULE(_servobench, m) {
     }
     return out.dump();
   });
+  py::class_<Mailbox>(m, "Mailbox", "A hand-over of objects between two threads (put; get waits, the GIL released)")
+      .def(py::init<>())
+      .def("put", &Mailbox::Put)
+      .def("get", &Mailbox::Get);
   m.def("bind_law", [](const std::string& name, py::object callable) { BoundLaws()[name] = std::move(callable); });
   m.def("unbind_law", [](const std::string& name) { BoundLaws().erase(name); });
 }

@@ -26,7 +26,6 @@ equivalent Box, Tuple and Dict below.
 """
 import atexit
 import json
-import queue
 import weakref
 
 import numpy as np
@@ -169,7 +168,7 @@ class Env(_EnvBase):
             if reward not in metrics:
                 raise ValueError(f"reward: unknown metric '{reward}' (known: feature_error, {', '.join(sorted(metrics))})")
             self._reward_metric = metrics[reward]
-        self._inbox, self._outbox = queue.Queue(), queue.Queue()
+        self._inbox, self._outbox = _servobench.Mailbox(), _servobench.Mailbox()
         self._obs = None
         self._record = None
         self._running = False
@@ -238,7 +237,7 @@ class Env(_EnvBase):
                 start["seed"] = start["seed"] * 7919 + int(seed)
         for key in ("scenario_params", "episode"):
             config[key].update((options or {}).get(key, {}))
-        self._inbox, self._outbox = queue.Queue(), queue.Queue()
+        self._inbox, self._outbox = _servobench.Mailbox(), _servobench.Mailbox()
         # one episode in flight per process: the name is this environment's while it runs
         _servobench.bind_law(_LAW_NAME, self._law)
         _servobench.start(json.dumps(config), self._done)

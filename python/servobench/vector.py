@@ -8,6 +8,9 @@ environments.
 
 Observations are batched: each array of an environment's observation stacked along a
 first axis of n ("points": (n, cameras, points, 2); "images": per camera (n, H, W, 3)).
+The images and depth maps travel in shared memory, written by each worker into its slot:
+the batched arrays are views of it, valid until the next step() or reset() (copy what you
+keep); only the small parts of an observation are pickled.
 infos is one dict per environment. An environment whose episode ended is reset by the
 next step() (its action then ignored: Gymnasium 1.x's next-step autoreset), with seed
 None: its configuration's seed, so given seeds, the episodes are the same as one
@@ -18,18 +21,41 @@ import multiprocessing
 import numpy as np
 
 
-def _worker(connection, scenario, kwargs):
+def _worker(connection, scenario, kwargs, index, frames):
+    from multiprocessing import shared_memory
+
     from . import env as env_module
 
     env = env_module.make(scenario, **kwargs)
+    # each framed key's camera c: this worker's slot of the shared (n, ...) block
+    blocks, slots = [], {}
+    for key, cameras in frames.items():
+        for c, (name, shape, dtype) in enumerate(cameras):
+            block = shared_memory.SharedMemory(name=name)   # the parent made it and unlinks it
+            blocks.append(block)
+            slots[(key, c)] = np.ndarray(shape, dtype=dtype, buffer=block.buf)[index]
+
+    def unframed(obs):
+        # the images and depth maps into shared memory; the rest pickled
+        small = {}
+        for key, value in obs.items():
+            if key in frames:
+                for c, array in enumerate(value):
+                    np.copyto(slots[(key, c)], array)
+            else:
+                small[key] = value
+        return small
+
     try:
         while True:
             command, argument = connection.recv()
             if command == "reset":
                 seed, options = argument
-                connection.send(("ok", env.reset(seed=seed, options=options)))
+                obs, info = env.reset(seed=seed, options=options)
+                connection.send(("ok", (unframed(obs), info)))
             elif command == "step":
-                connection.send(("ok", env.step(argument)))
+                obs, reward, terminated, truncated, info = env.step(argument)
+                connection.send(("ok", (unframed(obs), reward, terminated, truncated, info)))
             elif command == "record":
                 connection.send(("ok", env.record()))
             elif command == "close":
@@ -38,16 +64,18 @@ def _worker(connection, scenario, kwargs):
                 return
     except Exception as e:  # noqa: BLE001 - what went wrong goes back to the caller, named
         connection.send(("error", f"{type(e).__name__}: {e}"))
+    finally:
+        slots.clear()
+        for block in blocks:
+            block.close()
 
 
-def _stack(observations):
-    first = observations[0]
+def _stack(observations, framed):
+    """The small parts stacked; the framed ones (images, depth) are the shared blocks."""
     out = {}
-    for key, value in first.items():
-        if isinstance(value, tuple):
-            out[key] = tuple(np.stack([o[key][c] for o in observations]) for c in range(len(value)))
-        else:
-            out[key] = np.stack([o[key] for o in observations])
+    for key, value in observations[0].items():
+        out[key] = np.stack([o[key] for o in observations])
+    out.update(framed)
     return out
 
 
@@ -55,12 +83,30 @@ class VectorEnv:
     def __init__(self, n, scenario, **kwargs):
         if n < 1:
             raise ValueError(f"vector: n is {n}, at least 1")
+        from multiprocessing import shared_memory
+
+        from . import env as env_module
+
         context = multiprocessing.get_context("spawn")
         self.num_envs = n
+        # the shapes of what is framed, from the spaces of one environment (made, not reset)
+        space = env_module.make(scenario, **kwargs).observation_space
+        self._blocks, self._framed, frames = [], {}, {}
+        for key in ("images", "depth_m"):
+            if key not in space.spaces:
+                continue
+            frames[key], views = [], []
+            for camera in space.spaces[key].spaces:
+                shape = (n,) + tuple(camera.shape)
+                block = shared_memory.SharedMemory(create=True, size=int(np.prod(shape)) * camera.dtype.itemsize)
+                self._blocks.append(block)
+                frames[key].append((block.name, shape, camera.dtype.str))
+                views.append(np.ndarray(shape, dtype=camera.dtype, buffer=block.buf))
+            self._framed[key] = tuple(views)
         self._connections, self._processes = [], []
-        for _ in range(n):
+        for i in range(n):
             parent, child = context.Pipe()
-            process = context.Process(target=_worker, args=(child, scenario, kwargs), daemon=True)
+            process = context.Process(target=_worker, args=(child, scenario, kwargs, i, frames), daemon=True)
             process.start()
             self._connections.append(parent)
             self._processes.append(process)
@@ -87,7 +133,7 @@ class VectorEnv:
             raise ValueError(f"reset: {len(seeds)} seeds for {self.num_envs} environments")
         results = self._all([("reset", (s, options)) for s in seeds])
         self._ended = [False] * self.num_envs
-        return _stack([r[0] for r in results]), [r[1] for r in results]
+        return _stack([r[0] for r in results], self._framed), [r[1] for r in results]
 
     def step(self, actions):
         actions = np.asarray(actions, dtype=np.float64)
@@ -113,7 +159,8 @@ class VectorEnv:
                 truncated.append(trunc)
                 infos.append(info)
                 self._ended[i] = term or trunc
-        return (_stack(observations), np.asarray(rewards), np.asarray(terminated), np.asarray(truncated), infos)
+        return (_stack(observations, self._framed), np.asarray(rewards), np.asarray(terminated), np.asarray(truncated),
+                infos)
 
     def records(self):
         """Each environment's record of its last ended episode."""
@@ -133,6 +180,11 @@ class VectorEnv:
             process.join(timeout=10)
             if process.is_alive():
                 process.kill()
+        self._framed = {}
+        for block in self._blocks:
+            block.close()
+            block.unlink()
+        self._blocks = []
 
     def __del__(self):
         self.close()

@@ -3,7 +3,8 @@
 
 Each ```sh block of docs/*.md runs as one bash script (set -e, so every line must
 succeed) in a scratch folder that sees the checkout's build/, specs/, scripts/, models/,
-examples/ and results/ (as symlinks; the commands write only into the scratch folder).
+examples/ and results/ (as symlinks; the commands write only into the scratch folder),
+with PYTHONPATH the build's Python package (python/).
 Synopses (placeholders, [options], a|b) are ```text blocks, not commands. A block may be
 preceded by one annotation line:
   <!-- docs-test: exit N -->            the block's last command exits N (a refusal shown)
@@ -81,7 +82,10 @@ def main():
             for folder in ("specs", "scripts", "models", "examples", "results"):
                 os.symlink(os.path.join(source, folder), os.path.join(work, folder))
             script = ("set -e\n" if expected == 0 else "") + body
-            r = subprocess.run(["bash", "-c", script], cwd=work, capture_output=True, text=True, timeout=600)
+            # `import servobench` imports this build's package, not one installed earlier
+            environment = dict(os.environ, PYTHONPATH=os.path.join(build, "python"))
+            r = subprocess.run(["bash", "-c", script], cwd=work, capture_output=True, text=True, timeout=600,
+                               env=environment)
             ran += 1
             if r.returncode != expected:
                 tail = (r.stderr or r.stdout).strip().splitlines()[-3:]

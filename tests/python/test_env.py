@@ -117,6 +117,7 @@ def test_a_vector_of_environments_runs_each_as_one_environment_would():
     envs = servobench.vector(2, "free_camera", **kwargs)
     obs, infos = envs.reset(seed=11)
     assert obs["points"].shape == (2, 1, 4, 2) and obs["images"][0].shape == (2, 240, 320, 3)
+    first_images = obs["images"][0].copy()   # a view of the shared frames: valid until the next step
     batched = [[obs["points"][i].copy()] for i in range(2)]
     ended = [False, False]
     while not all(ended):
@@ -131,6 +132,7 @@ def test_a_vector_of_environments_runs_each_as_one_environment_would():
     for i, seed in enumerate([11, 12]):
         env = servobench.make("free_camera", **kwargs)
         single_obs, info = env.reset(seed=seed)
+        assert np.array_equal(first_images[i], single_obs["images"][0])
         alone = [single_obs["points"].copy()]
         done = False
         while not done:
