@@ -8,7 +8,9 @@
   subprocess protocol (external, protocol 2), per cycle;
 - vector(2) against one environment, steps per second.
 
-    /usr/bin/python3 benchmarks/python_bench.py [--cycles N]
+    /usr/bin/python3 benchmarks/python_bench.py [--cycles N] [--out FILE]
+
+scripts/measure_performance.sh runs it into results/perf/python_latest.json.
 """
 import argparse
 import json
@@ -29,6 +31,7 @@ def per_cycle_ms(record):
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--cycles", type=int, default=300)
+    parser.add_argument("--out", default=None, help="write the numbers as JSON here")
     args = parser.parse_args()
     seconds = args.cycles / 30
     out = {}
@@ -95,6 +98,17 @@ def main():
     envs.close()
     out["vector"] = {"one_steps_per_s": single, "two_steps_per_s": double, "speedup": double / single}
     print(f"vector(2): {double:.0f} steps/s against one environment's {single:.0f}: {double / single:.2f}x")
+    if args.out:
+        import platform
+        import subprocess
+
+        out["machine"] = {"cpus": os.cpu_count(), "processor": platform.processor() or platform.machine(),
+                          "date": time.strftime("%Y-%m-%d")}
+        out["commit"] = subprocess.run(["git", "-C", os.path.dirname(os.path.abspath(__file__)), "rev-parse", "--short",
+                                        "HEAD"], capture_output=True, text=True).stdout.strip()
+        with open(args.out, "w") as f:
+            json.dump(out, f, indent=1)
+            f.write("\n")
     return out
 
 

@@ -136,7 +136,8 @@ class Records:
     """A sweep folder's records, read as they are asked for (10^5 records never sit in
     memory at once): `summary` (summary.json), iteration over the episode records, and
     `frame()`: one row per episode, its configuration and metrics flattened to columns
-    ("controller.name", "scenario_params.start.t_m", "metrics.final_position_error_mm")."""
+    ("config.controller.name", "config.scenario_params.start.t_m",
+    "metrics.final_position_error_mm"; lists as tuples, so that one can group by them)."""
 
     def __init__(self, folder):
         self.folder = pathlib.Path(folder)
@@ -200,8 +201,14 @@ def _flatten(prefix, value, row):
     if isinstance(value, dict):
         for k, v in value.items():
             _flatten(f"{prefix}.{k}", v, row)
+    elif isinstance(value, list):
+        row[prefix] = _hashable(value)   # a column one can group by (gains, poses)
     else:
         row[prefix] = value
+
+
+def _hashable(value):
+    return tuple(_hashable(v) for v in value) if isinstance(value, list) else value
 
 
 def load(folder):
