@@ -1,31 +1,31 @@
 // _servobench: the C++ side of `import servobench` (python/servobench/__init__.py is the
 // rest): the registries' descriptions, one episode run as `servobench run` runs it (its
-// record the same JSON), a sweep as `servobench sweep` runs it, and twist laws that are
-// Python callables in this process ("python": the loop calls them each cycle with protocol
-// 2's observation as Python objects, images as numpy arrays, no subprocess).
+// record the same JSON), a sweep as `servobench sweep` runs it, laws that are Python
+// callables in this process ("python": each cycle the loop calls them with what the
+// external protocol would send, as Python objects, images as numpy views), and episodes
+// stepped from Python (the environments of servobench/env.py).
 //
 // JSON crosses as text: the records are the CLI's, byte for byte, and json.loads turns them
 // into dicts; ConfigError and UsageError (std::invalid_argument) arrive as ValueError.
 //
-// Every episode runs on one thread of the module's own (EpisodeThread): the renderer's EGL
-// context is current on the thread that made it, and a process holds one renderer, so the
-// episodes of run() and of the environments (servobench/env.py, which steps an episode
-// from Python while it waits in its law) all run there. Python code waiting on an episode
-// releases the GIL; the law takes it to call the callable.
+// Everything runs on the caller's thread, which holds the renderer's EGL context (current
+// on the thread that made it; a process holds one renderer). A stepped episode runs as a
+// coroutine on that thread (ucontext: its own stack, switched to and from): step() switches
+// into it with an action, and its law switches back with the next observation, so a step
+// costs two stack switches and no thread hand-over. No Python runs on the coroutine's
+// stack: its law stores the observation, and step() makes the Python objects.
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <ucontext.h>
+
 #include <cmath>
-#include <condition_variable>
-#include <deque>
-#include <functional>
-#include <future>
 #include <map>
 #include <memory>
-#include <mutex>
+#include <optional>
 #include <string>
-#include <thread>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -33,6 +33,8 @@
 #include "bench/sweep.h"
 #include "controllers/blob2d.h"
 #include "controllers/external.h"
+#include "controllers/matrix_rank.h"
+#include "controllers/projection_servo.h"
 #include "controllers/registry.h"
 #include "harness/episode.h"
 #include "harness/metrics.h"
@@ -44,13 +46,310 @@ namespace py = pybind11;
 namespace servobench {
 namespace {
 
+// the name a configuration gives the law of a stepped episode: its actions come from step()
+constexpr const char* kSteppedLaw = "servobench.env.Env.step";
+
 // the callables in-process laws name, by the name the record gives them ("module.qualname")
 std::map<std::string, py::object>& BoundLaws() {
   static auto* laws = new std::map<std::string, py::object>();   // never destroyed: outlives the interpreter's teardown
   return *laws;
 }
 
-// a twist law that is a Python callable: obs (a dict) → the twist of E, 6 numbers
+py::object BoundLaw(const std::string& name) {
+  const auto bound = BoundLaws().find(name);
+  if (bound == BoundLaws().end()) {
+    throw ConfigError("controller.callable: no Python callable '" + name +
+                      "' is bound here (servobench.run(config, law=f) and sweep(..., laws=...) bind them)");
+  }
+  return bound->second;
+}
+
+// a read-only numpy view of a cv::Mat that it keeps alive (cv::Mat counts references)
+py::array View(const cv::Mat& mat, std::vector<py::ssize_t> shape, std::vector<py::ssize_t> strides,
+               const unsigned char* first, const py::dtype& dtype) {
+  auto* held = new cv::Mat(mat);
+  py::capsule owner(held, [](void* p) { delete static_cast<cv::Mat*>(p); });
+  py::array view(dtype, shape, strides, first - mat.data + held->data, owner);
+  py::detail::array_proxy(view.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return view;
+}
+
+// each image as a read-only RGB numpy view of the loop's own BGR image, no copy: the
+// channel axis runs backwards from the pixel's last byte (strides (3W, 3, −1)); the view
+// holds the image, so it stays valid however long it is kept. np.ascontiguousarray makes a
+// forward copy for libraries that need one.
+py::list Images(const std::vector<cv::Mat>& bgr_images) {
+  py::list images;
+  for (const cv::Mat& bgr : bgr_images) {
+    if (bgr.type() != CV_8UC3 || !bgr.isContinuous()) throw std::logic_error("python law: an image not continuous BGR");
+    images.append(View(bgr, {bgr.rows, bgr.cols, 3}, {static_cast<py::ssize_t>(bgr.step[0]), 3, -1}, bgr.data + 2,
+                       py::dtype::of<uint8_t>()));
+  }
+  return images;
+}
+
+// each depth map, H×W float32 metres, a view
+py::list DepthMaps(const std::vector<cv::Mat>& maps) {
+  py::list out;
+  for (const cv::Mat& d : maps) {
+    if (d.type() != CV_32F || !d.isContinuous()) throw std::logic_error("python law: a depth map not continuous float");
+    out.append(View(d, {d.rows, d.cols}, {static_cast<py::ssize_t>(d.step[0]), py::ssize_t{4}}, d.data,
+                    py::dtype::of<float>()));
+  }
+  return out;
+}
+
+// each camera's points (u, v), shape (cameras, points, 2)
+py::array_t<double> Points(const StereoBlobObservation& o) {
+  const py::ssize_t n = static_cast<py::ssize_t>(o.blobs.size());
+  py::array_t<double> points({static_cast<py::ssize_t>(o.cameras), n, py::ssize_t{2}});
+  for (int c = 0; c < o.cameras; ++c) {
+    for (py::ssize_t i = 0; i < n; ++i) {
+      points.mutable_at(c, i, 0) = o.blobs[i].image[c].u;
+      points.mutable_at(c, i, 1) = o.blobs[i].image[c].v;
+    }
+  }
+  return points;
+}
+
+py::array_t<double> Array(const Eigen::VectorXd& v) {
+  py::array_t<double> a(v.size());
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.mutable_at(i) = v[i];
+  return a;
+}
+
+py::array_t<double> Array(const Eigen::MatrixXd& m) {
+  py::array_t<double> a({static_cast<py::ssize_t>(m.rows()), static_cast<py::ssize_t>(m.cols())});
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    for (Eigen::Index c = 0; c < m.cols(); ++c) a.mutable_at(r, c) = m(r, c);
+  }
+  return a;
+}
+
+// the numbers of a Python answer as n finite numbers, or ControllerProcessError saying why not
+Eigen::VectorXd FiniteNumbers(const py::handle& value, int n, const std::string& what) {
+  const py::array_t<double, py::array::c_style | py::array::forcecast> a(py::reinterpret_borrow<py::object>(value));
+  if (a.size() != n) {
+    throw ControllerProcessError(what + " has " + std::to_string(a.size()) + " numbers, not " + std::to_string(n));
+  }
+  Eigen::VectorXd v(n);
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(a.at(i))) throw ControllerProcessError(what + " is not finite");
+    v[i] = a.at(i);
+  }
+  return v;
+}
+
+// a Python exception as one line: its type and message
+std::string OneLine(py::error_already_set& e) {
+  std::string what = py::str(e.type().attr("__name__"));
+  what += ": " + std::string(py::str(e.value()));
+  for (char& c : what) c = c == '\n' ? ' ' : c;
+  return what;
+}
+
+// One cycle's observation of a twist law, kept by value (the images by reference count),
+// made into protocol 2's observation as Python objects; what an episode does not change
+// (the desired points and images, the calibration) is made once.
+struct TwistObservation {
+  StereoBlobObservation current, desired;
+  StereoCalibration calibration;
+  int cycle = 0;
+  double period_s = 0;
+  std::string depth = "none";
+};
+
+class ObservationObjects {
+ public:
+  py::dict Make(const TwistObservation& o) {
+    py::dict obs;
+    obs["cycle"] = o.cycle;
+    obs["period_s"] = o.period_s;
+    obs["cameras"] = o.current.cameras;
+    obs["points"] = Points(o.current);
+    if (desired_points_.is_none()) desired_points_ = Points(o.desired);
+    obs["desired_points"] = desired_points_;
+    const std::string calibration_text = CalibrationJson(o.calibration, o.current.cameras).dump();
+    if (calibration_text != calibration_text_) {
+      calibration_text_ = calibration_text;
+      calibration_ = py::module_::import("json").attr("loads")(calibration_text);
+    }
+    obs["calibration"] = calibration_;
+    if (o.current.oriented_blobs) {   // the pliers' blobs and stereo estimates, as protocol 2's
+      const nlohmann::json message = ObservationMessage(o.current, o.desired, 0, 0, "none");
+      obs["blobs"] = py::module_::import("json").attr("loads")(message["blobs"].dump());
+      obs["desired_blobs"] = py::module_::import("json").attr("loads")(message["desired_blobs"].dump());
+    }
+    if (o.depth == "scalar") obs["depth_prior_m"] = o.current.depth_prior_m;
+    if (o.depth == "dense" && !o.current.true_p_E.empty()) {
+      Eigen::MatrixXd points(o.current.true_p_E.size(), 3);
+      for (size_t i = 0; i < o.current.true_p_E.size(); ++i) points.row(i) = o.current.true_p_E[i].transpose();
+      obs["true_points_E"] = Array(points);   // privileged, as the depth maps
+    }
+    if (!o.current.images.empty()) {
+      obs["images"] = Images(o.current.images);
+      if (desired_images_.is_none()) desired_images_ = Images(o.desired.images);
+      obs["desired_images"] = desired_images_;
+    }
+    if (!o.current.depth_m.empty()) obs["depth_m"] = DepthMaps(o.current.depth_m);
+    return obs;
+  }
+  void Clear() { desired_points_ = desired_images_ = calibration_ = py::none(); }
+
+ private:
+  py::object desired_points_ = py::none(), desired_images_ = py::none(), calibration_ = py::none();
+  std::string calibration_text_;
+};
+
+// One cycle's observation of a TCP-increment law (the head scenarios).
+struct TcpObservation {
+  Eigen::VectorXd Q, Q_star, Sv;
+  Eigen::MatrixXd J_model;
+  std::vector<bool> rotational;
+  int cycle = 0;
+};
+
+py::dict TcpObjects(const TcpObservation& o) {
+  py::dict obs;
+  obs["cycle"] = o.cycle;
+  obs["Q"] = Array(o.Q);
+  obs["Q_star"] = Array(o.Q_star);
+  obs["Sv"] = Array(o.Sv);
+  obs["J_model"] = Array(o.J_model);
+  py::list flags;
+  for (Eigen::Index i = 0; i < o.Sv.size(); ++i) flags.append(i < static_cast<Eigen::Index>(o.rotational.size()) && o.rotational[i]);
+  obs["rotational"] = flags;
+  return obs;
+}
+
+// --- episodes stepped from Python ------------------------------------------------------
+
+// An episode run as a coroutine on the caller's thread. Resume() switches into it and
+// returns when its law has an observation (Suspend) or the episode has ended.
+class SteppedEpisode {
+ public:
+  explicit SteppedEpisode(EpisodeConfig config) : config_(std::move(config)), stack_(new char[kStackBytes]) {}
+  ~SteppedEpisode() {
+    // a coroutine left suspended is ended first, so that what its stack holds is destroyed
+    if (started_ && !finished_) Abort();
+  }
+  SteppedEpisode(const SteppedEpisode&) = delete;
+  SteppedEpisode& operator=(const SteppedEpisode&) = delete;
+
+  /// The one suspended or running now (one at a time in a process), or null.
+  static SteppedEpisode*& Current() {
+    static SteppedEpisode* current = nullptr;
+    return current;
+  }
+
+  /// Starts it; returns when the first observation is there or it has ended.
+  void Begin() {
+    if (Current() != nullptr) throw std::runtime_error("another episode is in flight in this process: close() it first");
+    getcontext(&episode_);
+    episode_.uc_stack.ss_sp = stack_.get();
+    episode_.uc_stack.ss_size = kStackBytes;
+    episode_.uc_link = &caller_;
+    makecontext(&episode_, reinterpret_cast<void (*)()>(&Trampoline), 0);
+    started_ = true;
+    Resume();
+  }
+  /// Hands the action to the suspended law and runs to the next observation or the end.
+  void Step(const Eigen::VectorXd& action) {
+    if (!started_ || finished_) throw std::runtime_error("step() without an episode: reset() first (the last one ended)");
+    action_ = action;
+    Resume();
+  }
+  /// Ends a suspended episode: its law fails with "the environment was reset or closed".
+  void Abort() {
+    if (!started_ || finished_) return;
+    aborting_ = true;
+    Resume();
+  }
+
+  bool finished() const { return finished_; }
+  bool has_twist_observation() const { return twist_.has_value(); }
+  const TwistObservation& twist() const { return *twist_; }
+  const TcpObservation& tcp() const { return *tcp_; }
+  const std::string& record() const { return record_; }
+  const std::string& error() const { return error_; }
+  const EpisodeConfig& config() const { return config_; }
+
+  // on the coroutine, from the stepped laws: the observation out, the action back in
+  Eigen::VectorXd Suspend(TwistObservation o) {
+    twist_ = std::move(o);
+    return Yield();
+  }
+  Eigen::VectorXd Suspend(TcpObservation o) {
+    tcp_ = std::move(o);
+    return Yield();
+  }
+
+ private:
+  static constexpr size_t kStackBytes = size_t{16} << 20;   // the loop, MuJoCo and OpenCV on it
+
+  static void Trampoline() {
+    SteppedEpisode* self = Current();
+    try {
+      Renderer& renderer = RendererFor(self->config_.episode);
+      const EpisodeRecord record = RunEpisode(self->config_, renderer);
+      self->record_ = RunRecordJson(self->config_, record, renderer).dump(1) + "\n";
+    } catch (const std::exception& e) {
+      self->error_ = e.what();
+    }
+    self->finished_ = true;
+    self->twist_.reset();
+    self->tcp_.reset();
+    // returning switches to uc_link: the caller
+  }
+  void Resume() {
+    Current() = this;
+    swapcontext(&caller_, &episode_);
+    if (finished_) Current() = nullptr;
+  }
+  Eigen::VectorXd Yield() {
+    swapcontext(&episode_, &caller_);
+    if (aborting_) throw LawFailure("controller_error", "the environment was reset or closed");
+    return action_;
+  }
+
+ public:
+  // the renderer of this thread, made on first use and kept while episodes ask for its
+  // image size and sampling (a process may hold one: harness/renderer.h)
+  static std::unique_ptr<Renderer>& HeldRenderer() {
+    static auto* renderer = new std::unique_ptr<Renderer>();
+    return *renderer;
+  }
+  static Renderer& RendererFor(const LoopConfig& episode) {
+    std::unique_ptr<Renderer>& r = HeldRenderer();
+    if (r && (r->options().width != episode.width || r->options().height != episode.height ||
+              r->options().multisamples != episode.multisamples)) {
+      r.reset();
+    }
+    if (!r) {
+      RenderOptions options;
+      options.width = episode.width;
+      options.height = episode.height;
+      options.multisamples = episode.multisamples;
+      r = std::make_unique<Renderer>(options);
+    }
+    return *r;
+  }
+
+ private:
+  EpisodeConfig config_;
+  std::unique_ptr<char[]> stack_;   // the coroutine's (not zeroed: it is a stack)
+  ucontext_t caller_{}, episode_{};
+  bool started_ = false, finished_ = false, aborting_ = false;
+  Eigen::VectorXd action_;
+  std::optional<TwistObservation> twist_;
+  std::optional<TcpObservation> tcp_;
+  std::string record_, error_;
+};
+
+// --- the laws -------------------------------------------------------------------------
+
+// a twist law that is a Python callable, obs (a dict) → the twist of E (6 numbers); or, named
+// kSteppedLaw, the law of a stepped episode, whose twists come from step()
 class PythonLaw : public Controller {
  public:
   struct Params : TwistLawParams {
@@ -73,20 +372,20 @@ class PythonLaw : public Controller {
     }
   };
 
-  PythonLaw(const Params& params, double control_period_s) : Controller(params, control_period_s), params_(params) {
+  PythonLaw(const Params& params, double control_period_s)
+      : Controller(params, control_period_s), params_(params), stepped_(params.callable == kSteppedLaw) {
     params.Validate();
-    py::gil_scoped_acquire gil;   // made on the episode thread
-    const auto bound = BoundLaws().find(params.callable);
-    if (bound == BoundLaws().end()) {
-      throw ConfigError("controller.callable: no Python callable '" + params.callable +
-                        "' is bound here (servobench.run(config, law=f) and sweep(..., laws=...) bind them)");
+    if (stepped_) {
+      if (SteppedEpisode::Current() == nullptr) throw ConfigError("controller.callable: a stepped episode's law outside one");
+    } else {
+      callable_ = BoundLaw(params.callable);
     }
-    callable_ = bound->second;
   }
   ~PythonLaw() override {
+    if (!callable_) return;
     py::gil_scoped_acquire gil;
     callable_ = py::object();
-    desired_images_ = desired_points_ = calibration_ = py::object();
+    objects_.Clear();
   }
   static ObservationNeeds Needs(const Params& p) {
     return {p.images, p.depth == "dense" ? DepthNeed::kDense : p.depth == "scalar" ? DepthNeed::kScalar : DepthNeed::kNone};
@@ -107,233 +406,152 @@ class PythonLaw : public Controller {
     step.error = Error(step.features, Features(desired));
     step.interaction = Eigen::MatrixXd(0, 6);
     step.has_interaction = false;   // the callable's L (if any) is not the harness's to know
+    TwistObservation o{current, desired, calibration, cycle_++, control_period_s(), params_.depth};
+    if (stepped_) {
+      step.twist_E = SteppedEpisode::Current()->Suspend(std::move(o));
+      return step;
+    }
     const std::string name = "python law " + params_.callable;
     py::gil_scoped_acquire gil;
     try {
-      // protocol 2's observation (ObservationMessage), built as Python objects directly:
-      // the points as numpy arrays, what does not change in an episode made once
-      py::dict obs;
-      obs["cycle"] = cycle_++;
-      obs["period_s"] = control_period_s();
-      obs["cameras"] = current.cameras;
-      obs["points"] = Points(current);
-      if (desired_points_.is_none()) desired_points_ = Points(desired);
-      obs["desired_points"] = desired_points_;
-      const std::string calibration_text = CalibrationJson(calibration, current.cameras).dump();
-      if (calibration_text != calibration_text_) {
-        calibration_text_ = calibration_text;
-        calibration_ = py::module_::import("json").attr("loads")(calibration_text);
-      }
-      obs["calibration"] = calibration_;
-      if (current.oriented_blobs) {   // the pliers' blobs and stereo estimates, as protocol 2's
-        const nlohmann::json message = ObservationMessage(current, desired, 0, 0, "none");
-        obs["blobs"] = py::module_::import("json").attr("loads")(message["blobs"].dump());
-        obs["desired_blobs"] = py::module_::import("json").attr("loads")(message["desired_blobs"].dump());
-      }
-      if (params_.depth == "scalar") obs["depth_prior_m"] = current.depth_prior_m;
-      if (params_.depth == "dense" && !current.true_p_E.empty()) {
-        py::array_t<double> points({static_cast<py::ssize_t>(current.true_p_E.size()), py::ssize_t{3}});
-        for (size_t i = 0; i < current.true_p_E.size(); ++i) {
-          for (int k = 0; k < 3; ++k) points.mutable_at(i, k) = current.true_p_E[i][k];
-        }
-        obs["true_points_E"] = points;   // privileged, as the depth maps
-      }
-      if (!current.images.empty()) {
-        obs["images"] = Images(current.images);
-        if (desired_images_.is_none()) desired_images_ = Images(desired.images);
-        obs["desired_images"] = desired_images_;
-      }
-      if (!current.depth_m.empty()) obs["depth_m"] = DepthMaps(current.depth_m);
-      const py::object answer = callable_(obs);
-      const py::array_t<double, py::array::c_style | py::array::forcecast> twist(answer);
-      if (twist.size() != 6) {
-        throw LawFailure("controller_error", name + " returned " + std::to_string(twist.size()) +
-                                                 " numbers, not the 6 of a twist (v, ω) of E");
-      }
-      for (int i = 0; i < 6; ++i) {
-        if (!std::isfinite(twist.at(i))) throw LawFailure("controller_error", name + " returned a twist that is not finite");
-        step.twist_E[i] = twist.at(i);
-      }
+      const py::object answer = callable_(objects_.Make(o));
+      step.twist_E = FiniteNumbers(answer, 6, name + "'s twist");
     } catch (py::error_already_set& e) {
       // what the callable raised ends the episode, as an external law's failure does: its
       // type and message, on one line (the traceback stays Python's)
-      std::string what = py::str(e.type().attr("__name__"));
-      what += ": " + std::string(py::str(e.value()));
-      for (char& c : what) c = c == '\n' ? ' ' : c;
-      throw LawFailure("controller_error", name + " raised " + what);
+      throw LawFailure("controller_error", name + " raised " + OneLine(e));
+    } catch (const ControllerProcessError& e) {
+      throw LawFailure("controller_error", e.what());
     }
     return step;
   }
 
  private:
-  // each camera's points (u, v), shape (cameras, points, 2)
-  static py::array_t<double> Points(const StereoBlobObservation& o) {
-    const py::ssize_t n = static_cast<py::ssize_t>(o.blobs.size());
-    py::array_t<double> points({static_cast<py::ssize_t>(o.cameras), n, py::ssize_t{2}});
-    for (int c = 0; c < o.cameras; ++c) {
-      for (py::ssize_t i = 0; i < n; ++i) {
-        points.mutable_at(c, i, 0) = o.blobs[i].image[c].u;
-        points.mutable_at(c, i, 1) = o.blobs[i].image[c].v;
-      }
-    }
-    return points;
-  }
-
-  // a read-only numpy view of a cv::Mat that it keeps alive (cv::Mat counts references)
-  static py::array View(const cv::Mat& mat, std::vector<py::ssize_t> shape, std::vector<py::ssize_t> strides,
-                        const unsigned char* first, const py::dtype& dtype) {
-    auto* held = new cv::Mat(mat);
-    py::capsule owner(held, [](void* p) { delete static_cast<cv::Mat*>(p); });
-    py::array view(dtype, shape, strides, first - mat.data + held->data, owner);
-    py::detail::array_proxy(view.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
-    return view;
-  }
-
-  // each depth map, H×W float32 metres, a view
-  static py::list DepthMaps(const std::vector<cv::Mat>& maps) {
-    py::list out;
-    for (const cv::Mat& d : maps) {
-      if (d.type() != CV_32F || !d.isContinuous()) throw std::logic_error("python law: a depth map not continuous float");
-      out.append(View(d, {d.rows, d.cols}, {static_cast<py::ssize_t>(d.step[0]), py::ssize_t{4}}, d.data,
-                      py::dtype::of<float>()));
-    }
-    return out;
-  }
-
-  // each image as a read-only RGB numpy view of the loop's own BGR image, no copy: the
-  // channel axis runs backwards from the pixel's last byte (strides (3W, 3, −1)); the
-  // view holds the image (cv::Mat counts references), so it stays valid however long it
-  // is kept. np.ascontiguousarray makes a forward copy for libraries that need one.
-  static py::list Images(const std::vector<cv::Mat>& bgr_images) {
-    py::list images;
-    for (const cv::Mat& bgr : bgr_images) {
-      if (bgr.type() != CV_8UC3 || !bgr.isContinuous()) throw std::logic_error("python law: an image not continuous BGR");
-      images.append(View(bgr, {bgr.rows, bgr.cols, 3}, {static_cast<py::ssize_t>(bgr.step[0]), 3, -1}, bgr.data + 2,
-                         py::dtype::of<uint8_t>()));
-    }
-    return images;
-  }
-
   Params params_;
+  bool stepped_;
   py::object callable_;
   mutable int cycle_ = 0;
-  // what does not change within an episode (one law serves one), made on the first cycle
-  mutable py::object desired_images_ = py::none(), desired_points_ = py::none(), calibration_ = py::none();
-  mutable std::string calibration_text_;
+  mutable ObservationObjects objects_;
 };
 
-// The one thread every episode runs on (see the top): jobs in order, each to its end.
-class EpisodeThread {
+// A TCP-increment law that is a Python callable (the head scenarios): obs = {cycle, Q,
+// Q_star, Sv, J_model, rotational} as the external protocol's (numpy arrays), answer
+// {"C": the increment of Sv, "done": bool}; or, named kSteppedLaw, a stepped episode's,
+// whose C comes from step() and whose done is every TCP law's (the removable error within
+// η). C is clipped as every TCP law's.
+class PythonTcpLaw : public TcpServoLaw {
  public:
-  static EpisodeThread& Get() {
-    static auto* thread = new EpisodeThread();   // never destroyed: it may be waiting at exit
-    return *thread;
-  }
-  /// Runs job there, then done(its error, or null) there too.
-  void Post(std::function<void()> job) {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      jobs_.push_back(std::move(job));
+  struct Params : TcpServoConfig {
+    std::string callable;
+    template <typename V>
+    void Describe(V& v) {
+      TcpServoConfig::Describe(v);
+      v("callable", callable, "the Python callable, module and qualified name (servobench.run(config, law=f) binds it)");
     }
-    wake_.notify_one();
-  }
-  /// Runs job there and waits for it, the GIL released meanwhile; its exception rethrown here.
-  template <typename T>
-  T Run(std::function<T()> job) {
-    auto task = std::make_shared<std::packaged_task<T()>>(std::move(job));
-    std::future<T> result = task->get_future();
-    {
-      py::gil_scoped_release no_gil;
-      Post([task] { (*task)(); });
-      result.wait();
-    }
-    return result.get();
-  }
-
- private:
-  EpisodeThread() : thread_([this] { Loop(); }) { thread_.detach(); }
-  void Loop() {
-    for (;;) {
-      std::function<void()> job;
-      {
-        std::unique_lock<std::mutex> lock(mutex_);
-        wake_.wait(lock, [this] { return !jobs_.empty(); });
-        job = std::move(jobs_.front());
-        jobs_.pop_front();
-      }
-      job();
+  };
+  explicit PythonTcpLaw(const Params& params)
+      : TcpServoLaw(params), params_(params), stepped_(params.callable == kSteppedLaw) {
+    params.Validate();
+    if (stepped_) {
+      if (SteppedEpisode::Current() == nullptr) throw ConfigError("controller.callable: a stepped episode's law outside one");
+    } else {
+      callable_ = BoundLaw(params.callable);
     }
   }
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  std::deque<std::function<void()>> jobs_;
-  std::thread thread_;
-};
-
-// the renderer of the episode thread, made on first use and kept while episodes ask for its
-// image size and sampling (a process may hold one: harness/renderer.h)
-std::unique_ptr<Renderer>& HeldRenderer() {
-  static auto* renderer = new std::unique_ptr<Renderer>();
-  return *renderer;
-}
-
-Renderer& RendererFor(const LoopConfig& episode) {
-  std::unique_ptr<Renderer>& r = HeldRenderer();
-  if (r && (r->options().width != episode.width || r->options().height != episode.height ||
-            r->options().multisamples != episode.multisamples)) {
-    r.reset();
-  }
-  if (!r) {
-    RenderOptions options;
-    options.width = episode.width;
-    options.height = episode.height;
-    options.multisamples = episode.multisamples;
-    r = std::make_unique<Renderer>(options);
-  }
-  return *r;
-}
-
-// one episode of a configuration on the episode thread: its record as `servobench run` writes it
-std::string RunOnThisThread(const EpisodeConfig& config) {
-  Renderer& renderer = RendererFor(config.episode);
-  const EpisodeRecord record = RunEpisode(config, renderer);
-  return RunRecordJson(config, record, renderer).dump(1) + "\n";
-}
-
-// A one-way hand-over of Python objects between two threads, the GIL released while one
-// waits: the environment's law (episode thread) and step() (the caller's) trade each
-// cycle's observation and action through two of them, with less to do than queue.Queue
-class Mailbox {
- public:
-  ~Mailbox() {
+  ~PythonTcpLaw() override {
+    if (!callable_) return;
     py::gil_scoped_acquire gil;
-    items_.clear();
+    callable_ = py::object();
   }
-  void Put(py::object item) {   // with the GIL
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      items_.push_back(std::move(item));
+
+  TcpServoStep Step(const Eigen::VectorXd& Q, const Eigen::VectorXd& Q_star, const Eigen::VectorXd& Sv,
+                    const Eigen::MatrixXd& J_model, const std::vector<bool>& rotational) override {
+    TcpServoStep step;
+    step.error = Q - Q_star;   // s − s*, as every law's
+    step.J = J_model;
+    RankAndCondition(J_model, &step.rank, &step.condition);
+    TcpObservation o{Q, Q_star, Sv, J_model, rotational, cycle_++};
+    if (stepped_) {
+      step.C = SteppedEpisode::Current()->Suspend(std::move(o));
+      const Eigen::VectorXd removable = ProjectionServoStep(J_model, Q_star, Q, 1.0, 0.0);
+      step.within_eta = (J_model * removable).norm() <= config().eta_px;
+    } else {
+      const std::string name = "python law " + params_.callable;
+      py::gil_scoped_acquire gil;
+      try {
+        const py::object answer = callable_(TcpObjects(o));
+        if (!py::isinstance<py::dict>(answer) || !answer.contains("C") || !answer.contains("done") ||
+            !py::isinstance<py::bool_>(answer["done"])) {
+          throw ControllerProcessError(name + " returned no {\"C\": [...], \"done\": true|false}");
+        }
+        step.C = FiniteNumbers(answer["C"], static_cast<int>(Sv.size()), name + "'s C");
+        step.within_eta = answer["done"].cast<bool>();
+      } catch (py::error_already_set& e) {
+        throw ControllerProcessError(name + " raised " + OneLine(e));
+      }
     }
-    ready_.notify_one();
+    if (step.C.size() != Sv.size()) {
+      throw ControllerProcessError("the increment C has " + std::to_string(step.C.size()) + " numbers, not " +
+                                   std::to_string(Sv.size()));
+    }
+    for (int i = 0; i < step.C.size(); ++i) {   // the same limits as every TCP law's
+      const double limit = i < static_cast<int>(rotational.size()) && rotational[i] ? config().max_step_rad
+                                                                                       : config().max_step_m;
+      step.C[i] = std::max(-limit, std::min(limit, step.C[i]));
+    }
+    return step;
   }
-  py::object Get() {   // with the GIL, which it releases while it waits
-    py::object item;
-    {
-      py::gil_scoped_release no_gil;
-      // the item is moved out under the lock and without the GIL (a move touches no
-      // reference count), so no thread ever holds the lock while it waits for the GIL
-      std::unique_lock<std::mutex> lock(mutex_);
-      ready_.wait(lock, [this] { return !items_.empty(); });
-      item = std::move(items_.front());
-      items_.pop_front();
-    }
-    return item;
+
+ protected:
+  Eigen::MatrixXd Jacobian(const Eigen::VectorXd&, const Eigen::VectorXd&, const Eigen::MatrixXd& J_model) override {
+    return J_model;
   }
 
  private:
-  std::mutex mutex_;
-  std::condition_variable ready_;
-  std::deque<py::object> items_;
+  Params params_;
+  bool stepped_;
+  py::object callable_;
+  int cycle_ = 0;
+};
+
+// the stepped episode as Python sees it (servobench/env.py): begin() and step(action)
+// return the next observation (a dict), or None once the episode has ended, whose record()
+// (JSON text) or error() then says how
+class PyStepped {
+ public:
+  explicit PyStepped(const std::string& config_text)
+      : episode_(std::make_unique<SteppedEpisode>(EpisodeConfigFromJson(nlohmann::json::parse(config_text), "$"))) {}
+  py::object Begin() {
+    episode_->Begin();
+    return Observation();
+  }
+  py::object Step(const py::object& action) {
+    const int n = episode_->has_twist_observation() ? 6 : static_cast<int>(episode_->tcp().Sv.size());
+    Eigen::VectorXd a;
+    try {
+      a = FiniteNumbers(action, n, "action");
+    } catch (const ControllerProcessError& e) {
+      throw py::value_error(e.what());
+    }
+    episode_->Step(a);
+    return Observation();
+  }
+  void Abort() { episode_->Abort(); }
+  bool finished() const { return episode_->finished(); }
+  std::string record() const { return episode_->record(); }
+  std::string error() const { return episode_->error(); }
+
+ private:
+  py::object Observation() {
+    if (episode_->finished()) {
+      objects_.Clear();
+      return py::none();
+    }
+    if (episode_->has_twist_observation()) return objects_.Make(episode_->twist());
+    return TcpObjects(episode_->tcp());
+  }
+  std::unique_ptr<SteppedEpisode> episode_;
+  ObservationObjects objects_;
 };
 
 // a registry's laws or scenarios with their parameters, as JSON text
@@ -353,14 +571,24 @@ void AppendLaws(const Registry& registry, const char* kind, nlohmann::json* out)
   }
 }
 
+void RefuseWhileStepping() {
+  if (SteppedEpisode::Current() != nullptr) {
+    throw std::runtime_error("an environment's episode is in flight in this process: close() it (or let it end) first");
+  }
+}
+
 }  // namespace
 }  // namespace servobench
 
 PYBIND11_MODULE(_servobench, m) {
   using namespace servobench;
   m.doc() = "servobench's C++ core (use the servobench package)";
-  static const bool registered = Controllers().Register(LawEntryFor<PythonLaw>(
-      "python", "a Python callable in this process (servobench.run(config, law=f)): protocol 2's observation, numpy images"));
+  static const bool registered =
+      Controllers().Register(LawEntryFor<PythonLaw>(
+          "python", "a Python callable in this process (servobench.run(config, law=f)): protocol 2's observation, "
+                    "numpy images")) &&
+      TcpServoLaws().Register(LawEntryFor<PythonTcpLaw>(
+          "python", "a Python callable in this process (servobench.run(config, law=f)): Q, Q*, Sv, J → {C, done}"));
   (void)registered;
 
   m.def("scenarios", [] {
@@ -380,56 +608,14 @@ PYBIND11_MODULE(_servobench, m) {
     AppendLaws(TcpServoLaws(), "tcp_increment", &out);
     return out.dump();
   });
-  m.def(
-      "run",
-      [](const std::string& config_text) {
-        const EpisodeConfig config = EpisodeConfigFromJson(nlohmann::json::parse(config_text), "$");
-        return EpisodeThread::Get().Run<std::string>([config] { return RunOnThisThread(config); });
-      },
-      "One episode of a configuration (JSON text); its record as `servobench run` writes it.");
-  m.def(
-      "start",
-      [](const std::string& config_text, py::object done) {
-        const EpisodeConfig config = EpisodeConfigFromJson(nlohmann::json::parse(config_text), "$");
-        auto on_done = std::make_shared<py::object>(std::move(done));
-        EpisodeThread::Get().Post([config, on_done] {
-          std::string record, error;
-          try {
-            record = RunOnThisThread(config);
-          } catch (const std::exception& e) {
-            error = e.what();
-          }
-          py::gil_scoped_acquire gil;
-          try {
-            (*on_done)(record, error);
-          } catch (py::error_already_set& e) {
-            e.discard_as_unraisable("servobench: an episode's done callback");
-          }
-          *on_done = py::object();
-        });
-      },
-      py::arg("config"), py::arg("done"),
-      "Starts one episode on the episode thread and returns; done(record, error) is called there at its end "
-      "(record: its JSON text; error: why it could not run).");
-  m.def(
-      "sweep",
-      [](const std::string& spec_path, const std::string& out, int jobs, bool force) {
-        SweepOptions options;
-        options.spec = spec_path;
-        options.out_dir = out;
-        options.jobs = jobs;
-        options.force = force;
-        options.quiet = true;
-        // the workers, forked from this process, make renderers of their own: this one goes,
-        // on the thread whose context it is
-        EpisodeThread::Get().Run<int>([] {
-          HeldRenderer().reset();
-          return 0;
-        });
-        RunSweep(options);
-      },
-      py::arg("spec"), py::arg("out"), py::arg("jobs") = 0, py::arg("force") = false,
-      "Every episode of a sweep spec (a path; empty: the default spec) into the folder out.");
+  m.def("metrics", [] {
+    nlohmann::json out = nlohmann::json::array();
+    for (const MetricSpec& metric : DeclaredMetrics()) {
+      out.push_back({{"name", metric.name}, {"unit", metric.unit}, {"better", BetterName(metric.better)},
+                     {"description", metric.description}});
+    }
+    return out.dump();
+  });
   m.def(
       "resolve",
       [](const std::string& config_text) {
@@ -443,18 +629,42 @@ PYBIND11_MODULE(_servobench, m) {
         return out.dump();
       },
       "The configuration resolved and validated as run() would run it, what its scenario observes, and its command.");
-  m.def("metrics", [] {
-    nlohmann::json out = nlohmann::json::array();
-    for (const MetricSpec& metric : DeclaredMetrics()) {
-      out.push_back({{"name", metric.name}, {"unit", metric.unit}, {"better", BetterName(metric.better)},
-                     {"description", metric.description}});
-    }
-    return out.dump();
-  });
-  py::class_<Mailbox>(m, "Mailbox", "A hand-over of objects between two threads (put; get waits, the GIL released)")
-      .def(py::init<>())
-      .def("put", &Mailbox::Put)
-      .def("get", &Mailbox::Get);
+  m.def(
+      "run",
+      [](const std::string& config_text) {
+        RefuseWhileStepping();
+        const EpisodeConfig config = EpisodeConfigFromJson(nlohmann::json::parse(config_text), "$");
+        Renderer& renderer = SteppedEpisode::RendererFor(config.episode);
+        const EpisodeRecord record = RunEpisode(config, renderer);
+        return RunRecordJson(config, record, renderer).dump(1) + "\n";   // as `servobench run` writes it
+      },
+      "One episode of a configuration (JSON text); its record as `servobench run` writes it.");
+  m.def(
+      "sweep",
+      [](const std::string& spec_path, const std::string& out, int jobs, bool force) {
+        RefuseWhileStepping();
+        SweepOptions options;
+        options.spec = spec_path;
+        options.out_dir = out;
+        options.jobs = jobs;
+        options.force = force;
+        options.quiet = true;
+        // the workers, forked from this process, make renderers of their own
+        SteppedEpisode::HeldRenderer().reset();
+        RunSweep(options);
+      },
+      py::arg("spec"), py::arg("out"), py::arg("jobs") = 0, py::arg("force") = false,
+      "Every episode of a sweep spec (a path; empty: the default spec) into the folder out.");
+  py::class_<PyStepped>(m, "SteppedEpisode",
+                        "An episode stepped from Python (its law named servobench.env.Env.step): begin() and "
+                        "step(action) give the next observation, or None once it has ended (then record(), error())")
+      .def(py::init<const std::string&>())
+      .def("begin", &PyStepped::Begin)
+      .def("step", &PyStepped::Step)
+      .def("abort", &PyStepped::Abort)
+      .def_property_readonly("finished", &PyStepped::finished)
+      .def("record", &PyStepped::record)
+      .def("error", &PyStepped::error);
   m.def("bind_law", [](const std::string& name, py::object callable) { BoundLaws()[name] = std::move(callable); });
   m.def("unbind_law", [](const std::string& name) { BoundLaws().erase(name); });
 }

@@ -1,14 +1,18 @@
-"""A Gymnasium-style environment on any twist scenario: reset(seed) -> (obs, info),
-step(twist) -> (obs, reward, terminated, truncated, info), render(), close(), record().
+"""A Gymnasium-style environment on any scenario: reset(seed) -> (obs, info), step(action)
+-> (obs, reward, terminated, truncated, info), render(), close(), record(). The action is
+the twist of E, or for the head scenarios (TCP-increment laws) the increment C of Sv.
 
-The episode is servobench's own loop, run as `servobench run` runs it, with the twist law
-"python" whose callable hands each cycle's observation to step() and waits for its action
-(the loop runs on the module's episode thread: _servobench.start). So the loop's limits,
-perturbations, goal test and record are exactly run()'s: env.record() is the record
-servobench.run() writes for the same configuration and the same actions.
+The episode is servobench's own loop, run as `servobench run` runs it, with the law
+"python" named servobench.env.Env.step: the episode runs as a coroutine on the caller's
+thread (_servobench.SteppedEpisode), its law hands each cycle's observation back to step()
+and takes step()'s action. So the loop's limits, perturbations, goal test and record are
+exactly run()'s: env.record() is the record servobench.run() writes for the same
+configuration and the same actions.
 
 obs:  "images"  per camera an H×W×3 uint8 RGB image, a read-only view of the loop's own
                 frame (no copy; kept valid by the array itself)
+      (the head scenarios: "Q", "Q_star", "Sv", "J_model", as their laws see them; their
+      sizes are the task's, learned by one probe episode when the environment is made)
       "points"  the features the scenario measures: (cameras, points, 2) pixel centroids
       "depth_m" per camera the rendered depth (H×W float32, metres; privileged), with
                 depth="dense"
@@ -117,13 +121,8 @@ def _dict(items):
     return _spaces.Dict(items) if _spaces else Dict(items)
 
 
-class _Aborted(Exception):
-    """The environment was reset or closed while its episode waited for an action."""
-
-
-_ABORT = object()
 _LAW_NAME = "servobench.env.Env.step"   # the record's name of the law an environment steps
-_in_flight = None           # the environment whose episode the episode thread runs, if any
+_in_flight = None           # the environment whose episode is in flight in this process, if any
 _environments = weakref.WeakSet()
 
 
@@ -144,48 +143,51 @@ class Env(_EnvBase):
                  **scenario_params):
         if depth not in ("none", "dense"):
             raise ValueError(f"depth: '{depth}' (known: none, dense)")
+        controller = {"name": "python", "callable": _LAW_NAME, "images": bool(images), "depth": depth}
         self._config = {"scenario": scenario, "scenario_params": scenario_params, "episode": dict(episode or {}),
-                        "seed": seed, "controller": {"name": "python", "images": bool(images), "depth": depth}}
-        self._config["controller"]["callable"] = _LAW_NAME
+                        "seed": seed, "controller": controller}
+        command = json.loads(_servobench.resolve(json.dumps({**self._config, "controller": {}})))["command"]
+        self._tcp = command == "tcp_increment"
+        if self._tcp:   # a TCP-increment law sees Q, Q*, Sv and J: neither images nor depth
+            self._config["controller"] = {"name": "python", "callable": _LAW_NAME}
         resolved = json.loads(_servobench.resolve(json.dumps(self._config)))
-        if resolved["command"] != "twist":
-            raise NotImplementedError(f"scenario {scenario}: its laws give TCP increments; the environment "
-                                      "steps twist scenarios (free_camera, dots, poster, clutter, pliers) so far")
         self._config = resolved["config"]
-        cameras, points = resolved["observables"]["cameras"], resolved["observables"]["points"]
         width, height = self._config["episode"]["width"], self._config["episode"]["height"]
         self._diagonal = float(np.hypot(width, height))
-        observation = {"points": _box(-np.inf, np.inf, (cameras, points, 2), np.float64)}
-        if images:
-            observation["images"] = _tuple([_box(0, 255, (height, width, 3), np.uint8) for _ in range(cameras)])
-        if depth == "dense":
-            observation["depth_m"] = _tuple([_box(0, np.inf, (height, width), np.float32) for _ in range(cameras)])
+        self._episode = None
+        self._obs = None
+        self._record = None
+        self._running = False
+        if self._tcp:
+            # Q's and Sv's sizes are the task's: one probe episode's first cycle tells them
+            self.reset()
+            m, n = len(self._message["Q"]), len(self._message["Sv"])
+            self._finish()
+            self._record = None
+            observation = {"Q": _box(-np.inf, np.inf, (m,), np.float64), "Q_star": _box(-np.inf, np.inf, (m,), np.float64),
+                           "Sv": _box(-np.inf, np.inf, (n,), np.float64),
+                           "J_model": _box(-np.inf, np.inf, (m, n), np.float64)}
+            self.action_space = _box(-np.inf, np.inf, (n,), np.float64)
+        else:
+            cameras, points = resolved["observables"]["cameras"], resolved["observables"]["points"]
+            observation = {"points": _box(-np.inf, np.inf, (cameras, points, 2), np.float64)}
+            if images:
+                observation["images"] = _tuple([_box(0, 255, (height, width, 3), np.uint8) for _ in range(cameras)])
+            if depth == "dense":
+                observation["depth_m"] = _tuple([_box(0, np.inf, (height, width), np.float32) for _ in range(cameras)])
+            self.action_space = _box(-np.inf, np.inf, (6,), np.float64)
         self.observation_space = _dict(observation)
-        self.action_space = _box(-np.inf, np.inf, (6,), np.float64)
         self._reward_metric = None
         if reward != "feature_error":
             metrics = {m["name"]: m for m in json.loads(_servobench.metrics())}
             if reward not in metrics:
                 raise ValueError(f"reward: unknown metric '{reward}' (known: feature_error, {', '.join(sorted(metrics))})")
             self._reward_metric = metrics[reward]
-        self._inbox, self._outbox = _servobench.Mailbox(), _servobench.Mailbox()
-        self._obs = None
-        self._record = None
-        self._running = False
         _environments.add(self)
 
-    # on the episode thread: the loop's law
-    def _law(self, obs):
-        self._inbox.put(("obs", obs))
-        action = self._outbox.get()
-        if action is _ABORT:
-            raise _Aborted("the environment was reset or closed")
-        return action
-
-    def _done(self, record, error):
-        self._inbox.put(("end", record, error))
-
     def _observation(self, message):
+        if self._tcp:
+            return {k: np.asarray(message[k], dtype=np.float64) for k in ("Q", "Q_star", "Sv", "J_model")}
         obs = {"points": np.asarray(message["points"], dtype=np.float64)}
         if "images" in message:
             obs["images"] = tuple(message["images"])
@@ -194,35 +196,36 @@ class Env(_EnvBase):
         return obs
 
     def _feature_reward(self, message):
+        if self._tcp:   # the measurements are image coordinates too
+            error = np.asarray(message["Q"]) - np.asarray(message["Q_star"])
+            return -float(np.sqrt(np.mean(error ** 2))) / self._diagonal
         error = np.asarray(message["points"], dtype=float) - np.asarray(message["desired_points"], dtype=float)
         return -float(np.mean(np.linalg.norm(error, axis=-1))) / self._diagonal
 
     def _finish(self):
-        """Ends the episode in flight, if any, and waits for its record."""
-        global _in_flight
+        """Ends the episode in flight, if any (its law fails: "the environment was reset or
+        closed"), and keeps its record."""
         if not self._running:
             return
-        self._outbox.put(_ABORT)
-        while True:
-            item = self._inbox.get()
-            if item[0] == "end":
-                self._end(item)
-                break
-            self._outbox.put(_ABORT)   # a cycle that came before the abort was read
+        self._episode.abort()
+        self._ended()
+
+    def _ended(self):
+        """The episode has ended: its record, kept; or why it could not run."""
+        global _in_flight
         self._running = False
         _in_flight = None
-
-    def _end(self, item):
-        _, record, error = item
+        error = self._episode.error()
         if error:
             raise RuntimeError(error)
-        self._record = json.loads(record)
+        self._record = json.loads(self._episode.record())
         return self._record
 
     def reset(self, seed=None, options=None):
         """A new episode (seed: the configuration's seed, which draws calibration noise and
-        perturbations, and with a sampled start, the start as a sweep's seed does; options: {"scenario_params": {...}, "episode":
-        {...}} patches for this episode). Returns (obs, info)."""
+        perturbations, and with a sampled start, the start as a sweep's seed does; options:
+        {"scenario_params": {...}, "episode": {...}}, top-level fields for this episode).
+        Returns (obs, info)."""
         global _in_flight
         self._finish()
         if _in_flight is not None:
@@ -237,21 +240,17 @@ class Env(_EnvBase):
                 start["seed"] = start["seed"] * 7919 + int(seed)
         for key in ("scenario_params", "episode"):
             config[key].update((options or {}).get(key, {}))
-        self._inbox, self._outbox = _servobench.Mailbox(), _servobench.Mailbox()
-        # one episode in flight per process: the name is this environment's while it runs
-        _servobench.bind_law(_LAW_NAME, self._law)
-        _servobench.start(json.dumps(config), self._done)
+        self._episode = _servobench.SteppedEpisode(json.dumps(config))
         self._running = True
         _in_flight = self
-        item = self._inbox.get()
-        if item[0] == "end":
-            self._running = False
-            _in_flight = None
-            record = self._end(item)
+        message = self._episode.begin()
+        if message is None:
+            record = self._ended()
             raise RuntimeError("the episode ended before its first cycle: " + record["metrics"]["reason"] + ": " +
                                record["metrics"].get("reason_detail", ""))
-        message = item[1]
         self._obs, self._message = self._observation(message), message
+        if self._tcp:
+            return self._obs, {"rotational": list(message["rotational"]), "cycle": message["cycle"]}
         info = {"desired_points": np.asarray(message["desired_points"], dtype=np.float64),
                 "calibration": message["calibration"], "period_s": message["period_s"], "cycle": message["cycle"]}
         if "desired_images" in message:
@@ -264,26 +263,22 @@ class Env(_EnvBase):
         """Carries out the twist (v, ω) of E, m/s and rad/s, for one control period (the
         loop's limits apply); returns (obs, reward, terminated, truncated, info)."""
         twist = np.array(action, dtype=np.float64, copy=True)
-        if twist.shape != (6,):
-            raise ValueError(f"action: the twist (v, ω) of E has shape (6,), not {twist.shape}")
+        what = "the increment C of Sv" if self._tcp else "the twist (v, ω) of E"
+        if twist.shape != self.action_space.shape:
+            raise ValueError(f"action: {what} has shape {self.action_space.shape}, not {twist.shape}")
         if not np.all(np.isfinite(twist)):
-            raise ValueError(f"action: the twist must be finite, got {twist.tolist()}")
+            raise ValueError(f"action: {what} must be finite, got {twist.tolist()}")
         if not self._running:
             raise RuntimeError("step() without an episode: reset() first (the last one ended)")
-        self._outbox.put(twist)
-        item = self._inbox.get()
-        if item[0] == "obs":
-            message = item[1]
+        message = self._episode.step(twist)
+        if message is not None:
             self._obs, self._message = self._observation(message), message
             reward = 0.0 if self._reward_metric else self._feature_reward(message)
             info = {"cycle": message["cycle"]}
             if "true_points_E" in message:
                 info["true_points_E"] = np.asarray(message["true_points_E"])   # privileged, with depth "dense"
             return self._obs, reward, False, False, info
-        global _in_flight
-        self._running = False
-        _in_flight = None
-        record = self._end(item)
+        record = self._ended()
         metrics = record["metrics"]
         reason = metrics["reason"]
         if self._reward_metric:

@@ -38,3 +38,18 @@ def point_ibvs(obs, info=None, gain=0.1):
 
 
 point_ibvs.depth = "dense"
+
+
+def projection_jacobian(obs, info=None, servo_factor=0.5, eta_px=0.5):
+    """Pauli et al.'s law (eqs. 7–9) on the head scenarios' observation (Q, Q_star, Sv,
+    J_model): C = s J⁺(Q* − Q), zero once the error a motion can remove, ‖J J⁺ (Q* − Q)‖,
+    is within η; as the built-in projection_jacobian computes it (its C is clipped by the
+    loop, as every TCP law's). Returns {"C", "done"}, the in-process TCP law's answer; an
+    environment takes ["C"] as its action."""
+    J = np.asarray(obs["J_model"], dtype=float)
+    cols = J.shape[1]
+    # the least-squares step by the normal equations, as the built-in law solves it (the
+    # head's stacked J is ill-conditioned enough that the pseudo-inverse differs by 1e-5)
+    full = np.linalg.solve(J.T @ J, J.T @ (np.asarray(obs["Q_star"]) - np.asarray(obs["Q"])))
+    done = bool(np.linalg.norm(J @ full) <= eta_px)
+    return {"C": np.zeros(cols) if done else servo_factor * full, "done": done}

@@ -1,5 +1,5 @@
 """servobench.vector(n, scenario, **kwargs): n environments in n processes, each with its own
-EGL context and episode thread, stepped in parallel as Gymnasium's AsyncVectorEnv steps its
+EGL context, stepped in parallel as Gymnasium's AsyncVectorEnv steps its
 environments.
 
     envs = servobench.vector(2, "free_camera", sampled=...)

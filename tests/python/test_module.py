@@ -73,7 +73,7 @@ def test_a_law_that_fails_ends_its_episode_with_a_reason():
     assert record["metrics"]["reason"] == "controller_error"
     assert "ZeroDivisionError: no twist today" in record["metrics"]["reason_detail"]
     assert "\n" not in record["metrics"]["reason_detail"]
-    for answer, why in [(np.zeros(5), "returned 5 numbers"), (np.full(6, np.nan), "not finite")]:
+    for answer, why in [(np.zeros(5), "twist has 5 numbers, not 6"), (np.full(6, np.nan), "not finite")]:
         record = servobench.run(config, law=lambda obs, a=answer: a)
         assert record["metrics"]["reason"] == "controller_error"
         assert why in record["metrics"]["reason_detail"]
