@@ -2,11 +2,11 @@
 and as the environment's actions, against the built-in projection_jacobian: both converge,
 their first 19 increments equal within 1e-9, and they end within the goal's 0.5 px.
 
-Not equal to the end, as the twist laws are: from cycle 19 of the optical-axis task the
-two differ by 4e-8 although the law sees the same Q (traced) and J is well conditioned
-(condition 1.4), and the episodes part from there (1e-4 by the end); numpy's solve and
-pseudo-inverse agree with each other on the inputs the Python law receives. Where that
-comes from is not found yet (the inputs the built-in law receives are not traced)."""
+Not equal to the end, as the twist laws are: numpy's solve and Eigen's LDLT differ in the
+last bit (1e-17 in C), and the arm carries that into its pose (1e-16 m by cycle 15); the
+head's reaching move at cycles 17–18 amplifies it to 1e-6 m, and from there the episodes
+part (C differs by 1e-4 by the end). Run twice, each law is bit for bit itself. The free
+camera's kinematics amplify nothing, so the twist laws stay within 1e-9."""
 import numpy as np
 
 import servobench
