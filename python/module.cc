@@ -577,20 +577,8 @@ void RefuseWhileStepping() {
   }
 }
 
-}  // namespace
-}  // namespace servobench
-
-PYBIND11_MODULE(_servobench, m) {
-  using namespace servobench;
-  m.doc() = "servobench's C++ core (use the servobench package)";
-  static const bool registered =
-      Controllers().Register(LawEntryFor<PythonLaw>(
-          "python", "a Python callable in this process (servobench.run(config, law=f)): protocol 2's observation, "
-                    "numpy images")) &&
-      TcpServoLaws().Register(LawEntryFor<PythonTcpLaw>(
-          "python", "a Python callable in this process (servobench.run(config, law=f)): Q, Q*, Sv, J → {C, done}"));
-  (void)registered;
-
+// the registries' descriptions and resolution: scenarios(), laws(), metrics(), resolve()
+void BindRegistries(py::module_& m) {
   m.def("scenarios", [] {
     nlohmann::json out = nlohmann::json::array();
     for (const ScenarioEntry& s : Scenarios().entries()) {
@@ -629,6 +617,10 @@ PYBIND11_MODULE(_servobench, m) {
         return out.dump();
       },
       "The configuration resolved and validated as run() would run it, what its scenario observes, and its command.");
+}
+
+// episodes: run(), sweep(), stepped episodes, and the callables in-process laws name
+void BindEpisodes(py::module_& m) {
   m.def(
       "run",
       [](const std::string& config_text) {
@@ -667,4 +659,22 @@ PYBIND11_MODULE(_servobench, m) {
       .def("error", &PyStepped::error);
   m.def("bind_law", [](const std::string& name, py::object callable) { BoundLaws()[name] = std::move(callable); });
   m.def("unbind_law", [](const std::string& name) { BoundLaws().erase(name); });
+}
+
+}  // namespace
+}  // namespace servobench
+
+PYBIND11_MODULE(_servobench, m) {
+  using namespace servobench;
+  m.doc() = "servobench's C++ core (use the servobench package)";
+  static const bool registered =
+      Controllers().Register(LawEntryFor<PythonLaw>(
+          "python", "a Python callable in this process (servobench.run(config, law=f)): protocol 2's observation, "
+                    "numpy images")) &&
+      TcpServoLaws().Register(LawEntryFor<PythonTcpLaw>(
+          "python", "a Python callable in this process (servobench.run(config, law=f)): Q, Q*, Sv, J → {C, done}"));
+  (void)registered;
+
+  BindRegistries(m);
+  BindEpisodes(m);
 }
