@@ -348,6 +348,14 @@ class SteppedEpisode {
 
 // --- the laws -------------------------------------------------------------------------
 
+// the callable a law's `callable` names; none for a stepped episode's law, whose actions
+// come from step() (and which exists only inside a stepped episode)
+py::object LawCallable(const std::string& name) {
+  if (name != kSteppedLaw) return BoundLaw(name);
+  if (SteppedEpisode::Current() == nullptr) throw ConfigError("controller.callable: a stepped episode's law outside one");
+  return py::object();
+}
+
 // a twist law that is a Python callable, obs (a dict) → the twist of E (6 numbers); or, named
 // kSteppedLaw, the law of a stepped episode, whose twists come from step()
 class PythonLaw : public Controller {
@@ -375,11 +383,7 @@ class PythonLaw : public Controller {
   PythonLaw(const Params& params, double control_period_s)
       : Controller(params, control_period_s), params_(params), stepped_(params.callable == kSteppedLaw) {
     params.Validate();
-    if (stepped_) {
-      if (SteppedEpisode::Current() == nullptr) throw ConfigError("controller.callable: a stepped episode's law outside one");
-    } else {
-      callable_ = BoundLaw(params.callable);
-    }
+    callable_ = LawCallable(params.callable);
   }
   ~PythonLaw() override {
     if (!callable_) return;
@@ -452,11 +456,7 @@ class PythonTcpLaw : public TcpServoLaw {
   explicit PythonTcpLaw(const Params& params)
       : TcpServoLaw(params), params_(params), stepped_(params.callable == kSteppedLaw) {
     params.Validate();
-    if (stepped_) {
-      if (SteppedEpisode::Current() == nullptr) throw ConfigError("controller.callable: a stepped episode's law outside one");
-    } else {
-      callable_ = BoundLaw(params.callable);
-    }
+    callable_ = LawCallable(params.callable);
   }
   ~PythonTcpLaw() override {
     if (!callable_) return;
