@@ -174,6 +174,11 @@ int main(int argc, char** argv) {
   CLI::App* bench_cmd = app.add_subcommand(
       "bench", "Time the stages of a control cycle (Google Benchmark; its flags follow)");
   bench_cmd->allow_extras();
+  bool bench_python = false;
+  bench_cmd->add_flag("--python", bench_python,
+                      "time the Python module instead: env.step against the loop's cycle, in-process laws against "
+                      "the subprocess protocol, vector(2) (/usr/bin/python3 -m servobench bench; its flags follow: "
+                      "--cycles N, --out FILE)");
 
   CLI::App* print_spec_cmd =
       app.add_subcommand("default-spec", "Print the embedded default sweep spec");
@@ -243,6 +248,7 @@ int main(int argc, char** argv) {
     }
     if (bench_cmd->parsed()) {
       std::vector<std::string> extras = bench_cmd->remaining();
+      if (bench_python) return servobench::RunPythonBenchmark(extras);
       std::vector<char*> args = {argv[0]};
       for (std::string& e : extras) args.push_back(e.data());
       int n = static_cast<int>(args.size());

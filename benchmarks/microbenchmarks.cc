@@ -4,6 +4,9 @@
 
 #include "benchmarks/microbenchmarks.h"
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -23,6 +26,7 @@
 #include "harness/blob_observation.h"
 #include "harness/calibration.h"
 #include "harness/episode.h"
+#include "harness/errors.h"
 #include "harness/renderer.h"
 #include "harness/scenes.h"
 #include "harness/world.h"
@@ -401,6 +405,44 @@ int RunMicrobenchmarks(int argc, char** argv) {
   benchmark::Shutdown();
   TheRenderer().reset();
   return 0;
+}
+
+namespace {
+
+// runs a program to its end (its output is this process's) and returns its exit status, or
+// -1 where it could not start or did not exit
+int RunProgram(std::vector<std::string> words, bool quiet) {
+  std::vector<char*> argv;
+  for (std::string& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  if (quiet) {
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+  }
+  pid_t pid = 0;
+  const int failed = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (failed) return -1;
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid || !WIFEXITED(status)) return -1;
+  return WEXITSTATUS(status);
+}
+
+}  // namespace
+
+int RunPythonBenchmark(const std::vector<std::string>& flags) {
+  constexpr const char* kPython = "/usr/bin/python3";   // Debian's, where pybind11 built the module
+  if (RunProgram({kPython, "-c", "import servobench"}, true) != 0) {
+    throw EnvironmentError(std::string("bench --python: ") + kPython +
+                           " cannot import servobench (build it with pybind11-dev and install it: "
+                           "cmake --install build --component python, or set PYTHONPATH to BUILD/python)");
+  }
+  std::vector<std::string> words = {kPython, "-m", "servobench", "bench"};
+  words.insert(words.end(), flags.begin(), flags.end());
+  const int status = RunProgram(words, false);
+  return status < 0 ? 4 : status;
 }
 
 }  // namespace servobench

@@ -169,10 +169,11 @@ class ObservationObjects {
     obs["points"] = Points(o.current);
     if (desired_points_.is_none()) desired_points_ = Points(o.desired);
     obs["desired_points"] = desired_points_;
-    const std::string calibration_text = CalibrationJson(o.calibration, o.current.cameras).dump();
-    if (calibration_text != calibration_text_) {
-      calibration_text_ = calibration_text;
-      calibration_ = py::module_::import("json").attr("loads")(calibration_text);
+    // made again only when it changes (a perturbation may drift it): comparing the numbers
+    // is cheaper than writing its JSON every cycle
+    if (calibration_.is_none() || !SameCalibration(o.calibration, calibration_numbers_)) {
+      calibration_numbers_ = o.calibration;
+      calibration_ = py::module_::import("json").attr("loads")(CalibrationJson(o.calibration, o.current.cameras).dump());
     }
     obs["calibration"] = calibration_;
     if (o.current.oriented_blobs) {   // the pliers' blobs and stereo estimates, as protocol 2's
@@ -197,8 +198,19 @@ class ObservationObjects {
   void Clear() { desired_points_ = desired_images_ = calibration_ = py::none(); }
 
  private:
+  static bool SameCalibration(const StereoCalibration& a, const StereoCalibration& b) {
+    for (int c = 0; c < 2; ++c) {
+      const PinholeIntrinsics &p = a.camera[c].intrinsics, &q = b.camera[c].intrinsics;
+      if (p.width != q.width || p.height != q.height || p.fu != q.fu || p.fv != q.fv || p.u0 != q.u0 ||
+          p.v0 != q.v0 || a.camera[c].X_EC.matrix() != b.camera[c].X_EC.matrix()) {
+        return false;
+      }
+    }
+    return true;
+  }
+
   py::object desired_points_ = py::none(), desired_images_ = py::none(), calibration_ = py::none();
-  std::string calibration_text_;
+  StereoCalibration calibration_numbers_;
 };
 
 // One cycle's observation of a TCP-increment law (the head scenarios).
@@ -525,16 +537,48 @@ class PyStepped {
     episode_->Begin();
     return Observation();
   }
+  /// Checks the action (one axis of the law's size, finite numbers; it is read, never
+  /// written) and steps with it. Here rather than in Python: env.step's cost is the loop's.
   py::object Step(const py::object& action) {
-    const int n = episode_->has_twist_observation() ? 6 : static_cast<int>(episode_->tcp().Sv.size());
-    Eigen::VectorXd a;
-    try {
-      a = FiniteNumbers(action, n, "action");
-    } catch (const ControllerProcessError& e) {
-      throw py::value_error(e.what());
+    if (episode_->finished()) throw std::runtime_error("step() without an episode: reset() first (the last one ended)");
+    const bool twist = episode_->has_twist_observation();
+    const py::ssize_t n = twist ? 6 : static_cast<py::ssize_t>(episode_->tcp().Sv.size());
+    const std::string what = twist ? "the twist (v, ω) of E" : "the increment C of Sv";
+    const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(action);
+    if (!a) throw py::value_error("action: " + what + " must be numbers");
+    if (a.ndim() != 1 || a.shape(0) != n) {
+      std::string shape = "(";
+      for (py::ssize_t d = 0; d < a.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(a.shape(d));
+      throw py::value_error("action: " + what + " has shape (" + std::to_string(n) + ",), not " + shape +
+                            (a.ndim() == 1 ? ",)" : ")"));
     }
-    episode_->Step(a);
+    Eigen::VectorXd v(n);
+    for (py::ssize_t i = 0; i < n; ++i) v[i] = a.at(i);
+    if (!v.allFinite()) {
+      throw py::value_error("action: " + what + " must be finite, got " + std::string(py::str(py::list(a))));
+    }
+    episode_->Step(v);
     return Observation();
+  }
+  /// The mean distance (px) of the current points from the desired ones, over cameras and
+  /// points: the environment's default reward, divided by the image diagonal.
+  double FeatureErrorPx() const {
+    if (episode_->finished()) return std::nan("");
+    if (!episode_->has_twist_observation()) {
+      const TcpObservation& o = episode_->tcp();
+      return std::sqrt((o.Q - o.Q_star).squaredNorm() / std::max<Eigen::Index>(1, o.Q.size()));
+    }
+    const TwistObservation& o = episode_->twist();
+    double sum = 0;
+    int count = 0;
+    for (size_t i = 0; i < o.current.blobs.size() && i < o.desired.blobs.size(); ++i) {
+      for (int c = 0; c < o.current.cameras; ++c) {
+        sum += std::hypot(o.current.blobs[i].image[c].u - o.desired.blobs[i].image[c].u,
+                          o.current.blobs[i].image[c].v - o.desired.blobs[i].image[c].v);
+        ++count;
+      }
+    }
+    return count ? sum / count : 0.0;
   }
   void Abort() { episode_->Abort(); }
   bool finished() const { return episode_->finished(); }
@@ -653,6 +697,7 @@ void BindEpisodes(py::module_& m) {
       .def(py::init<const std::string&>())
       .def("begin", &PyStepped::Begin)
       .def("step", &PyStepped::Step)
+      .def("feature_error_px", &PyStepped::FeatureErrorPx)
       .def("abort", &PyStepped::Abort)
       .def_property_readonly("finished", &PyStepped::finished)
       .def("record", &PyStepped::record)

@@ -2,7 +2,7 @@
 # Measures servobench's speed on this machine and writes the numbers into results/perf/:
 # the stage and whole-cycle benchmarks (servobench bench), the CI baseline sweep and the
 # default sweep (wall time at -j 1 and -j N), and the Python module's costs
-# (benchmarks/python_bench.py: results/perf/python_latest.json). docs/performance.md says what each one is;
+# (servobench bench --python: results/perf/python_latest.json). docs/performance.md says what each one is;
 # the numbers live only in the files this writes, never in prose.
 #   bash scripts/measure_performance.sh [BUILD_DIR] [OUT_DIR]
 # Run it on an idle machine (nothing else building or sweeping): a busy core shows up as
@@ -36,7 +36,7 @@ default_j=$(sweep_seconds "$scratch/default.json" "$scratch/defaultj" "$jobs")
 
 # the Python side (python/, where it was built): env.step, in-process laws, vector(2)
 if [ -d "$build/python/servobench" ]; then
-  PYTHONPATH="$build/python" /usr/bin/python3 "$root/benchmarks/python_bench.py" --out "$out/python_latest.json" >/dev/null
+  PYTHONPATH="$build/python" "$servobench" bench --python --out "$out/python_latest.json" >/dev/null
 fi
 
 /usr/bin/python3 "$root/scripts/perf_report.py" "$scratch/bench.json" "$out" \

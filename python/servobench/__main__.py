@@ -1,6 +1,9 @@
 """python3 -m servobench collect --out DIR [--scenario poster] [--episodes 8] [--seed 1]
 [--depth] [--shard-size 256] [--timeout S]: servobench.collect from the command line (the
-expert: servobench.experts.point_ibvs). Prints the manifest's path and sample count."""
+expert: servobench.experts.point_ibvs). Prints the manifest's path and sample count.
+
+python3 -m servobench bench [--cycles N] [--out FILE] (also `servobench bench --python`):
+the module's costs, servobench/benchmark.py."""
 import argparse
 import sys
 
@@ -18,7 +21,16 @@ def main(argv=None):
     c.add_argument("--depth", action="store_true", help="save each sample's rendered depth (privileged)")
     c.add_argument("--shard-size", type=int, default=256)
     c.add_argument("--timeout", type=float, default=None, help="simulated seconds per episode")
+    b = commands.add_parser("bench", help="time env.step, in-process laws and vector(2) (servobench/benchmark.py)")
+    from . import benchmark
+
+    benchmark.add_arguments(b)
     args = parser.parse_args(argv)
+    if args.command == "bench":
+        if args.cycles < 1:
+            parser.error("--cycles must be at least 1")
+        benchmark.main(args)
+        return 0
     if args.episodes < 1 or args.shard_size < 1:
         parser.error("--episodes and --shard-size must be at least 1")
     episode = {"timeout_s": args.timeout} if args.timeout else None

@@ -36,7 +36,7 @@ import numpy as np
 
 from . import _servobench
 
-try:  # pragma: no cover - only where gymnasium is installed
+try:
     import gymnasium
     from gymnasium import spaces as _spaces
 
@@ -195,12 +195,10 @@ class Env(_EnvBase):
             obs["depth_m"] = tuple(message["depth_m"])
         return obs
 
-    def _feature_reward(self, message):
-        if self._tcp:   # the measurements are image coordinates too
-            error = np.asarray(message["Q"]) - np.asarray(message["Q_star"])
-            return -float(np.sqrt(np.mean(error ** 2))) / self._diagonal
-        error = np.asarray(message["points"], dtype=float) - np.asarray(message["desired_points"], dtype=float)
-        return -float(np.mean(np.linalg.norm(error, axis=-1))) / self._diagonal
+    def _feature_reward(self):
+        """The mean image distance of the points from the desired ones (for the head
+        scenarios, the RMS of Q − Q*), px, over the image diagonal, negated."""
+        return -self._feature_error_px / self._diagonal
 
     def _finish(self):
         """Ends the episode in flight, if any (its law fails: "the environment was reset or
@@ -249,6 +247,7 @@ class Env(_EnvBase):
             raise RuntimeError("the episode ended before its first cycle: " + record["metrics"]["reason"] + ": " +
                                record["metrics"].get("reason_detail", ""))
         self._obs, self._message = self._observation(message), message
+        self._feature_error_px = self._episode.feature_error_px()
         if self._tcp:
             return self._obs, {"rotational": list(message["rotational"]), "cycle": message["cycle"]}
         info = {"desired_points": np.asarray(message["desired_points"], dtype=np.float64),
@@ -262,18 +261,15 @@ class Env(_EnvBase):
     def step(self, action):
         """Carries out the twist (v, ω) of E, m/s and rad/s, for one control period (the
         loop's limits apply); returns (obs, reward, terminated, truncated, info)."""
-        twist = np.array(action, dtype=np.float64, copy=True)
-        what = "the increment C of Sv" if self._tcp else "the twist (v, ω) of E"
-        if twist.shape != self.action_space.shape:
-            raise ValueError(f"action: {what} has shape {self.action_space.shape}, not {twist.shape}")
-        if not np.all(np.isfinite(twist)):
-            raise ValueError(f"action: {what} must be finite, got {twist.tolist()}")
         if not self._running:
             raise RuntimeError("step() without an episode: reset() first (the last one ended)")
-        message = self._episode.step(twist)
+        # the action's shape and finiteness are checked by the episode (ValueError), which
+        # reads it and never writes it
+        message = self._episode.step(action)
         if message is not None:
             self._obs, self._message = self._observation(message), message
-            reward = 0.0 if self._reward_metric else self._feature_reward(message)
+            self._feature_error_px = self._episode.feature_error_px()
+            reward = 0.0 if self._reward_metric else self._feature_reward()
             info = {"cycle": message["cycle"]}
             if "true_points_E" in message:
                 info["true_points_E"] = np.asarray(message["true_points_E"])   # privileged, with depth "dense"
@@ -285,7 +281,7 @@ class Env(_EnvBase):
             value = metrics.get(self._reward_metric["name"], 0.0)
             reward = -value if self._reward_metric["better"] == "lower" else value
         else:
-            reward = self._feature_reward(self._message)
+            reward = self._feature_reward()
         info = {"reason": reason, "reason_detail": metrics.get("reason_detail", "")}
         return self._obs, float(reward), reason != "timeout", reason == "timeout", info
 
@@ -309,8 +305,13 @@ def make(scenario, **kwargs):
     return Env(scenario, **kwargs)
 
 
-# Gymnasium's ids, where gymnasium is there to register them
-_IDS = {"FreeCamera": "free_camera", "Dots": "dots", "Poster": "poster", "Clutter": "clutter", "Pliers": "pliers"}
-if gymnasium is not None:  # pragma: no cover
-    for _name, _scenario in _IDS.items():
-        gymnasium.register(id=f"servobench/{_name}-v0", entry_point=make, kwargs={"scenario": _scenario})
+def gymnasium_id(scenario):
+    """The Gymnasium id of a scenario: free_camera → servobench/FreeCamera-v0."""
+    return "servobench/" + "".join(part.capitalize() for part in scenario.split("_")) + "-v0"
+
+
+# every scenario's id, where gymnasium is there to register them
+if gymnasium is not None:
+    for _scenario in json.loads(_servobench.scenarios()):
+        gymnasium.register(id=gymnasium_id(_scenario["name"]), entry_point=make,
+                           kwargs={"scenario": _scenario["name"]})

@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """The Python side's costs (issue 22's targets), on one machine, one process at a time:
 
 - env.step against the C++ loop's own cycle, same scenario, perception and image size:
@@ -8,7 +7,8 @@
   subprocess protocol (external, protocol 2), per cycle;
 - vector(2) against one environment, steps per second.
 
-    /usr/bin/python3 benchmarks/python_bench.py [--cycles N] [--out FILE]
+    servobench bench --python [--cycles N] [--out FILE]
+    /usr/bin/python3 -m servobench bench [--cycles N] [--out FILE]    (the same)
 
 scripts/measure_performance.sh runs it into results/perf/python_latest.json.
 """
@@ -28,11 +28,12 @@ def per_cycle_ms(record):
     return record["timings"]["mean_cycle_ms"]["cycle"]
 
 
-def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--cycles", type=int, default=300)
+def add_arguments(parser):
+    parser.add_argument("--cycles", type=int, default=300, help="steps of each measurement (default 300)")
     parser.add_argument("--out", default=None, help="write the numbers as JSON here")
-    args = parser.parse_args()
+
+
+def main(args):
     seconds = args.cycles / 30
     out = {}
     for perception in ("ideal", "rendered"):
@@ -104,13 +105,10 @@ def main():
 
         out["machine"] = {"cpus": os.cpu_count(), "processor": platform.processor() or platform.machine(),
                           "date": time.strftime("%Y-%m-%d")}
-        out["commit"] = subprocess.run(["git", "-C", os.path.dirname(os.path.abspath(__file__)), "rev-parse", "--short",
-                                        "HEAD"], capture_output=True, text=True).stdout.strip()
+        # the checkout's commit where it is run from one (the current folder's)
+        git = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+        out["commit"] = git.stdout.strip() if git.returncode == 0 else None
         with open(args.out, "w") as f:
             json.dump(out, f, indent=1)
             f.write("\n")
     return out
-
-
-if __name__ == "__main__":
-    main()
