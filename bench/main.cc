@@ -19,6 +19,7 @@
 #include "bench/render_command.h"
 #include "bench/run_command.h"
 #include "bench/slurm.h"
+#include "bench/suite.h"
 #include "bench/sweep.h"
 #include "bench/sweep_spec.h"
 #include "harness/errors.h"
@@ -171,6 +172,20 @@ int main(int argc, char** argv) {
                         "test the groups as populations (Fisher, Mann-Whitney) even where episodes pair up");
   compare_cmd->add_option("--alpha", compare.alpha, "significance level of the population test (default 0.05)");
 
+  servobench::SuiteCommandOptions suite;
+  std::string suite_target;
+  CLI::App* suite_cmd = app.add_subcommand(
+      "suite", "A standard suite (tasks x conditions x pinned starts): list | describe [NAME] | "
+               "run [NAME] --controller X --out DIR [--quick] | score DIR");
+  suite_cmd->add_option("action", suite.action, "list, describe, run or score")->required();
+  suite_cmd->add_option("target", suite_target, "the suite (name or file; default servobench-v1), or score's folder");
+  suite_cmd->add_option("--controller", suite.controllers,
+                        "a law to run: its name or a spec's controller entry as JSON; give it again for more laws");
+  suite_cmd->add_flag("--quick", suite.quick, "the quick form: the first start of each rotation third");
+  suite_cmd->add_option("--out", suite.sweep.out_dir, "run: the sweep folder");
+  suite_cmd->add_option("-j,--jobs", suite.sweep.jobs, "run: worker processes (default: the CPUs this process may use)");
+  suite_cmd->add_flag("--quiet", suite.sweep.quiet, "run: no progress lines");
+
   CLI::App* bench_cmd = app.add_subcommand(
       "bench", "Time the stages of a control cycle (Google Benchmark; its flags follow)");
   bench_cmd->allow_extras();
@@ -191,13 +206,13 @@ int main(int argc, char** argv) {
   CLI::App* scenes_cmd =
       app.add_subcommand("scenes", "List every scene and its stereo rigs, one 'scene rig' a line");
 
-  for (CLI::App* command : {run_cmd, sweep_cmd, summary_cmd, merge_cmd, slurm_cmd, describe_cmd}) {
+  for (CLI::App* command : {run_cmd, sweep_cmd, summary_cmd, merge_cmd, slurm_cmd, describe_cmd, suite_cmd}) {
     plugin_options(command);
   }
   for (CLI::App* command : {sweep_cmd, summary_cmd, merge_cmd, slurm_cmd}) {
     command->add_option("--max-episodes", max_episodes, max_episodes_help);
   }
-  for (CLI::App* command : {run_cmd, sweep_cmd, slurm_cmd}) command_options(command);
+  for (CLI::App* command : {run_cmd, sweep_cmd, slurm_cmd, suite_cmd}) command_options(command);
 
   try {
     app.parse(argc, argv);
@@ -245,6 +260,14 @@ int main(int argc, char** argv) {
     if (compare_cmd->parsed()) {
       compare.tolerances_path = compare_tolerances;
       return servobench::RunCompareCommand(compare_base, compare_new, compare);
+    }
+    if (suite_cmd->parsed()) {
+      if (suite.action == "score") {
+        suite.sweep.out_dir = suite_target;
+      } else if (!suite_target.empty()) {
+        suite.suite = suite_target;
+      }
+      servobench::RunSuiteCommand(suite);
     }
     if (bench_cmd->parsed()) {
       std::vector<std::string> extras = bench_cmd->remaining();

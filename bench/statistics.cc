@@ -167,6 +167,27 @@ Improvement ProbabilityOfImprovement(const std::vector<double>& scores, uint64_t
   return out;
 }
 
+std::pair<double, double> StratifiedBootstrapInterval(
+    const std::vector<std::vector<double>>& strata,
+    const std::function<double(const std::vector<std::vector<double>>&)>& statistic, uint64_t seed, int resamples) {
+  std::mt19937_64 rng(seed);
+  std::vector<std::vector<double>> resample(strata.size());
+  std::vector<double> values(resamples);
+  for (double& value : values) {
+    for (size_t s = 0; s < strata.size(); ++s) {
+      const std::vector<double>& from = strata[s];
+      resample[s].resize(from.size());
+      // an index uniform in [0, n): the top bits of a 64-bit draw times n, which (unlike
+      // std::uniform_int_distribution) is the same with every standard library
+      for (double& x : resample[s]) {
+        x = from[static_cast<size_t>((static_cast<unsigned __int128>(rng()) * from.size()) >> 64)];
+      }
+    }
+    value = statistic(resample);
+  }
+  return {Quantile(values, 0.025), Quantile(values, 0.975)};
+}
+
 double FisherExactTest(int k1, int n1, int k2, int n2) {
   if (n1 <= 0 || n2 <= 0) return 1;
   const int successes = k1 + k2, total = n1 + n2;

@@ -4,6 +4,7 @@
 // estimates, and the tests Google Benchmark's compare.py applies.
 
 #include <cstdint>
+#include <functional>
 #include <utility>
 #include <vector>
 
@@ -46,6 +47,16 @@ struct Improvement {
   double low = 0, high = 1;
 };
 Improvement ProbabilityOfImprovement(const std::vector<double>& scores, uint64_t seed, int resamples = 2000);
+
+/// The 95% stratified-bootstrap interval of a statistic of several strata of values
+/// (rliable's stratified bootstrap: each resample draws every stratum's values with
+/// replacement from that stratum alone, so each stratum keeps its size): the 2.5% and 97.5%
+/// quantiles of the statistic over `resamples` resamples drawn from seed (deterministic).
+/// An empty stratum stays empty.
+std::pair<double, double> StratifiedBootstrapInterval(
+    const std::vector<std::vector<double>>& strata,
+    const std::function<double(const std::vector<std::vector<double>>&)>& statistic, uint64_t seed,
+    int resamples = 2000);
 
 /// The two-sided p-value of Fisher's exact test that successes k1 of n1 and k2 of n2 come
 /// from one rate: the probability, under the hypergeometric law of the 2×2 table's

@@ -167,8 +167,15 @@ json SummaryBuilder::Finish() const {
       if (o.converged) g.values[metric_names_[id]].push_back(v);
     }
     g.converged += o.converged;
-    episodes.push_back({{"id", e.id}, {"group", e.group_key}, {"seed", e.config.seed}, {"converged", o.converged},
-                        {"reason", o.reason}, {"metrics", std::move(metrics)}});
+    json episode = {{"id", e.id}, {"group", e.group_key}, {"seed", e.config.seed}, {"converged", o.converged},
+                    {"reason", o.reason}, {"metrics", std::move(metrics)}};
+    if (!e.part.empty()) {   // a spec of parts: which part, and its tags (a suite's task, condition, third)
+      episode["part"] = e.part;
+      episode["law"] = LawKey(e.config);
+      episode["setting"] = e.setting;
+      if (!e.tags.is_null()) episode["tags"] = e.tags;
+    }
+    episodes.push_back(std::move(episode));
   }
   json out_groups = json::array();
   for (size_t g = 0; g < groups.size(); ++g) out_groups.push_back(GroupJson(order[g], groups[g]));

@@ -480,10 +480,99 @@ void Warn(const json& j, const ScenarioEntry& scenario, const std::vector<uint64
   }
 }
 
+SweepSpec ParseSingleSpec(const json& j, const std::string& code_version, int64_t max_episodes);
+
+// A spec of parts: each part expanded as a spec of its own with the shared controllers,
+// seeds and episode settings, then appended. A part's settings are numbered after the
+// previous parts' (a setting pairs episodes of one part across laws), its group keys start
+// with its name, and a part's refusal names it ("$.parts[2] (poster/hard): ...").
+SweepSpec ParsePartsSpec(const json& j, const std::string& code_version, int64_t max_episodes) {
+  // "suite": what a suite's spec says of itself (bench/suite.h), read by its scorecard
+  OnlyKeys(j, "$", {"format", "name", "controllers", "parts", "seeds", "repetitions", "episode", "plugins", "suite"});
+  SweepSpec spec;
+  spec.source = j;
+  spec.name = j.contains("name") ? String(j["name"], "$.name") : "sweep";
+  if (!j.contains("controllers")) Fail("$", "missing 'controllers'");
+  const json& parts = NonEmptyArray(j["parts"], "$.parts");
+  std::set<std::string> names;
+  int setting_base = 0;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    const std::string p = "$.parts[" + std::to_string(i) + "]";
+    const json& part = parts[i];
+    if (!part.is_object()) Fail(p, std::string("expected an object, got ") + part.type_name());
+    if (!part.contains("name")) Fail(p, "missing 'name'");
+    const std::string name = String(part["name"], p + ".name");
+    if (name.empty() || !names.insert(name).second) Fail(p + ".name", "'" + name + "' is empty or given twice");
+    json tags = part.value("tags", json::object());
+    if (!tags.is_object()) Fail(p + ".tags", "expected an object of strings");
+    for (auto it = tags.begin(); it != tags.end(); ++it) {
+      if (!it.value().is_string()) Fail(p + ".tags." + it.key(), "expected a string");
+    }
+    for (const char* own : {"format", "plugins", "parts", "suite"}) {
+      if (part.contains(own)) Fail(p + "." + own, "is the top level's, not a part's");
+    }
+    json sub = part;
+    sub.erase("tags");
+    sub["format"] = 1;
+    if (!part.contains("controllers")) sub["controllers"] = j["controllers"];   // a part may run fewer laws
+    for (const char* shared : {"seeds", "repetitions"}) {
+      if (j.contains(shared) && !sub.contains("seeds") && !sub.contains("repetitions")) sub[shared] = j[shared];
+    }
+    if (j.contains("episode")) {
+      json episode = j["episode"];
+      if (!episode.is_object()) Fail("$.episode", "expected an object");
+      if (sub.contains("episode")) {
+        if (!sub["episode"].is_object()) Fail(p + ".episode", "expected an object");
+        episode.merge_patch(sub["episode"]);
+      }
+      sub["episode"] = episode;
+    }
+    SweepSpec one;
+    try {
+      one = ParseSingleSpec(sub, code_version, max_episodes - static_cast<int64_t>(spec.episodes.size()));
+    } catch (const UsageError& e) {
+      std::string what = e.what();
+      const std::string prefix = "sweep spec: ";
+      if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
+      Fail(p + " (" + name + ")", what);
+    }
+    if (i == 0) {
+      spec.width = one.width, spec.height = one.height, spec.multisamples = one.multisamples;
+    } else if (one.width != spec.width || one.height != spec.height || one.multisamples != spec.multisamples) {
+      Fail(p + " (" + name + ").episode", "renders at another image size than the first part (one renderer a worker)");
+    }
+    int settings = 0;
+    for (SweepEpisode& e : one.episodes) {
+      settings = std::max(settings, e.setting + 1);
+      e.index = static_cast<int>(spec.episodes.size());
+      e.setting += setting_base;
+      e.group_key = name + ": " + e.group_key;
+      e.part = name;
+      e.tags = tags;
+      spec.episodes.push_back(std::move(e));
+    }
+    setting_base += settings;
+    spec.collapsed += one.collapsed;
+    for (const std::string& w : one.warnings) spec.warnings.push_back(name + ": " + w);
+  }
+  return spec;
+}
+
 }  // namespace
 
 SweepSpec ParseSweepSpec(const json& j, const std::string& code_version, int64_t max_episodes) {
   if (max_episodes < 1) throw UsageError("--max-episodes must be at least 1");
+  if (!j.is_object()) Fail("$", std::string("expected an object, got ") + j.type_name());
+  if (!j.contains("format")) Fail("$", "missing 'format' (this is format 1)");
+  if (Integer(j["format"], "$.format", 0, 1000) != 1) Fail("$.format", "unsupported format (this is format 1)");
+  if (j.contains("parts")) return ParsePartsSpec(j, code_version, max_episodes);
+  return ParseSingleSpec(j, code_version, max_episodes);
+}
+
+namespace {
+
+SweepSpec ParseSingleSpec(const json& j, const std::string& code_version, int64_t max_episodes) {
+  if (max_episodes < 1) throw UsageError("sweep spec: the parts expand to more episodes than the limit (--max-episodes N raises it)");
   SweepSpec spec;
   spec.source = j;
   if (!j.is_object()) Fail("$", std::string("expected an object, got ") + j.type_name());
@@ -555,6 +644,8 @@ SweepSpec ParseSweepSpec(const json& j, const std::string& code_version, int64_t
   Warn(j, *scenario, seeds, &spec);
   return spec;
 }
+
+}  // namespace
 
 SweepSpec LoadSweepSpec(const std::string& path, const std::string& code_version, int64_t max_episodes) {
   std::ifstream in(path, std::ios::binary);

@@ -24,6 +24,8 @@ struct SweepEpisode {
   std::string id;            // hash of the resolved configuration and the code version
   std::string group_key;     // GroupKey(config)
   int setting = 0;           // the scenario variant and seed: episodes of one setting differ only by their law
+  std::string part;          // a spec of parts: the part's name (its group keys start with it)
+  nlohmann::json tags;       // and the part's tags ({"task": .., "condition": ..}), null without
 };
 
 struct SweepSpec {
@@ -35,7 +37,11 @@ struct SweepSpec {
   std::vector<std::string> warnings;   // what the user should know of the expansion
 };
 
-/// Parses and validates a spec, then expands it into distinct episodes: a product entry
+/// Parses and validates a spec, then expands it into distinct episodes. A spec of parts
+/// ({"format": 1, "controllers": [..], "parts": [{"name": .., "tags": {..}, "scenario": ..,
+/// ...}, ...]}) is the union of its parts, each a spec of its own (any scenario) but for the
+/// controllers, and the seeds and episode settings the top level gives them (a part's own
+/// episode fields win); every part renders at one image size. A product entry
 /// that differs from an earlier one only by a seed that draws nothing (no calibration
 /// noise, say) is the same episode and is left out, with a warning. Throws UsageError
 /// naming the JSON path of the first problem ("$.controllers[1].gains[0]: ...").

@@ -124,6 +124,18 @@ EpisodeConfig DefaultEpisodeConfig(const std::string& scenario, const std::strin
 
 std::string GroupKey(const EpisodeConfig& c) {
   const ScenarioEntry& scenario = Scenarios().Find(c.scenario);
+  std::string key = LawKey(c);
+  std::set<std::string> skip = scenario.labelled;
+  skip.insert("start");
+  const std::string others = DifferingFields(c.scenario_params, scenario.defaults, skip);
+  key += " " + scenario.group_label(c.scenario_params) + (others.empty() ? "" : " " + others);
+  // the perturbations where there are any: a group is one way of corrupting the loop
+  const std::string perturbed = DifferingFields(ToJson(c.episode.perturbation), ToJson(PerturbationConfig{}));
+  return perturbed.empty() ? key : key + " perturbation[" + perturbed + "]";
+}
+
+std::string LawKey(const EpisodeConfig& c) {
+  const ScenarioEntry& scenario = Scenarios().Find(c.scenario);
   const LawInfo law = FindLaw(scenario.command, c.controller.name, "$.controller");
   std::string key = c.controller.name;
   if (scenario.command == CommandKind::kTwist) {
@@ -145,13 +157,7 @@ std::string GroupKey(const EpisodeConfig& c) {
     const std::string differing = DifferingFields(c.controller.params, law.defaults, {"servo_factor", "eta_px"});
     key += (differing.empty() ? "" : "," + differing) + "]";
   }
-  std::set<std::string> skip = scenario.labelled;
-  skip.insert("start");
-  const std::string others = DifferingFields(c.scenario_params, scenario.defaults, skip);
-  key += " " + scenario.group_label(c.scenario_params) + (others.empty() ? "" : " " + others);
-  // the perturbations where there are any: a group is one way of corrupting the loop
-  const std::string perturbed = DifferingFields(ToJson(c.episode.perturbation), ToJson(PerturbationConfig{}));
-  return perturbed.empty() ? key : key + " perturbation[" + perturbed + "]";
+  return key;
 }
 
 std::vector<std::string> ScenarioNames() {

@@ -30,6 +30,9 @@ EpisodeConfig DefaultEpisodeConfig(const std::string& scenario, const std::strin
 /// The summary group of an episode: the law with its non-default parameters, then what
 /// the scenario groups by ("blob2d gains=0.1 calibration=coarse").
 std::string GroupKey(const EpisodeConfig& config);
+/// The law's part of the group key: its name, the parameters that differ from its
+/// defaults, its gains ("point_ibvs[interaction=desired] gains=0.1").
+std::string LawKey(const EpisodeConfig& config);
 
 /// Runs one episode. Throws ConfigError for a renderer that does not fit the
 /// configuration and EnvironmentError for a missing model; every failure of the episode
