@@ -5,11 +5,14 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <optional>
 #include <set>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
 #include "bench/statistics.h"
+#include "bench/summary.h"
 #include "config/json_archive.h"
 #include "harness/errors.h"
 #include "harness/metrics.h"
@@ -30,8 +33,7 @@ std::vector<std::string> SpecDifferences(const json& a, const json& b) {
     const std::string va = a.contains(k) ? a[k].dump() : "(none)";
     const std::string vb = b.contains(k) ? b[k].dump() : "(none)";
     if (va == vb) continue;
-    auto cut = [](const std::string& t) { return t.size() > 60 ? t.substr(0, 57) + "..." : t; };
-    out.push_back(k + ": " + cut(va) + " -> " + cut(vb));
+    out.push_back(k + ": " + va + " -> " + vb);   // whole: a cut value names nothing
   }
   return out;
 }
@@ -286,7 +288,194 @@ int ComparePopulations(const json& base, const json& now, const Episodes& base_e
   return regressions;
 }
 
+// the two sides of --pair: "K=V1:K=V2", or a field alone (empty values)
+struct PairSpec {
+  std::string field, base_value, new_value;
+  bool by_value = false;
+};
+
+PairSpec ParsePair(const std::string& text) {
+  PairSpec p;
+  const size_t colon = text.find(':');
+  if (colon == std::string::npos) {
+    if (text.empty() || text.find('=') != std::string::npos) {
+      throw UsageError("compare --pair: '" + text + "' is neither FIELD nor FIELD=A:FIELD=B");
+    }
+    p.field = text;
+    return p;
+  }
+  const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
+  const size_t ea = a.find('='), eb = b.find('=');
+  if (ea == std::string::npos || eb == std::string::npos || a.substr(0, ea) != b.substr(0, eb) || ea == 0) {
+    throw UsageError("compare --pair: '" + text + "' is not FIELD=A:FIELD=B (one field, two values)");
+  }
+  p.field = a.substr(0, ea);
+  p.base_value = a.substr(ea + 1);
+  p.new_value = b.substr(eb + 1);
+  p.by_value = true;
+  return p;
+}
+
+// a field's value as the user writes it: a list of one repeated number is that number
+// (gains=0.1 names [0.1, 0.1, 0.1, 0.1, 0.1, 0.1])
+bool ValueIs(const std::string& value, const std::string& wanted) {
+  if (value == wanted) return true;
+  json v;
+  try {
+    v = json::parse(value);
+  } catch (const json::exception&) {
+    return false;
+  }
+  if (v.is_array() && !v.empty()) {
+    for (const json& x : v) {
+      if (x != v[0]) return false;
+    }
+    try {
+      return v[0] == json::parse(wanted);
+    } catch (const json::exception&) {
+      return false;
+    }
+  }
+  return false;
+}
+
+// the group's fields without the paired one; and its value of the paired one (joined when
+// the field names several paths)
+std::pair<std::map<std::string, std::string>, std::string> Split(const json& group, const std::string& field) {
+  std::map<std::string, std::string> rest = GroupFields(group);
+  std::string value;
+  for (auto it = rest.begin(); it != rest.end();) {
+    if (FieldNames(it->first, field)) {
+      value += (value.empty() ? "" : ",") + it->second;
+      it = rest.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  return {rest, value};
+}
+
+// a summary's episodes per group, in the spec's order
+std::map<std::string, std::vector<const json*>> EpisodesByGroup(const json& summary) {
+  std::map<std::string, std::vector<const json*>> out;
+  for (const json& e : summary["episodes"]) out[e["group"].get<std::string>()].push_back(&e);
+  return out;
+}
+
+// the exact two-sided sign test of k successes of n at 1/2 (McNemar's on discordant pairs)
+double SignTest(int k, int n) {
+  if (n == 0) return 1;
+  const int m = std::min(k, n - k);
+  double tail = 0, term = std::pow(0.5, n);   // P(X = 0)
+  for (int i = 0; i <= m; ++i) {
+    tail += term;
+    term *= double(n - i) / (i + 1);
+  }
+  return std::min(1.0, 2 * tail);
+}
+
+std::string Interval(double low, double high) { return "[" + Number(low, "%+.3g") + ", " + Number(high, "%+.3g") + "]"; }
+
 }  // namespace
+
+int RunPairedAnalysis(const std::string& base_path, const std::string& new_path, const CompareOptions& options) {
+  const PairSpec pair = ParsePair(options.pair);
+  const json base = Load(base_path, "summary"), now = Load(new_path, "summary");
+  for (const json* s : {&base, &now}) {
+    if (!s->is_object() || !s->contains("groups") || !s->contains("episodes")) {
+      throw UsageError("compare --pair: '" + std::string(s == &base ? base_path : new_path) +
+                       "' is not a servobench.summary/3 file (it needs its groups and episodes)");
+    }
+  }
+  // the groups of each side, by their fields but the paired one
+  struct Side {
+    const json* group;
+    std::string value;
+  };
+  std::map<std::map<std::string, std::string>, std::vector<Side>> base_by_rest, new_by_rest;
+  bool seen = false;
+  for (const auto& [summary, by_rest, wanted] :
+       {std::tuple(&base, &base_by_rest, pair.base_value), std::tuple(&now, &new_by_rest, pair.new_value)}) {
+    for (const json& g : (*summary)["groups"]) {
+      auto [rest, value] = Split(g, pair.field);
+      seen |= !value.empty();
+      if (pair.by_value && !ValueIs(value, wanted)) continue;
+      (*by_rest)[rest].push_back({&g, value});
+    }
+  }
+  if (!seen) throw UsageError("compare --pair: no group has a field '" + pair.field + "'");
+  const auto base_episodes = EpisodesByGroup(base), new_episodes = EpisodesByGroup(now);
+  int pairs_of_groups = 0;
+  for (const auto& [rest, base_sides] : base_by_rest) {
+    const auto match = new_by_rest.find(rest);
+    if (match == new_by_rest.end()) continue;
+    for (const Side& b : base_sides) {
+      for (const Side& n : match->second) {
+        if (!pair.by_value && b.value == n.value) continue;   // a field alone: groups that differ in it
+        // one summary against itself, by a field alone: each pair of groups once
+        if (!pair.by_value && base_path == new_path && b.value > n.value) continue;
+        const std::string bk = (*b.group)["key"], nk = (*n.group)["key"];
+        const auto be = base_episodes.find(bk), ne = new_episodes.find(nk);
+        const size_t count = be == base_episodes.end() ? 0 : be->second.size();
+        std::printf("%s=%s -> %s=%s: %s\n", pair.field.c_str(), b.value.c_str(), pair.field.c_str(),
+                    n.value.c_str(), bk.c_str());
+        if (ne == new_episodes.end() || count == 0 || ne->second.size() != count) {
+          std::printf("  not paired: %zu episodes against %zu\n", count,
+                      ne == new_episodes.end() ? size_t{0} : ne->second.size());
+          continue;
+        }
+        ++pairs_of_groups;
+        // success: the paired differences (new − base) and McNemar's exact test
+        std::vector<double> differences;
+        int gained = 0, lost = 0, k_base = 0, k_new = 0;
+        for (size_t i = 0; i < count; ++i) {
+          const bool cb = (*be->second[i])["converged"], cn = (*ne->second[i])["converged"];
+          k_base += cb, k_new += cn;
+          gained += !cb && cn, lost += cb && !cn;
+          differences.push_back(double(cn) - double(cb));
+        }
+        auto mean = [](const std::vector<std::vector<double>>& r) {
+          double s = 0;
+          for (double x : r[0]) s += x;
+          return s / r[0].size();
+        };
+        const auto [low, high] = StratifiedBootstrapInterval({differences}, mean, 20261218);
+        std::printf("  success %.3f -> %.3f: %+.3f %s, McNemar p = %.3g (%d gained, %d lost, %zu pairs)\n",
+                    double(k_base) / count, double(k_new) / count, double(k_new - k_base) / count,
+                    Interval(low, high).c_str(), SignTest(gained, gained + lost), gained, lost, count);
+        // each metric: the median of the paired differences where both converged
+        std::map<std::string, std::vector<double>> metric_differences;
+        for (size_t i = 0; i < count; ++i) {
+          const json &eb = *be->second[i], &en = *ne->second[i];
+          if (!eb["converged"].get<bool>() || !en["converged"].get<bool>()) continue;
+          for (auto m = eb["metrics"].begin(); m != eb["metrics"].end(); ++m) {
+            if (!m.value().is_number() || !en["metrics"].contains(m.key()) || !en["metrics"][m.key()].is_number()) {
+              continue;
+            }
+            const std::optional<MetricSpec> declared = FindDeclaredMetric(m.key());
+            if (!declared || declared->better == Better::kNeither) continue;
+            metric_differences[m.key()].push_back(en["metrics"][m.key()].get<double>() - m.value().get<double>());
+          }
+        }
+        for (const auto& [metric, d] : metric_differences) {
+          int above = 0, below = 0;
+          for (double x : d) above += x > 0, below += x < 0;
+          const auto [ml, mh] = BootstrapMedianInterval(d);
+          const MetricSpec declared = *FindDeclaredMetric(metric);
+          std::printf("  %-28s median difference %s %s, sign test p = %.3g (%zu pairs; %s is better)\n",
+                      metric.c_str(), Number(Quantile(d, 0.5), "%+.4g").c_str(), Interval(ml, mh).c_str(),
+                      SignTest(above, above + below), d.size(), declared.better == Better::kHigher ? "higher" : "lower");
+        }
+      }
+    }
+  }
+  if (pairs_of_groups == 0) {
+    throw UsageError("compare --pair " + options.pair + ": no two groups pair up (equal in every other field, with "
+                     "as many episodes)");
+  }
+  std::printf("compare --pair %s: %d pairs of groups\n", options.pair.c_str(), pairs_of_groups);
+  return 0;
+}
 
 int RunCompareCommand(const std::string& base_path, const std::string& new_path, const CompareOptions& options) {
   if (!(options.alpha > 0 && options.alpha < 1)) throw UsageError("compare: --alpha must be in (0, 1)");

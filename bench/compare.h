@@ -28,7 +28,21 @@ struct CompareOptions {
   bool allow_spec_change = false;
   bool population = false;       // the population test even where episodes pair up
   double alpha = 0.05;           // significance level of the population test
+  std::string pair;              // --pair FIELD or K=V1:K=V2: a paired analysis instead (below)
 };
+
+/// `compare BASE NEW --pair WHAT` (BASE and NEW may be one summary): what a change did.
+/// WHAT is `K=V1:K=V2` (groups of BASE whose field K is V1 against the groups of NEW whose K
+/// is V2, all their other fields equal; K names a group field as summary --pool does:
+/// gains, law, calibration, task, perturbation.pixel_noise_px) or a field alone (groups
+/// equal in everything but it). Episodes pair by their order in their group (the spec's
+/// expansion order: the same starts, seeds and noise draws where the specs differ only in
+/// the paired field; groups of other sizes are left out and named). Per pair of groups:
+/// the difference in success rate with its 95% bootstrap interval and McNemar's exact
+/// p-value, and for each declared metric both measured, the median of the paired
+/// differences over episodes that converged on both sides, its 95% bootstrap interval and
+/// the sign test's exact p-value. An analysis, not a gate: exit 0 (2 for bad input).
+int RunPairedAnalysis(const std::string& base_path, const std::string& new_path, const CompareOptions& options);
 
 int RunCompareCommand(const std::string& base_path, const std::string& new_path, const CompareOptions& options);
 

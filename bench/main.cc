@@ -20,6 +20,7 @@
 #include "bench/run_command.h"
 #include "bench/slurm.h"
 #include "bench/suite.h"
+#include "bench/summary.h"
 #include "bench/sweep.h"
 #include "bench/sweep_spec.h"
 #include "harness/errors.h"
@@ -144,7 +145,15 @@ int main(int argc, char** argv) {
   slurm_cmd->add_option("--cpus-per-task", slurm.cpus_per_task, "CPUs (workers) per task (default 1)");
   slurm_cmd->add_option("--partition", slurm.partition, "sbatch --partition");
   slurm_cmd->add_option("--time", slurm.time, "sbatch --time, per task");
-  slurm_cmd->add_flag("--dry-run", slurm.dry_run, "print the scripts, submit nothing");
+  slurm_cmd->add_option("--summary-time", slurm.summary_time, "sbatch --time of the summary job (default: none given)");
+  slurm_cmd->add_option("--sbatch-arg", slurm.sbatch_args,
+                        "one more sbatch option for both jobs, e.g. --sbatch-arg=--account=A --sbatch-arg=--mem=4G; "
+                        "repeat it");
+  slurm_cmd->add_option("--setup", slurm.setup,
+                        "a shell line both jobs run before servobench, e.g. --setup 'module load mujoco'; repeat it");
+  slurm_cmd->add_flag("--dry-run", slurm.dry_run,
+                      "write the spec and scripts into DIR and print them with the commands that submit them; "
+                      "submit nothing");
   slurm_cmd->add_flag("--reuse-other-builds", slurm.reuse_other_builds,
                       "rerun onto records that another build wrote (passed on to the tasks)");
 
@@ -159,6 +168,9 @@ int main(int argc, char** argv) {
   std::string summary_dir;
   CLI::App* summary_cmd = app.add_subcommand("summary", "Rebuild DIR/summary.json from its records");
   summary_cmd->add_option("dir", summary_dir, "sweep output folder")->required();
+  std::string summary_pool;
+  summary_cmd->add_option("--pool", summary_pool,
+                          "print rows pooled over this field of the groups (e.g. calibration, task, perturbation)");
 
   std::string compare_base, compare_new, compare_tolerances;
   CLI::App* compare_cmd = app.add_subcommand(
@@ -171,6 +183,9 @@ int main(int argc, char** argv) {
   compare_cmd->add_flag("--population", compare.population,
                         "test the groups as populations (Fisher, Mann-Whitney) even where episodes pair up");
   compare_cmd->add_option("--alpha", compare.alpha, "significance level of the population test (default 0.05)");
+  compare_cmd->add_option("--pair", compare.pair,
+                          "what a change did instead of a gate: FIELD=A:FIELD=B (e.g. gains=0.1:gains=0.2) or a "
+                          "FIELD alone; each paired difference with its interval and p-value");
 
   servobench::SuiteCommandOptions suite;
   std::string suite_target;
@@ -254,11 +269,13 @@ int main(int argc, char** argv) {
       std::printf("merged %d records into %s\n", n, merge_out.c_str());
     }
     if (summary_cmd->parsed()) {
-      servobench::RebuildSummary(summary_dir, max_episodes);
+      const nlohmann::json summary = servobench::RebuildSummary(summary_dir, max_episodes);
+      std::printf("%s", servobench::SummaryTable(summary, summary_pool).c_str());
       std::printf("wrote %s/summary.json\n", summary_dir.c_str());
     }
     if (compare_cmd->parsed()) {
       compare.tolerances_path = compare_tolerances;
+      if (!compare.pair.empty()) return servobench::RunPairedAnalysis(compare_base, compare_new, compare);
       return servobench::RunCompareCommand(compare_base, compare_new, compare);
     }
     if (suite_cmd->parsed()) {

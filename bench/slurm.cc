@@ -34,10 +34,14 @@ std::string Join(const std::set<int>& shards) {
   return s;
 }
 
-std::string Header(const std::string& job_name, const std::string& log, const SlurmOptions& o) {
+// a job's #SBATCH lines (time: its own) and the set-up lines its shell runs first
+std::string Header(const std::string& job_name, const std::string& log, const std::string& time,
+                   const SlurmOptions& o) {
   std::string h = "#!/bin/bash\n#SBATCH --job-name=" + job_name + "\n#SBATCH --output=" + log + "\n";
   if (!o.partition.empty()) h += "#SBATCH --partition=" + o.partition + "\n";
-  if (!o.time.empty()) h += "#SBATCH --time=" + o.time + "\n";
+  if (!time.empty()) h += "#SBATCH --time=" + time + "\n";
+  for (const std::string& a : o.sbatch_args) h += "#SBATCH " + a + "\n";
+  for (const std::string& line : o.setup) h += line + "\n";
   return h;
 }
 
@@ -159,8 +163,18 @@ void RunSlurmCommand(const SlurmOptions& o) {
   if (o.out_dir.empty()) throw UsageError("slurm: --out is required");
   if (o.tasks < 0 || o.max_concurrent < 0) throw UsageError("slurm: --tasks and --max-concurrent must be >= 0");
   if (o.cpus_per_task < 1 || o.cpus_per_task > 256) throw UsageError("slurm: --cpus-per-task must be in 1..256");
-  for (const std::string* field : {&o.partition, &o.time}) {
+  for (const std::string* field : {&o.partition, &o.time, &o.summary_time}) {
     if (field->find_first_of(" \n'\"\\$`") != std::string::npos) throw UsageError("slurm: '" + *field + "' is not one word");
+  }
+  for (const std::string& a : o.sbatch_args) {
+    if (a.rfind("--", 0) != 0 || a.size() < 3 || a.find_first_of(" \n'\"\\$`") != std::string::npos) {
+      throw UsageError("slurm: --sbatch-arg '" + a + "' is not one sbatch option word (like --account=A or --mem=4G)");
+    }
+  }
+  for (const std::string& line : o.setup) {
+    if (line.empty() || line.find_first_of("\n\r") != std::string::npos) {
+      throw UsageError("slurm: --setup takes one shell line, not '" + line + "'");
+    }
   }
   const SweepSpec spec = o.spec.empty()
                              ? ParseSweepSpec(nlohmann::json::parse(DefaultSweepSpec()), CodeVersion(), o.max_episodes)
@@ -194,7 +208,7 @@ void RunSlurmCommand(const SlurmOptions& o) {
   // a job name of the spec's name, in the characters sbatch and a shell take as one word
   std::string name = "servobench-" + (spec.name.empty() ? std::string("sweep") : spec.name);
   for (char& c : name) c = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_' ? c : '_';
-  std::string array = Header(name, (slurm / "logs" / "task-%a.job-%A.out").string(), o);
+  std::string array = Header(name, (slurm / "logs" / "task-%a.job-%A.out").string(), o.time, o);
   array += "#SBATCH --array=" + Join(shards) + (o.max_concurrent ? "%" + std::to_string(o.max_concurrent) : "") + "\n";
   array += "#SBATCH --cpus-per-task=" + std::to_string(o.cpus_per_task) + "\n";
   array += "# task i of " + std::to_string(tasks) + ": the episodes whose index % " + std::to_string(tasks) +
@@ -203,14 +217,25 @@ void RunSlurmCommand(const SlurmOptions& o) {
            " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(tasks) + "\" --layout jsonl --no-summary" +
            (o.reuse_other_builds ? " --reuse-other-builds" : "") + MaxEpisodesArgument(o) + AllowedArguments(spec) +
            "\n";
-  std::string summary = Header(name + "-summary", (slurm / "logs" / "summary-%j.out").string(), o);
+  // the summary job reads records for a few seconds a thousand: not the tasks' time
+  std::string summary = Header(name + "-summary", (slurm / "logs" / "summary-%j.out").string(), o.summary_time, o);
   summary += "exec " + Quote(exe) + " summary " + Quote(dir.string()) + MaxEpisodesArgument(o) +
              AllowedArguments(spec) + "\n";
 
   if (o.dry_run) {
-    std::printf("# %s (%d episodes without a record, shards %s of %d)\n%s\n# %s (sbatch --dependency=afterany:<array job>)\n%s",
+    // what it prints is written, so that the commands it prints work as they stand
+    std::error_code ec;
+    fs::create_directories(slurm / "logs", ec);
+    if (ec) throw EnvironmentError("slurm: cannot create '" + (slurm / "logs").string() + "': " + ec.message());
+    WriteFileAtomically((dir / "spec.json").string(), spec.source.dump(2) + "\n");
+    WriteFileAtomically((slurm / "array.sbatch").string(), array);
+    WriteFileAtomically((slurm / "summary.sbatch").string(), summary);
+    std::printf("# %s (%d episodes without a record, shards %s of %d)\n%s\n# %s\n%s\n"
+                "# submit both (what slurm without --dry-run does):\n"
+                "jid=$(sbatch --parsable %s) && sbatch --dependency=afterany:\"${jid%%%%;*}\" %s\n",
                 (slurm / "array.sbatch").c_str(), missing, Join(shards).c_str(), tasks, array.c_str(),
-                (slurm / "summary.sbatch").c_str(), summary.c_str());
+                (slurm / "summary.sbatch").c_str(), summary.c_str(), Quote((slurm / "array.sbatch").string()).c_str(),
+                Quote((slurm / "summary.sbatch").string()).c_str());
     return;
   }
   const auto [array_job, summary_job] = SubmitJobs(dir, spec, array, summary);

@@ -76,8 +76,10 @@ json Part(const json& task, const std::string& condition_name, const json& condi
   if (condition.contains("calibration") && TakesCalibration(scenario)) {
     part["calibration"] = json::array({condition["calibration"]});
   }
-  // the condition's loop settings (its goal test: above its noise floor) and perturbations
-  json episode = condition.value("episode", json::object());
+  // the loop settings of the task (its timeout) and of the condition (its goal test: above
+  // its noise floor), and the condition's perturbations
+  json episode = task.value("episode", json::object());   // the task's own settings, then the condition's
+  episode.merge_patch(condition.value("episode", json::object()));
   if (condition.contains("perturbation")) episode["perturbation"] = condition["perturbation"];
   if (!episode.empty()) part["episode"] = episode;
   return part;
@@ -135,8 +137,11 @@ Score AggregateScore(const std::vector<Counts>& cells, uint64_t seed, int draws 
       mean += a / (a + b) / cells.size();
     }
   }
-  out.low = Quantile(means, 0.025);
-  out.high = Quantile(means, 0.975);
+  // where cells sit at 0 or 1 the posteriors lie inside (0, 1) and the draws' quantiles can
+  // miss the observed score: the interval is widened to hold it, as Brown, Cai & DasGupta's
+  // modified Jeffreys interval puts its bound at 1 for k = n (at 0 for k = 0)
+  out.low = std::min(Quantile(means, 0.025), out.value);
+  out.high = std::max(Quantile(means, 0.975), out.value);
   return out;
 }
 
@@ -469,6 +474,7 @@ void RunSuiteCommand(SuiteCommandOptions options) {
     f << spec.dump(1) << "\n";
   }
   options.sweep.spec = scratch;
+  options.sweep.print_table = false;   // a group per part and law: the scorecard is the table
   try {
     RunSweep(options.sweep);
   } catch (...) {

@@ -48,6 +48,7 @@ std::optional<bool> HigherIsBetter(const std::string& metric) {
 
 struct Group {
   const EpisodeConfig* config = nullptr;
+  const SweepEpisode* first = nullptr;   // its first episode (a spec of parts: its part and tags)
   int episodes = 0, recorded = 0, converged = 0;
   std::map<std::string, int> reasons;
   std::map<std::string, std::vector<double>> values;   // over converged episodes; task.NAME too
@@ -71,6 +72,10 @@ json GroupJson(const std::string& key, const Group& g) {
             {kSuccessRate, g.recorded ? double(g.converged) / g.recorded : 0.0},
             {std::string(kSuccessRate) + "_ci95", {lo, hi}},
             {"reasons", g.reasons}};
+  if (g.first && !g.first->part.empty()) {
+    j["part"] = g.first->part;
+    if (!g.first->tags.is_null()) j["tags"] = g.first->tags;
+  }
   for (const auto& [k, v] : g.values) {
     if (k.rfind(kTaskMetricPrefix, 0) == 0) {
       j["task"][k.substr(std::string(kTaskMetricPrefix).size())] = Distribution(v);
@@ -155,6 +160,7 @@ json SummaryBuilder::Finish() const {
     }
     Group& g = groups[group_of[i] = slot->second];
     g.config = &e.config;
+    if (!g.first) g.first = &e;
     ++g.episodes;
     const Outcome& o = outcomes_[i];
     if (!o.recorded) continue;
@@ -292,6 +298,170 @@ json Summarize(const SweepSpec& spec, const std::vector<json>& records) {
   SummaryBuilder builder(spec);
   for (size_t i = 0; i < records.size(); ++i) builder.Add(records[i], "record " + std::to_string(i));
   return builder.Finish();
+}
+
+namespace {
+
+// a JSON value as "path=value" pairs, objects flattened with dots ("settings.calibration=coarse")
+void Flatten(const json& j, const std::string& path, std::map<std::string, std::string>* out) {
+  if (j.is_object() && !j.empty()) {
+    for (auto it = j.begin(); it != j.end(); ++it) Flatten(it.value(), path.empty() ? it.key() : path + "." + it.key(), out);
+    return;
+  }
+  (*out)[path] = j.is_string() ? j.get<std::string>() : j.dump();
+}
+
+}  // namespace
+
+std::map<std::string, std::string> GroupFields(const json& g) {
+  json identity = {{"law", g["controller"]},           {"parameters", g["parameters"]},
+                   {"scenario", g["scenario"]},        {"settings", g["settings"]},
+                   {"perturbation", g["perturbation"]}};
+  if (g.contains("tags")) identity["tags"] = g["tags"];
+  std::map<std::string, std::string> flat;
+  Flatten(identity, "", &flat);
+  return flat;
+}
+
+bool FieldNames(const std::string& path, const std::string& field) {
+  return path == field || path.rfind(field + ".", 0) == 0 ||
+         (path.size() > field.size() && path.compare(path.size() - field.size() - 1, std::string::npos, "." + field) == 0);
+}
+
+namespace {
+
+std::string Number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.4g", v);
+  return b;
+}
+
+struct Row {
+  std::string label;
+  int n = 0, k = 0;
+  std::map<std::string, std::vector<double>> values;   // converged episodes' metrics (pooled rows)
+  std::map<std::string, double> medians;               // or the group's own
+};
+
+std::string RowsText(const std::vector<Row>& rows) {
+  size_t width = 5;
+  for (const Row& r : rows) width = std::max(width, r.label.size());
+  width = std::min<size_t>(width, 72);   // a longer label takes its own line
+  auto padded = [&](const std::string& text) {
+    return text.size() > width ? text + "\n" + std::string(width, ' ') : text + std::string(width - text.size(), ' ');
+  };
+  std::string out = padded("group") + "  converged  success [95% Wilson]\n";
+  char numbers[96];
+  for (const Row& r : rows) {
+    const auto [lo, hi] = WilsonInterval(r.k, r.n);
+    std::snprintf(numbers, sizeof(numbers), "  %4d/%-4d  %.2f [%.2f, %.2f]\n", r.k, r.n,
+                  r.n ? double(r.k) / r.n : 0.0, lo, hi);
+    out += padded(r.label) + numbers;
+    std::map<std::string, double> medians = r.medians;
+    for (const auto& [name, v] : r.values) medians[name] = Quantile(v, 0.5);
+    std::string text = "    medians over converged episodes:";
+    for (const auto& [name, m] : medians) {
+      const std::string item = " " + name + " " + Number(m);
+      if (text.size() + item.size() > 100) {
+        out += text + "\n";
+        text = "     ";
+      }
+      text += item;
+    }
+    if (!medians.empty()) out += text + "\n";
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string SummaryTable(const json& summary, const std::string& pool) {
+  const json& groups = summary.at("groups");
+  std::vector<Row> rows;
+  if (pool.empty()) {
+    for (const json& g : groups) {
+      Row r;
+      r.label = g["key"].get<std::string>();
+      r.n = g["recorded"].get<int>();
+      r.k = g["converged"].get<int>();
+      for (auto it = g.begin(); it != g.end(); ++it) {
+        if (it.value().is_object() && it.value().contains("median") && it.value()["median"].is_number()) {
+          r.medians[it.key()] = it.value()["median"].get<double>();
+        }
+      }
+      rows.push_back(std::move(r));
+    }
+    return RowsText(rows);
+  }
+  // pooled: groups that differ only in the pooled field are one row; the row names what
+  // tells it from the other rows
+  std::map<std::string, std::map<std::string, std::string>> identity_of;   // group key → identity without the field
+  std::set<std::string> fields;
+  bool found = false;
+  for (const json& g : groups) {
+    std::map<std::string, std::string> identity = GroupFields(g);
+    for (const auto& [path, value] : identity) fields.insert(path);
+    // pooled over a tag (a suite's task, condition, third): what the tags decide (the
+    // scenario, its settings, the perturbation) pools with it
+    bool over_tag = false;
+    for (const auto& [path, value] : identity) over_tag |= path.rfind("tags.", 0) == 0 && FieldNames(path, pool);
+    for (auto it = identity.begin(); it != identity.end();) {
+      const bool decided = over_tag && it->first != "law" && it->first.rfind("parameters.", 0) != 0 &&
+                           it->first.rfind("tags.", 0) != 0;
+      if (decided) {
+        it = identity.erase(it);
+        continue;
+      }
+      const bool pooled = FieldNames(it->first, pool);
+      found |= pooled;
+      it = pooled ? identity.erase(it) : ++it;
+    }
+    identity_of[g["key"].get<std::string>()] = std::move(identity);
+  }
+  if (!found) {
+    std::string known;
+    for (const std::string& f : fields) known += (known.empty() ? "" : ", ") + f;
+    throw UsageError("summary --pool: no group has a field '" + pool + "' (fields: " + known + ")");
+  }
+  // the fields that differ between the pooled rows name them
+  std::map<std::string, std::set<std::string>> values_of;
+  for (const auto& [key, identity] : identity_of) {
+    for (const auto& [path, value] : identity) values_of[path].insert(value);
+  }
+  std::map<std::map<std::string, std::string>, int> row_of;
+  std::map<std::string, int> row_of_group;
+  for (const json& g : groups) {
+    const std::map<std::string, std::string>& identity = identity_of[g["key"].get<std::string>()];
+    const auto [it, fresh] = row_of.emplace(identity, static_cast<int>(rows.size()));
+    if (fresh) {
+      // named by the law and what tells the rows apart: a suite's tags where they are (its
+      // task and condition decide the settings), else every field that differs
+      Row r;
+      r.label = identity.count("law") ? identity.at("law") : "";
+      bool tagged = false;
+      for (const auto& [path, value] : identity) tagged |= path.rfind("tags.", 0) == 0;
+      for (const auto& [path, value] : identity) {
+        const bool naming = !tagged || path.rfind("tags.", 0) == 0 || path.rfind("parameters.", 0) == 0;
+        if (path != "law" && naming && values_of[path].size() > 1) {
+          r.label += " " + (path.rfind("tags.", 0) == 0 ? path.substr(5) : path) + "=" + value;
+        }
+      }
+      r.label += " (pooled over " + pool + ")";
+      rows.push_back(std::move(r));
+    }
+    row_of_group[g["key"].get<std::string>()] = it->second;
+    rows[it->second].n += g["recorded"].get<int>();
+    rows[it->second].k += g["converged"].get<int>();
+  }
+  for (const json& e : summary.at("episodes")) {
+    if (!e.value("converged", false)) continue;
+    const auto it = row_of_group.find(e["group"].get<std::string>());
+    if (it == row_of_group.end()) continue;
+    for (auto m = e["metrics"].begin(); m != e["metrics"].end(); ++m) {
+      if (m.value().is_number()) rows[it->second].values[m.key()].push_back(m.value().get<double>());
+    }
+  }
+  return RowsText(rows);
 }
 
 }  // namespace servobench

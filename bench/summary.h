@@ -71,6 +71,23 @@ class SummaryBuilder {
   nlohmann::json metadata_;                // the first record's
 };
 
+/// The summary as a table for people: one row per group (its key, converged of recorded,
+/// the success rate with its 95% Wilson interval, the medians of the metrics it measured
+/// over its converged episodes). With pool a field (a path of the groups' law, parameters,
+/// scenario settings, perturbation or tags, e.g. "calibration", "task", "perturbation"),
+/// groups that differ only in it are pooled into one row, named by what tells the rows
+/// apart; a field no group has is a UsageError listing those they have.
+std::string SummaryTable(const nlohmann::json& summary, const std::string& pool = "");
+
+/// What tells a summary group from the others, flattened to "path=value" pairs: law (its
+/// name), parameters.*, scenario, settings.*, perturbation.*, tags.* (a spec of parts').
+std::map<std::string, std::string> GroupFields(const nlohmann::json& group);
+
+/// Whether a flattened field's path is named by `field`: the whole path, a path it begins
+/// ("perturbation" names perturbation.pixel_noise_px) or a last part ("gains" names
+/// parameters.gains, "task" tags.task).
+bool FieldNames(const std::string& path, const std::string& field);
+
 /// The summary of these records (SummaryBuilder over them).
 nlohmann::json Summarize(const SweepSpec& spec, const std::vector<nlohmann::json>& records);
 

@@ -90,7 +90,6 @@ nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* rec
     say("error " + why + "\n");
     _exit(3);
   }
-  Renderer& renderer = *renderer_holder;
   say("ready\n");
   int code = 0;
   try {
@@ -107,6 +106,17 @@ nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* rec
       }
       nlohmann::json j;
       try {
+        // a spec of parts may render parts at other sizes: the renderer made again for them
+        // (a process holds one renderer at a time)
+        const LoopConfig& loop = e.config.episode;
+        const RenderOptions& held = renderer_holder->options();
+        if (held.width != loop.width || held.height != loop.height || held.multisamples != loop.multisamples) {
+          RenderOptions options = held;
+          options.width = loop.width, options.height = loop.height, options.multisamples = loop.multisamples;
+          renderer_holder.reset();
+          renderer_holder = std::make_unique<Renderer>(options);
+        }
+        Renderer& renderer = *renderer_holder;
         const EpisodeRecord record = RunEpisode(e.config, renderer);
         j = EpisodeRecordJson(e, &record, &renderer, {});
       } catch (const std::exception& ex) {
@@ -585,6 +595,7 @@ void RunSweep(const SweepOptions& options) {
   summary["metadata"]["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
   summary["metadata"]["shard"] = std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);
   WriteFileAtomically((dir / "summary.json").string(), summary.dump(2) + "\n");
+  if (options.print_table) std::printf("%s", SummaryTable(summary).c_str());
 }
 
 nlohmann::json LoadSweepFolderSpec(const std::string& dir_text) {

@@ -32,6 +32,7 @@ struct SweepOptions {
   bool quiet = false;        // no progress lines
   RecordLayout layout = RecordLayout::kFiles;
   bool write_summary = true;   // false: the records only (a cluster task; one job summarises)
+  bool print_table = true;     // the summary's table on stdout at the end (SummaryTable)
   bool retry_crashed = false;  // run every crashed episode again (SIGKILLed ones are anyway, once)
   int64_t max_episodes = kDefaultMaxEpisodes;   // a larger spec is refused (sweep_spec.h)
 };

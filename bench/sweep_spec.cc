@@ -536,11 +536,8 @@ SweepSpec ParsePartsSpec(const json& j, const std::string& code_version, int64_t
       if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
       Fail(p + " (" + name + ")", what);
     }
-    if (i == 0) {
-      spec.width = one.width, spec.height = one.height, spec.multisamples = one.multisamples;
-    } else if (one.width != spec.width || one.height != spec.height || one.multisamples != spec.multisamples) {
-      Fail(p + " (" + name + ").episode", "renders at another image size than the first part (one renderer a worker)");
-    }
+    // the workers' first renderer; a part of another size has its own (bench/sweep.cc)
+    if (i == 0) spec.width = one.width, spec.height = one.height, spec.multisamples = one.multisamples;
     int settings = 0;
     for (SweepEpisode& e : one.episodes) {
       settings = std::max(settings, e.setting + 1);

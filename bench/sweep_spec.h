@@ -41,7 +41,7 @@ struct SweepSpec {
 /// ({"format": 1, "controllers": [..], "parts": [{"name": .., "tags": {..}, "scenario": ..,
 /// ...}, ...]}) is the union of its parts, each a spec of its own (any scenario) but for the
 /// controllers, and the seeds and episode settings the top level gives them (a part's own
-/// episode fields win); every part renders at one image size. A product entry
+/// episode fields win). A product entry
 /// that differs from an earlier one only by a seed that draws nothing (no calibration
 /// noise, say) is the same episode and is left out, with a warning. Throws UsageError
 /// naming the JSON path of the first problem ("$.controllers[1].gains[0]: ...").

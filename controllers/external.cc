@@ -1,5 +1,7 @@
 #include "controllers/external.h"
 
+#include <cctype>
+
 #include <dirent.h>
 #include <fcntl.h>
 #include <poll.h>
@@ -87,6 +89,11 @@ bool SameCalibration(const StereoCalibration& a, const StereoCalibration& b) {
 
 void ExternalCommand::Validate() const {
   Require(timeout_s > 0 && timeout_s <= 60, "timeout_s " + std::to_string(timeout_s) + " is out of range (0, 60]");
+  Require(label.size() <= 64, "label is " + std::to_string(label.size()) + " characters long, at most 64");
+  for (const char c : label) {
+    Require(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-' || c == '+',
+            "label: only letters, digits and . _ - + (it names a group)");
+  }
 }
 
 namespace {

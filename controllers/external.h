@@ -76,12 +76,15 @@ class ControllerChild {
 struct ExternalCommand {
   std::string command;      // run by /bin/sh -c; it must be allowed (--allow-commands)
   double timeout_s = 1.0;   // for the handshake and each reply
+  std::string label;        // the law's name in group keys and scorecards; empty: its command
   template <typename V>
   void Describe(V& v) {
     v("command", command, "the program computing the law, run by /bin/sh -c (allowed by --allow-commands)");
     v("timeout_s", timeout_s, "longest wait for the handshake and for each reply, s; (0, 60]");
+    v("label", label, "the law's name in group keys and scorecards (letters, digits, . _ - +; at most 64), "
+                      "instead of its command; empty: the command");
   }
-  void Validate() const;   // the timeout; the command is checked where it runs
+  void Validate() const;   // the timeout and label; the command is checked where it runs
 };
 
 /// The process of an external law: started with its handshake, one line out and one back

@@ -138,9 +138,16 @@ std::string LawKey(const EpisodeConfig& c) {
   const ScenarioEntry& scenario = Scenarios().Find(c.scenario);
   const LawInfo law = FindLaw(scenario.command, c.controller.name, "$.controller");
   std::string key = c.controller.name;
+  // a law that carries a label (an external one) goes by it rather than by its command
+  std::set<std::string> skip = {"gains"};
+  const std::string label = c.controller.params.value("label", std::string());
+  if (!label.empty()) {
+    key += "(" + label + ")";
+    skip.insert({"label", "command"});
+  }
   if (scenario.command == CommandKind::kTwist) {
     // the gains always, the other parameters where they differ from the law's defaults
-    const std::string differing = DifferingFields(c.controller.params, law.defaults, {"gains"});
+    const std::string differing = DifferingFields(c.controller.params, law.defaults, skip);
     if (!differing.empty()) key += "[" + differing + "]";
     std::string gains;
     const Json& g = c.controller.params["gains"];
@@ -154,7 +161,9 @@ std::string LawKey(const EpisodeConfig& c) {
     // the servo factor and η always, the others where they differ
     key += "[s=" + FormatNumber(c.controller.params["servo_factor"].get<double>()) +
            ",eta=" + FormatNumber(c.controller.params["eta_px"].get<double>());
-    const std::string differing = DifferingFields(c.controller.params, law.defaults, {"servo_factor", "eta_px"});
+    skip.erase("gains");
+    skip.insert({"servo_factor", "eta_px"});
+    const std::string differing = DifferingFields(c.controller.params, law.defaults, skip);
     key += (differing.empty() ? "" : "," + differing) + "]";
   }
   return key;

@@ -5,11 +5,19 @@
 # summarised per task and law in table.md, the camera's retreat against the rotation about
 # the optical axis, and the image trajectories and target depth of one run per law for
 # three of the tasks.
-# Run after a build: bash scripts/reproduce_canonical.sh   (about 4 minutes on 2 cores)
+# Run after a build: bash scripts/reproduce_canonical.sh [--out DIR]   (about 4 minutes on 2 cores)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 servobench=${BUILD_DIR:-$root/build}/bench/servobench
-out=$root/results/figures/canonical
+out=$root/results/figures/canonical   # --out DIR writes elsewhere (the committed figures stay as they are)
+while [ $# -gt 0 ]; do
+  case $1 in
+    --out) [ $# -ge 2 ] || { echo "reproduce_canonical: --out needs a folder" >&2; exit 2; }; out=$2; shift 2 ;;
+    --out=*) out=${1#--out=}; shift ;;
+    -h|--help) echo "usage: bash $0 [--out DIR]"; exit 0 ;;
+    *) echo "reproduce_canonical: unknown argument '$1' (usage: bash $0 [--out DIR])" >&2; exit 2 ;;
+  esac
+done
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 mkdir -p "$out" "$work/runs"

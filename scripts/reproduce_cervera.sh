@@ -3,11 +3,19 @@
 # the paper's gains (λ = 0.1; Λ = diag(0.025 x3, 0.0025 x3)) from the 45° start, with exact
 # calibration and with the coarse preset (seed 1), plus both controllers over coarse seeds
 # 1–8, and blob2d with its line angles in radians (coarse_seeds.md).
-# Run after a build: bash scripts/reproduce_cervera.sh
+# Run after a build: bash scripts/reproduce_cervera.sh [--out DIR]
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 servobench=${BUILD_DIR:-$root/build}/bench/servobench
-out=$root/results/figures/cervera
+out=$root/results/figures/cervera   # --out DIR writes elsewhere (the committed figures stay as they are)
+while [ $# -gt 0 ]; do
+  case $1 in
+    --out) [ $# -ge 2 ] || { echo "reproduce_cervera: --out needs a folder" >&2; exit 2; }; out=$2; shift 2 ;;
+    --out=*) out=${1#--out=}; shift ;;
+    -h|--help) echo "usage: bash $0 [--out DIR]"; exit 0 ;;
+    *) echo "reproduce_cervera: unknown argument '$1' (usage: bash $0 [--out DIR])" >&2; exit 2 ;;
+  esac
+done
 runs=$(mktemp -d)
 trap 'rm -rf "$runs"' EXIT
 mkdir -p "$out"

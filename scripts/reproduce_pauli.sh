@@ -7,11 +7,19 @@
 # settings) summarised in results/figures/pauli/peg_in_hole.md, and the sweep
 # results/specs/pauli_optical_axis.json (the three TCP laws at three servo factors from
 # sampled starts) in results/figures/pauli/optical_axis_laws.md.
-# Run after a build: bash scripts/reproduce_pauli.sh   (about 12 minutes on 2 cores)
+# Run after a build: bash scripts/reproduce_pauli.sh [--out DIR]   (about 12 minutes on 2 cores)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 servobench=${BUILD_DIR:-$root/build}/bench/servobench
-out=$root/results/figures/pauli
+out=$root/results/figures/pauli   # --out DIR writes elsewhere (the committed figures stay as they are)
+while [ $# -gt 0 ]; do
+  case $1 in
+    --out) [ $# -ge 2 ] || { echo "reproduce_pauli: --out needs a folder" >&2; exit 2; }; out=$2; shift 2 ;;
+    --out=*) out=${1#--out=}; shift ;;
+    -h|--help) echo "usage: bash $0 [--out DIR]"; exit 0 ;;
+    *) echo "reproduce_pauli: unknown argument '$1' (usage: bash $0 [--out DIR])" >&2; exit 2 ;;
+  esac
+done
 runs=$(mktemp -d)
 trap 'rm -rf "$runs"' EXIT
 mkdir -p "$out"

@@ -93,6 +93,8 @@ def main():
         {"name": "pliers", "scenario": "pliers", "doc": "Cervera et al.'s pliers (oriented-blob laws)",
          "starts": pliers_starts(rng)},
         {"name": "peg_in_hole", "scenario": "peg_in_hole", "doc": "Pauli et al.'s peg-in-hole (TCP-increment laws)",
+         # its phases take 8-10 s unperturbed, more with latency; each phase's goal test as Pauli's
+         "episode": {"timeout_s": 60, "converged_cycles": 5},
          "starts": [{"third": 1, "rotation_deg": 0.0, "params": {"peg": peg}} for peg in ("cylinder", "cuboid")]},
     ]
     for t in tasks:
@@ -101,7 +103,8 @@ def main():
         "suite": "servobench-v1",
         "doc": "servobench's standard suite, version 1: nine tasks x three conditions x pinned starts in rotation "
                "thirds. A law runs on the tasks whose scenario takes it; the others are not applicable.",
-        "episode": {"timeout_s": 15, "width": 320, "height": 240},
+        # the goal test holds for 50 cycles (1.7 s): what the strict pose criterion looks at
+        "episode": {"timeout_s": 15, "width": 320, "height": 240, "converged_cycles": 50},
         "seeds": [1],
         "quick": {"starts_per_third": 1},
         "conditions": {

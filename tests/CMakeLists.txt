@@ -51,6 +51,12 @@ add_test(NAME slurm.ArrayEqualsLocalAndACancelledTaskReruns
           ${SERVOBENCH_TEST_TMPDIR}slurm)
 set_tests_properties(slurm.ArrayEqualsLocalAndACancelledTaskReruns PROPERTIES TIMEOUT 600)
 
+# the reproduce scripts write where --out says, not into the committed figures
+add_test(NAME scripts.TheReproduceScriptsWriteWhereTheyAreTold
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/reproduce_out_test.sh ${CMAKE_BINARY_DIR}
+          ${SERVOBENCH_TEST_TMPDIR}reproduce_out)
+set_tests_properties(scripts.TheReproduceScriptsWriteWhereTheyAreTold PROPERTIES TIMEOUT 300)
+
 # several hundred mutated specs (tests/fuzz/corpus): each refused with one line and exit 2,
 # leaving nothing, or run to completion; none crashes, hangs or leaves partial output
 add_test(NAME fuzz.EveryMutatedSpecIsRefusedInOneLineOrRuns

@@ -75,13 +75,39 @@ TEST(SuiteTest, APartsRefusalNamesThePart) {
   json twice = TwoParts();
   twice["parts"][1]["name"] = "fc";
   EXPECT_THROW(ParseSweepSpec(twice, "v"), UsageError);
-  json sizes = TwoParts();
-  sizes["parts"][1]["episode"]["width"] = 640;
-  sizes["parts"][1]["episode"]["height"] = 480;
-  EXPECT_THROW(ParseSweepSpec(sizes, "v"), UsageError);   // one renderer a worker
   json own = TwoParts();
   own["parts"][0]["format"] = 1;
   EXPECT_THROW(ParseSweepSpec(own, "v"), UsageError);
+}
+
+// parts rendered at two image sizes: each worker makes its renderer again for the other
+TEST(SuiteTest, PartsOfOtherImageSizesRunInOneSweep) {
+  json spec = TwoParts();
+  spec["episode"] = {{"timeout_s", 0.3}};
+  spec["parts"][1]["episode"] = {{"width", 160}, {"height", 120}};
+  const std::filesystem::path dir = ScratchDir("sizes_sweep");
+  std::ofstream(dir / "spec.json") << spec.dump();
+  const auto run = Servobench("sweep " + (dir / "spec.json").string() + " --out " + (dir / "out").string() +
+                              " -j 1 --quiet");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  std::ifstream in(dir / "out" / "summary.json");
+  const json summary = json::parse(in);
+  ASSERT_EQ(summary["episodes"].size(), 3u);
+  for (const json& e : summary["episodes"]) EXPECT_EQ(e["reason"], "timeout") << e.dump();
+}
+
+// an external law's label names its group instead of its command
+TEST(SuiteTest, AnExternalLawsLabelNamesItsGroup) {
+  json spec = TwoParts();
+  spec["controllers"] = json::parse(R"([{"name": "external", "gains": [0.5], "protocol": 2,
+                                        "command": "/usr/bin/python3 /somewhere/my_law.py", "label": "mine-v2"}])");
+  const SweepSpec parsed = ParseSweepSpec(spec, "v");
+  for (const SweepEpisode& e : parsed.episodes) {
+    EXPECT_NE(e.group_key.find(": external(mine-v2)"), std::string::npos) << e.group_key;
+    EXPECT_EQ(e.group_key.find("my_law.py"), std::string::npos) << e.group_key;
+  }
+  spec["controllers"][0]["label"] = "two words";
+  EXPECT_THROW(ParseSweepSpec(spec, "v"), UsageError);
 }
 
 TEST(SuiteTest, TheCommittedSuiteLoadsAndAnEditedStartIsRefused) {

@@ -372,18 +372,40 @@ TEST(SweepTest, MergeIsTheUnionOfShardsAndRefusesRecordsThatDisagree) {
                        (dir / "m3").string()).exit_code, 2);
 }
 
-TEST(SweepTest, SlurmDryRunPrintsTheArrayAndTheSummaryJobAndWritesNothing) {
+// the dry run writes what it prints (tests/slurm/slurm_test.sh submits with the commands it
+// prints); sbatch options and set-up lines go into both jobs, the tasks' time into the array's
+TEST(SweepTest, SlurmDryRunWritesAndPrintsTheArrayAndTheSummaryJob) {
   const fs::path dir = Scratch("slurm_dry");
   const fs::path spec = WriteSpec(dir, kSpec);
   const Result r = Servobench("slurm " + spec.string() + " --out " + (dir / "out").string() +
-                              " --tasks 3 --max-concurrent 2 --partition debug --time 10:00 --dry-run");
+                              " --tasks 3 --max-concurrent 2 --partition debug --time 10:00 --summary-time 0:05:00"
+                              " --sbatch-arg=--account=lab --sbatch-arg=--mem=4G --setup 'module load mujoco' --dry-run");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* line : {"#SBATCH --array=0,1,2%2", "#SBATCH --partition=debug", "#SBATCH --time=10:00",
                            "--shard \"${SLURM_ARRAY_TASK_ID}/3\" --layout jsonl --no-summary",
-                           "--dependency=afterany", " summary '"}) {
+                           "--dependency=afterany", " summary '", "jid=$(sbatch --parsable "}) {
     EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
   }
-  EXPECT_FALSE(fs::exists(dir / "out"));
+  auto slurp = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  ASSERT_TRUE(fs::exists(dir / "out" / "spec.json"));
+  const std::string array = slurp(dir / "out" / "slurm" / "array.sbatch");
+  const std::string summary = slurp(dir / "out" / "slurm" / "summary.sbatch");
+  EXPECT_NE(r.out.find(array), std::string::npos);   // what it printed is what it wrote
+  for (const std::string* job : {&array, &summary}) {
+    for (const char* line : {"#SBATCH --account=lab\n", "#SBATCH --mem=4G\n", "\nmodule load mujoco\n"}) {
+      EXPECT_NE(job->find(line), std::string::npos) << line << "\n" << *job;
+    }
+  }
+  EXPECT_NE(array.find("#SBATCH --time=10:00\n"), std::string::npos);
+  EXPECT_EQ(summary.find("#SBATCH --time=10:00"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("#SBATCH --time=0:05:00\n"), std::string::npos) << summary;
+  EXPECT_FALSE(fs::exists(dir / "out" / "slurm" / "tasks"));   // nothing was submitted
+  EXPECT_EQ(Servobench("slurm " + spec.string() + " --out " + (dir / "bad").string() +
+                       " --sbatch-arg=account --dry-run").exit_code, 2);
+  EXPECT_FALSE(fs::exists(dir / "bad"));
   EXPECT_EQ(Servobench("slurm " + spec.string() + " --out " + (dir / "out").string() + " --time '1 0' --dry-run")
                 .exit_code, 2);
 }

@@ -51,10 +51,12 @@ EOF
 [[ $(outcomes "$work/local/summary.json" | wc -l) == 12 ]] || fail "the local sweep did not record 12 episodes"
 
 # 1. the array's sweep equals the local one
-"$servobench" slurm "$work/spec.json" --out "$work/array" --tasks 3 --dry-run | grep -q -- '--array=0,1,2' ||
-  fail "--dry-run does not print the array"
-[[ ! -e "$work/array" ]] || fail "--dry-run wrote $work/array"
-"$servobench" slurm "$work/spec.json" --out "$work/array" --tasks 3 | tee "$work/submit1.txt"
+# submitted by the two commands the dry run prints, on the scripts it wrote
+"$servobench" slurm "$work/spec.json" --out "$work/array" --tasks 3 --dry-run > "$work/dry.txt"
+grep -q -- '--array=0,1,2' "$work/dry.txt" || fail "--dry-run does not print the array"
+[[ -f "$work/array/spec.json" && -f "$work/array/slurm/array.sbatch" ]] || fail "--dry-run did not write what it prints"
+tail -n 1 "$work/dry.txt" | grep -q '^jid=$(sbatch --parsable ' || fail "--dry-run prints no submit command"
+bash -c "$(tail -n 1 "$work/dry.txt")" | tee "$work/submit1.txt" || fail "the dry run's submit command failed"
 wait_queue
 [[ -f "$work/array/summary.json" ]] || fail "the summary job wrote no summary: $(cat "$work"/array/slurm/logs/summary-*.out)"
 [[ $(ls "$work/array/records") == $'shard-0-of-3.jsonl\nshard-1-of-3.jsonl\nshard-2-of-3.jsonl' ]] ||
