@@ -61,7 +61,7 @@ endforeach()
 install(TARGETS servobench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/servobench/models)
 install(DIRECTORY suites/ DESTINATION ${CMAKE_INSTALL_DATADIR}/servobench/suites FILES_MATCHING PATTERN "*.json")
-install(FILES scripts/figures.py DESTINATION ${CMAKE_INSTALL_DATADIR}/servobench)
+install(FILES scripts/figures.py scripts/report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/servobench)
 install(EXPORT servobenchTargets NAMESPACE servobench:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/servobench)
 configure_package_config_file(cmake/servobenchConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/servobenchConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/servobench)

@@ -15,6 +15,7 @@
 #include "bench/figures_command.h"
 #include "bench/merge.h"
 #include "bench/plugins.h"
+#include "bench/python_script.h"
 #include "benchmarks/microbenchmarks.h"
 #include "bench/render_command.h"
 #include "bench/run_command.h"
@@ -187,6 +188,16 @@ int main(int argc, char** argv) {
                           "what a change did instead of a gate: FIELD=A:FIELD=B (e.g. gains=0.1:gains=0.2) or a "
                           "FIELD alone; each paired difference with its interval and p-value");
 
+  std::vector<std::string> report_folders;
+  std::string report_out;
+  int report_courses = 300;
+  CLI::App* report_cmd = app.add_subcommand(
+      "report", "One self-contained HTML page of sweep folders: scorecard, success against condition, "
+                "performance profiles, retreat/excursion/straightness, comparison, a drill-down to each episode");
+  report_cmd->add_option("folders", report_folders, "sweep folders (their summary.json, scorecard.json)")->required();
+  report_cmd->add_option("--out", report_out, "the page (HTML)")->required();
+  report_cmd->add_option("--max-courses", report_courses, "episodes per folder whose course is inlined (default 300)");
+
   servobench::SuiteCommandOptions suite;
   std::string suite_target;
   CLI::App* suite_cmd = app.add_subcommand(
@@ -277,6 +288,12 @@ int main(int argc, char** argv) {
       compare.tolerances_path = compare_tolerances;
       if (!compare.pair.empty()) return servobench::RunPairedAnalysis(compare_base, compare_new, compare);
       return servobench::RunCompareCommand(compare_base, compare_new, compare);
+    }
+    if (report_cmd->parsed()) {
+      if (report_courses < 0) throw servobench::UsageError("report: --max-courses must be at least 0");
+      std::vector<std::string> args = report_folders;
+      args.insert(args.end(), {"--out", report_out, "--max-courses", std::to_string(report_courses)});
+      return servobench::RunProjectScript("report.py", args);
     }
     if (suite_cmd->parsed()) {
       if (suite.action == "score") {

@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "bench/run_record.h"
 #include "bench/statistics.h"
 #include "bench/sweep_spec.h"
 #include "config/json_archive.h"
@@ -300,7 +301,7 @@ json Scorecard(const std::string& dir) {
   };
   // law → (task, condition) → cell; law → third → counts; (part, setting) → law → outcome
   std::map<std::string, std::map<std::pair<std::string, std::string>, Cell>> cells;
-  std::map<std::string, std::map<std::string, Counts>> thirds;
+  std::map<std::string, std::map<std::string, Counts>> thirds, conditions;
   std::map<std::pair<std::string, int>, std::map<std::string, std::pair<bool, double>>> paired;
   for (const json& e : summary.at("episodes")) {
     if (!e.contains("tags") || !e.contains("law")) continue;
@@ -311,6 +312,7 @@ json Scorecard(const std::string& dir) {
     const json& m = e["metrics"];
     ++cell.success.n, cell.success.k += converged;
     ++thirds[law][third].n, thirds[law][third].k += converged;
+    ++conditions[law][condition].n, conditions[law][condition].k += converged;
     if (m.contains("pose_success_loose")) ++cell.loose.n, cell.loose.k += m["pose_success_loose"].get<double>() > 0.5;
     if (m.contains("pose_success_strict")) {
       ++cell.strict.n, cell.strict.k += m["pose_success_strict"].get<double>() > 0.5;
@@ -331,9 +333,12 @@ json Scorecard(const std::string& dir) {
     }
     json by_third = json::object();
     for (const auto& [third, counts] : thirds[law]) by_third[third] = RateJson(counts);
+    json by_condition = json::object();
+    for (const auto& [condition, counts] : conditions[law]) by_condition[condition] = RateJson(counts);
     const Score score = AggregateScore(success_cells, kBootstrapSeed);
     laws[law] = {{"cells", rows},
                  {"by_third", by_third},
+                 {"by_condition", by_condition},
                  {"score", {{"value", score.value}, {"ci95", {score.low, score.high}}, {"cells", rows.size()}}}};
   }
   // the probability that law A beats law B on the episodes both ran (the same part and
@@ -430,6 +435,7 @@ void RunSuiteCommand(SuiteCommandOptions options) {
   }
   if (options.action == "score") {
     const json card = Scorecard(options.sweep.out_dir);
+    WriteFileAtomically(options.sweep.out_dir + "/scorecard.json", card.dump(1) + "\n");
     std::printf("%s", ScorecardText(card).c_str());
     return;
   }
@@ -484,7 +490,7 @@ void RunSuiteCommand(SuiteCommandOptions options) {
   std::remove(scratch);
   if (options.sweep.write_summary && options.sweep.shard_count == 1) {
     const json card = Scorecard(options.sweep.out_dir);
-    std::ofstream(options.sweep.out_dir + "/scorecard.json") << card.dump(1) << "\n";
+    WriteFileAtomically(options.sweep.out_dir + "/scorecard.json", card.dump(1) + "\n");
     std::printf("%s", ScorecardText(card).c_str());
   }
 }

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -43,6 +44,29 @@ struct Crash {
   bool retryable = false;
 };
 
+// The episode's course in a few rows (a sweep record keeps no trace): kCourseRows cycles
+// evenly spaced, the first and the last among them, each its time, image features (px,
+// to 0.01) and tool position (m, to 0.1 mm). What the report draws of an episode.
+constexpr int kCourseRows = 24;
+nlohmann::json Course(const std::vector<CycleRecord>& trace) {
+  nlohmann::json rows = nlohmann::json::array();
+  const int n = static_cast<int>(trace.size());
+  auto rounded = [](double v, double step) { return std::round(v / step) * step; };
+  int last = -1;
+  for (int r = 0; r < std::min(n, kCourseRows); ++r) {
+    const int i = n <= kCourseRows ? r : static_cast<int>(std::lround(double(r) * (n - 1) / (kCourseRows - 1)));
+    if (i == last) continue;
+    last = i;
+    const CycleRecord& c = trace[i];
+    nlohmann::json features = nlohmann::json::array();
+    for (Eigen::Index f = 0; f < c.image_features.size(); ++f) features.push_back(rounded(c.image_features[f], 0.01));
+    rows.push_back({{"t_s", rounded(c.t_s, 1e-4)},
+                    {"image_features", features},
+                    {"p_WE", {rounded(c.p_WE.x(), 1e-4), rounded(c.p_WE.y(), 1e-4), rounded(c.p_WE.z(), 1e-4)}}});
+  }
+  return rows;
+}
+
 nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* record,
                                  const Renderer* renderer, const Crash& crash) {
   nlohmann::json j = {{"schema", "servobench.episode/2"},
@@ -55,6 +79,7 @@ nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* rec
     j["metadata"] = RunMetadata(*renderer);
     // the start as drawn, the calibrations, the desired features: what replays check
     for (auto it = record->details.begin(); it != record->details.end(); ++it) j[it.key()] = it.value();
+    j["course"] = Course(record->trace);
   } else {
     // the episode could not run at all: still a record, with its reason and the build
     j["metrics"] = {{"converged", false}, {"reason", "crashed"}, {"reason_detail", crash.why},

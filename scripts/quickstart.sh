@@ -26,6 +26,7 @@ packages=(
   python3 python3-matplotlib python3-numpy
   pybind11-dev python3-dev python3-pytest python3-pandas   # import servobench, and its tests
   slurm-wlm munge                # the cluster test: a real single-node Slurm
+  chromium                       # the report's test: the page in a real headless browser
   procps util-linux              # pgrep, setsid: the external-controller tests look for leftovers
 )
 missing=()

@@ -51,6 +51,13 @@ add_test(NAME slurm.ArrayEqualsLocalAndACancelledTaskReruns
           ${SERVOBENCH_TEST_TMPDIR}slurm)
 set_tests_properties(slurm.ArrayEqualsLocalAndACancelledTaskReruns PROPERTIES TIMEOUT 600)
 
+# servobench report in a real headless Chromium: no console message, every number the
+# page shows is its file's, the drill-down opens (tests/report/report_test.py)
+add_test(NAME report.ThePageShowsTheSummarysNumbersInChromium
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/report_test.py $<TARGET_FILE:servobench>
+          ${SERVOBENCH_TEST_TMPDIR}report)
+set_tests_properties(report.ThePageShowsTheSummarysNumbersInChromium PROPERTIES TIMEOUT 300)
+
 # the reproduce scripts write where --out says, not into the committed figures
 add_test(NAME scripts.TheReproduceScriptsWriteWhereTheyAreTold
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/reproduce_out_test.sh ${CMAKE_BINARY_DIR}
