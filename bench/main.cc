@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
 
+#include "bench/check_command.h"
 #include "bench/compare.h"
 #include "bench/describe_command.h"
 #include "bench/figures_command.h"
@@ -197,6 +198,19 @@ int main(int argc, char** argv) {
   report_cmd->add_option("folders", report_folders, "sweep folders (their summary.json, scorecard.json)")->required();
   report_cmd->add_option("--out", report_out, "the page (HTML)")->required();
   report_cmd->add_option("--max-courses", report_courses, "episodes per folder whose course is inlined (default 300)");
+  int report_inline = 5000;
+  report_cmd->add_option("--max-inline", report_inline,
+                         "episodes per folder whose metrics the drill-down inlines; the others link their record "
+                         "(default 5000)");
+
+  servobench::CheckOptions check;
+  CLI::App* check_cmd = app.add_subcommand(
+      "check", "A twist law's set-up checks before a suite run: zero twist and holding at the goal, the restoring "
+               "direction along and about each axis; exit 1 when one fails");
+  check_cmd->add_option("--controller", check.controller, "the law: its name or a spec's controller entry (JSON)")
+      ->required();
+  check_cmd->add_option("--scenario", check.scenario, "free_camera (default), dots, poster or clutter");
+  check_cmd->add_flag("--ideal", check.ideal, "ideal perception (the law alone) instead of rendered images");
 
   servobench::SuiteCommandOptions suite;
   std::string suite_target;
@@ -232,13 +246,13 @@ int main(int argc, char** argv) {
   CLI::App* scenes_cmd =
       app.add_subcommand("scenes", "List every scene and its stereo rigs, one 'scene rig' a line");
 
-  for (CLI::App* command : {run_cmd, sweep_cmd, summary_cmd, merge_cmd, slurm_cmd, describe_cmd, suite_cmd}) {
+  for (CLI::App* command : {run_cmd, sweep_cmd, summary_cmd, merge_cmd, slurm_cmd, describe_cmd, suite_cmd, check_cmd}) {
     plugin_options(command);
   }
   for (CLI::App* command : {sweep_cmd, summary_cmd, merge_cmd, slurm_cmd}) {
     command->add_option("--max-episodes", max_episodes, max_episodes_help);
   }
-  for (CLI::App* command : {run_cmd, sweep_cmd, slurm_cmd, suite_cmd}) command_options(command);
+  for (CLI::App* command : {run_cmd, sweep_cmd, slurm_cmd, suite_cmd, check_cmd}) command_options(command);
 
   try {
     app.parse(argc, argv);
@@ -289,10 +303,14 @@ int main(int argc, char** argv) {
       if (!compare.pair.empty()) return servobench::RunPairedAnalysis(compare_base, compare_new, compare);
       return servobench::RunCompareCommand(compare_base, compare_new, compare);
     }
+    if (check_cmd->parsed()) return servobench::RunCheckCommand(check);
     if (report_cmd->parsed()) {
-      if (report_courses < 0) throw servobench::UsageError("report: --max-courses must be at least 0");
+      if (report_courses < 0 || report_inline < 0) {
+        throw servobench::UsageError("report: --max-courses and --max-inline must be at least 0");
+      }
       std::vector<std::string> args = report_folders;
-      args.insert(args.end(), {"--out", report_out, "--max-courses", std::to_string(report_courses)});
+      args.insert(args.end(), {"--out", report_out, "--max-courses", std::to_string(report_courses), "--max-inline",
+                               std::to_string(report_inline)});
       return servobench::RunProjectScript("report.py", args);
     }
     if (suite_cmd->parsed()) {

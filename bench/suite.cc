@@ -86,8 +86,8 @@ json Part(const json& task, const std::string& condition_name, const json& condi
   return part;
 }
 
-// a controller given on the command line: a law's name, or a spec's controller entry
-// (JSON); a twist law given without gains runs with its default gains
+}  // namespace
+
 json ControllerEntry(const std::string& text) {
   json entry = {{"name", text}};
   if (!text.empty() && text.front() == '{') {
@@ -103,6 +103,8 @@ json ControllerEntry(const std::string& text) {
   }
   return entry;
 }
+
+namespace {
 
 struct Counts {
   int n = 0, k = 0;

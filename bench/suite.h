@@ -22,6 +22,10 @@
 
 namespace servobench {
 
+/// A controller given on the command line: a law's name, or a spec's controller entry as
+/// JSON; a twist law given without gains gets its default gains. UsageError for bad JSON.
+nlohmann::json ControllerEntry(const std::string& text);
+
 /// Where the suite files are: $SERVOBENCH_SUITES, an installed PREFIX/share/servobench/suites,
 /// else the source tree's suites/.
 std::string SuitesDir();

@@ -2,7 +2,8 @@
 # Measures servobench's speed on this machine and writes the numbers into results/perf/:
 # the stage and whole-cycle benchmarks (servobench bench), the CI baseline sweep and the
 # default sweep (wall time at -j 1 and -j N), and the Python module's costs
-# (servobench bench --python: results/perf/python_latest.json). docs/performance.md says what each one is;
+# (servobench bench --python: results/perf/python_latest.json), and the report's scaling
+# (scripts/report_bench.py: results/perf/report_latest.json). docs/performance.md says what each one is;
 # the numbers live only in the files this writes, never in prose.
 #   bash scripts/measure_performance.sh [BUILD_DIR] [OUT_DIR]
 # Run it on an idle machine (nothing else building or sweeping): a busy core shows up as
@@ -33,6 +34,9 @@ sweep_seconds() {   # SPEC OUT -j N: the wall time of a fresh sweep, in seconds
 baseline_j=$(sweep_seconds "$root/results/baseline/spec.json" "$scratch/baseline" "$jobs")
 default_1=$(sweep_seconds "$scratch/default.json" "$scratch/default1" 1)
 default_j=$(sweep_seconds "$scratch/default.json" "$scratch/defaultj" "$jobs")
+
+# the report over 10^5 (made-up) episodes: its build, its size, its load in Chromium
+/usr/bin/python3 "$root/scripts/report_bench.py" "$servobench" --out "$out/report_latest.json" >/dev/null
 
 # the Python side (python/, where it was built): env.step, in-process laws, vector(2)
 if [ -d "$build/python/servobench" ]; then

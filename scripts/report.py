@@ -169,7 +169,7 @@ def read_courses(folder, ids, limit):
     return courses
 
 
-def folder_section(index, folder, summary, scorecard, max_courses):
+def folder_section(index, folder, summary, scorecard, max_courses, max_inline):
     file_s, file_c = f"{index}:summary", f"{index}:scorecard"
     meta = summary.get("metadata", {})
     groups = summary.get("groups", [])
@@ -315,8 +315,9 @@ def folder_section(index, folder, summary, scorecard, max_courses):
     parts.append(f'<h3 id="episodes-{index}">Episodes</h3><div class="episodes" data-index="{index}"></div>'
                  f'<script type="application/json" id="data-{index}">{json.dumps(data, separators=(",", ":"))}'
                  '</script>')
-    # each episode's metrics, for the drill-down (the summary's numbers)
-    metrics = [e.get("metrics", {}) for e in episodes]
+    # the first max_inline episodes' metrics, for the drill-down (the summary's numbers); the
+    # others' drill-down links their record (a page of 10^5 episodes' metrics is too heavy)
+    metrics = [e.get("metrics", {}) for e in episodes[:max_inline]]
     parts.append(f'<script type="application/json" id="metrics-{index}">'
                  f'{json.dumps(metrics, separators=(",", ":"))}</script></section>')
     return "".join(parts)
@@ -413,7 +414,12 @@ SCRIPT = r"""
     }
     const t = document.createElement('table');
     t.className = 'metrics';
-    Object.keys(m[k]).sort().forEach(name => { const v = m[k][name]; if (typeof v !== 'number') return;
+    if (k >= m.length) {
+      const c = document.createElement('p');
+      c.textContent = 'Its metrics are in its record (the page inlines the first ' + m.length + ' episodes\' only).';
+      box.appendChild(c);
+    }
+    Object.keys(k < m.length ? m[k] : {}).sort().forEach(name => { const v = m[k][name]; if (typeof v !== 'number') return;
       const r = document.createElement('tr'); cell(r, name); const td = cell(r, format(v));
       td.className = 'num'; td.dataset.file = i + ':summary'; td.dataset.src = '/episodes/' + k + '/metrics/' + name;
       td.dataset.fmt = 'g4js'; t.appendChild(r); });
@@ -473,6 +479,8 @@ def main(argv=None):
     parser.add_argument("folders", nargs="+")
     parser.add_argument("--out", required=True)
     parser.add_argument("--max-courses", type=int, default=300, help="episodes whose course is inlined, per folder")
+    parser.add_argument("--max-inline", type=int, default=5000,
+                        help="episodes whose metrics are inlined for the drill-down, per folder")
     args = parser.parse_args(argv)
     summaries, cards = [], []
     for folder in args.folders:
@@ -495,7 +503,7 @@ def main(argv=None):
     body = [f"<h1>servobench report</h1><nav>{nav}" + ('<a href="#comparison">comparison</a>'
                                                       if len(args.folders) > 1 else "") + "</nav>"]
     for i, folder in enumerate(args.folders):
-        body.append(folder_section(i, folder, summaries[i], cards[i], args.max_courses))
+        body.append(folder_section(i, folder, summaries[i], cards[i], args.max_courses, args.max_inline))
     body.append(comparison_section(summaries, args.folders))
     page = (f'<!doctype html><html lang="en"><head><meta charset="utf-8"><title>servobench report</title>'
             f'<meta name="viewport" content="width=device-width, initial-scale=1"><style>{STYLE}</style></head>'

@@ -138,5 +138,31 @@ TEST(AnalysisTest, ASweepEndsWithItsTableAndSummaryPoolsRows) {
       << unknown.err;
 }
 
+// the set-up checks pass for point IBVS and fail for a law that always drives along x
+TEST(AnalysisTest, CheckPassesARestoringLawAndFailsOneThatIsNot) {
+  const auto good = Servobench("check --controller point_ibvs --ideal");
+  ASSERT_EQ(good.exit_code, 0) << good.err << good.out;
+  EXPECT_NE(good.out.find("check: 8 of 8 pass"), std::string::npos) << good.out;
+  const fs::path dir = ScratchDir("check");
+  std::ofstream(dir / "along_x.py") << "import json, sys\n"
+                                        "hello = json.loads(sys.stdin.readline())\n"
+                                        "print(json.dumps({'protocol': hello['protocol']}), flush=True)\n"
+                                        "for line in sys.stdin:\n"
+                                        "    print(json.dumps({'twist_E': [0.05, 0, 0, 0, 0, 0]}), flush=True)\n";
+  const std::string law = R"('{"name": "external", "protocol": 2, "command": "/usr/bin/python3 )" +
+                          (dir / "along_x.py").string() + R"("}')";
+  const auto bad = Servobench("check --ideal --allow-commands --controller " + law);
+  EXPECT_EQ(bad.exit_code, 1) << bad.err << bad.out;
+  for (const char* line : {"zero twist at the goal         FAIL", "holds at the goal              FAIL",
+                           "restores an offset along x     pass", "restores an offset along y     FAIL",
+                           "restores a turn about z        FAIL"}) {
+    EXPECT_NE(bad.out.find(line), std::string::npos) << line << "\n" << bad.out;
+  }
+  // its command runs only where allowed; a TCP scenario is refused
+  EXPECT_EQ(Servobench("check --ideal --controller " + law).exit_code, 2);
+  EXPECT_EQ(Servobench("check --controller projection_jacobian --scenario peg_in_hole").exit_code, 2);
+  EXPECT_EQ(Servobench("check --controller nowhere").exit_code, 2);
+}
+
 }  // namespace
 }  // namespace servobench
