@@ -216,8 +216,9 @@ int main(int argc, char** argv) {
   std::string suite_target;
   CLI::App* suite_cmd = app.add_subcommand(
       "suite", "A standard suite (tasks x conditions x pinned starts): list | describe [NAME] | "
-               "run [NAME] --controller X --out DIR [--quick] | score DIR");
-  suite_cmd->add_option("action", suite.action, "list, describe, run or score")->required();
+               "run [NAME] --controller X --out DIR [--quick] | spec [NAME] --controller X [--quick] | score DIR");
+  suite_cmd->add_option("action", suite.action, "list, describe, spec (print the sweep spec it runs as), run or score")
+      ->required();
   suite_cmd->add_option("target", suite_target, "the suite (name or file; default servobench-v1), or score's folder");
   suite_cmd->add_option("--controller", suite.controllers,
                         "a law to run: its name or a spec's controller entry as JSON; give it again for more laws");

@@ -465,13 +465,19 @@ void RunSuiteCommand(SuiteCommandOptions options) {
     }
     return;
   }
-  if (options.action != "run") throw UsageError("suite: unknown action '" + options.action + "' (list, describe, run, score)");
-  if (options.sweep.out_dir.empty()) throw UsageError("suite run: --out DIR is required");
+  if (options.action != "run" && options.action != "spec") {
+    throw UsageError("suite: unknown action '" + options.action + "' (list, describe, spec, run, score)");
+  }
   json controllers = json::array();
   for (const std::string& c : options.controllers) controllers.push_back(ControllerEntry(c));
   std::vector<std::string> not_applicable;
   const json spec = SuiteSpec(suite, controllers, options.quick, &not_applicable);
   for (const std::string& n : not_applicable) std::fprintf(stderr, "not applicable: %s\n", n.c_str());
+  if (options.action == "spec") {   // the sweep spec it runs as: for servobench slurm, merge, a look
+    std::printf("%s\n", spec.dump(1).c_str());
+    return;
+  }
+  if (options.sweep.out_dir.empty()) throw UsageError("suite run: --out DIR is required");
   // the sweep reads its spec from a file, as every sweep does, and keeps its copy in DIR
   char scratch[] = "/tmp/servobench-suite-XXXXXX";
   const int fd = mkstemp(scratch);

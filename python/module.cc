@@ -30,6 +30,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "bench/run_record.h"
+#include "bench/suite.h"
 #include "bench/sweep.h"
 #include "controllers/blob2d.h"
 #include "controllers/external.h"
@@ -702,6 +703,25 @@ void BindEpisodes(py::module_& m) {
       .def_property_readonly("finished", &PyStepped::finished)
       .def("record", &PyStepped::record)
       .def("error", &PyStepped::error);
+  m.def(
+      "suite_spec",
+      [](const std::string& suite, const std::string& controllers_json, bool quick) {
+        nlohmann::json controllers = nlohmann::json::array();
+        for (const nlohmann::json& c : nlohmann::json::parse(controllers_json)) {
+          controllers.push_back(ControllerEntry(c.is_string() ? c.get<std::string>() : c.dump()));
+        }
+        std::vector<std::string> not_applicable;
+        const nlohmann::json spec = SuiteSpec(LoadSuite(suite), controllers, quick, &not_applicable);
+        py::list reasons;
+        for (const std::string& n : not_applicable) reasons.append(n);
+        return py::make_tuple(spec.dump(), reasons);
+      },
+      py::arg("suite"), py::arg("controllers"), py::arg("quick"));
+  m.def("scorecard", [](const std::string& dir) {
+    const nlohmann::json card = Scorecard(dir);
+    WriteFileAtomically(dir + "/scorecard.json", card.dump(1) + "\n");
+    return card.dump();
+  });
   m.def("bind_law", [](const std::string& name, py::object callable) { BoundLaws()[name] = std::move(callable); });
   m.def("unbind_law", [](const std::string& name) { BoundLaws().erase(name); });
 }

@@ -100,6 +100,86 @@ def image_trajectories(ax, run):
     ax.legend(fontsize=6, loc="best")
 
 
+POINT_SCENARIOS = ("free_camera", "dots", "poster", "clutter")
+
+
+def point_count(run):
+    """(cameras, points) of a point scenario's record: its features are (u, v) per point
+    and camera, the cameras' in turn."""
+    cameras = 2 if run["config"]["scenario_params"].get("camera", "mono") == "stereo" else 1
+    return cameras, len(run["desired"]["image_features"]) // (2 * cameras)
+
+
+def point_trajectories(ax, run, title=True):
+    """Each point's image course, both cameras where there are two (o start, x goal)."""
+    features = columns(run["trace"], "image_features")
+    desired = run["desired"]["image_features"]
+    cameras, points = point_count(run)
+    for c in range(cameras):
+        for j in range(points):
+            i = c * points + j
+            u, v = features[2 * i], features[2 * i + 1]
+            label = f"point {j + 1}" + (f" {'LR'[c]}" if cameras == 2 else "")
+            ax.plot(u, v, "-" if c == 0 else "--", lw=1.2, color=f"C{j}", label=label)
+            ax.plot(u[0], v[0], "o", ms=4, color=f"C{j}")
+            ax.plot(desired[2 * i], desired[2 * i + 1], "x", ms=7, color="k")
+    k = run["calibration"]["true"]["left"] if "left" in run["calibration"]["true"] else None
+    if k:
+        ax.set_xlim(0, 2 * k["u0"] + 1)
+        ax.set_ylim(2 * k["v0"] + 1, 0)
+    else:
+        ax.invert_yaxis()
+    ax.set_aspect("equal")
+    ax.set_xlabel("u (px)")
+    ax.set_ylabel("v (px)")
+    if title:
+        excursion = run["metrics"].get("max_feature_excursion_px")
+        ax.set_title("image trajectories (o start, x goal)" +
+                     (f"; excursion {excursion:.1f} px" if excursion is not None else ""), fontsize=9)
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.0, 0.5))
+
+
+def point_figure(run, path):
+    """A point scenario's run (free camera, dots, poster, clutter): its points' pixel errors,
+    the twist, the points' image trajectories with their excursion, and the camera's path
+    with its retreat."""
+    trace = run["trace"]
+    k = [c["k"] for c in trace]
+    fig = plt.figure(figsize=(12, 10))
+    fig.suptitle(title_of(run), fontsize=10)
+    e = columns(trace, "image_error")
+    cameras, points = point_count(run)
+    ax = fig.add_subplot(3, 2, 1)
+    for i in range(cameras * points):
+        ax.plot(k, e[2 * i], lw=1, color=f"C{i % points}")
+        ax.plot(k, e[2 * i + 1], lw=1, ls="--", color=f"C{i % points}")
+    ax.set_title("pixel errors (px; u solid, v dashed, a colour per point)", fontsize=9)
+    ax.set_xlabel("iteration")
+    twist = columns(trace, "twist_E")
+    for panel, (offset, what) in enumerate(((0, "linear velocity (m/s, E)"), (3, "angular velocity (rad/s, E)"))):
+        ax = fig.add_subplot(3, 2, 3 + panel)
+        for a, name in enumerate("xyz"):
+            ax.plot(k, twist[offset + a], lw=1, label=("v" if offset == 0 else "ω") + name)
+        ax.set_title(what, fontsize=9)
+        ax.set_xlabel("iteration")
+        ax.legend(fontsize=8)
+    point_trajectories(fig.add_subplot(3, 2, 2), run)
+    ax = fig.add_subplot(3, 2, (5, 6), projection="3d")
+    p = columns(trace, "p_WE")
+    ax.plot(p[0], p[1], p[2], lw=1.5)
+    ax.scatter([p[0][0]], [p[1][0]], [p[2][0]], marker="o", s=14)
+    ax.scatter([p[0][-1]], [p[1][-1]], [p[2][-1]], marker="x", s=24, color="k")
+    retreat = run["metrics"].get("max_camera_retreat_m")
+    straight = run["metrics"].get("camera_path_straightness")
+    ax.set_title("camera path (m, world; o start, x end)" +
+                 (f"; retreat {retreat:.3f} m" if retreat is not None else "") +
+                 (f", straightness {straight:.2f}" if straight is not None else ""), fontsize=9)
+    ax.set_xlabel("x"); ax.set_ylabel("y"); ax.set_zlabel("z")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
 def run_figure(run, path):
     trace = run["trace"]
     k = [c["k"] for c in trace]
@@ -157,17 +237,60 @@ def run_figure(run, path):
 
 
 def comparison_figure(runs, names, path):
-    fig, axes = plt.subplots(1, len(runs), figsize=(5 * len(runs), 4.4), squeeze=False)
+    fig, axes = plt.subplots(1, len(runs), figsize=(6 * len(runs), 4.6), squeeze=False)
     for ax, run, name in zip(axes[0], runs, names):
-        image_trajectories(ax, run)
+        points = run["config"].get("scenario") in POINT_SCENARIOS
+        (point_trajectories(ax, run, title=False) if points else image_trajectories(ax, run))
         m = run["metrics"]
-        ax.set_title(f"{run['config']['controller']['name']} ({name})\n"
-                     f"straightness {m['image_straightness']:.2f}, "
-                     f"max deviation {m['image_max_deviation']:.2f}, {m['iterations']} cycles",
+        # what the record measured: a metric it lacks is left out, never a KeyError
+        shown = [f"{label} {m[key]:{spec}}{unit}" for key, label, spec, unit in
+                 (("image_straightness", "straightness", ".2f", ""), ("image_max_deviation", "max deviation", ".2f", ""),
+                  ("max_feature_excursion_px", "excursion", ".1f", " px"),
+                  ("max_camera_retreat_m", "retreat", ".3f", " m"))
+                 if isinstance(m.get(key), (int, float))]
+        ax.set_title(f"{run['config']['controller']['name']} ({name})\n" + ", ".join(shown + [f"{m['iterations']} cycles"]),
                      fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
+
+
+def flat(value, prefix=""):
+    """A JSON value as {"path": value text}, objects flattened with dots."""
+    if isinstance(value, dict) and value:
+        out = {}
+        for k, v in value.items():
+            out.update(flat(v, f"{prefix}.{k}" if prefix else k))
+        return out
+    return {prefix: json.dumps(value) if not isinstance(value, str) else value}
+
+
+def varying(dicts):
+    """The paths whose values differ between these flattened dicts, in first-seen order."""
+    paths = list(dict.fromkeys(p for d in dicts for p in d))
+    return [p for p in paths if len({d.get(p) for d in dicts}) > 1]
+
+
+def setting_of(group):
+    """What a group's episodes share but the law: a suite's tags (its task and condition
+    decide the rest), else its scenario settings (but the start) and perturbation, flattened."""
+    if group.get("tags"):
+        return {k: v for k, v in group["tags"].items() if k != "third"} | {"third": group["tags"].get("third", "-")}
+    return {**flat(group.get("settings", {})), **flat(group.get("perturbation", {}), "perturbation")}
+
+
+def law_label(group):
+    """The law and its gain, as a legend says it."""
+    gains = group.get("parameters", {}).get("gains")
+    if isinstance(gains, list) and gains:
+        gain = f"{gains[0]:g}" if len(set(map(str, gains))) == 1 else "[" + ", ".join(f"{x:g}" for x in gains) + "]"
+        return f"{group['controller']} gains={gain}"
+    return group["controller"]
+
+
+def colour(i):
+    """Distinct colours: tab10's, then tab20's odd shades (tab20 alone pairs two blues)."""
+    return plt.cm.tab10(i % 10) if i < 10 else plt.cm.tab20((2 * (i - 10) + 1) % 20)
 
 
 def performance_profiles(summary, out_dir):
@@ -184,30 +307,38 @@ def performance_profiles(summary, out_dir):
         cycles = e["metrics"].get("iterations") if e["converged"] else None
         by_group.setdefault(e["group"], []).append(math.inf if cycles is None else cycles)
     groups = [g for g in summary["groups"] if g["key"] in by_group]
-    settings = list(dict.fromkeys(json.dumps(g["settings"], sort_keys=True) for g in groups))
+    key_of = {g["key"]: json.dumps(setting_of(g), sort_keys=True) for g in groups}
+    settings = list(dict.fromkeys(key_of[g["key"]] for g in groups))
+    # a panel is named by what tells its setting from the others
+    named = varying([json.loads(x) for x in settings])
     finite = [c for v in by_group.values() for c in v if c != math.inf]
     if not finite:
         return []
     # cycles to converge span decades (20 for a fast law, 2000 for a slow one): log tau
     taus = np.geomspace(max(1.0, 0.9 * min(finite)), 1.1 * max(finite), 300)
     rng = np.random.default_rng(12345)
-    fig, axes = plt.subplots(1, len(settings), figsize=(6 * len(settings), 4.2), squeeze=False)
-    for ax, setting in zip(axes[0], settings):
-        for i, g in enumerate(x for x in groups if json.dumps(x["settings"], sort_keys=True) == setting):
+    columns_ = min(3, len(settings))
+    rows_ = math.ceil(len(settings) / columns_)
+    fig, axes = plt.subplots(rows_, columns_, figsize=(6.5 * columns_, 5.2 * rows_), squeeze=False)
+    for ax in axes.flat[len(settings):]:
+        ax.axis("off")
+    for ax, setting in zip(axes.flat, settings):
+        for i, g in enumerate(x for x in groups if key_of[x["key"]] == setting):
             v = np.array(by_group[g["key"]])
             profile = (v[None, :] <= taus[:, None]).mean(axis=1)
             resamples = rng.choice(v, size=(1000, len(v)), replace=True)
             bands = np.stack([(resamples <= t).mean(axis=1) for t in taus])   # tau x resample
             lo, hi = np.percentile(bands, 2.5, axis=1), np.percentile(bands, 97.5, axis=1)
-            color = plt.cm.tab20(i % 20)   # 12 laws a setting in the default sweep
-            ax.step(taus, profile, where="post", color=color, label=f"{g['key']} (n={len(v)})")
+            color = colour(i)
+            ax.step(taus, profile, where="post", color=color, label=f"{law_label(g)} (n={len(v)})")
             ax.fill_between(taus, lo, hi, step="post", color=color, alpha=0.15)
         ax.set_xscale("log")
         ax.set_xlabel("tau: control cycles")
         ax.set_ylabel("fraction converged within tau")
         ax.set_ylim(-0.02, 1.02)
-        ax.set_title(f"setting {settings.index(setting) + 1} of {len(settings)}", fontsize=9)
-        ax.legend(fontsize=6)
+        values = json.loads(setting)
+        ax.set_title(", ".join(f"{p}={values.get(p, '-')}" for p in named) or "every group", fontsize=9)
+        ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
     fig.suptitle(f"sweep {summary['metadata'].get('spec_name', '')}: performance profiles "
                  "(95% bootstrap bands)", fontsize=10)
     fig.tight_layout()
@@ -217,9 +348,47 @@ def performance_profiles(summary, out_dir):
     return [path]
 
 
+def categorical_figures(summary, groups, axis, out_dir):
+    """Success against the swept axis when it is not the gain (a task, a perturbation, a
+    calibration): a bar per law at each value, with its 95% Wilson interval."""
+    import numpy as np
+    controllers = list(dict.fromkeys(g["controller"] for g in groups))
+    values = list(dict.fromkeys(", ".join(setting_of(g).get(p, "-") for p in axis) for g in groups))
+    fig, ax = plt.subplots(figsize=(max(6, 1.2 * len(values) * max(1, len(controllers)) / 2 + 3), 4.8))
+    width = 0.8 / len(controllers)
+    for c, controller in enumerate(controllers):
+        for v, value in enumerate(values):
+            rows = [g for g in groups if g["controller"] == controller and
+                    ", ".join(setting_of(g).get(p, "-") for p in axis) == value]
+            if not rows:
+                continue
+            k, n = sum(g.get("converged", 0) for g in rows), sum(g.get("recorded", 0) for g in rows)
+            rate = k / n if n else 0.0
+            lo, hi = rows[0].get("success_rate_ci95", [rate, rate]) if len(rows) == 1 else (rate, rate)
+            ax.bar(v + c * width, rate, width * 0.9, color=colour(c), label=controller if v == 0 else None)
+            ax.errorbar(v + c * width, rate, yerr=[[rate - lo], [hi - rate]], color="k", capsize=3, lw=1)
+    ax.set_xticks(np.arange(len(values)) + width * (len(controllers) - 1) / 2)
+    ax.set_xticklabels(values, rotation=20, ha="right", fontsize=8)
+    ax.set_xlabel(", ".join(axis))
+    ax.set_ylabel("success rate (95% Wilson interval)")
+    ax.set_ylim(0, 1.05)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    ax.set_title(f"sweep {summary['metadata'].get('spec_name', '')}: success against {', '.join(axis)}", fontsize=10)
+    fig.tight_layout()
+    path = os.path.join(out_dir, "success_rate.png")
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return [path]
+
+
 def sweep_figures(summary, out_dir):
     written = performance_profiles(summary, out_dir)
     groups = [g for g in summary["groups"] if "gains" in g.get("parameters", {})]
+    gains_swept = any(len({json.dumps(g["parameters"]["gains"]) for g in groups if g["controller"] == c}) > 1
+                      for c in {g["controller"] for g in groups})
+    axis = varying([setting_of(g) for g in summary["groups"]])
+    if not gains_swept and axis:   # the swept axis is a task, a perturbation, a calibration
+        return written + categorical_figures(summary, summary["groups"], axis, out_dir)
     if not groups:   # laws without gains (the head scenarios'): no curves against gain
         return written
     controllers = list(dict.fromkeys(g["controller"] for g in groups))
@@ -246,7 +415,7 @@ def sweep_figures(summary, out_dir):
                     ci = [g.get("success_rate_ci95", [r, r]) for g, r in zip(rows, rate)]
                     ax.errorbar(x, rate, yerr=[[r - lo for r, (lo, _) in zip(rate, ci)],
                                                [hi - r for r, (_, hi) in zip(rate, ci)]],
-                                fmt="o-", color=f"C{c}", capsize=3, label=calibration)
+                                fmt="o-", color=colour(c), capsize=3, label=calibration)
                 else:
                     # a group where nothing converged has no iterations statistic at all
                     stats = [g.get("iterations", {}) for g in rows]
@@ -255,14 +424,14 @@ def sweep_figures(summary, out_dir):
                     ax.errorbar([x[i] for i in keep], [med[i] for i in keep],
                                 yerr=[[med[i] - stats[i]["q1"] for i in keep],
                                       [stats[i]["q3"] - med[i] for i in keep]],
-                                fmt="o-", color=f"C{c}", capsize=3, label=calibration)
+                                fmt="o-", color=colour(c), capsize=3, label=calibration)
             ax.set_xscale("log")
             ax.set_xlabel("gain per cycle" + (" (translation entry of Λ)" if controller == "blob3d" else ""))
             ax.set_ylabel(label)
             if field == "success_rate":
                 ax.set_ylim(-0.05, 1.05)
             ax.set_title(controller)
-            ax.legend(fontsize=7, title="calibration, perturbation")
+            ax.legend(fontsize=8, title="calibration, perturbation", loc="upper left", bbox_to_anchor=(1.0, 1.0))
         fig.suptitle(f"sweep {summary['metadata'].get('spec_name', '')}: {label} against gain and noise", fontsize=10)
         fig.tight_layout()
         path = os.path.join(out_dir, name)
@@ -385,10 +554,18 @@ def main():
         draw_runs(inputs, args.runs, args.out)
         for run, path in zip(inputs, args.runs):
             print_run(run, path, declared)
-    except Exception as e:   # nothing partial left behind
+    except BrokenPipeError:   # whoever read what it prints stopped reading: the figures are written
+        sys.stderr.close()
+        sys.exit(0)
+    except OSError as e:   # the folder: nothing partial left behind, nothing there before removed
         if created:
             shutil.rmtree(args.out, ignore_errors=True)
-        fail(f"cannot draw into '{args.out}': {e}", EXIT_ENVIRONMENT)
+        fail(f"cannot write into '{args.out}': {e.strerror or e}", EXIT_ENVIRONMENT)
+    except (KeyError, IndexError, TypeError, ValueError) as e:   # a record without what a panel draws
+        if created:
+            shutil.rmtree(args.out, ignore_errors=True)
+        what = f"the field {e}" if isinstance(e, KeyError) else str(e)
+        fail(f"a record lacks what its figure draws ({what}); drawing nothing into '{args.out}'")
 
 
 def measured(metrics, spec):
@@ -430,6 +607,8 @@ def draw_runs(runs, paths, out_dir):
                 fig4 = os.path.join(out_dir, name + "_fig4.png")
                 axis_figure(run, fig4)
                 print(f"wrote {fig4}")
+        elif run["config"].get("scenario") in POINT_SCENARIOS:
+            point_figure(run, out)
         else:
             run_figure(run, out)
         print(f"wrote {out}")

@@ -27,7 +27,7 @@ from .env import Env, make  # noqa: E402
 from .vector import VectorEnv, vector  # noqa: E402
 from .datasets import collect, load_dataset  # noqa: E402
 
-__all__ = ["scenarios", "laws", "metrics", "run", "sweep", "load", "Records", "law_name", "make", "Env", "vector",
+__all__ = ["scenarios", "laws", "metrics", "run", "sweep", "suite", "load", "Records", "law_name", "make", "Env", "vector",
            "VectorEnv", "collect", "load_dataset"]
 
 
@@ -130,6 +130,40 @@ def sweep(spec=None, out=None, jobs=0, force=False, laws=None):
         for name in bound:
             _servobench.unbind_law(name)
     return load(out)
+
+
+def suite(out, controllers, suite="servobench-v1", quick=False, jobs=0):
+    """Runs a suite (docs/suite.md) for these laws into the sweep folder `out`, as
+    `servobench suite run` does, and returns its scorecard (also out/scorecard.json).
+
+    controllers: each a built-in law's name, a spec's controller entry (a dict), or a Python
+    callable (alone, or as an entry's "callable" with the python law's other parameters:
+    {"callable": f, "depth": "dense"}), which runs in this process as the law {"name":
+    "python", "callable": its module and qualified name} (twist laws: the observation as
+    numpy arrays). The tasks a
+    law cannot take are left out for it: returned as scorecard["not_applicable"]."""
+    entries, laws = [], {}
+    for c in controllers:
+        if callable(c):
+            c = {"callable": c}
+        if isinstance(c, dict) and callable(c.get("callable")):   # {"callable": f, "depth": "dense", ...}
+            name = law_name(c["callable"])
+            laws[name] = c["callable"]
+            c = {**c, "name": "python", "callable": name}
+        entries.append(c)
+    bound = []
+    try:
+        for name, law in laws.items():   # bound while the spec is made: its probes name them
+            _servobench.bind_law(name, law)
+            bound.append(name)
+        spec_text, not_applicable = _servobench.suite_spec(suite, json.dumps(entries), bool(quick))
+    finally:
+        for name in bound:
+            _servobench.unbind_law(name)
+    sweep(json.loads(spec_text), out=out, jobs=jobs, laws=laws)
+    card = json.loads(_servobench.scorecard(str(out)))
+    card["not_applicable"] = list(not_applicable)
+    return card
 
 
 class Records:
