@@ -226,6 +226,8 @@ int main(int argc, char** argv) {
   suite_cmd->add_option("--out", suite.sweep.out_dir, "run: the sweep folder");
   suite_cmd->add_option("-j,--jobs", suite.sweep.jobs, "run: worker processes (default: the CPUs this process may use)");
   suite_cmd->add_flag("--quiet", suite.sweep.quiet, "run: no progress lines");
+  suite_cmd->add_flag("--reuse-other-builds", suite.sweep.reuse_other_builds,
+                      "run: resume onto records that another build wrote");
 
   CLI::App* bench_cmd = app.add_subcommand(
       "bench", "Time the stages of a control cycle (Google Benchmark; its flags follow)");

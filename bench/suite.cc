@@ -319,8 +319,13 @@ json Scorecard(const std::string& dir) {
     if (m.contains("pose_success_strict")) {
       ++cell.strict.n, cell.strict.k += m["pose_success_strict"].get<double>() > 0.5;
     }
-    const double time = m.contains("time_to_converge_s") ? m["time_to_converge_s"].get<double>() : 0.0;
-    if (converged && m.contains("time_to_converge_s")) cell.times[third].push_back(time);
+    // the time to converge where the scenario records it (the point scenarios), else the
+    // simulated time at the end (the pliers, the peg: for a converged episode the time to
+    // converge and the goal test's hold)
+    const char* time_metric = m.contains("time_to_converge_s") ? "time_to_converge_s" : "sim_time_s";
+    const bool timed = m.contains(time_metric) && m[time_metric].is_number();
+    const double time = timed ? m[time_metric].get<double>() : 0.0;
+    if (converged && timed) cell.times[third].push_back(time);
     paired[{e["part"].get<std::string>(), e["setting"].get<int>()}][law] = {converged, time};
   }
   json laws = json::object();

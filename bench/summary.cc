@@ -177,7 +177,11 @@ json SummaryBuilder::Finish() const {
                     {"reason", o.reason}, {"metrics", std::move(metrics)}};
     if (!e.part.empty()) {   // a spec of parts: which part, and its tags (a suite's task, condition, third)
       episode["part"] = e.part;
-      episode["law"] = LawKey(e.config);
+      try {
+        episode["law"] = LawKey(e.config);
+      } catch (const UsageError&) {   // a law this build does not have (summarised from records)
+        episode["law"] = e.group_key.substr(e.part.size() + 2, e.group_key.find(' ', e.part.size() + 2) - e.part.size() - 2);
+      }
       episode["setting"] = e.setting;
       if (!e.tags.is_null()) episode["tags"] = e.tags;
     }

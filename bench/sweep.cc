@@ -72,7 +72,15 @@ nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* rec
   nlohmann::json j = {{"schema", "servobench.episode/2"},
                       {"id", e.id},
                       {"index", e.index},
-                      {"config", EpisodeConfigToJson(e.config)}};
+                      {"config", EpisodeConfigToJson(e.config)},
+                      // what its summary groups it by: a summary can be made from the records
+                      // alone, where the laws that ran them (a plug-in's) are not loaded
+                      {"group", e.group_key},
+                      {"setting", e.setting}};
+  if (!e.part.empty()) {
+    j["part"] = e.part;
+    if (!e.tags.is_null()) j["tags"] = e.tags;
+  }
   if (record) {
     j["metrics"] = MetricsToJson(record->metrics);
     j["timings"] = TimingsToJson(record->metrics);
@@ -637,12 +645,65 @@ nlohmann::json LoadSweepFolderSpec(const std::string& dir_text) {
   return spec;
 }
 
+namespace {
+
+// The episodes a folder's records say they are (their configuration, group and setting),
+// for a summary where the spec cannot be expanded: it names a law or scenario this build
+// does not have (a plug-in's, not loaded). Throws the expansion's error where a record does
+// not say its group (written before records did).
+SweepSpec SpecFromRecords(const std::string& dir, const nlohmann::json& source, const UsageError& why) {
+  SweepSpec spec;
+  spec.source = source;
+  spec.name = source.value("name", "sweep");
+  ForEachRecord(dir, [&](nlohmann::json&& r, const std::string& where) {
+    if (!r.contains("id") || !r.contains("config") || !r.contains("group") || !r["group"].is_string()) {
+      throw UsageError(std::string(why.what()) + " (and the record '" + where +
+                       "' does not say its group: summarise it where the law is loaded)");
+    }
+    const nlohmann::json& c = r["config"];
+    SweepEpisode e;
+    e.index = r.value("index", static_cast<int>(spec.episodes.size()));
+    e.id = r["id"].get<std::string>();
+    e.group_key = r["group"].get<std::string>();
+    e.setting = r.value("setting", 0);
+    e.part = r.value("part", std::string());
+    if (r.contains("tags")) e.tags = r["tags"];
+    e.config.scenario = c.value("scenario", std::string());
+    e.config.seed = c.value("seed", uint64_t{1});
+    e.config.scenario_params = c.value("scenario_params", nlohmann::json::object());
+    e.config.controller.name = c.contains("controller") ? c["controller"].value("name", std::string()) : "";
+    e.config.controller.params = c.value("controller", nlohmann::json::object());
+    e.config.controller.params.erase("name");
+    try {   // the loop's settings, the perturbation among them (no law or scenario in them)
+      FromJson(c.value("episode", nlohmann::json::object()), "$.episode", &e.config.episode);
+    } catch (const ConfigError&) {
+    }
+    spec.episodes.push_back(std::move(e));
+  });
+  std::sort(spec.episodes.begin(), spec.episodes.end(),
+            [](const SweepEpisode& a, const SweepEpisode& b) { return a.index < b.index; });
+  return spec;
+}
+
+}  // namespace
+
 nlohmann::json RebuildSummary(const std::string& dir, int64_t max_episodes) {
-  const SweepSpec parsed = ParseSweepSpec(LoadSweepFolderSpec(dir), CodeVersion(), max_episodes);
+  const nlohmann::json source = LoadSweepFolderSpec(dir);
+  SweepSpec parsed;
+  bool from_records = false;
+  try {
+    parsed = ParseSweepSpec(source, CodeVersion(), max_episodes);
+  } catch (const UsageError& e) {
+    parsed = SpecFromRecords(dir, source, e);
+    from_records = true;
+    std::fprintf(stderr, "summary: warning: %s; summarised from the %zu records' own groups (episodes without a "
+                 "record are not counted as missing)\n", PrintableText(e.what()).c_str(), parsed.episodes.size());
+  }
   SummaryBuilder builder(parsed);
   static const std::set<std::string> kept = {"id", "metrics", "metadata"};   // what a summary reads
   ForEachRecord(dir, [&](nlohmann::json&& r, const std::string& where) { builder.Add(r, where); }, &kept);
-  const nlohmann::json summary = builder.Finish();
+  nlohmann::json summary = builder.Finish();
+  if (from_records) summary["metadata"]["from_records"] = true;
   if (summary["metadata"].contains("foreign_records")) {
     const nlohmann::json& foreign = summary["metadata"]["foreign_records"];
     std::fprintf(stderr, "summary: warning: %d record%s in '%s' belong%s to no episode of its spec.json (first: '%s'): "

@@ -2,7 +2,7 @@
 # results/leaderboard/: every built-in law on servobench-v1's quick form, and the classic
 # baselines and the papers' laws on its full form, each with its scorecard, its report
 # (and a screenshot of it) and its cost in core-hours on this machine.
-#   bash scripts/leaderboard.sh [--work DIR] [--out DIR]
+#   bash scripts/leaderboard.sh [--work DIR] [--out DIR] [--reuse-other-builds]
 # The sweep folders live in --work (default build/leaderboard): run the script again to
 # resume either form after an interruption (a suite folder resumes as any sweep's), or
 # make the full form in parts (servobench slurm, or --shard) and merge them there first.
@@ -12,11 +12,14 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 servobench=${BUILD_DIR:-$root/build}/bench/servobench
 work=$root/build/leaderboard
 out=$root/results/leaderboard
+reuse=()   # --reuse-other-builds: resume onto records an earlier build wrote (say so in the notes)
 while [ $# -gt 0 ]; do
   case $1 in
     --work) [ $# -ge 2 ] || { echo "leaderboard: --work needs a folder" >&2; exit 2; }; work=$2; shift 2 ;;
     --out) [ $# -ge 2 ] || { echo "leaderboard: --out needs a folder" >&2; exit 2; }; out=$2; shift 2 ;;
-    *) echo "leaderboard: unknown argument '$1' (usage: bash $0 [--work DIR] [--out DIR])" >&2; exit 2 ;;
+    --reuse-other-builds) reuse=(--reuse-other-builds); shift ;;
+    *) echo "leaderboard: unknown argument '$1' (usage: bash $0 [--work DIR] [--out DIR] [--reuse-other-builds])" >&2
+       exit 2 ;;
   esac
 done
 mkdir -p "$work" "$out"
@@ -31,7 +34,8 @@ run_form() {   # FORM LAW...: the suite's form into WORK/FORM, its scorecard, re
   for law in "$@"; do flags+=(--controller "$law"); done
   local start end
   start=$(date +%s)
-  "$servobench" suite run "${flags[@]}" --out "$work/$form" -j "$(nproc)" --quiet 2>"$work/$form.not_applicable" \
+  "$servobench" suite run "${flags[@]}" "${reuse[@]}" --out "$work/$form" -j "$(nproc)" --quiet \
+    2>"$work/$form.not_applicable" \
     >"$work/$form.scorecard.txt"
   end=$(date +%s)
   mkdir -p "$out/$form"

@@ -255,8 +255,12 @@ def folder_section(index, folder, summary, scorecard, max_courses, max_inline):
     for e in episodes:
         times, total = by_law.setdefault(law_of(e, groups_by_key), ([], [0]))
         total[0] += 1
-        if e.get("converged") and "time_to_converge_s" in e.get("metrics", {}):
-            times.append(e["metrics"]["time_to_converge_s"])
+        # the time to converge where the scenario records it, else the time at the end (the
+        # scorecard's rule: docs/suite.md)
+        m = e.get("metrics", {})
+        t = m.get("time_to_converge_s", m.get("sim_time_s"))
+        if e.get("converged") and isinstance(t, (int, float)):
+            times.append(t)
     parts.append(f'<h3 id="profiles-{index}">Performance profiles</h3>')
     parts.append(svg_profiles([(law, t, total[0]) for law, (t, total) in sorted(by_law.items())],
                               "fraction of episodes converged within t"))

@@ -103,13 +103,17 @@ def main():
         "suite": "servobench-v1",
         "doc": "servobench's standard suite, version 1: nine tasks x three conditions x pinned starts in rotation "
                "thirds. A law runs on the tasks whose scenario takes it; the others are not applicable.",
-        # the goal test holds for 50 cycles (1.7 s): what the strict pose criterion looks at
-        "episode": {"timeout_s": 15, "width": 320, "height": 240, "converged_cycles": 50},
+        # the goal test holds for 50 cycles (1.7 s): what the strict pose criterion looks at.
+        # Each scenario renders at its own image size (the head's cameras see the peg at theirs)
+        "episode": {"timeout_s": 15, "converged_cycles": 50},
         "seeds": [1],
         "quick": {"starts_per_third": 1},
         "conditions": {
             "none": {"doc": "exact calibration, no perturbation"},
-            "mild": {"doc": "small calibration error, 0.25 px point noise, one cycle of latency, sensor noise",
+            "mild": {"doc": "small calibration error, 0.25 px point noise, one cycle of latency, sensor noise; "
+                            "the goal test at 1.5 px (under 0.25 px noise a 0.5 px test holding 50 cycles fails by "
+                            "chance alone)",
+                     "episode": {"converged_px": 1.5},
                      "calibration": {"name": "mild", "preset": "exact", "focal_rel": 0.01, "principal_px": 1,
                                      "rotation_deg": 0.2, "translation_mm": 1},
                      "perturbation": {"pixel_noise_px": 0.25, "latency_cycles": 1, "image": {"read_noise_dn": 2}}},

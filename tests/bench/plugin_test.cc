@@ -58,7 +58,21 @@ TEST(PluginTest, APluginsLawRunsLikeTheBuiltInOneAndIsNamedInItsRecords) {
   EXPECT_FALSE(b["metadata"].contains("plugins"));
   // and in the summary like any other law
   std::ifstream in(dir / "p" / "summary.json");
-  EXPECT_EQ(json::parse(in)["groups"][0]["controller"], "test_plugin_blob2d");
+  const json with_plugin = json::parse(in);
+  EXPECT_EQ(with_plugin["groups"][0]["controller"], "test_plugin_blob2d");
+  // a collaborator without the plug-in summarises the records all the same, from the
+  // groups the records say they are in
+  const Result without = Servobench("summary " + (dir / "p").string());
+  ASSERT_EQ(without.exit_code, 0) << without.err;
+  EXPECT_NE(without.err.find("unknown controller 'test_plugin_blob2d'"), std::string::npos) << without.err;
+  std::ifstream again(dir / "p" / "summary.json");
+  const json rebuilt = json::parse(again);
+  EXPECT_TRUE(rebuilt["metadata"]["from_records"].get<bool>());
+  ASSERT_EQ(rebuilt["groups"].size(), with_plugin["groups"].size());
+  for (const char* field : {"key", "controller", "converged", "recorded", "success_rate", "final_position_error_mm"}) {
+    EXPECT_EQ(rebuilt["groups"][0][field], with_plugin["groups"][0][field]) << field;
+  }
+  EXPECT_EQ(rebuilt["episodes"], with_plugin["episodes"]);
 }
 
 TEST(PluginTest, ASpecsPluginRunsOnlyWhenTheCommandLineAllowsIt) {

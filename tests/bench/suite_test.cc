@@ -166,7 +166,15 @@ TEST(SuiteTest, TheQuickFormTakesOneStartPerThirdAndLeavesOutTasksALawCannotRun)
       EXPECT_DOUBLE_EQ(e.config.episode.converged_px, 4.0);
       EXPECT_EQ(e.config.scenario_params["calibration"], "coarse");
     }
-    if (e.tags["condition"] == "none") EXPECT_DOUBLE_EQ(e.config.episode.perturbation.pixel_noise_px, 0.0);
+    if (e.tags["condition"] == "mild") {
+      EXPECT_DOUBLE_EQ(e.config.episode.perturbation.pixel_noise_px, 0.25);
+      EXPECT_DOUBLE_EQ(e.config.episode.converged_px, 1.5);
+    }
+    if (e.tags["condition"] == "none") {
+      EXPECT_DOUBLE_EQ(e.config.episode.perturbation.pixel_noise_px, 0.0);
+      EXPECT_DOUBLE_EQ(e.config.episode.converged_px, 0.5);   // the loop's own
+    }
+    EXPECT_EQ(e.config.episode.converged_cycles, 50);   // the suite's: what the strict criterion looks at
   }
   // the full form: every start
   const json full = SuiteSpec(suite, json::parse(R"([{"name": "point_ibvs", "gains": [0.1]}])"), false, nullptr);
