@@ -64,6 +64,17 @@ def group_rate(group, file, index):
             f"{num(hi, file, src + '/success_rate_ci95/1', 'rate')}]</td>")
 
 
+def svg_frame(title, width, height, left, plot_w, plot_h):
+    """An SVG chart's opening, its title and the grid of a 0..1 y axis (the plot 30 px down)."""
+    out = [f'<svg class="chart" viewBox="0 0 {width} {height}" role="img" aria-label="{html.escape(title)}">',
+           f'<text x="{left}" y="16" class="title">{html.escape(title)}</text>']
+    for tick in (0, 0.25, 0.5, 0.75, 1):
+        y = 30 + plot_h * (1 - tick)
+        out.append(f'<line x1="{left}" x2="{left + plot_w}" y1="{y:.1f}" y2="{y:.1f}" class="grid"/>'
+                   f'<text x="{left - 6}" y="{y + 4:.1f}" class="tick" text-anchor="end">{tick:g}</text>')
+    return out
+
+
 def svg_bars(series, title, ylabel):
     """Grouped bars with interval whiskers: series = [(label, [(category, rate, lo, hi)])]."""
     categories = []
@@ -77,12 +88,7 @@ def svg_bars(series, title, ylabel):
     plot_w, plot_h = width - left - 280, height - bottom - 30
     slot = plot_w / len(categories)
     bar = slot * 0.8 / max(1, len(series))
-    out = [f'<svg class="chart" viewBox="0 0 {width} {height}" role="img" aria-label="{html.escape(title)}">',
-           f'<text x="{left}" y="16" class="title">{html.escape(title)}</text>']
-    for tick in (0, 0.25, 0.5, 0.75, 1):
-        y = 30 + plot_h * (1 - tick)
-        out.append(f'<line x1="{left}" x2="{left + plot_w}" y1="{y:.1f}" y2="{y:.1f}" class="grid"/>'
-                   f'<text x="{left - 6}" y="{y + 4:.1f}" class="tick" text-anchor="end">{tick:g}</text>')
+    out = svg_frame(title, width, height, left, plot_w, plot_h)
     out.append(f'<text x="12" y="{30 + plot_h / 2}" class="axis" transform="rotate(-90 12 {30 + plot_h / 2})" '
                f'text-anchor="middle">{html.escape(ylabel)}</text>')
     for ci, c in enumerate(categories):
@@ -114,12 +120,7 @@ def svg_profiles(curves, title):
     t_max = max(finite) * 1.05 or 1.0
     width, height, left, bottom = 860, 280, 50, 40
     plot_w, plot_h = width - left - 280, height - bottom - 30
-    out = [f'<svg class="chart" viewBox="0 0 {width} {height}" role="img" aria-label="{html.escape(title)}">',
-           f'<text x="{left}" y="16" class="title">{html.escape(title)}</text>']
-    for tick in (0, 0.25, 0.5, 0.75, 1):
-        y = 30 + plot_h * (1 - tick)
-        out.append(f'<line x1="{left}" x2="{left + plot_w}" y1="{y:.1f}" y2="{y:.1f}" class="grid"/>'
-                   f'<text x="{left - 6}" y="{y + 4:.1f}" class="tick" text-anchor="end">{tick:g}</text>')
+    out = svg_frame(title, width, height, left, plot_w, plot_h)
     for k in range(5):
         t = t_max * k / 4
         x = left + plot_w * k / 4
