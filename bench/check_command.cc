@@ -28,6 +28,39 @@ struct Check {
   std::string detail;
 };
 
+// One check's episode: the law from the scenario's goal moved by offset (m) and turned by
+// turn (deg, added to θu), for `cycles` cycles (no early end on convergence)
+EpisodeRecord CheckEpisode(const CheckOptions& o, const ScenarioEntry& scenario, const json& controller,
+                           const Eigen::Vector3d& offset, const Eigen::Vector3d& turn, int cycles,
+                           std::unique_ptr<Renderer>* renderer) {
+  const json& goal = scenario.defaults["goal"];
+  json params = {{"start", {{"t_m", goal["t_m"]}, {"thetau_deg", goal["thetau_deg"]}}}};
+  for (int i = 0; i < 3; ++i) {
+    params["start"]["t_m"][i] = goal["t_m"][i].get<double>() + offset[i];
+    params["start"]["thetau_deg"][i] = goal["thetau_deg"][i].get<double>() + turn[i];
+  }
+  // a spec's gains are a list of values: the law takes one (a number as a 6-vector)
+  json law = controller;
+  const json gains = controller.value("gains", json());
+  if (gains.is_array() && !gains.empty() && (gains[0].is_array() || gains.size() == 1)) {
+    law["gains"] = gains[0].is_array() ? gains[0] : json::array({gains[0], gains[0], gains[0], gains[0], gains[0],
+                                                                 gains[0]});
+  }
+  const json config = {{"scenario", o.scenario},
+                       {"controller", law},
+                       {"scenario_params", params},
+                       {"episode", {{"timeout_s", cycles / 30.0 + 1e-6}, {"converged_cycles", 1000},
+                                    {"perception", o.ideal ? "ideal" : "rendered"}}}};
+  EpisodeConfig c;
+  try {
+    c = EpisodeConfigFromJson(config);
+  } catch (const ConfigError& e) {
+    throw UsageError(std::string("check: ") + e.what());
+  }
+  if (!o.ideal && !*renderer) *renderer = std::make_unique<Renderer>(RenderOptions{});
+  return RunEpisode(c, renderer->get());
+}
+
 }  // namespace
 
 int RunCheckCommand(const CheckOptions& o) {
@@ -46,37 +79,9 @@ int RunCheckCommand(const CheckOptions& o) {
   if (controller.contains("command") && controller["command"].is_string()) {
     CheckCommandAllowed(controller["command"].get<std::string>(), "check --controller");
   }
-  json base_params = controller;
-  base_params.erase("name");
-  // one episode from the goal moved by offset (m) and turn (deg, θu), for `cycles` cycles
-  const json goal = scenario.defaults["goal"];
   std::unique_ptr<Renderer> renderer;
   auto episode = [&](const Eigen::Vector3d& offset, const Eigen::Vector3d& turn, int cycles) {
-    json params = {{"start", {{"t_m", goal["t_m"]}, {"thetau_deg", goal["thetau_deg"]}}}};
-    for (int i = 0; i < 3; ++i) {
-      params["start"]["t_m"][i] = goal["t_m"][i].get<double>() + offset[i];
-      params["start"]["thetau_deg"][i] = goal["thetau_deg"][i].get<double>() + turn[i];
-    }
-    json gains = base_params.value("gains", json());
-    json law = base_params;
-    if (gains.is_array() && !gains.empty() && (gains[0].is_array() || gains.size() == 1)) {
-      law["gains"] = gains[0].is_array() ? gains[0] : json::array({gains[0], gains[0], gains[0], gains[0], gains[0],
-                                                                   gains[0]});
-    }
-    law["name"] = controller["name"];
-    json config = {{"scenario", o.scenario},
-                   {"controller", law},
-                   {"scenario_params", params},
-                   {"episode", {{"timeout_s", cycles / 30.0 + 1e-6}, {"converged_cycles", 1000},
-                                {"perception", o.ideal ? "ideal" : "rendered"}}}};
-    EpisodeConfig c;
-    try {
-      c = EpisodeConfigFromJson(config);
-    } catch (const ConfigError& e) {
-      throw UsageError(std::string("check: ") + e.what());
-    }
-    if (!o.ideal && !renderer) renderer = std::make_unique<Renderer>(RenderOptions{});
-    return RunEpisode(c, renderer.get());
+    return CheckEpisode(o, scenario, controller, offset, turn, cycles, &renderer);
   };
   std::vector<Check> checks;
   char text[160];

@@ -376,6 +376,50 @@ double SignTest(int k, int n) {
 
 std::string Interval(double low, double high) { return "[" + Number(low, "%+.3g") + ", " + Number(high, "%+.3g") + "]"; }
 
+// One pair of groups' episodes, paired by order: the change in success (bootstrap interval,
+// McNemar's exact test) and each declared metric's median paired difference over episodes
+// converged on both sides (exact-bootstrap interval, sign test).
+void ReportPairedGroups(const std::vector<const json*>& base, const std::vector<const json*>& now) {
+  const size_t count = base.size();
+  std::vector<double> differences;
+  int gained = 0, lost = 0, k_base = 0, k_new = 0;
+  for (size_t i = 0; i < count; ++i) {
+    const bool cb = (*base[i])["converged"], cn = (*now[i])["converged"];
+    k_base += cb, k_new += cn;
+    gained += !cb && cn, lost += cb && !cn;
+    differences.push_back(double(cn) - double(cb));
+  }
+  auto mean = [](const std::vector<std::vector<double>>& r) {
+    double s = 0;
+    for (double x : r[0]) s += x;
+    return s / r[0].size();
+  };
+  const auto [low, high] = StratifiedBootstrapInterval({differences}, mean, 20261218);
+  std::printf("  success %.3f -> %.3f: %+.3f %s, McNemar p = %.3g (%d gained, %d lost, %zu pairs)\n",
+              double(k_base) / count, double(k_new) / count, double(k_new - k_base) / count,
+              Interval(low, high).c_str(), SignTest(gained, gained + lost), gained, lost, count);
+  std::map<std::string, std::vector<double>> metric_differences;
+  for (size_t i = 0; i < count; ++i) {
+    const json &eb = *base[i], &en = *now[i];
+    if (!eb["converged"].get<bool>() || !en["converged"].get<bool>()) continue;
+    for (auto m = eb["metrics"].begin(); m != eb["metrics"].end(); ++m) {
+      if (!m.value().is_number() || !en["metrics"].contains(m.key()) || !en["metrics"][m.key()].is_number()) continue;
+      const std::optional<MetricSpec> declared = FindDeclaredMetric(m.key());
+      if (!declared || declared->better == Better::kNeither) continue;
+      metric_differences[m.key()].push_back(en["metrics"][m.key()].get<double>() - m.value().get<double>());
+    }
+  }
+  for (const auto& [metric, d] : metric_differences) {
+    int above = 0, below = 0;
+    for (double x : d) above += x > 0, below += x < 0;
+    const auto [ml, mh] = BootstrapMedianInterval(d);
+    const MetricSpec declared = *FindDeclaredMetric(metric);
+    std::printf("  %-28s median difference %s %s, sign test p = %.3g (%zu pairs; %s is better)\n", metric.c_str(),
+                Number(Quantile(d, 0.5), "%+.4g").c_str(), Interval(ml, mh).c_str(), SignTest(above, above + below),
+                d.size(), declared.better == Better::kHigher ? "higher" : "lower");
+  }
+}
+
 }  // namespace
 
 int RunPairedAnalysis(const std::string& base_path, const std::string& new_path, const CompareOptions& options) {
@@ -425,47 +469,7 @@ int RunPairedAnalysis(const std::string& base_path, const std::string& new_path,
           continue;
         }
         ++pairs_of_groups;
-        // success: the paired differences (new − base) and McNemar's exact test
-        std::vector<double> differences;
-        int gained = 0, lost = 0, k_base = 0, k_new = 0;
-        for (size_t i = 0; i < count; ++i) {
-          const bool cb = (*be->second[i])["converged"], cn = (*ne->second[i])["converged"];
-          k_base += cb, k_new += cn;
-          gained += !cb && cn, lost += cb && !cn;
-          differences.push_back(double(cn) - double(cb));
-        }
-        auto mean = [](const std::vector<std::vector<double>>& r) {
-          double s = 0;
-          for (double x : r[0]) s += x;
-          return s / r[0].size();
-        };
-        const auto [low, high] = StratifiedBootstrapInterval({differences}, mean, 20261218);
-        std::printf("  success %.3f -> %.3f: %+.3f %s, McNemar p = %.3g (%d gained, %d lost, %zu pairs)\n",
-                    double(k_base) / count, double(k_new) / count, double(k_new - k_base) / count,
-                    Interval(low, high).c_str(), SignTest(gained, gained + lost), gained, lost, count);
-        // each metric: the median of the paired differences where both converged
-        std::map<std::string, std::vector<double>> metric_differences;
-        for (size_t i = 0; i < count; ++i) {
-          const json &eb = *be->second[i], &en = *ne->second[i];
-          if (!eb["converged"].get<bool>() || !en["converged"].get<bool>()) continue;
-          for (auto m = eb["metrics"].begin(); m != eb["metrics"].end(); ++m) {
-            if (!m.value().is_number() || !en["metrics"].contains(m.key()) || !en["metrics"][m.key()].is_number()) {
-              continue;
-            }
-            const std::optional<MetricSpec> declared = FindDeclaredMetric(m.key());
-            if (!declared || declared->better == Better::kNeither) continue;
-            metric_differences[m.key()].push_back(en["metrics"][m.key()].get<double>() - m.value().get<double>());
-          }
-        }
-        for (const auto& [metric, d] : metric_differences) {
-          int above = 0, below = 0;
-          for (double x : d) above += x > 0, below += x < 0;
-          const auto [ml, mh] = BootstrapMedianInterval(d);
-          const MetricSpec declared = *FindDeclaredMetric(metric);
-          std::printf("  %-28s median difference %s %s, sign test p = %.3g (%zu pairs; %s is better)\n",
-                      metric.c_str(), Number(Quantile(d, 0.5), "%+.4g").c_str(), Interval(ml, mh).c_str(),
-                      SignTest(above, above + below), d.size(), declared.better == Better::kHigher ? "higher" : "lower");
-        }
+        ReportPairedGroups(be->second, ne->second);
       }
     }
   }

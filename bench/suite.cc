@@ -168,6 +168,58 @@ json TimeJson(const std::map<std::string, std::vector<double>>& by_third) {
   return {{"iqm", PooledIqm(strata)}, {"ci95", {low, high}}, {"n", n}};
 }
 
+// Each law's outcome (converged, time) on each episode it ran, by (part, setting): the
+// episodes two laws both ran are the same start, condition and seed
+using PairedOutcomes = std::map<std::pair<std::string, int>, std::map<std::string, std::pair<bool, double>>>;
+
+// the probability that law A beats law B on the episodes both ran: converged over not; both
+// converged, the shorter time; else a tie
+json Improvements(const json& laws, const PairedOutcomes& paired) {
+  json improvement = json::array();
+  for (auto a = laws.begin(); a != laws.end(); ++a) {
+    for (auto b = laws.begin(); b != laws.end(); ++b) {
+      if (a == b) continue;
+      std::vector<double> scores;
+      for (const auto& [where, outcomes] : paired) {
+        const auto x = outcomes.find(a.key()), y = outcomes.find(b.key());
+        if (x == outcomes.end() || y == outcomes.end()) continue;
+        const auto [ca, ta] = x->second;
+        const auto [cb, tb] = y->second;
+        scores.push_back(ca != cb ? (ca ? 1.0 : 0.0) : !ca ? 0.5 : ta < tb ? 1.0 : ta > tb ? 0.0 : 0.5);
+      }
+      if (scores.empty()) continue;
+      const Improvement p = ProbabilityOfImprovement(scores, kBootstrapSeed);
+      improvement.push_back({{"law", a.key()}, {"over", b.key()}, {"probability", p.probability},
+                             {"ci95", {p.low, p.high}}, {"pairs", scores.size()}});
+    }
+  }
+  return improvement;
+}
+
+// `suite describe`: the suite's hash, its conditions, and per task its starts by third
+void PrintSuite(const json& suite) {
+  std::printf("%s (hash %s): %s\n", suite["suite"].get<std::string>().c_str(), SuiteHash(suite).c_str(),
+              suite.value("doc", "").c_str());
+  std::printf("conditions:\n");
+  for (auto it = suite["conditions"].begin(); it != suite["conditions"].end(); ++it) {
+    std::printf("  %-6s %s\n", it.key().c_str(), it.value().value("doc", "").c_str());
+  }
+  std::printf("tasks (starts per rotation third; the quick form takes %d of each):\n",
+              suite.value("quick", json::object()).value("starts_per_third", 1));
+  for (const json& task : suite["tasks"]) {
+    int per[4] = {0, 0, 0, 0};
+    double low = 1e9, high = -1e9;
+    for (const json& s : task["starts"]) {
+      ++per[s["third"].get<int>()];
+      low = std::min(low, s.value("rotation_deg", 0.0));
+      high = std::max(high, s.value("rotation_deg", 0.0));
+    }
+    std::printf("  %-16s %-12s %d/%d/%d starts, rotation %.0f-%.0f deg, hash %s: %s\n",
+                task["name"].get<std::string>().c_str(), task["scenario"].get<std::string>().c_str(), per[1], per[2],
+                per[3], low, high, task["starts_hash"].get<std::string>().c_str(), task.value("doc", "").c_str());
+  }
+}
+
 }  // namespace
 
 std::string SuitesDir() {
@@ -304,7 +356,7 @@ json Scorecard(const std::string& dir) {
   // law → (task, condition) → cell; law → third → counts; (part, setting) → law → outcome
   std::map<std::string, std::map<std::pair<std::string, std::string>, Cell>> cells;
   std::map<std::string, std::map<std::string, Counts>> thirds, conditions;
-  std::map<std::pair<std::string, int>, std::map<std::string, std::pair<bool, double>>> paired;
+  PairedOutcomes paired;
   for (const json& e : summary.at("episodes")) {
     if (!e.contains("tags") || !e.contains("law")) continue;
     const std::string law = e["law"], task = e["tags"]["task"], condition = e["tags"]["condition"],
@@ -348,26 +400,7 @@ json Scorecard(const std::string& dir) {
                  {"by_condition", by_condition},
                  {"score", {{"value", score.value}, {"ci95", {score.low, score.high}}, {"cells", rows.size()}}}};
   }
-  // the probability that law A beats law B on the episodes both ran (the same part and
-  // setting): converged over not; both converged, the shorter time; else a tie
-  json improvement = json::array();
-  for (auto a = cells.begin(); a != cells.end(); ++a) {
-    for (auto b = cells.begin(); b != cells.end(); ++b) {
-      if (a == b) continue;
-      std::vector<double> scores;
-      for (const auto& [where, outcomes] : paired) {
-        const auto x = outcomes.find(a->first), y = outcomes.find(b->first);
-        if (x == outcomes.end() || y == outcomes.end()) continue;
-        const auto [ca, ta] = x->second;
-        const auto [cb, tb] = y->second;
-        scores.push_back(ca != cb ? (ca ? 1.0 : 0.0) : !ca ? 0.5 : ta < tb ? 1.0 : ta > tb ? 0.0 : 0.5);
-      }
-      if (scores.empty()) continue;
-      const Improvement p = ProbabilityOfImprovement(scores, kBootstrapSeed);
-      improvement.push_back({{"law", a->first}, {"over", b->first}, {"probability", p.probability},
-                             {"ci95", {p.low, p.high}}, {"pairs", scores.size()}});
-    }
-  }
+  const json improvement = Improvements(laws, paired);
   return {{"schema", "servobench.scorecard/1"},
           {"suite", spec["suite"]},
           {"laws", laws},
@@ -448,26 +481,7 @@ void RunSuiteCommand(SuiteCommandOptions options) {
   }
   const json suite = LoadSuite(options.suite);
   if (options.action == "describe") {
-    std::printf("%s (hash %s): %s\n", suite["suite"].get<std::string>().c_str(), SuiteHash(suite).c_str(),
-                suite.value("doc", "").c_str());
-    std::printf("conditions:\n");
-    for (auto it = suite["conditions"].begin(); it != suite["conditions"].end(); ++it) {
-      std::printf("  %-6s %s\n", it.key().c_str(), it.value().value("doc", "").c_str());
-    }
-    std::printf("tasks (starts per rotation third; the quick form takes %d of each):\n",
-                suite.value("quick", json::object()).value("starts_per_third", 1));
-    for (const json& task : suite["tasks"]) {
-      int per[4] = {0, 0, 0, 0};
-      double low = 1e9, high = -1e9;
-      for (const json& s : task["starts"]) {
-        ++per[s["third"].get<int>()];
-        low = std::min(low, s.value("rotation_deg", 0.0));
-        high = std::max(high, s.value("rotation_deg", 0.0));
-      }
-      std::printf("  %-16s %-12s %d/%d/%d starts, rotation %.0f-%.0f deg, hash %s: %s\n",
-                  task["name"].get<std::string>().c_str(), task["scenario"].get<std::string>().c_str(), per[1], per[2],
-                  per[3], low, high, task["starts_hash"].get<std::string>().c_str(), task.value("doc", "").c_str());
-    }
+    PrintSuite(suite);
     return;
   }
   if (options.action != "run" && options.action != "spec") {

@@ -377,28 +377,11 @@ std::string RowsText(const std::vector<Row>& rows) {
   return out;
 }
 
-}  // namespace
-
-std::string SummaryTable(const json& summary, const std::string& pool) {
+// Pooled rows: groups that differ only in the pooled field are one row; the row names what
+// tells it from the other rows
+std::vector<Row> PooledRows(const json& summary, const std::string& pool) {
   const json& groups = summary.at("groups");
   std::vector<Row> rows;
-  if (pool.empty()) {
-    for (const json& g : groups) {
-      Row r;
-      r.label = g["key"].get<std::string>();
-      r.n = g["recorded"].get<int>();
-      r.k = g["converged"].get<int>();
-      for (auto it = g.begin(); it != g.end(); ++it) {
-        if (it.value().is_object() && it.value().contains("median") && it.value()["median"].is_number()) {
-          r.medians[it.key()] = it.value()["median"].get<double>();
-        }
-      }
-      rows.push_back(std::move(r));
-    }
-    return RowsText(rows);
-  }
-  // pooled: groups that differ only in the pooled field are one row; the row names what
-  // tells it from the other rows
   std::map<std::string, std::map<std::string, std::string>> identity_of;   // group key → identity without the field
   std::set<std::string> fields;
   bool found = false;
@@ -465,7 +448,30 @@ std::string SummaryTable(const json& summary, const std::string& pool) {
       if (m.value().is_number()) rows[it->second].values[m.key()].push_back(m.value().get<double>());
     }
   }
-  return RowsText(rows);
+  return rows;
+}
+
+}  // namespace
+
+std::string SummaryTable(const json& summary, const std::string& pool) {
+  const json& groups = summary.at("groups");
+  std::vector<Row> rows;
+  if (pool.empty()) {
+    for (const json& g : groups) {
+      Row r;
+      r.label = g["key"].get<std::string>();
+      r.n = g["recorded"].get<int>();
+      r.k = g["converged"].get<int>();
+      for (auto it = g.begin(); it != g.end(); ++it) {
+        if (it.value().is_object() && it.value().contains("median") && it.value()["median"].is_number()) {
+          r.medians[it.key()] = it.value()["median"].get<double>();
+        }
+      }
+      rows.push_back(std::move(r));
+    }
+    return RowsText(rows);
+  }
+  return RowsText(PooledRows(summary, pool));
 }
 
 }  // namespace servobench
