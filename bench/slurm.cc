@@ -157,9 +157,8 @@ int TaskCount(const SlurmOptions& o, const SweepSpec& spec, const fs::path& dir)
   return std::min<int>(tasks, std::max<size_t>(1, spec.episodes.size()));
 }
 
-}  // namespace
-
-void RunSlurmCommand(const SlurmOptions& o) {
+// the options that go into the scripts as words: each one a shell and sbatch take as one
+void CheckOptions(const SlurmOptions& o) {
   if (o.out_dir.empty()) throw UsageError("slurm: --out is required");
   if (o.tasks < 0 || o.max_concurrent < 0) throw UsageError("slurm: --tasks and --max-concurrent must be >= 0");
   if (o.cpus_per_task < 1 || o.cpus_per_task > 256) throw UsageError("slurm: --cpus-per-task must be in 1..256");
@@ -176,6 +175,12 @@ void RunSlurmCommand(const SlurmOptions& o) {
       throw UsageError("slurm: --setup takes one shell line, not '" + line + "'");
     }
   }
+}
+
+}  // namespace
+
+void RunSlurmCommand(const SlurmOptions& o) {
+  CheckOptions(o);
   const SweepSpec spec = o.spec.empty()
                              ? ParseSweepSpec(nlohmann::json::parse(DefaultSweepSpec()), CodeVersion(), o.max_episodes)
                              : LoadSweepSpec(o.spec, CodeVersion(), o.max_episodes);
