@@ -8,83 +8,103 @@ environments.
 
 Observations are batched: each array of an environment's observation stacked along a
 first axis of n ("points": (n, cameras, points, 2); "images": per camera (n, H, W, 3)).
-The images and depth maps travel in shared memory, written by each worker into its slot:
-the batched arrays are views of it, valid until the next step() or reset() (copy what you
-keep); only the small parts of an observation are pickled.
+Every array of an observation travels in shared memory, written by each worker into its
+slot. The images and depth maps are read-only views of it, valid until the next step() or
+reset() (copy what you keep); the small arrays ("points", Q, ...) are copies of it.
 infos is one dict per environment. An environment whose episode ended is reset by the
 next step() (its action then ignored: Gymnasium 1.x's next-step autoreset), with seed
 None: its configuration's seed, so given seeds, the episodes are the same as one
-environment's. The workers are spawned (not forked): each imports servobench anew. With no more
-environments than cores, each worker is pinned to a core of its own (pin=False leaves them
-to the scheduler): on 2 cores, lockstep steps of two rendering workers took 2.05 ms pinned
-and 2.29 ms unpinned (one environment alone: 1.89 ms).
+environment's. The workers are spawned (not forked): each imports servobench anew.
+
+A step is a handshake through shared memory: the parent writes each action into its slot
+and posts the worker's semaphore; the worker steps, writes its observation, reward and
+flags, pickles only its info down a pipe, and posts the parent's. Pipes alone (an action
+pickled, a reply pickled, each write waking the other side) cost about twice as much a
+step: on 2 cores, stand-in workers busy for 0.95 ms a step locked step in 1.08 ms over
+pipes and 1.01 ms over semaphores (benchmarks in docs/python.md). With no more
+environments than cores, each worker is pinned to a core of its own (pin=False leaves
+them to the scheduler), which shortened lockstep steps of two rendering workers from 2.29
+to 2.05 ms.
 """
 import multiprocessing
 import os
 
 import numpy as np
 
+_STEP, _MESSAGE = 1, 2      # a worker's command: step with the action in its slot, or read the pipe
+_FRAMED = ("images", "depth_m")   # observations handed out as views of the shared memory
+_WAIT_S = 1.0               # how often a waiting parent checks that its workers are alive
 
-def _worker(connection, scenario, kwargs, index, frames, cpu):
-    import os
+
+def _leaves(space):
+    """(key, camera, box) for each array of an observation: camera None for a key of one
+    array, the index in the key's tuple for one of a camera each (images, depth_m)."""
+    for key, sub in space.spaces.items():
+        if hasattr(sub, "spaces"):
+            for camera, box in enumerate(sub.spaces):
+                yield key, camera, box
+        else:
+            yield key, None, sub
+
+
+def _attach(layout, index):
+    """This worker's slot of each shared (n, ...) block the parent made (and unlinks)."""
     from multiprocessing import shared_memory
 
+    blocks, slots = [], {}
+    for role, (name, shape, dtype) in layout.items():
+        block = shared_memory.SharedMemory(name=name)
+        blocks.append(block)
+        slots[role] = np.ndarray(shape, dtype=dtype, buffer=block.buf)[index]
+    return blocks, slots
+
+
+def _worker(connection, go, scenario, kwargs, index, layout, cpu):
     if cpu is not None:   # one core each: no migrations, and the lockstep waits less (measured)
         os.sched_setaffinity(0, {cpu})
 
     from . import env as env_module
 
-    env = env_module.make(scenario, **kwargs)
-    # each framed key's camera c: this worker's slot of the shared (n, ...) block
-    blocks, slots = [], {}
-    for key, cameras in frames.items():
-        for c, (name, shape, dtype) in enumerate(cameras):
-            block = shared_memory.SharedMemory(name=name)   # the parent made it and unlinks it
-            blocks.append(block)
-            slots[(key, c)] = np.ndarray(shape, dtype=dtype, buffer=block.buf)[index]
+    blocks, slots = _attach(layout, index)
+    command, action, result = slots.pop("command"), slots.pop("action"), slots.pop("result")
 
-    def unframed(obs):
-        # the images and depth maps into shared memory; the rest pickled
-        small = {}
-        for key, value in obs.items():
-            if key in frames:
-                for c, array in enumerate(value):
-                    np.copyto(slots[(key, c)], array)
-            else:
-                small[key] = value
-        return small
+    def share(obs):
+        # An image is an RGB view of the loop's BGR frame (channel stride -1): its BGR bytes
+        # are copied as they lie, one contiguous copy (swapping the channels on the way took
+        # 0.25-0.38 ms a step of a 320x240 image, a third of the step); the parent views them
+        # as RGB.
+        for (key, camera), slot in slots.items():
+            value = obs[key] if camera is None else obs[key][camera]
+            np.copyto(slot, value[..., ::-1] if key == "images" else value)
 
     try:
+        env = env_module.make(scenario, **kwargs)
         while True:
-            command, argument = connection.recv()
-            if command == "reset":
-                seed, options = argument
-                obs, info = env.reset(seed=seed, options=options)
-                connection.send(("ok", (unframed(obs), info)))
-            elif command == "step":
-                obs, reward, terminated, truncated, info = env.step(argument)
-                connection.send(("ok", (unframed(obs), reward, terminated, truncated, info)))
-            elif command == "record":
-                connection.send(("ok", env.record()))
-            elif command == "close":
-                env.close()
-                connection.send(("ok", None))
-                return
+            go.acquire()
+            if command[0] == _STEP:
+                obs, reward, terminated, truncated, reply = env.step(action)
+                share(obs)
+                result[:] = (reward, terminated, truncated)
+            else:
+                message, argument = connection.recv()
+                if message == "reset":
+                    seed, options = argument
+                    obs, reply = env.reset(seed=seed, options=options)
+                    share(obs)
+                elif message == "record":
+                    reply = env.record()
+                else:   # close
+                    env.close()
+                    connection.send(("ok", None))
+                    return
+            connection.send(("ok", reply))
     except Exception as e:  # noqa: BLE001 - what went wrong goes back to the caller, named
         connection.send(("error", f"{type(e).__name__}: {e}"))
     finally:
         slots.clear()
+        del command, action, result
         for block in blocks:
             block.close()
-
-
-def _stack(observations, framed):
-    """The small parts stacked; the framed ones (images, depth) are the shared blocks."""
-    out = {}
-    for key, value in observations[0].items():
-        out[key] = np.stack([o[key] for o in observations])
-    out.update(framed)
-    return out
 
 
 class VectorEnv:
@@ -98,46 +118,87 @@ class VectorEnv:
 
         context = multiprocessing.get_context("spawn")
         self.num_envs = n
-        # the shapes of what is framed, from the spaces of one environment (made, not reset)
-        space = env_module.make(scenario, **kwargs).observation_space
-        self._framed, frames = {}, {}
-        for key in ("images", "depth_m"):
-            if key not in space.spaces:
-                continue
-            frames[key], views = [], []
-            for camera in space.spaces[key].spaces:
-                shape = (n,) + tuple(camera.shape)
-                block = shared_memory.SharedMemory(create=True, size=int(np.prod(shape)) * camera.dtype.itemsize)
-                self._blocks.append(block)
-                frames[key].append((block.name, shape, camera.dtype.str))
-                views.append(np.ndarray(shape, dtype=camera.dtype, buffer=block.buf))
-            self._framed[key] = tuple(views)
+        # the shapes of the observation and the action, from one environment (made, not reset)
+        single = env_module.make(scenario, **kwargs)
+        self.single_observation_space, self.single_action_space = single.observation_space, single.action_space
+        single.close()
+        self._action_shape = (n,) + tuple(single.action_space.shape)
+        roles = {"command": ((n, 1), np.int64), "action": (self._action_shape, np.float64),
+                 "result": ((n, 3), np.float64)}   # result: reward, terminated, truncated
+        for key, camera, box in _leaves(single.observation_space):
+            roles[(key, camera)] = ((n,) + tuple(box.shape), np.dtype(box.dtype))
+        layout, views = {}, {}
+        for role, (shape, dtype) in roles.items():
+            dtype = np.dtype(dtype)
+            block = shared_memory.SharedMemory(create=True, size=max(1, int(np.prod(shape)) * dtype.itemsize))
+            self._blocks.append(block)
+            layout[role] = (block.name, shape, dtype.str)
+            views[role] = np.ndarray(shape, dtype=dtype, buffer=block.buf)
+        self._command, self._action, self._result = views.pop("command"), views.pop("action"), views.pop("result")
+        for (key, camera), view in views.items():
+            if key == "images":   # the block holds BGR, as the loop's frames do
+                views[(key, camera)] = view = view[..., ::-1]
+            view.flags.writeable = False   # read-only, as one environment's images are
+        self._views = views
         # with no more environments than cores, environment i runs on the i-th core
         cpus = sorted(os.sched_getaffinity(0))
         pinned = pin and n <= len(cpus)
+        self._go = []
         for i in range(n):
             parent, child = context.Pipe()
-            process = context.Process(target=_worker, args=(child, scenario, kwargs, i, frames,
+            go = context.Semaphore(0)
+            process = context.Process(target=_worker, args=(child, go, scenario, kwargs, i, layout,
                                                             cpus[i] if pinned else None), daemon=True)
             process.start()
             self._connections.append(parent)
             self._processes.append(process)
+            self._go.append(go)
         self._ended = [False] * n
 
+    def _send(self, i, message=None):
+        """Environment i steps with the action in its slot (message None), or reads message."""
+        if message is None:
+            self._command[i, 0] = _STEP
+        else:
+            self._command[i, 0] = _MESSAGE
+            self._connections[i].send(message)
+        self._go[i].release()
+
+    def _reply(self, i):
+        """Environment i's reply, once it has one, as (None, value) or (why it failed, None);
+        its process checked while waiting."""
+        process = self._processes[i]
+        while not self._connections[i].poll(_WAIT_S):
+            if not process.is_alive():
+                return f"its process ended (exit code {process.exitcode})", None
+        try:
+            status, value = self._connections[i].recv()
+        except (EOFError, OSError):
+            process.join(timeout=_WAIT_S)
+            return f"its process ended (exit code {process.exitcode})", None
+        return (value, None) if status == "error" else (None, value)
+
     def _all(self, messages):
-        for connection, message in zip(self._connections, messages):
-            connection.send(message)
-        results = []
-        for i, connection in enumerate(self._connections):
-            try:
-                status, value = connection.recv()
-            except (EOFError, OSError):
-                raise RuntimeError(f"vector environment {i}: its process ended (exit code "
-                                   f"{self._processes[i].exitcode})") from None
-            if status == "error":
-                raise RuntimeError(f"vector environment {i}: {value}")
-            results.append(value)
-        return results
+        """Sends each environment its message and waits for every reply (so that none is
+        left unread when one fails); raises naming the first that failed."""
+        for i, message in enumerate(messages):
+            self._send(i, message)
+        replies = [self._reply(i) for i in range(self.num_envs)]
+        for i, (failure, _) in enumerate(replies):
+            if failure:
+                raise RuntimeError(f"vector environment {i}: {failure}")
+        return [value for _, value in replies]
+
+    def _observation(self):
+        """The batched observation: views of the shared frames, copies of the rest."""
+        obs = {}
+        for (key, camera), view in self._views.items():
+            value = view if key in _FRAMED else view.copy()
+            if camera is None:
+                obs[key] = value
+            else:
+                obs[key] = obs.get(key, ()) + (value,)
+        return obs
 
     def reset(self, seed=None, options=None):
         """Resets every environment: seed an int (environment i gets seed + i), a list of
@@ -146,36 +207,27 @@ class VectorEnv:
             list(seed) if isinstance(seed, (list, tuple)) else [seed + i for i in range(self.num_envs)])
         if len(seeds) != self.num_envs:
             raise ValueError(f"reset: {len(seeds)} seeds for {self.num_envs} environments")
-        results = self._all([("reset", (s, options)) for s in seeds])
+        infos = self._all([("reset", (s, options)) for s in seeds])
         self._ended = [False] * self.num_envs
-        return _stack([r[0] for r in results], self._framed), [r[1] for r in results]
+        return self._observation(), infos
 
     def step(self, actions):
+        """Steps every environment with its row of actions; one whose episode ended is reset
+        instead (its row ignored). Returns (obs, rewards, terminated, truncated, infos)."""
         actions = np.asarray(actions, dtype=np.float64)
-        if actions.shape != (self.num_envs, 6):
-            raise ValueError(f"step: actions of shape ({self.num_envs}, 6), not {actions.shape}")
-        messages = [("reset", (None, None)) if ended else ("step", a) for ended, a in zip(self._ended, actions)]
-        results = self._all(messages)
-        observations, rewards, terminated, truncated, infos = [], [], [], [], []
-        for i, (ended, result) in enumerate(zip(self._ended, results)):
+        if actions.shape != self._action_shape:
+            raise ValueError(f"step: actions of shape {self._action_shape}, not {actions.shape}")
+        for i, row in enumerate(actions):
+            if not self._ended[i] and not np.all(np.isfinite(row)):
+                raise ValueError(f"step: environment {i}'s action is not finite: {row.tolist()}")
+        np.copyto(self._action, actions)
+        infos = self._all([("reset", (None, None)) if ended else None for ended in self._ended])
+        rewards, terminated, truncated = self._result[:, 0].copy(), self._result[:, 1] != 0, self._result[:, 2] != 0
+        for i, ended in enumerate(self._ended):
             if ended:   # reset by this step: its first observation, no reward
-                obs, info = result
-                observations.append(obs)
-                rewards.append(0.0)
-                terminated.append(False)
-                truncated.append(False)
-                infos.append(info)
-                self._ended[i] = False
-            else:
-                obs, reward, term, trunc, info = result
-                observations.append(obs)
-                rewards.append(reward)
-                terminated.append(term)
-                truncated.append(trunc)
-                infos.append(info)
-                self._ended[i] = term or trunc
-        return (_stack(observations, self._framed), np.asarray(rewards), np.asarray(terminated), np.asarray(truncated),
-                infos)
+                rewards[i], terminated[i], truncated[i] = 0.0, False, False
+        self._ended = list(terminated | truncated)
+        return self._observation(), rewards, terminated, truncated, infos
 
     def records(self):
         """Each environment's record of its last ended episode."""
@@ -185,17 +237,18 @@ class VectorEnv:
         if self._closed:
             return
         self._closed = True
-        for connection in self._connections:
+        for i, process in enumerate(self._processes):
             try:
-                connection.send(("close", None))
-                connection.recv()
+                if process.is_alive():
+                    self._send(i, ("close", None))
+                    self._connections[i].poll(10)
             except (OSError, EOFError):
                 pass
         for process in self._processes:
             process.join(timeout=10)
             if process.is_alive():
                 process.kill()
-        self._framed = {}
+        self._views, self._command, self._action, self._result = {}, None, None, None
         for block in self._blocks:
             block.close()
             block.unlink()

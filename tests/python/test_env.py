@@ -146,3 +146,45 @@ def test_a_vector_of_environments_runs_each_as_one_environment_would():
         env.close()
     # the two seeds drew two starts
     assert not np.array_equal(batched[0][0], batched[1][0])
+
+
+def test_a_vector_refuses_bad_actions_naming_the_environment_and_goes_on():
+    envs = servobench.vector(2, "free_camera", episode={"timeout_s": 1})
+    try:
+        envs.reset(seed=1)
+        with pytest.raises(ValueError, match="shape \\(2, 6\\)"):
+            envs.step(np.zeros((2, 5)))
+        actions = np.zeros((2, 6))
+        actions[1, 3] = np.nan
+        with pytest.raises(ValueError, match="environment 1's action is not finite"):
+            envs.step(actions)
+        obs, rewards, terminated, truncated, infos = envs.step(np.zeros((2, 6)))
+        assert [info["cycle"] for info in infos] == [1, 1] and not terminated.any()
+        assert not obs["images"][0].flags.writeable   # a view of the shared frames, as one env's
+    finally:
+        envs.close()
+
+
+def test_a_vector_whose_worker_died_names_it():
+    envs = servobench.vector(2, "free_camera", episode={"timeout_s": 1})
+    try:
+        envs.reset(seed=1)
+        envs._processes[1].kill()
+        envs._processes[1].join()
+        with pytest.raises(RuntimeError, match="vector environment 1: its process ended \\(exit code -9\\)"):
+            envs.step(np.zeros((2, 6)))
+    finally:
+        envs.close()
+
+
+def test_a_vector_of_head_scenarios_takes_their_increments():
+    # optical_axis's action is Pauli's increment C (its size the task's), not a twist
+    envs = servobench.vector(2, "optical_axis", episode={"timeout_s": 20})
+    try:
+        obs, infos = envs.reset(seed=1)
+        size = envs.single_action_space.shape[0]
+        assert obs["Sv"].shape == (2, size) and obs["J_model"].shape[0] == 2
+        obs, rewards, terminated, truncated, infos = envs.step(np.zeros((2, size)))
+        assert obs["Q"].shape[0] == 2 and np.all(np.isfinite(rewards))
+    finally:
+        envs.close()
