@@ -236,7 +236,7 @@ int main(int argc, char** argv) {
   bench_cmd->add_flag("--python", bench_python,
                       "time the Python module instead: env.step against the loop's cycle, in-process laws against "
                       "the subprocess protocol, vector(2) (/usr/bin/python3 -m servobench bench; its flags follow: "
-                      "--cycles N, --out FILE)");
+                      "--cycles N, --rounds N, --out FILE)");
 
   CLI::App* print_spec_cmd =
       app.add_subcommand("default-spec", "Print the embedded default sweep spec");

@@ -27,8 +27,8 @@ def main(argv=None):
     benchmark.add_arguments(b)
     args = parser.parse_args(argv)
     if args.command == "bench":
-        if args.cycles < 1:
-            parser.error("--cycles must be at least 1")
+        if args.cycles < 1 or args.rounds < 1:
+            parser.error("--cycles and --rounds must be at least 1")
         benchmark.main(args)
         return 0
     if args.episodes < 1 or args.shard_size < 1:
