@@ -33,7 +33,6 @@ import numpy as np
 
 _STEP, _MESSAGE = 1, 2      # a worker's command: step with the action in its slot, or read the pipe
 _FRAMED = ("images", "depth_m")   # observations handed out as views of the shared memory
-_WAIT_S = 1.0               # how often a waiting parent checks that its workers are alive
 
 
 def _leaves(space):
@@ -150,6 +149,7 @@ class VectorEnv:
             process = context.Process(target=_worker, args=(child, go, scenario, kwargs, i, layout,
                                                             cpus[i] if pinned else None), daemon=True)
             process.start()
+            child.close()   # the worker's end is the worker's alone: its exit ends the pipe
             self._connections.append(parent)
             self._processes.append(process)
             self._go.append(go)
@@ -165,16 +165,15 @@ class VectorEnv:
         self._go[i].release()
 
     def _reply(self, i):
-        """Environment i's reply, once it has one, as (None, value) or (why it failed, None);
-        its process checked while waiting."""
-        process = self._processes[i]
-        while not self._connections[i].poll(_WAIT_S):
-            if not process.is_alive():
-                return f"its process ended (exit code {process.exitcode})", None
+        """Environment i's reply, once it has one, as (None, value) or (why it failed, None).
+        A blocking read: a worker that dies ends its pipe (the parent holds no copy of the
+        worker's end), and Connection.poll, a selector made anew each call, cost a step of
+        two workers about 0.1 ms more (measured)."""
         try:
             status, value = self._connections[i].recv()
         except (EOFError, OSError):
-            process.join(timeout=_WAIT_S)
+            process = self._processes[i]
+            process.join(timeout=10)
             return f"its process ended (exit code {process.exitcode})", None
         return (value, None) if status == "error" else (None, value)
 
