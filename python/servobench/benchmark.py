@@ -9,9 +9,11 @@
   subprocess protocol (external, protocol 2), per cycle;
 - vector(2) against one environment, steps per second, in rounds; each round also measures
   what the machine allows: two single environments in two processes at once, pinned one a
-  core, and each core's speed at a fixed pure-Python loop. (On a virtual machine a core can
-  run at half speed for minutes, when the host is busy, measured: then a lockstep of two
-  waits for the slow one, and no vector can reach twice one environment.)
+  core (and their steps paired as a lockstep that cost nothing would pair them: each pair
+  as long as its slower step), and each core's speed at a fixed pure-Python loop. (On a
+  virtual machine a core can run at half speed for minutes when the host is busy,
+  measured: then a lockstep of two waits for the slow one, and no vector can reach twice
+  one environment.)
 
     servobench bench --python [--cycles N] [--rounds N] [--out FILE]
     /usr/bin/python3 -m servobench bench [--cycles N] [--rounds N] [--out FILE]    (the same)
@@ -48,9 +50,9 @@ def _steady_episode(cycles):
     return {"timeout_s": 3 * (cycles + _WARM_STEPS) / 30 + 1, "converged_cycles": 1000}
 
 
-def _one_environment_rate(cycles, cpu=None, ready=None):
-    """Steps per second of one rendering environment, free_camera, zero twists (pinned to
-    cpu if given; waiting at the barrier `ready` before its window if given)."""
+def _one_environment_steps(cycles, cpu=None, ready=None):
+    """Each step's seconds of one rendering environment, free_camera, zero twists (pinned
+    to cpu if given; waiting at the barrier `ready` before its window if given)."""
     if cpu is not None:
         os.sched_setaffinity(0, {cpu})
     env = servobench.make("free_camera", episode=_steady_episode(cycles))
@@ -59,16 +61,19 @@ def _one_environment_rate(cycles, cpu=None, ready=None):
         env.step(np.zeros(6))
     if ready is not None:
         ready.wait()
-    start = time.perf_counter()
+    zero, clock, seconds = np.zeros(6), time.perf_counter, []
+    last = clock()
     for _ in range(cycles):
-        env.step(np.zeros(6))
-    rate = cycles / (time.perf_counter() - start)
+        env.step(zero)
+        now = clock()
+        seconds.append(now - last)
+        last = now
     env.close()
-    return rate
+    return seconds
 
 
 def _independent_worker(cycles, cpu, ready, results):
-    results.put((cpu, _one_environment_rate(cycles, cpu, ready)))
+    results.put((cpu, _one_environment_steps(cycles, cpu, ready)))
 
 
 def _core_seconds():
@@ -145,7 +150,7 @@ def measure_vector(cycles, rounds):
         core_seconds = _core_seconds()
         fastest = cpus[min(range(len(cpus)), key=lambda i: core_seconds[i])]
         try:
-            single = _one_environment_rate(cycles, fastest)
+            single = cycles / sum(_one_environment_steps(cycles, fastest))
         finally:
             os.sched_setaffinity(0, set(cpus))
         envs = servobench.vector(2, "free_camera", episode=_steady_episode(cycles))
@@ -158,23 +163,29 @@ def measure_vector(cycles, rounds):
         double = 2 * cycles / (time.perf_counter() - start)
         envs.close()
         # the machine's own ceiling: two environments that never wait for each other
-        independent = None
+        # and, from the same steps, a lockstep that cost nothing: the k-th steps of the two
+        # paired, each pair as long as its slower step (what waiting for the slower costs)
+        independent = lockstep = None
         if len(cpus) >= 2:
             ready, results = context.Barrier(2), context.Queue()
             workers = [context.Process(target=_independent_worker, args=(cycles, cpu, ready, results))
                        for cpu in cpus[:2]]
             for worker in workers:
                 worker.start()
-            independent = sum(results.get(timeout=300)[1] for _ in workers)
+            steps = [results.get(timeout=300)[1] for _ in workers]
             for worker in workers:
                 worker.join()
+            independent = sum(cycles / sum(s) for s in steps)
+            lockstep = 2 * cycles / sum(max(a, b) for a, b in zip(*steps))
         row = {"one_steps_per_s": single, "two_steps_per_s": double, "speedup": double / single,
-               "independent_steps_per_s": independent,
+               "independent_steps_per_s": independent, "free_lockstep_steps_per_s": lockstep,
                "independent_speedup": None if independent is None else independent / single,
+               "free_lockstep_speedup": None if lockstep is None else lockstep / single,
                "core_seconds": core_seconds, "one_cpu": fastest}
         rows.append(row)
         print(f"vector(2): {double:.0f} steps/s against one environment's {single:.0f}: {double / single:.2f}x; "
-              + (f"two independent environments {independent / single:.2f}x; " if independent else "")
+              + (f"two independent environments {independent / single:.2f}x, paired in a free lockstep "
+                 f"{lockstep / single:.2f}x; " if independent else "")
               + "cores " + ", ".join(f"{t:.3f}" for t in core_seconds) + " s a loop", flush=True)
     median = sorted(rows, key=lambda r: r["speedup"])[len(rows) // 2]
     return {**median, "rounds": rows}
@@ -182,7 +193,10 @@ def measure_vector(cycles, rounds):
 
 def main(args):
     seconds = args.cycles / 30
-    out = {perception: measure_step(perception, seconds, args.rounds) for perception in ("ideal", "rendered")}
+    # an ideal cycle is a twentieth of a rendered one: ten times the cycles, so that its
+    # window is not a few milliseconds of a machine whose cores change speed
+    out = {"ideal": measure_step("ideal", 10 * seconds, args.rounds),
+           "rendered": measure_step("rendered", seconds, args.rounds)}
 
     # an in-process law against the same law in another process (protocol 2)
     episode = {"timeout_s": seconds, "perception": "ideal", "converged_cycles": 1000}
