@@ -38,7 +38,7 @@ def per_cycle_ms(record):
 
 def add_arguments(parser):
     parser.add_argument("--cycles", type=int, default=300, help="steps of each measurement (default 300)")
-    parser.add_argument("--rounds", type=int, default=3, help="rounds of each measurement but the in-process law's (default 3)")
+    parser.add_argument("--rounds", type=int, default=5, help="rounds of each measurement but the in-process law's (default 5)")
     parser.add_argument("--out", default=None, help="write the numbers as JSON here")
 
 
