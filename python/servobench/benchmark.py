@@ -43,6 +43,7 @@ def add_arguments(parser):
 
 
 _WARM_STEPS = 20   # steps before each timed window: the first ones fill caches and settle the scheduler
+_CHUNK = 25        # steps of one side before the other's, when two are timed in turn
 
 
 def _steady_episode(cycles):
@@ -138,30 +139,38 @@ def measure_step(perception, seconds, rounds):
 
 
 def measure_vector(cycles, rounds):
-    """vector(2) against one environment on the fastest core, rendered, steady state (no
-    reset in a window), in rounds; the median round (by speedup) and every round."""
+    """vector(2) against one environment, rendered, steady state (no reset in a window), in
+    rounds; the median round (by speedup) and every round. In a round the two are timed in
+    alternate chunks of _CHUNK steps, so that both see the machine as it is then (this VM's
+    cores change speed from one second to the next)."""
     import multiprocessing
 
     context = multiprocessing.get_context("spawn")
     cpus = sorted(os.sched_getaffinity(0))
     rows = []
     for _ in range(rounds):
-        # one environment on the fastest core: the most one environment gets here
         core_seconds = _core_seconds()
-        fastest = cpus[min(range(len(cpus)), key=lambda i: core_seconds[i])]
-        try:
-            single = cycles / sum(_one_environment_steps(cycles, fastest))
-        finally:
-            os.sched_setaffinity(0, set(cpus))
         envs = servobench.vector(2, "free_camera", episode=_steady_episode(cycles))
+        one = servobench.make("free_camera", episode=_steady_episode(cycles))
         envs.reset(seed=1)
+        one.reset(seed=1)
+        zero, zeros = np.zeros(6), np.zeros((2, 6))
         for _ in range(_WARM_STEPS):
-            envs.step(np.zeros((2, 6)))
-        start = time.perf_counter()
-        for _ in range(cycles):
-            envs.step(np.zeros((2, 6)))
-        double = 2 * cycles / (time.perf_counter() - start)
+            envs.step(zeros)
+            one.step(zero)
+        one_s = two_s = 0.0
+        for chunk in range(0, cycles, _CHUNK):
+            steps = range(min(_CHUNK, cycles - chunk))
+            start = time.perf_counter()
+            for _ in steps:
+                one.step(zero)
+            middle = time.perf_counter()
+            for _ in steps:
+                envs.step(zeros)
+            one_s, two_s = one_s + middle - start, two_s + time.perf_counter() - middle
+        one.close()
         envs.close()
+        single, double = cycles / one_s, 2 * cycles / two_s
         # the machine's own ceiling: two environments that never wait for each other
         # and, from the same steps, a lockstep that cost nothing: the k-th steps of the two
         # paired, each pair as long as its slower step (what waiting for the slower costs)
@@ -181,7 +190,7 @@ def measure_vector(cycles, rounds):
                "independent_steps_per_s": independent, "free_lockstep_steps_per_s": lockstep,
                "independent_speedup": None if independent is None else independent / single,
                "free_lockstep_speedup": None if lockstep is None else lockstep / single,
-               "core_seconds": core_seconds, "one_cpu": fastest}
+               "core_seconds": core_seconds}
         rows.append(row)
         print(f"vector(2): {double:.0f} steps/s against one environment's {single:.0f}: {double / single:.2f}x; "
               + (f"two independent environments {independent / single:.2f}x, paired in a free lockstep "
