@@ -18,13 +18,13 @@ environment's. The workers are spawned (not forked): each imports servobench ane
 
 A step is a handshake through shared memory: the parent writes each action into its slot
 and posts the worker's semaphore; the worker steps, writes its observation, reward and
-flags, pickles only its info down a pipe, and posts the parent's. Pipes alone (an action
-pickled, a reply pickled, each write waking the other side) cost about twice as much a
-step: on 2 cores, stand-in workers busy for 0.95 ms a step locked step in 1.08 ms over
-pipes and 1.01 ms over semaphores (benchmarks in docs/python.md). With no more
-environments than cores, each worker is pinned to a core of its own (pin=False leaves
-them to the scheduler), which shortened lockstep steps of two rendering workers from 2.29
-to 2.05 ms.
+flags, and pickles only its info back down a pipe. Pipes alone (the action and the reply
+pickled each way, the images in shared memory as now) cost more a step: on 2 cores, stand-in workers busy for 0.95
+ms a step locked step in 1.12 ms over pipes and 1.05 ms so (one run, one after the other).
+With no more environments than cores, each worker is pinned to a core of its own
+(pin=False leaves them to the scheduler), which shortened lockstep steps of two rendering
+workers from 2.29 to 2.05 ms when it was made. servobench bench --python measures vector(2)
+against one environment and against what the machine allows (docs/python.md).
 """
 import multiprocessing
 import os
