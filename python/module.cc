@@ -10,15 +10,13 @@
 //
 // Everything runs on the caller's thread, which holds the renderer's EGL context (current
 // on the thread that made it; a process holds one renderer). A stepped episode runs as a
-// coroutine on that thread (ucontext: its own stack, switched to and from): step() switches
-// into it with an action, and its law switches back with the next observation, so a step
-// costs two stack switches and no thread hand-over. No Python runs on the coroutine's
+// coroutine on that thread (its own stack, switched to and from: stack_switch.h): step()
+// switches into it with an action, and its law switches back with the next observation, so
+// a step costs two stack switches and no thread hand-over. No Python runs on the coroutine's
 // stack: its law stores the observation, and step() makes the Python objects.
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
-
-#include <ucontext.h>
 
 #include <cmath>
 #include <map>
@@ -41,6 +39,7 @@
 #include "harness/metrics.h"
 #include "harness/renderer.h"
 #include "harness/scenario.h"
+#include "python/stack_switch.h"
 
 namespace py = pybind11;
 
@@ -258,11 +257,7 @@ class SteppedEpisode {
   /// Starts it; returns when the first observation is there or it has ended.
   void Begin() {
     if (Current() != nullptr) throw std::runtime_error("another episode is in flight in this process: close() it first");
-    getcontext(&episode_);
-    episode_.uc_stack.ss_sp = stack_.get();
-    episode_.uc_stack.ss_size = kStackBytes;
-    episode_.uc_link = &caller_;
-    makecontext(&episode_, reinterpret_cast<void (*)()>(&Trampoline), 0);
+    episode_.Make(stack_.get(), kStackBytes, &Trampoline);
     started_ = true;
     Resume();
   }
@@ -308,19 +303,21 @@ class SteppedEpisode {
       self->record_ = RunRecordJson(self->config_, record, renderer).dump(1) + "\n";
     } catch (const std::exception& e) {
       self->error_ = e.what();
+    } catch (...) {   // nothing may unwind past the coroutine's first frame
+      self->error_ = "the episode ended with an exception that is not a std::exception";
     }
     self->finished_ = true;
     self->twist_.reset();
     self->tcp_.reset();
-    // returning switches to uc_link: the caller
+    self->episode_.SwitchTo(self->caller_);   // for good: a finished episode is never resumed
   }
   void Resume() {
     Current() = this;
-    swapcontext(&caller_, &episode_);
+    caller_.SwitchTo(episode_);
     if (finished_) Current() = nullptr;
   }
   Eigen::VectorXd Yield() {
-    swapcontext(&episode_, &caller_);
+    episode_.SwitchTo(caller_);
     if (aborting_) throw LawFailure("controller_error", "the environment was reset or closed");
     return action_;
   }
@@ -351,7 +348,7 @@ class SteppedEpisode {
  private:
   EpisodeConfig config_;
   std::unique_ptr<char[]> stack_;   // the coroutine's (not zeroed: it is a stack)
-  ucontext_t caller_{}, episode_{};
+  StackContext caller_, episode_;
   bool started_ = false, finished_ = false, aborting_ = false;
   Eigen::VectorXd action_;
   std::optional<TwistObservation> twist_;
