@@ -16,23 +16,45 @@ next step() (its action then ignored: Gymnasium 1.x's next-step autoreset), with
 None: its configuration's seed, so given seeds, the episodes are the same as one
 environment's. The workers are spawned (not forked): each imports servobench anew.
 
-A step is a handshake through shared memory: the parent writes each action into its slot
-and posts the worker's semaphore; the worker steps, writes its observation, reward and
-flags, and pickles only its info back down a pipe. Pipes alone (the action and the reply
-pickled each way, the images in shared memory as now) cost more a step: on 2 cores, stand-in workers busy for 0.95
-ms a step locked step in 1.12 ms over pipes and 1.05 ms so (one run, one after the other).
-With no more environments than cores, each worker is pinned to a core of its own
-(pin=False leaves them to the scheduler), which shortened lockstep steps of two rendering
-workers from 2.29 to 2.05 ms when it was made. servobench bench --python measures vector(2)
-against one environment and against what the machine allows (docs/python.md).
+A step is a handshake through shared memory: the parent writes each action into its slot,
+bumps the slot's sequence number and posts the worker's semaphore; the worker steps,
+writes its observation, reward and flags and its info (pickled) into its slot, bumps its
+reply's number and posts the parent's semaphore. Nothing goes down a pipe in a step (the
+pipe carries reset, record and close, and a worker's last words). A side that waits spins
+first, yielding its core, for up to spin_s (default 2 ms) before it blocks on the
+semaphore: on a virtual machine a blocked process's core goes idle, and waking it waits for
+the host (on this 2-core VM, two rendering workers, free_camera, quiet host: lockstep
+steps of 1.22 ms blocking at once, 1.04 ms spinning; docs/python.md). Images are copied as
+the loop's BGR bytes (swapping channels on the way cost a third of a step). With no more
+environments than cores, each worker is pinned to a core of its own (pin=False leaves them
+to the scheduler), which shortened lockstep steps of two rendering workers from 2.29 to
+2.05 ms when it was made. servobench bench --python measures vector(2) against one
+environment and against what the machine allows (docs/python.md).
 """
 import multiprocessing
 import os
+import pickle
+import time
 
 import numpy as np
 
 _STEP, _MESSAGE = 1, 2      # a worker's command: step with the action in its slot, or read the pipe
 _FRAMED = ("images", "depth_m")   # observations handed out as views of the shared memory
+_INFO_BYTES = 1 << 16       # room for a step's pickled info in shared memory; a larger one goes down the pipe
+_ON_PIPE = -1               # the info's length when it went down the pipe
+_LIVENESS_S = 0.05          # a blocked parent looks whether the worker still lives this often
+
+
+def _spin_until(ready, seconds):
+    """Spins, yielding the core to anything else runnable, until ready() or `seconds` have
+    passed; the caller blocks on its semaphore afterwards either way (the semaphore, not the
+    spinning, orders the shared memory's writes and reads)."""
+    if seconds <= 0 or ready():
+        return
+    clock, yield_core = time.perf_counter, os.sched_yield
+    deadline = clock() + seconds
+    while not ready() and clock() < deadline:
+        yield_core()
 
 
 def _leaves(space):
@@ -58,7 +80,7 @@ def _attach(layout, index):
     return blocks, slots
 
 
-def _worker(connection, go, scenario, kwargs, index, layout, cpu):
+def _worker(connection, go, done, scenario, kwargs, index, layout, cpu, spin_s):
     if cpu is not None:   # one core each: no migrations, and the lockstep waits less (measured)
         os.sched_setaffinity(0, {cpu})
 
@@ -66,6 +88,7 @@ def _worker(connection, go, scenario, kwargs, index, layout, cpu):
 
     blocks, slots = _attach(layout, index)
     command, action, result = slots.pop("command"), slots.pop("action"), slots.pop("result")
+    reply, info_bytes = slots.pop("reply"), slots.pop("info")
 
     def share(obs):
         # An image is an RGB view of the loop's BGR frame (channel stride -1): its BGR bytes
@@ -78,39 +101,54 @@ def _worker(connection, go, scenario, kwargs, index, layout, cpu):
 
     try:
         env = env_module.make(scenario, **kwargs)
+        sequence = 0
         while True:
+            _spin_until(lambda: command[1] != sequence, spin_s)
             go.acquire()
+            sequence = int(command[1])
             if command[0] == _STEP:
-                obs, reward, terminated, truncated, reply = env.step(action)
+                obs, reward, terminated, truncated, info = env.step(action)
                 share(obs)
                 result[:] = (reward, terminated, truncated)
-            else:
-                message, argument = connection.recv()
-                if message == "reset":
-                    seed, options = argument
-                    obs, reply = env.reset(seed=seed, options=options)
-                    share(obs)
-                elif message == "record":
-                    reply = env.record()
-                else:   # close
-                    env.close()
-                    connection.send(("ok", None))
-                    return
-            connection.send(("ok", reply))
+                data = pickle.dumps(info, protocol=pickle.HIGHEST_PROTOCOL)
+                if len(data) <= info_bytes.size:
+                    info_bytes[:len(data)] = np.frombuffer(data, dtype=np.uint8)
+                    reply[1] = len(data)
+                else:
+                    connection.send(("ok", info))
+                    reply[1] = _ON_PIPE
+                reply[0] = sequence
+                done.release()
+                continue
+            message, argument = connection.recv()
+            if message == "reset":
+                seed, options = argument
+                obs, answer = env.reset(seed=seed, options=options)
+                share(obs)
+            elif message == "record":
+                answer = env.record()
+            else:   # close
+                env.close()
+                connection.send(("ok", None))
+                return
+            connection.send(("ok", answer))
     except Exception as e:  # noqa: BLE001 - what went wrong goes back to the caller, named
         connection.send(("error", f"{type(e).__name__}: {e}"))
     finally:
         slots.clear()
-        del command, action, result
+        del command, action, result, reply, info_bytes
         for block in blocks:
             block.close()
 
 
 class VectorEnv:
-    def __init__(self, n, scenario, pin=True, **kwargs):
+    def __init__(self, n, scenario, pin=True, spin_s=0.002, **kwargs):
         self._closed, self._blocks, self._connections, self._processes = False, [], [], []
         if n < 1:
             raise ValueError(f"vector: n is {n}, at least 1")
+        if not 0 <= spin_s <= 1:
+            raise ValueError(f"vector: spin_s is {spin_s}, from 0 to 1 (seconds)")
+        self._spin_s = spin_s
         from multiprocessing import shared_memory
 
         from . import env as env_module
@@ -122,8 +160,11 @@ class VectorEnv:
         self.single_observation_space, self.single_action_space = single.observation_space, single.action_space
         single.close()
         self._action_shape = (n,) + tuple(single.action_space.shape)
-        roles = {"command": ((n, 1), np.int64), "action": (self._action_shape, np.float64),
-                 "result": ((n, 3), np.float64)}   # result: reward, terminated, truncated
+        # command: what to do, its sequence number; result: reward, terminated, truncated;
+        # reply: the sequence number of the command done, the length of its pickled info
+        roles = {"command": ((n, 2), np.int64), "action": (self._action_shape, np.float64),
+                 "result": ((n, 3), np.float64), "reply": ((n, 2), np.int64),
+                 "info": ((n, _INFO_BYTES), np.uint8)}
         for key, camera, box in _leaves(single.observation_space):
             roles[(key, camera)] = ((n,) + tuple(box.shape), np.dtype(box.dtype))
         layout, views = {}, {}
@@ -134,25 +175,29 @@ class VectorEnv:
             layout[role] = (block.name, shape, dtype.str)
             views[role] = np.ndarray(shape, dtype=dtype, buffer=block.buf)
         self._command, self._action, self._result = views.pop("command"), views.pop("action"), views.pop("result")
+        self._reply_slots, self._info = views.pop("reply"), views.pop("info")
         for (key, camera), view in views.items():
             if key == "images":   # the block holds BGR, as the loop's frames do
                 views[(key, camera)] = view = view[..., ::-1]
             view.flags.writeable = False   # read-only, as one environment's images are
         self._views = views
+        # (key, camera, view, handed out as a view) for each array of the batched observation
+        self._leaves = [(key, camera, view, key in _FRAMED) for (key, camera), view in views.items()]
         # with no more environments than cores, environment i runs on the i-th core
         cpus = sorted(os.sched_getaffinity(0))
         pinned = pin and n <= len(cpus)
-        self._go = []
+        self._go, self._done, self._sequence = [], [], [0] * n
         for i in range(n):
             parent, child = context.Pipe()
-            go = context.Semaphore(0)
-            process = context.Process(target=_worker, args=(child, go, scenario, kwargs, i, layout,
-                                                            cpus[i] if pinned else None), daemon=True)
+            go, done = context.Semaphore(0), context.Semaphore(0)
+            process = context.Process(target=_worker, args=(child, go, done, scenario, kwargs, i, layout,
+                                                            cpus[i] if pinned else None, spin_s), daemon=True)
             process.start()
             child.close()   # the worker's end is the worker's alone: its exit ends the pipe
             self._connections.append(parent)
             self._processes.append(process)
             self._go.append(go)
+            self._done.append(done)
         self._ended = [False] * n
 
     def _send(self, i, message=None):
@@ -162,13 +207,20 @@ class VectorEnv:
         else:
             self._command[i, 0] = _MESSAGE
             self._connections[i].send(message)
+        self._sequence[i] += 1
+        self._command[i, 1] = self._sequence[i]
         self._go[i].release()
 
-    def _reply(self, i):
-        """Environment i's reply, once it has one, as (None, value) or (why it failed, None).
-        A blocking read: a worker that dies ends its pipe (the parent holds no copy of the
-        worker's end), and Connection.poll, a selector made anew each call, cost a step of
-        two workers about 0.1 ms more (measured)."""
+    def _reply(self, i, message=None):
+        """Environment i's reply to its step (message None) or message, once it has one, as
+        (None, value) or (why it failed, None)."""
+        if message is None:
+            return self._step_reply(i)
+        return self._pipe_reply(i)
+
+    def _pipe_reply(self, i):
+        """A blocking read: a worker that dies ends its pipe (the parent holds no copy of the
+        worker's end)."""
         try:
             status, value = self._connections[i].recv()
         except (EOFError, OSError):
@@ -177,12 +229,25 @@ class VectorEnv:
             return f"its process ended (exit code {process.exitcode})", None
         return (value, None) if status == "error" else (None, value)
 
+    def _step_reply(self, i):
+        """The step's info from the worker's slot, once its reply's number is the command's;
+        a worker that ended meanwhile is named by its last words on the pipe, or its exit."""
+        reply, sequence = self._reply_slots[i], self._sequence[i]
+        _spin_until(lambda: reply[0] == sequence, self._spin_s)
+        while not self._done[i].acquire(timeout=_LIVENESS_S):
+            if not self._processes[i].is_alive():
+                return self._pipe_reply(i)
+        length = int(reply[1])
+        if length == _ON_PIPE:
+            return self._pipe_reply(i)
+        return None, pickle.loads(self._info[i, :length].data)
+
     def _all(self, messages):
         """Sends each environment its message and waits for every reply (so that none is
         left unread when one fails); raises naming the first that failed."""
         for i, message in enumerate(messages):
             self._send(i, message)
-        replies = [self._reply(i) for i in range(self.num_envs)]
+        replies = [self._reply(i, message) for i, message in enumerate(messages)]
         for i, (failure, _) in enumerate(replies):
             if failure:
                 raise RuntimeError(f"vector environment {i}: {failure}")
@@ -191,8 +256,8 @@ class VectorEnv:
     def _observation(self):
         """The batched observation: views of the shared frames, copies of the rest."""
         obs = {}
-        for (key, camera), view in self._views.items():
-            value = view if key in _FRAMED else view.copy()
+        for key, camera, view, framed in self._leaves:
+            value = view if framed else view.copy()
             if camera is None:
                 obs[key] = value
             else:
@@ -216,9 +281,11 @@ class VectorEnv:
         actions = np.asarray(actions, dtype=np.float64)
         if actions.shape != self._action_shape:
             raise ValueError(f"step: actions of shape {self._action_shape}, not {actions.shape}")
-        for i, row in enumerate(actions):
-            if not self._ended[i] and not np.all(np.isfinite(row)):
-                raise ValueError(f"step: environment {i}'s action is not finite: {row.tolist()}")
+        finite = np.isfinite(actions).all(axis=1)
+        if not finite.all():
+            for i in np.flatnonzero(~finite):
+                if not self._ended[i]:
+                    raise ValueError(f"step: environment {i}'s action is not finite: {actions[i].tolist()}")
         np.copyto(self._action, actions)
         infos = self._all([("reset", (None, None)) if ended else None for ended in self._ended])
         rewards, terminated, truncated = self._result[:, 0].copy(), self._result[:, 1] != 0, self._result[:, 2] != 0
@@ -247,7 +314,8 @@ class VectorEnv:
             process.join(timeout=10)
             if process.is_alive():
                 process.kill()
-        self._views, self._command, self._action, self._result = {}, None, None, None
+        self._views, self._leaves, self._command, self._action, self._result = {}, [], None, None, None
+        self._reply_slots, self._info = None, None
         for block in self._blocks:
             block.close()
             block.unlink()
@@ -257,7 +325,9 @@ class VectorEnv:
         self.close()
 
 
-def vector(n, scenario, pin=True, **kwargs):
+def vector(n, scenario, pin=True, spin_s=0.002, **kwargs):
     """n environments of make(scenario, **kwargs), each in a process of its own (pin: with
-    n at most the cores this process may use, environment i's process is kept on the i-th)."""
-    return VectorEnv(n, scenario, pin=pin, **kwargs)
+    n at most the cores this process may use, environment i's process is kept on the i-th;
+    spin_s: how long a side waiting for the other spins, yielding its core, before it
+    blocks, 0 to 1 s)."""
+    return VectorEnv(n, scenario, pin=pin, spin_s=spin_s, **kwargs)

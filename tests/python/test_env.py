@@ -2,6 +2,8 @@
 seeded reset deterministic, observations in their space, the step signature, the action
 not mutated), an episode driven from Python equal to the built-in law's, the record equal
 to run()'s for the same actions, zero-copy images, bad actions as ValueError."""
+import importlib
+
 import numpy as np
 import pytest
 
@@ -112,9 +114,10 @@ def proportional(obs, info):
     return np.array([-2e-4 * error[0], -2e-4 * error[1], 0, 0, 0, 0])
 
 
-def test_a_vector_of_environments_runs_each_as_one_environment_would():
+@pytest.mark.parametrize("spin_s", [0.002, 0.0])
+def test_a_vector_of_environments_runs_each_as_one_environment_would(spin_s):
     kwargs = {"episode": {"timeout_s": 0.4}, "start": {"sampled": True}}
-    envs = servobench.vector(2, "free_camera", **kwargs)
+    envs = servobench.vector(2, "free_camera", spin_s=spin_s, **kwargs)
     obs, infos = envs.reset(seed=11)
     assert obs["points"].shape == (2, 1, 4, 2) and obs["images"][0].shape == (2, 240, 320, 3)
     first_images = obs["images"][0].copy()   # a view of the shared frames: valid until the next step
@@ -175,6 +178,35 @@ def test_a_vector_whose_worker_died_names_it():
             envs.step(np.zeros((2, 6)))
     finally:
         envs.close()
+
+
+def test_a_vector_hands_back_infos_too_large_for_shared_memory_down_the_pipe(monkeypatch):
+    # room for no info at all: every step's goes down the pipe, and the episode is the same
+    monkeypatch.setattr(importlib.import_module("servobench.vector"), "_INFO_BYTES", 8)
+    kwargs = {"episode": {"timeout_s": 0.2}, "depth": "dense"}
+    envs = servobench.vector(1, "free_camera", **kwargs)
+    env = servobench.make("free_camera", **kwargs)
+    try:
+        envs.reset(seed=3)
+        env.reset(seed=3)
+        while True:
+            _, rewards, terminated, truncated, infos = envs.step(np.zeros((1, 6)))
+            _, reward, single_terminated, single_truncated, info = env.step(np.zeros(6))
+            assert rewards[0] == reward and infos[0].keys() == info.keys()
+            if "true_points_E" in info:
+                assert np.array_equal(infos[0]["true_points_E"], info["true_points_E"])
+            if single_terminated or single_truncated:
+                assert terminated[0] == single_terminated and truncated[0] == single_truncated
+                assert infos[0] == info   # the reason
+                break
+    finally:
+        envs.close()
+        env.close()
+
+
+def test_a_vector_refuses_a_spin_out_of_range():
+    with pytest.raises(ValueError, match="spin_s is -1, from 0 to 1"):
+        servobench.vector(2, "free_camera", spin_s=-1)
 
 
 def test_a_vector_of_head_scenarios_takes_their_increments():
