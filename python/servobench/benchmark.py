@@ -44,6 +44,11 @@ def add_arguments(parser):
 
 _WARM_STEPS = 20   # steps before each timed window: the first ones fill caches and settle the scheduler
 _CHUNK = 25        # steps of one side before the other's, when two are timed in turn
+_SETTLE = 2        # untimed steps of a side before each of its chunks: the first after the other
+                   # side's chunk are slower for both, an artefact of the alternation (measured:
+                   # the vector's first step 1.5-1.9 ms, its second 1.1-1.3, the rest 0.94;
+                   # one environment's 1.2, 1.0 and 0.88: cold caches, and workers that blocked
+                   # once their spin ran out)
 
 
 def _steady_episode(cycles):
@@ -142,7 +147,7 @@ def measure_vector(cycles, rounds):
     """vector(2) against one environment, rendered, steady state (no reset in a window), in
     rounds; the median round (by speedup) and every round. In a round the two are timed in
     alternate chunks of _CHUNK steps, so that both see the machine as it is then (this VM's
-    cores change speed from one second to the next)."""
+    cores change speed from one second to the next), each chunk after _SETTLE untimed steps."""
     import multiprocessing
 
     context = multiprocessing.get_context("spawn")
@@ -159,15 +164,21 @@ def measure_vector(cycles, rounds):
             envs.step(zeros)
             one.step(zero)
         one_s = two_s = 0.0
+        clock = time.perf_counter
         for chunk in range(0, cycles, _CHUNK):
             steps = range(min(_CHUNK, cycles - chunk))
-            start = time.perf_counter()
+            for _ in range(_SETTLE):
+                one.step(zero)
+            start = clock()
             for _ in steps:
                 one.step(zero)
-            middle = time.perf_counter()
+            one_s += clock() - start
+            for _ in range(_SETTLE):
+                envs.step(zeros)
+            start = clock()
             for _ in steps:
                 envs.step(zeros)
-            one_s, two_s = one_s + middle - start, two_s + time.perf_counter() - middle
+            two_s += clock() - start
         one.close()
         envs.close()
         single, double = cycles / one_s, 2 * cycles / two_s
