@@ -23,8 +23,8 @@ reply's number and posts the parent's semaphore. Nothing goes down a pipe in a s
 pipe carries reset, record and close, and a worker's last words). A side that waits spins
 first, yielding its core, for up to spin_s (default 2 ms) before it blocks on the
 semaphore: on a virtual machine a blocked process's core goes idle, and waking it waits for
-the host (on this 2-core VM, two rendering workers, free_camera, quiet host: lockstep
-steps of 1.22 ms blocking at once, 1.04 ms spinning; docs/python.md). Images are copied as
+the host (on this 2-core VM, quiet host, vector(2) against one environment: a median 1.85x
+spinning, 1.77x blocking at once; docs/python.md). Images are copied as
 the loop's BGR bytes (swapping channels on the way cost a third of a step). With no more
 environments than cores, each worker is pinned to a core of its own (pin=False leaves them
 to the scheduler), which shortened lockstep steps of two rendering workers from 2.29 to
