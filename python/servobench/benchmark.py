@@ -143,6 +143,16 @@ def measure_step(perception, seconds, rounds):
     return {**median, "cpu": fastest, "rounds": rows}
 
 
+def _settled_chunk_seconds(step, steps):
+    """The seconds of `steps` calls of step(), after _SETTLE untimed ones."""
+    for _ in range(_SETTLE):
+        step()
+    start = time.perf_counter()
+    for _ in range(steps):
+        step()
+    return time.perf_counter() - start
+
+
 def measure_vector(cycles, rounds):
     """vector(2) against one environment, rendered, steady state (no reset in a window), in
     rounds; the median round (by speedup) and every round. In a round the two are timed in
@@ -164,21 +174,10 @@ def measure_vector(cycles, rounds):
             envs.step(zeros)
             one.step(zero)
         one_s = two_s = 0.0
-        clock = time.perf_counter
         for chunk in range(0, cycles, _CHUNK):
-            steps = range(min(_CHUNK, cycles - chunk))
-            for _ in range(_SETTLE):
-                one.step(zero)
-            start = clock()
-            for _ in steps:
-                one.step(zero)
-            one_s += clock() - start
-            for _ in range(_SETTLE):
-                envs.step(zeros)
-            start = clock()
-            for _ in steps:
-                envs.step(zeros)
-            two_s += clock() - start
+            steps = min(_CHUNK, cycles - chunk)
+            one_s += _settled_chunk_seconds(lambda: one.step(zero), steps)
+            two_s += _settled_chunk_seconds(lambda: envs.step(zeros), steps)
         one.close()
         envs.close()
         single, double = cycles / one_s, 2 * cycles / two_s
