@@ -146,8 +146,8 @@ class VectorEnv:
         self._closed, self._blocks, self._connections, self._processes = False, [], [], []
         if n < 1:
             raise ValueError(f"vector: n is {n}, at least 1")
-        if not 0 <= spin_s <= 1:
-            raise ValueError(f"vector: spin_s is {spin_s}, from 0 to 1 (seconds)")
+        if isinstance(spin_s, bool) or not isinstance(spin_s, (int, float)) or not 0 <= spin_s <= 1:
+            raise ValueError(f"vector: spin_s is {spin_s!r}, a number of seconds from 0 to 1")
         self._spin_s = spin_s
         from multiprocessing import shared_memory
 

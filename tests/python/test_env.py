@@ -204,9 +204,10 @@ def test_a_vector_hands_back_infos_too_large_for_shared_memory_down_the_pipe(mon
         env.close()
 
 
-def test_a_vector_refuses_a_spin_out_of_range():
-    with pytest.raises(ValueError, match="spin_s is -1, from 0 to 1"):
-        servobench.vector(2, "free_camera", spin_s=-1)
+@pytest.mark.parametrize("spin_s", [-1, 2, float("nan"), "0.001", None])
+def test_a_vector_refuses_a_spin_that_is_not_seconds_from_0_to_1(spin_s):
+    with pytest.raises(ValueError, match="spin_s is .*, a number of seconds from 0 to 1"):
+        servobench.vector(2, "free_camera", spin_s=spin_s)
 
 
 def test_a_vector_of_head_scenarios_takes_their_increments():
