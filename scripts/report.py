@@ -16,6 +16,8 @@ script on demand, so a report of 10^5 episodes stays a page a browser opens; the
 at most --max-courses episodes are read from their records and inlined.
 """
 import argparse
+import base64
+import hashlib
 import html
 import json
 import math
@@ -28,6 +30,21 @@ COLOURS = ["#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e", "#e6ab02", "#a
            "#b2df8a", "#fb9a99", "#cab2d6"]
 CANONICAL_METRICS = ["max_camera_retreat_m", "max_feature_excursion_px", "image_straightness",
                      "camera_path_straightness"]
+
+
+class Malformed(Exception):
+    """A summary or scorecard that is not what servobench writes: exit 2, naming it."""
+
+
+def script_json(value):
+    """JSON for a <script type="application/json"> element: what a record, spec or folder
+    name says can neither close the element nor open a comment or CDATA (<, >, & as JSON
+    escapes) nor end a line where JavaScript would (U+2028, U+2029)."""
+    text = json.dumps(value, separators=(",", ":"))
+    for raw, escaped in (("<", "\\u003c"), (">", "\\u003e"), ("&", "\\u0026"), ("\u2028", "\\u2028"),
+                         ("\u2029", "\\u2029")):
+        text = text.replace(raw, escaped)
+    return text
 
 
 def fmt(value, kind):
@@ -165,9 +182,24 @@ def read_courses(folder, ids, limit):
                 record = json.load(f)
         except (OSError, ValueError):
             continue
-        if record.get("course"):
+        if is_course(record.get("course") if isinstance(record, dict) else None):
             courses[episode_id] = record["course"]
     return courses
+
+
+def is_course(course):
+    """A record's course as the page draws it: rows of image_features, the same even number
+    of finite numbers each (anything else is not drawn)."""
+    if not isinstance(course, list) or not course:
+        return False
+    sizes = set()
+    for row in course:
+        features = row.get("image_features") if isinstance(row, dict) else None
+        if not isinstance(features, list) or not all(
+                isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in features):
+            return False
+        sizes.add(len(features))
+    return len(sizes) == 1 and sizes.pop() % 2 == 0 and len(course[0]["image_features"]) > 0
 
 
 def folder_section(index, folder, summary, scorecard, max_courses, max_inline):
@@ -318,13 +350,12 @@ def folder_section(index, folder, summary, scorecard, max_courses, max_inline):
     data = {"folder": folder, "index": index, "groups": group_keys, "reasons": reasons, "episodes": rows,
             "courses": courses, "records": os.path.isdir(os.path.join(folder, "episodes"))}
     parts.append(f'<h3 id="episodes-{index}">Episodes</h3><div class="episodes" data-index="{index}"></div>'
-                 f'<script type="application/json" id="data-{index}">{json.dumps(data, separators=(",", ":"))}'
-                 '</script>')
+                 f'<script type="application/json" id="data-{index}">{script_json(data)}</script>')
     # the first max_inline episodes' metrics, for the drill-down (the summary's numbers); the
     # others' drill-down links their record (a page of 10^5 episodes' metrics is too heavy)
     metrics = [e.get("metrics", {}) for e in episodes[:max_inline]]
     parts.append(f'<script type="application/json" id="metrics-{index}">'
-                 f'{json.dumps(metrics, separators=(",", ":"))}</script></section>')
+                 f'{script_json(metrics)}</script></section>')
     return "".join(parts)
 
 
@@ -366,6 +397,16 @@ SCRIPT = r"""
   function data(i) { return JSON.parse(document.getElementById('data-' + i).textContent); }
   function metrics(i) { return JSON.parse(document.getElementById('metrics-' + i).textContent); }
   function cell(row, text) { const td = document.createElement('td'); td.textContent = text; row.appendChild(td); return td; }
+  function pathUrl(path) {
+    // a file's path as a URL relative to the page, each part percent-encoded: a folder named
+    // "javascript:..." or holding '#' or '?' stays a path
+    const url = path.split('/').map(encodeURIComponent).join('/');
+    return path.startsWith('/') ? url : './' + url;
+  }
+  function shellWord(word) {
+    // the path as one shell word, so that the command copied from the page runs nothing it names
+    return /^[A-Za-z0-9_\/.,:=@%+-]+$/.test(word) ? word : "'" + word.replace(/'/g, "'\\''") + "'";
+  }
   function format(v) { return Number(v).toPrecision(4).replace(/\.?0+(e|$)/, '$1'); }
   function course(svgParent, rows) {
     // the image features' course: each point's (u, v), start to end
@@ -432,8 +473,9 @@ SCRIPT = r"""
     const record = d.folder + '/episodes/' + id + '.json';
     const a = document.createElement('p');
     a.innerHTML = 'record: <a></a><br>replay with video: <code></code>';
-    a.querySelector('a').textContent = record; a.querySelector('a').href = d.records ? record : '#';
-    a.querySelector('code').textContent = 'servobench run --from ' + record + ' --video ' + id + '.avi --out ' + id + '.run.json';
+    a.querySelector('a').textContent = record; a.querySelector('a').href = d.records ? pathUrl(record) : '#';
+    a.querySelector('code').textContent = 'servobench run --from ' + shellWord(record) + ' --video ' + id + '.avi --out ' +
+                                          id + '.run.json';
     box.appendChild(a);
     document.querySelector('.episodes[data-index="' + i + '"]').prepend(box);
     return true;
@@ -479,6 +521,148 @@ SCRIPT = r"""
 """
 
 
+def source_hash(text):
+    """A CSP source of an inline element's text: its SHA-256, base64."""
+    return "'sha256-" + base64.b64encode(hashlib.sha256(text.encode()).digest()).decode() + "'"
+
+
+# The page runs its own script and style only (their hashes): should a value from a record
+# ever escape its escaping, the browser refuses to run it (and says so on the console).
+# Nothing is loaded from anywhere; forms and <base> are refused.
+CONTENT_SECURITY_POLICY = (f"default-src 'none'; script-src {source_hash(SCRIPT)}; style-src {source_hash(STYLE)}; "
+                           "img-src data:; base-uri 'none'; form-action 'none'")
+
+
+# --- what a summary and a scorecard must hold for the page (else exit 2, naming where) ---
+
+def need(value, kind, where):
+    """value as the page reads it, or Malformed naming its JSON path."""
+    ok = {"str": lambda v: isinstance(v, str),
+          "int": lambda v: isinstance(v, int) and not isinstance(v, bool),
+          "num": lambda v: isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v),
+          "bool": lambda v: isinstance(v, bool),
+          "dict": lambda v: isinstance(v, dict),
+          "list": lambda v: isinstance(v, list),
+          "pair": lambda v: isinstance(v, list) and len(v) == 2 and all(
+              isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in v)}[kind]
+    if not ok(value):
+        names = {"str": "a string", "int": "an integer", "num": "a finite number", "bool": "true or false",
+                 "dict": "an object", "list": "a list", "pair": "[low, high]"}
+        raise Malformed(f"{where} is {json.dumps(value)[:40]}, not {names[kind]}")
+    return value
+
+
+def need_keys(document, where, **kinds):
+    need(document, "dict", where)
+    for key, kind in kinds.items():
+        optional = kind.endswith("?")
+        if key not in document:
+            if optional:
+                continue
+            raise Malformed(f"{where} has no {key}")
+        if not (optional and document[key] is None):
+            need(document[key], kind.rstrip("?"), f"{where}.{key}")
+
+
+def check_rate(rate, where):
+    if rate is not None:
+        need_keys(rate, where, k="int", n="int", rate="num", ci95="pair")
+
+
+def check_summary(summary):
+    need_keys(summary, "$", groups="list", episodes="list", metadata="dict?")
+    meta = summary.get("metadata") or {}
+    need_keys(meta, "$.metadata", episodes="int?", recorded="int?")
+    for i, g in enumerate(summary["groups"]):
+        where = f"$.groups[{i}]"
+        need_keys(g, where, key="str", controller="str", converged="int", recorded="int", success_rate="num",
+                  success_rate_ci95="pair", perturbation="dict?")
+        for m in CANONICAL_METRICS:
+            if isinstance(g.get(m), dict):
+                need_keys(g[m], f"{where}.{m}", median="num?")
+    for i, e in enumerate(summary["episodes"]):
+        need_keys(e, f"$.episodes[{i}]", id="str", group="str", converged="bool?", reason="str?", metrics="dict?",
+                  law="str?", tags="dict?")
+        if "tags" in e:
+            need_keys(e["tags"], f"$.episodes[{i}].tags", task="str")
+
+
+def check_scorecard(card):
+    need_keys(card, "$", suite="dict", laws="dict", probability_of_improvement="list?")
+    need_keys(card["suite"], "$.suite", name="str", form="str", hash="str")
+    conditions = None
+    for law, entry in card["laws"].items():
+        where = f"$.laws[{json.dumps(law)}]"
+        need_keys(entry, where, score="dict", by_third="dict", cells="list", by_condition="dict")
+        need_keys(entry["score"], where + ".score", value="num", ci95="pair", cells="int")
+        for name in ("by_third", "by_condition"):
+            for key, rate in entry[name].items():
+                check_rate(rate, f"{where}.{name}[{json.dumps(key)}]")
+        if conditions is not None and list(entry["by_condition"]) != conditions:
+            raise Malformed(f"{where}.by_condition names other conditions than the first law's")
+        conditions = list(entry["by_condition"])
+        for ci, cell in enumerate(entry["cells"]):
+            cwhere = f"{where}.cells[{ci}]"
+            need_keys(cell, cwhere, task="str", condition="str")
+            if "time_to_converge_s" not in cell:
+                raise Malformed(f"{cwhere} has no time_to_converge_s")
+            need_keys(cell, cwhere, time_to_converge_s="dict?")
+            for name in ("success", "pose_success_loose", "pose_success_strict"):
+                if name not in cell:
+                    raise Malformed(f"{cwhere} has no {name}")
+                check_rate(cell[name], f"{cwhere}.{name}")
+            if cell.get("time_to_converge_s") is not None:
+                need_keys(cell["time_to_converge_s"], cwhere + ".time_to_converge_s", iqm="num", ci95="pair")
+    for i, p in enumerate(card.get("probability_of_improvement") or []):
+        need_keys(p, f"$.probability_of_improvement[{i}]", law="str", over="str", probability="num", ci95="pair",
+                  pairs="int")
+
+
+def read_folder(folder):
+    """A folder's summary and scorecard (None without one), checked; Malformed names what is wrong."""
+    documents = []
+    for name, check, required in (("summary.json", check_summary, True), ("scorecard.json", check_scorecard, False)):
+        path = os.path.join(folder, name)
+        if not required and not os.path.exists(path):
+            documents.append(None)
+            continue
+        try:
+            with open(path, encoding="utf-8") as f:
+                document = json.load(f)
+        except (OSError, ValueError) as e:
+            raise Malformed(f"cannot read '{path}': {getattr(e, 'strerror', None) or e}") from None
+        except RecursionError:
+            raise Malformed(f"cannot read '{path}': nested deeper than Python reads") from None
+        try:
+            check(document)
+        except Malformed as e:
+            raise Malformed(f"'{path}' is not a servobench {name[:-5]} (servobench.summary/3): {e}") from None
+        documents.append(document)
+    return documents
+
+
+def write_page(out, page):
+    """The page at out, whole or not at all: written beside it, then renamed; an error
+    removes what it wrote."""
+    temporary = out + ".partial"
+    try:
+        with open(temporary, "w", encoding="utf-8") as f:
+            f.write(page)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(temporary, out)
+    except BaseException:
+        try:
+            os.remove(temporary)
+        except OSError:
+            pass
+        raise
+
+
+def one_line(text):
+    return " ".join(str(text).split())
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="servobench report")
     parser.add_argument("folders", nargs="+")
@@ -487,22 +671,36 @@ def main(argv=None):
     parser.add_argument("--max-inline", type=int, default=5000,
                         help="episodes whose metrics are inlined for the drill-down, per folder")
     args = parser.parse_args(argv)
-    summaries, cards = [], []
-    for folder in args.folders:
-        try:
-            with open(os.path.join(folder, "summary.json")) as f:
-                summaries.append(json.load(f))
-        except (OSError, ValueError) as e:
-            print(f"servobench report: cannot read '{folder}/summary.json': {e}", file=sys.stderr)
-            return 2
-        if "groups" not in summaries[-1] or "episodes" not in summaries[-1]:
-            print(f"servobench report: '{folder}/summary.json' is not a servobench.summary/3", file=sys.stderr)
-            return 2
-        card = None
-        if os.path.exists(os.path.join(folder, "scorecard.json")):
-            with open(os.path.join(folder, "scorecard.json")) as f:
-                card = json.load(f)
-        cards.append(card)
+    # exit 2: what it was given (a folder, a summary, --out); 3: the machine (a full or
+    # unwritable disk); 4: a bug. One line each, and nothing left at --out or beside it.
+    if os.path.isdir(args.out):
+        print(f"servobench report: --out '{one_line(args.out)}' is a folder, not the page's file", file=sys.stderr)
+        return 2
+    try:
+        summaries, cards = [], []
+        for folder in args.folders:
+            summary, card = read_folder(folder)
+            summaries.append(summary)
+            cards.append(card)
+        page = build_page(args, summaries, cards)
+    except Malformed as e:
+        print(f"servobench report: {one_line(e)}", file=sys.stderr)
+        return 2
+    except Exception as e:  # noqa: BLE001 - a bug, in one line
+        print(f"servobench report: internal error: {type(e).__name__}: {one_line(e)}", file=sys.stderr)
+        return 4
+    try:
+        out_dir = os.path.dirname(os.path.abspath(args.out))
+        os.makedirs(out_dir, exist_ok=True)
+        write_page(args.out, page)
+    except OSError as e:
+        print(f"servobench report: cannot write '{one_line(args.out)}': {e.strerror or e}", file=sys.stderr)
+        return 3
+    print(f"wrote {args.out} ({os.path.getsize(args.out) / 1e6:.2f} MB)")
+    return 0
+
+
+def build_page(args, summaries, cards):
     nav = "".join(f'<a href="#folder-{i}">{html.escape(os.path.basename(os.path.normpath(f)) or f)}</a>'
                   for i, f in enumerate(args.folders))
     body = [f"<h1>servobench report</h1><nav>{nav}" + ('<a href="#comparison">comparison</a>'
@@ -510,17 +708,11 @@ def main(argv=None):
     for i, folder in enumerate(args.folders):
         body.append(folder_section(i, folder, summaries[i], cards[i], args.max_courses, args.max_inline))
     body.append(comparison_section(summaries, args.folders))
-    page = (f'<!doctype html><html lang="en"><head><meta charset="utf-8"><title>servobench report</title>'
+    return (f'<!doctype html><html lang="en"><head><meta charset="utf-8">'
+            f'<meta http-equiv="Content-Security-Policy" content="{CONTENT_SECURITY_POLICY}">'
+            f'<title>servobench report</title>'
             f'<meta name="viewport" content="width=device-width, initial-scale=1"><style>{STYLE}</style></head>'
             f'<body>{"".join(body)}<script>{SCRIPT}</script></body></html>\n')
-    out_dir = os.path.dirname(os.path.abspath(args.out))
-    os.makedirs(out_dir, exist_ok=True)
-    temporary = args.out + ".partial"
-    with open(temporary, "w") as f:
-        f.write(page)
-    os.replace(temporary, args.out)   # nothing half-written is left at --out
-    print(f"wrote {args.out} ({os.path.getsize(args.out) / 1e6:.2f} MB)")
-    return 0
 
 
 if __name__ == "__main__":

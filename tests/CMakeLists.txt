@@ -63,6 +63,19 @@ add_test(NAME report.ThePageShowsTheSummarysNumbersInChromium
           ${SERVOBENCH_TEST_TMPDIR}report)
 set_tests_properties(report.ThePageShowsTheSummarysNumbersInChromium PROPERTIES TIMEOUT 300)
 
+# a folder whose every free-text field holds a script, reported and opened in Chromium:
+# every script shown as text, none run, the page's Content-Security-Policy there; the same
+# folder through report.py with its escaping undone fails those checks; a folder --out, a
+# malformed summary or scorecard and a full disk are one line and exit 2 or 3, leaving nothing
+# (its folder is made through the Python module: a Python law's name is one of the fields)
+if(SERVOBENCH_PYTHON_MODULE)
+  add_test(NAME report.AHostileFolderRunsNothingAndBadInputIsOneLine
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/hostile_report_test.py $<TARGET_FILE:servobench>
+            ${SERVOBENCH_TEST_TMPDIR}hostile_report)
+  set_tests_properties(report.AHostileFolderRunsNothingAndBadInputIsOneLine PROPERTIES TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
+endif()
+
 # the reproduce scripts write where --out says, not into the committed figures
 add_test(NAME scripts.TheReproduceScriptsWriteWhereTheyAreTold
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/reproduce_out_test.sh ${CMAKE_BINARY_DIR}

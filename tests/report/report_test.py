@@ -142,7 +142,7 @@ def main():
     loaded = chromium("--dump-dom", "file://" + page)
     if loaded.returncode != 0:
         fail(f"chromium: {loaded.stderr[-500:]}")
-    console = [line for line in loaded.stderr.splitlines() if ":CONSOLE(" in line]
+    console = [line for line in loaded.stderr.splitlines() if ":CONSOLE" in line]
     if console:
         fail("console messages: " + " | ".join(console[:5]))
     checked, mismatches, _ = check_numbers(loaded.stdout, files)
@@ -154,7 +154,7 @@ def main():
     # 2. the drill-down opens on an episode, with the episode's metrics
     episode = files["0:summary"]["episodes"][3]
     opened = chromium("--dump-dom", "file://" + page + "#episode=0:" + episode["id"])
-    console = [line for line in opened.stderr.splitlines() if ":CONSOLE(" in line]
+    console = [line for line in opened.stderr.splitlines() if ":CONSOLE" in line]
     if console:
         fail("console messages with the drill-down open: " + " | ".join(console[:5]))
     more, mismatches, drilldown = check_numbers(opened.stdout, files)
