@@ -156,6 +156,39 @@ Episodes IndexEpisodes(const json& summary, const std::string& path) {
   return e;
 }
 
+// A summary that lists its episodes (/3) lists each group's: every episode names a group it
+// has, and each group's counts are its episodes'. A summary whose groups and episodes
+// disagree (an emptied episode list under intact groups, say) would compare as something
+// it is not: refused, naming the first disagreement.
+void CheckGroupsMatchEpisodes(const json& summary, const std::string& path) {
+  if (!summary.contains("episodes")) return;
+  const json& list = summary["episodes"];
+  if (!list.is_array()) throw UsageError("'" + path + "': episodes is not a list");
+  std::map<std::string, std::pair<int64_t, int64_t>> counted;   // group → (recorded, converged)
+  for (const json& g : summary["groups"]) counted[g["key"].get<std::string>()];
+  for (size_t i = 0; i < list.size(); ++i) {
+    const json& e = list[i];
+    if (!e.is_object() || !e.contains("group") || !e["group"].is_string()) continue;   // IndexEpisodes names it
+    const auto it = counted.find(e["group"].get<std::string>());
+    if (it == counted.end()) {
+      throw UsageError("'" + path + "': its groups and episodes disagree: episodes[" + std::to_string(i) +
+                       "] is of the group '" + e["group"].get<std::string>() + "', which it does not list");
+    }
+    ++it->second.first;
+    it->second.second += e.value("converged", false) ? 1 : 0;
+  }
+  for (const json& g : summary["groups"]) {
+    const auto& [recorded, converged] = counted[g["key"].get<std::string>()];
+    for (const auto& [field, count] : {std::pair<const char*, int64_t>{"recorded", recorded}, {"converged", converged}}) {
+      if (g.contains(field) && (!g[field].is_number_integer() || g[field].get<int64_t>() != count)) {
+        throw UsageError("'" + path + "': its groups and episodes disagree: the group '" + g["key"].get<std::string>() +
+                         "' says " + field + " " + g[field].dump() + ", its episodes " + std::to_string(count) +
+                         " (rebuild it with servobench summary DIR)");
+      }
+    }
+  }
+}
+
 // An episode's metric when it is a finite number, else NaN (absent, null)
 double FiniteMetric(const json& episode, const std::string& metric) {
   const json& m = episode["metrics"];
@@ -426,10 +459,18 @@ int RunPairedAnalysis(const std::string& base_path, const std::string& new_path,
   const PairSpec pair = ParsePair(options.pair);
   const json base = Load(base_path, "summary"), now = Load(new_path, "summary");
   for (const json* s : {&base, &now}) {
-    if (!s->is_object() || !s->contains("groups") || !s->contains("episodes")) {
+    if (!s->is_object() || !s->contains("groups") || !(*s)["groups"].is_array() || !s->contains("episodes")) {
       throw UsageError("compare --pair: '" + std::string(s == &base ? base_path : new_path) +
                        "' is not a servobench.summary/3 file (it needs its groups and episodes)");
     }
+  }
+  for (const json* s : {&base, &now}) {
+    for (const json& g : (*s)["groups"]) {
+      if (!g.is_object() || !g.contains("key") || !g["key"].is_string()) {
+        throw UsageError("'" + std::string(s == &base ? base_path : new_path) + "': a group without its key");
+      }
+    }
+    CheckGroupsMatchEpisodes(*s, s == &base ? base_path : new_path);
   }
   // the groups of each side, by their fields but the paired one
   struct Side {
@@ -506,6 +547,7 @@ int RunCompareCommand(const std::string& base_path, const std::string& new_path,
       throw UsageError("'" + std::string(s == &base ? base_path : new_path) +
                        "' is a servobench.summary/3 without its episodes; rebuild it with servobench summary DIR");
     }
+    CheckGroupsMatchEpisodes(*s, s == &base ? base_path : new_path);
   }
   // the same episodes? a summary of another spec compares other things
   const json no_spec = json::object();

@@ -35,6 +35,20 @@ std::string Write(const json& j, const std::string& name) {
 
 fs::path Baseline(const char* name) { return fs::path(SERVOBENCH_SOURCE_DIR) / "results" / name / "summary.json"; }
 
+// The summary with its episode e failed ("diverged"), its group's counts with it (compare
+// refuses a summary whose groups and episodes disagree)
+void FailEpisode(json* summary, size_t e) {
+  json& episode = (*summary)["episodes"][e];
+  if (!episode["converged"].get<bool>()) return;
+  episode["converged"] = false;
+  episode["reason"] = "diverged";
+  for (json& g : (*summary)["groups"]) {
+    if (g["key"] != episode["group"]) continue;
+    g["converged"] = g["converged"].get<int>() - 1;
+    g["success_rate"] = g["converged"].get<double>() / g["recorded"].get<double>();
+  }
+}
+
 double Allowed(const MetricSpec& t, double base) {
   return std::max(t.abs_tolerance, t.rel_tolerance * std::abs(base));
 }
@@ -82,15 +96,20 @@ TEST(CompareTest, EveryGatedMetricOfOneEpisodePushedPastItsToleranceIsARegressio
     }
     // an episode that no longer converges; a group that is gone
     json failed = base;
-    for (json& episode : failed["episodes"]) {
-      if (!episode["converged"].get<bool>()) continue;
-      episode["converged"] = false;
-      episode["reason"] = "diverged";
+    for (size_t e = 0; e < failed["episodes"].size(); ++e) {
+      if (!failed["episodes"][e]["converged"].get<bool>()) continue;
+      FailEpisode(&failed, e);
       break;
     }
     EXPECT_EQ(RunCompareCommand(base_path.string(), Write(failed, "failed.json"), {}), 1) << baseline;
-    json lost = base;
+    json lost = base;   // the group and its episodes
+    const json gone = lost["groups"][0]["key"];
     lost["groups"].erase(0);
+    json kept = json::array();
+    for (const json& e : lost["episodes"]) {
+      if (e["group"] != gone) kept.push_back(e);
+    }
+    lost["episodes"] = kept;
     EXPECT_EQ(RunCompareCommand(base_path.string(), Write(lost, "lost.json"), {}), 1) << baseline;
   }
   // every gate but the success rate (a population's) is exercised per episode
@@ -137,8 +156,10 @@ TEST(CompareTest, APopulationRegressionIsBeyondToleranceAndSignificant) {
                               strict), 0);
   // success rates: every episode of a group failing is significant (Fisher)
   json failing = base;
-  failing["groups"][0]["converged"] = 0;
-  failing["groups"][0]["success_rate"] = 0.0;
+  for (size_t e = 0; e < failing["episodes"].size(); ++e) {
+    if (failing["episodes"][e]["group"] == failing["groups"][0]["key"]) FailEpisode(&failing, e);
+  }
+  ASSERT_EQ(failing["groups"][0]["converged"], 0);
   EXPECT_EQ(RunCompareCommand(base_path.string(), Write(failing, "failing.json"), population), 1);
   strict.alpha = 1e-9;
   EXPECT_EQ(RunCompareCommand(base_path.string(), Write(failing, "failing.json"), strict), 0);
@@ -161,6 +182,38 @@ TEST(CompareTest, SummariesOfDifferentSpecsAreRefusedUnlessAllowed) {
   CompareOptions bad;
   bad.alpha = 0;
   EXPECT_THROW(RunCompareCommand(base_path.string(), base_path.string(), bad), UsageError);
+}
+
+// A summary whose groups and episodes disagree is refused (UsageError: exit 2), whichever
+// side it is and however they disagree; before this check an emptied episode list under
+// intact groups compared as "0 regressions" (exit 0)
+TEST(CompareTest, ASummaryWhoseGroupsAndEpisodesDisagreeIsRefused) {
+  const fs::path base_path = Baseline("baseline");
+  const json base = Read(base_path);
+  ASSERT_EQ(RunCompareCommand(base_path.string(), base_path.string(), {}), 0);
+  json emptied = base;
+  emptied["episodes"] = json::array();
+  json one_lost = base;
+  one_lost["episodes"].erase(one_lost["episodes"].begin() + 3);
+  json flipped = base;
+  flipped["episodes"][0]["converged"] = !flipped["episodes"][0]["converged"].get<bool>();
+  json stranger = base;
+  stranger["episodes"][5]["group"] = "no such group";
+  for (const auto& [name, summary] : std::vector<std::pair<std::string, json>>{
+           {"emptied", emptied}, {"one_lost", one_lost}, {"flipped", flipped}, {"stranger", stranger}}) {
+    const std::string path = Write(summary, "disagree_" + name + ".json");
+    for (const bool as_new : {true, false}) {
+      try {
+        as_new ? RunCompareCommand(base_path.string(), path, {}) : RunCompareCommand(path, base_path.string(), {});
+        ADD_FAILURE() << name << " was compared";
+      } catch (const UsageError& e) {
+        EXPECT_NE(std::string(e.what()).find("groups and episodes disagree"), std::string::npos) << e.what();
+      }
+    }
+    CompareOptions paired;
+    paired.pair = "gains=0.1:gains=0.2";
+    EXPECT_THROW(RunPairedAnalysis(base_path.string(), path, paired), UsageError) << name;
+  }
 }
 
 }  // namespace
