@@ -34,15 +34,18 @@ std::string Join(const std::set<int>& shards) {
   return s;
 }
 
-// a job's #SBATCH lines (time: its own) and the set-up lines its shell runs first
-std::string Header(const std::string& job_name, const std::string& log, const std::string& time,
-                   const SlurmOptions& o) {
+// A job script: its #SBATCH lines (time: its own; `directives` the job's others), then the
+// set-up lines, then its command. sbatch reads directives only up to the first line that
+// is a command, so every #SBATCH line comes before the first set-up line.
+std::string JobScript(const std::string& job_name, const std::string& log, const std::string& time,
+                      const std::string& directives, const std::string& command, const SlurmOptions& o) {
   std::string h = "#!/bin/bash\n#SBATCH --job-name=" + job_name + "\n#SBATCH --output=" + log + "\n";
   if (!o.partition.empty()) h += "#SBATCH --partition=" + o.partition + "\n";
   if (!time.empty()) h += "#SBATCH --time=" + time + "\n";
   for (const std::string& a : o.sbatch_args) h += "#SBATCH " + a + "\n";
+  h += directives;
   for (const std::string& line : o.setup) h += line + "\n";
-  return h;
+  return h + command;
 }
 
 // runs sbatch on a script and returns the job id it prints on stdout (--parsable:
@@ -213,19 +216,23 @@ void RunSlurmCommand(const SlurmOptions& o) {
   // a job name of the spec's name, in the characters sbatch and a shell take as one word
   std::string name = "servobench-" + (spec.name.empty() ? std::string("sweep") : spec.name);
   for (char& c : name) c = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_' ? c : '_';
-  std::string array = Header(name, (slurm / "logs" / "task-%a.job-%A.out").string(), o.time, o);
-  array += "#SBATCH --array=" + Join(shards) + (o.max_concurrent ? "%" + std::to_string(o.max_concurrent) : "") + "\n";
-  array += "#SBATCH --cpus-per-task=" + std::to_string(o.cpus_per_task) + "\n";
-  array += "# task i of " + std::to_string(tasks) + ": the episodes whose index % " + std::to_string(tasks) +
-           " == i, appended to records/shard-i-of-" + std::to_string(tasks) + ".jsonl\n";
-  array += "exec " + Quote(exe) + " sweep " + Quote((dir / "spec.json").string()) + " --out " + Quote(dir.string()) +
-           " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(tasks) + "\" --layout jsonl --no-summary" +
-           (o.reuse_other_builds ? " --reuse-other-builds" : "") + MaxEpisodesArgument(o) + AllowedArguments(spec) +
-           "\n";
+  const std::string array = JobScript(
+      name, (slurm / "logs" / "task-%a.job-%A.out").string(), o.time,
+      "#SBATCH --array=" + Join(shards) + (o.max_concurrent ? "%" + std::to_string(o.max_concurrent) : "") + "\n" +
+          "#SBATCH --cpus-per-task=" + std::to_string(o.cpus_per_task) + "\n",
+      "# task i of " + std::to_string(tasks) + ": the episodes whose index % " + std::to_string(tasks) +
+          " == i, appended to records/shard-i-of-" + std::to_string(tasks) + ".jsonl\n" + "exec " + Quote(exe) +
+          " sweep " + Quote((dir / "spec.json").string()) + " --out " + Quote(dir.string()) +
+          " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(tasks) + "\" --layout jsonl --no-summary" +
+          (o.reuse_other_builds ? " --reuse-other-builds" : "") + MaxEpisodesArgument(o) + AllowedArguments(spec) +
+          "\n",
+      o);
   // the summary job reads records for a few seconds a thousand: not the tasks' time
-  std::string summary = Header(name + "-summary", (slurm / "logs" / "summary-%j.out").string(), o.summary_time, o);
-  summary += "exec " + Quote(exe) + " summary " + Quote(dir.string()) + MaxEpisodesArgument(o) +
-             AllowedArguments(spec) + "\n";
+  const std::string summary = JobScript(name + "-summary", (slurm / "logs" / "summary-%j.out").string(),
+                                        o.summary_time, "",
+                                        "exec " + Quote(exe) + " summary " + Quote(dir.string()) +
+                                            MaxEpisodesArgument(o) + AllowedArguments(spec) + "\n",
+                                        o);
 
   if (o.dry_run) {
     // what it prints is written, so that the commands it prints work as they stand

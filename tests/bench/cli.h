@@ -36,6 +36,19 @@ inline Result Servobench(const std::string& args, const std::string& env = "") {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(stem + ".err"), slurp(stem + ".out")};
 }
 
+/// `bash -c command` (written to a script beside the test's output, so nothing needs quoting).
+inline Result Shell(const std::string& command) {
+  const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string stem = ::testing::TempDir() + "/shell_" + test->test_suite_name() + "_" + test->name();
+  std::ofstream(stem + ".sh") << command << "\n";
+  const int status = std::system(("/bin/bash " + stem + ".sh 2>" + stem + ".err >" + stem + ".out").c_str());
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(stem + ".err"), slurp(stem + ".out")};
+}
+
 /// TempDir()/name, empty.
 inline std::filesystem::path ScratchDir(const std::string& name) {
   const std::filesystem::path p = std::filesystem::path(::testing::TempDir()) / name;

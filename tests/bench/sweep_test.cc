@@ -11,7 +11,9 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <string>
+#include <vector>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -185,6 +187,9 @@ TEST(SweepTest, CompareFlagsAnInjectedRegressionAndPassesTheBaselineItself) {
   for (json& e : worse["episodes"]) ASSERT_TRUE(e["converged"].get<bool>()) << e.dump();
   worse["episodes"][0]["converged"] = false;
   worse["episodes"][0]["reason"] = "diverged";
+  for (json& g : worse["groups"]) {   // its group's count with it: compare refuses groups that disagree
+    if (g["key"] == worse["episodes"][0]["group"]) g["converged"] = g["converged"].get<int>() - 1;
+  }
   worse["episodes"][1]["metrics"]["final_position_error_mm"] = 50.0;
   std::ofstream(dir / "worse.json") << worse.dump();
   const Result r = Servobench("compare " + base.string() + " " + (dir / "worse.json").string());
@@ -408,6 +413,50 @@ TEST(SweepTest, SlurmDryRunWritesAndPrintsTheArrayAndTheSummaryJob) {
   EXPECT_FALSE(fs::exists(dir / "bad"));
   EXPECT_EQ(Servobench("slurm " + spec.string() + " --out " + (dir / "out").string() + " --time '1 0' --dry-run")
                 .exit_code, 2);
+}
+
+// What sbatch reads of a script: its #SBATCH directives up to the first line that is
+// neither blank nor a comment (the first command); the rest is the shell's.
+std::vector<std::string> SbatchDirectives(const std::string& script) {
+  std::vector<std::string> directives;
+  std::istringstream lines(script);
+  std::string line;
+  while (std::getline(lines, line)) {
+    const size_t start = line.find_first_not_of(" \t");
+    if (start == std::string::npos) continue;
+    if (line.compare(start, 7, "#SBATCH") == 0) {
+      directives.push_back(line.substr(line.find_first_not_of(" \t", start + 7)));
+    } else if (line[start] != '#') {
+      break;
+    }
+  }
+  return directives;
+}
+
+// sbatch stops reading directives at the first command: with a --setup line (the documented
+// `module load X`), the array, its CPUs and every other directive still come before it, and
+// the task's shard argument is its array index over the tasks
+TEST(SweepTest, SlurmDirectivesComeBeforeTheSetupLines) {
+  const fs::path dir = Scratch("slurm_setup");
+  const Result r = Servobench("slurm " + WriteSpec(dir, kSpec).string() + " --out " + (dir / "out").string() +
+                              " --tasks 4 --cpus-per-task 2 --time 1:00:00 --sbatch-arg=--mem=4G"
+                              " --setup 'module load mujoco' --setup 'export OMP_NUM_THREADS=1' --dry-run");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(dir / "out" / "slurm" / "array.sbatch");
+  const std::string array((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<std::string> directives = SbatchDirectives(array);
+  for (const char* d : {"--array=0,1,2,3", "--cpus-per-task=2", "--time=1:00:00", "--mem=4G", "--job-name=servobench-test"}) {
+    EXPECT_NE(std::find(directives.begin(), directives.end(), d), directives.end()) << d << " unread by sbatch in\n"
+                                                                                    << array;
+  }
+  // the shell's part: the set-up lines in order, then the task's own command
+  const size_t setup = array.find("\nmodule load mujoco\nexport OMP_NUM_THREADS=1\n");
+  ASSERT_NE(setup, std::string::npos) << array;
+  EXPECT_EQ(array.find("#SBATCH", setup), std::string::npos) << array;
+  const Result shard = servobench_test::Shell(
+      "SLURM_ARRAY_TASK_ID=3; eval \"set -- $(grep '^exec ' " + (dir / "out" / "slurm" / "array.sbatch").string() +
+      " | sed 's/^exec //')\"; while [ $# -gt 0 ]; do [ \"$1\" = --shard ] && echo \"$2\"; shift; done");
+  EXPECT_EQ(shard.out, "3/4\n") << shard.err;
 }
 
 TEST(SweepTest, WorkersDefaultToTheCpusOfTheSlurmTask) {
