@@ -18,6 +18,7 @@
 #include "bench/plugins.h"
 #include "bench/run_record.h"
 #include "bench/video.h"
+#include "controllers/external.h"
 #include "harness/errors.h"
 #include "harness/metrics.h"
 #include "harness/renderer.h"
@@ -155,8 +156,17 @@ void RunRunCommand(const RunCommandOptions& options) {
   if (!options.video.empty()) video = std::make_unique<VideoRecorder>(options.video, config.episode.control_rate_hz);
   const EpisodeRecord record = RunEpisode(config, renderer, video ? video->Sink() : FrameSink{});
   const std::string text = RunRecordJson(config, record, renderer).dump(1) + "\n";
-  WriteFileAtomically(options.out, text);
-  if (video) video->Finish();
+  // the video first: a video that cannot be written whole leaves neither file (exit 3)
+  if (video && !video->Finish()) {
+    std::fprintf(stderr, "run: warning: the episode ended before its first frame (%s): no video written\n",
+                 record.metrics.reason.c_str());
+  }
+  try {
+    WriteFileAtomically(options.out, text);
+  } catch (...) {
+    if (video) video->Remove();
+    throw;
+  }
 
   const EpisodeMetrics& m = record.metrics;
   std::printf("%s %s: %s after %d cycles (%.2f s simulated, %.2f s wall): %s\n", config.scenario.c_str(),
