@@ -10,6 +10,7 @@
 #include "bench/plugins.h"
 #include "bench/suite.h"
 #include "harness/episode.h"
+#include "controllers/external.h"
 #include "harness/errors.h"
 #include "harness/renderer.h"
 #include "harness/scenario.h"

@@ -25,6 +25,7 @@
 #include "bench/summary.h"
 #include "bench/sweep.h"
 #include "bench/sweep_spec.h"
+#include "controllers/external.h"
 #include "harness/errors.h"
 #include "harness/scenario.h"
 #include "harness/scenes.h"

@@ -20,14 +20,10 @@ namespace fs = std::filesystem;
 namespace {
 
 struct Policy {
-  std::vector<std::string> allowed;   // plug-ins: canonical paths; commands: as given
+  std::vector<std::string> allowed;   // canonical paths
   bool allow_all = false;
 };
 Policy& ThePolicy() {
-  static Policy policy;
-  return policy;
-}
-Policy& TheCommandPolicy() {
   static Policy policy;
   return policy;
 }
@@ -143,18 +139,5 @@ nlohmann::json AbsolutePluginPaths(const nlohmann::json& plugins, const std::str
 }
 
 nlohmann::json LoadedPlugins() { return Loaded(); }
-
-void SetCommandPolicy(const std::vector<std::string>& command_line_commands, bool allow_all) {
-  TheCommandPolicy().allowed = command_line_commands;
-  TheCommandPolicy().allow_all = allow_all;
-}
-
-void CheckCommandAllowed(const std::string& command, const std::string& where) {
-  if (command.empty()) throw UsageError(where + ": the external law needs a command (--command)");
-  const Policy& p = TheCommandPolicy();
-  if (p.allow_all || std::find(p.allowed.begin(), p.allowed.end(), command) != p.allowed.end()) return;
-  throw UsageError(where + " names the command '" + command + "'; it runs only with --allow-commands or --command '" +
-                   command + "'");
-}
 
 }  // namespace servobench

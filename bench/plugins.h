@@ -2,9 +2,10 @@
 // What specs and records may run: plug-ins (harness/plugin.h), given on the command line
 // (--plugin PATH) or named by a spec ("plugins": [...], relative to the spec's folder),
 // and the commands of external laws (controllers/external.h). A spec or a record is data
-// that people share: a plug-in it names is loaded only with --allow-plugins or when the
-// command line names the same file, and a command it names runs only with
-// --allow-commands or when the command line gives the same command (--command).
+// that people share: a plug-in it names is loaded only with --allow-plugins (Python:
+// allow_plugins=True) or when the command line names the same file. A command it names runs
+// only with --allow-commands or when the command line gives the same command (--command):
+// that gate is the external law's own (controllers/external.h, CheckCommandAllowed).
 
 #include <string>
 #include <vector>
@@ -28,12 +29,6 @@ void LoadSpecPlugins(const nlohmann::json& spec, const std::string& spec_dir);
 
 /// A spec's "plugins" with each path made absolute against spec_dir (canonical).
 nlohmann::json AbsolutePluginPaths(const nlohmann::json& plugins, const std::string& spec_dir);
-
-/// What the command line allows specs and records to run as external laws' commands.
-void SetCommandPolicy(const std::vector<std::string>& command_line_commands, bool allow_all);
-
-/// Refuses (UsageError) a command the policy does not allow; where: what names it.
-void CheckCommandAllowed(const std::string& command, const std::string& where);
 
 /// Every plug-in loaded: [{path, hash}] (hash: FNV-1a of the file), for records.
 nlohmann::json LoadedPlugins();

@@ -178,6 +178,7 @@ nlohmann::json RunRecordJson(const EpisodeConfig& config, const EpisodeRecord& r
       {"metrics", MetricsToJson(record.metrics)},
       {"timings", TimingsToJson(record.metrics)},
   };
+  j["metadata"].update(record.metadata);   // how the episode ran (an external law's containment)
   // what the scenario recorded of its own: desired features, calibrations, the start as
   // drawn, projection matrices
   for (auto it = record.details.begin(); it != record.details.end(); ++it) j[it.key()] = it.value();

@@ -85,6 +85,7 @@ nlohmann::json EpisodeRecordJson(const SweepEpisode& e, const EpisodeRecord* rec
     j["metrics"] = MetricsToJson(record->metrics);
     j["timings"] = TimingsToJson(record->metrics);
     j["metadata"] = RunMetadata(*renderer);
+    j["metadata"].update(record->metadata);   // how the episode ran (an external law's containment)
     // the start as drawn, the calibrations, the desired features: what replays check
     for (auto it = record->details.begin(); it != record->details.end(); ++it) j[it.key()] = it.value();
     j["course"] = Course(record->trace);

@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 
+#include "controllers/external.h"
 #include "controllers/registry.h"
 #include "harness/errors.h"
 #include "harness/scenario.h"

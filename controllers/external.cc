@@ -7,7 +7,9 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/mman.h>
+#include <sched.h>
 #include <sys/prctl.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -98,6 +100,131 @@ void ExternalCommand::Validate() const {
 
 namespace {
 
+// not in Validate: a spec validates each swept field on its own, command or not
+const std::string& CheckedCommand(const std::string& command) {
+  Require(!command.empty(), "external: no command (the program that computes the law)");
+  CheckCommandAllowed(command, "the external law");
+  return command;
+}
+
+std::string NewToken() {
+  static int counter = 0;
+  const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
+  return std::to_string(getpid()) + "-" + std::to_string(++counter) + "-" + std::to_string(now);
+}
+
+struct CommandPolicy {
+  std::vector<std::string> allowed;
+  bool allow_all = false;
+};
+CommandPolicy& TheCommandPolicy() {
+  static CommandPolicy policy;
+  return policy;
+}
+
+std::optional<LawContainment>& ContainmentUsed() {
+  static std::optional<LawContainment> used;
+  return used;
+}
+
+// The containments to try here, best first: SERVOBENCH_CONTAINMENT's alone, else each that
+// has not failed in this process (a kind the kernel refused once is not asked again).
+std::vector<LawContainment> ContainmentsToTry() {
+  const char* asked = std::getenv("SERVOBENCH_CONTAINMENT");
+  if (asked && *asked) {
+    for (const LawContainment c : {LawContainment::kPidNamespace, LawContainment::kUserPidNamespace,
+                                   LawContainment::kProcessGroup}) {
+      if (std::strcmp(asked, ContainmentName(c)) == 0) return {c};
+    }
+    throw ControllerProcessError(std::string("external: SERVOBENCH_CONTAINMENT is '") + asked +
+                                 "', not pid_namespace, user_pid_namespace or process_group");
+  }
+  return {LawContainment::kPidNamespace, LawContainment::kUserPidNamespace, LawContainment::kProcessGroup};
+}
+bool& Refused(LawContainment c) {
+  static bool refused[3] = {false, false, false};
+  return refused[static_cast<int>(c)];
+}
+
+// What the child of a fork (or clone) may call: async-signal-safe system calls only. Makes
+// fds 0-2 the law's pipes, closes every other (nothing of the harness's: no pipe, lock or
+// file of a sweep), and runs the command through /bin/sh.
+[[noreturn]] void ExecLaw(const int pipes[3], const char* command, char* const* envp) {
+  dup2(pipes[0], 0);
+  dup2(pipes[1], 1);
+  dup2(pipes[2], 2);
+  close_range(3, ~0U, 0);
+  execle("/bin/sh", "sh", "-c", command, static_cast<char*>(nullptr), envp);
+  _exit(127);
+}
+
+// The init of a law's PID namespace (PID 1 there), in the child of clone(), with the law's
+// pipes as fds 0-2, `go` as 3 and `status` as 4 and nothing else open. Once the harness
+// says go (a user namespace's maps written) it starts the law, gives up the pipes, reaps
+// whatever ends in the namespace, and when the law ends writes its wait status to the
+// harness and exits, and with it (the kernel's doing) everything left in the namespace. It
+// dies with the harness (PR_SET_PDEATHSIG), so a harness that is killed takes its laws too.
+[[noreturn]] void NamespaceInit(const char* command, char* const* envp) {
+  constexpr int kGo = 3, kStatus = 4;
+  prctl(PR_SET_PDEATHSIG, SIGKILL);
+  char byte = 0;
+  ssize_t n;
+  // EOF: the harness died before it said go (before PR_SET_PDEATHSIG could see it)
+  while ((n = read(kGo, &byte, 1)) < 0 && errno == EINTR) {
+  }
+  if (n != 1) _exit(126);
+  close(kGo);
+  setpgid(0, 0);
+  // a raw clone, not fork(): this copy of a threaded harness may hold a lock some atfork
+  // handler takes
+  const pid_t law = static_cast<pid_t>(syscall(SYS_clone, SIGCHLD, nullptr, nullptr, nullptr, nullptr));
+  if (law < 0) _exit(125);
+  if (law == 0) {
+    close(kStatus);
+    execle("/bin/sh", "sh", "-c", command, static_cast<char*>(nullptr), envp);
+    _exit(127);
+  }
+  // the pipes are the law's alone: when it and what it started close them, the harness sees it
+  for (int fd = 0; fd < 3; ++fd) close(fd);
+  for (;;) {
+    int status = 0;
+    const pid_t ended = waitpid(-1, &status, 0);
+    if (ended == law) {
+      while (write(kStatus, &status, sizeof(status)) < 0 && errno == EINTR) {
+      }
+      _exit(0);
+    }
+    if (ended < 0 && errno != EINTR) _exit(124);
+  }
+}
+
+// In the child of clone() (async-signal-safe calls only): the fds `keep` become 0, 1, 2, ...
+// in that order, and every other is closed (nothing of the harness's: no pipe, lock or file
+// of a sweep). Each is first copied above them all, so that no dup2 overwrites another.
+void KeepOnly(std::initializer_list<int> keep) {
+  int high[8];
+  int n = 0;
+  for (const int fd : keep) high[n++] = fcntl(fd, F_DUPFD, 16);
+  for (int i = 0; i < n; ++i) dup2(high[i], i);
+  close_range(n, ~0U, 0);
+}
+
+// clone() into a new PID (and user) namespace, as fork() returns: 0 in the child, its pid
+// in the parent, -1 with errno. No stack is given: the child runs on a copy of this one.
+pid_t CloneIntoNamespace(bool user) {
+  const unsigned long flags = CLONE_NEWPID | (user ? CLONE_NEWUSER : 0) | SIGCHLD;
+  return static_cast<pid_t>(syscall(SYS_clone, flags, nullptr, nullptr, nullptr, nullptr));
+}
+
+bool WriteProcFile(pid_t pid, const char* name, const std::string& text) {
+  const std::string path = "/proc/" + std::to_string(pid) + "/" + name;
+  const int fd = open(path.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool ok = write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size());
+  close(fd);
+  return ok;
+}
+
 // Kills every process but this one whose environment holds SERVOBENCH_CONTROLLER_TOKEN=token
 // (those of this user: others' environments cannot be read), and reaps those that are this
 // process's children (a subreaper's orphans). Returns how many it killed.
@@ -130,28 +257,47 @@ int KillByToken(const std::string& token) {
   return killed;
 }
 
-// not in Validate: a spec validates each swept field on its own, command or not
-const std::string& CheckedCommand(const std::string& command) {
-  Require(!command.empty(), "external: no command (the program that computes the law)");
-  return command;
-}
-
-std::string NewToken() {
-  static int counter = 0;
-  const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
-  return std::to_string(getpid()) + "-" + std::to_string(++counter) + "-" + std::to_string(now);
-}
-
 }  // namespace
 
+void SetCommandPolicy(const std::vector<std::string>& allowed_commands, bool allow_all) {
+  TheCommandPolicy().allowed = allowed_commands;
+  TheCommandPolicy().allow_all = allow_all;
+}
+
+void CheckCommandAllowed(const std::string& command, const std::string& where) {
+  if (command.empty()) throw UsageError(where + ": the external law needs a command (--command)");
+  const CommandPolicy& p = TheCommandPolicy();
+  if (p.allow_all || std::find(p.allowed.begin(), p.allowed.end(), command) != p.allowed.end()) return;
+  throw UsageError(where + " names the command '" + command + "'; it runs only with --allow-commands or --command '" +
+                   command + "' (Python: allow_commands=True)");
+}
+
+const char* ContainmentName(LawContainment c) {
+  switch (c) {
+    case LawContainment::kPidNamespace:
+      return "pid_namespace";
+    case LawContainment::kUserPidNamespace:
+      return "user_pid_namespace";
+    case LawContainment::kProcessGroup:
+      return "process_group";
+  }
+  return "?";
+}
+
+std::optional<LawContainment> TakeContainmentUsed() {
+  std::optional<LawContainment> used = ContainmentUsed();
+  ContainmentUsed().reset();
+  return used;
+}
+
 ControllerChild::ControllerChild(const std::string& command) : token_(NewToken()) {
-  // orphans of the process (a daemon's parent that exits) come to this process, so that
-  // they are reaped here rather than left to whoever is init
-  prctl(PR_SET_CHILD_SUBREAPER, 1);
   int in[2], out[2], err[2];
   if (pipe2(in, O_CLOEXEC) != 0 || pipe2(out, O_CLOEXEC) != 0 || pipe2(err, O_CLOEXEC) != 0) {
     throw ControllerProcessError("external: pipe failed");
   }
+  auto close_all = [](std::initializer_list<int> fds) {
+    for (int fd : fds) close(fd);
+  };
   // the environment is made before fork: the child only calls what is safe after it
   std::vector<std::string> variables;
   for (char** e = environ; *e; ++e) {
@@ -161,24 +307,79 @@ ControllerChild::ControllerChild(const std::string& command) : token_(NewToken()
   std::vector<char*> envp;
   for (std::string& v : variables) envp.push_back(v.data());
   envp.push_back(nullptr);
-  pid_ = fork();
-  if (pid_ < 0) {
-    for (int fd : {in[0], in[1], out[0], out[1], err[0], err[1]}) close(fd);
-    throw ControllerProcessError("external: fork failed");
+  const int law_pipes[3] = {in[0], out[1], err[1]};
+  std::vector<LawContainment> kinds;
+  try {
+    kinds = ContainmentsToTry();
+  } catch (...) {
+    close_all({in[0], in[1], out[0], out[1], err[0], err[1]});
+    throw;
   }
-  if (pid_ == 0) {
-    setpgid(0, 0);
-    dup2(in[0], 0);
-    dup2(out[1], 1);
-    dup2(err[1], 2);
-    close_range(3, ~0U, 0);   // nothing of the harness's: no pipe, lock or file of a sweep
-    execle("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr), envp.data());
-    _exit(127);
+  const bool asked = kinds.size() == 1;
+  std::string refusal;
+  for (const LawContainment kind : kinds) {
+    if (!asked && Refused(kind)) continue;
+    if (kind == LawContainment::kProcessGroup) {
+      // orphans of the process (a daemon's parent that exits) come to this process, so that
+      // they are reaped here rather than left to whoever is init
+      prctl(PR_SET_CHILD_SUBREAPER, 1);
+      pid_ = fork();
+      if (pid_ < 0) break;
+      if (pid_ == 0) {
+        setpgid(0, 0);
+        ExecLaw(law_pipes, command.c_str(), envp.data());
+      }
+      setpgid(pid_, pid_);   // both sides, so that the group exists before either goes on
+      containment_ = kind;
+      break;
+    }
+    // a namespace: go tells the init to start the law, status brings back the law's end
+    int go[2], status[2];
+    if (pipe2(go, O_CLOEXEC) != 0) break;
+    if (pipe2(status, O_CLOEXEC) != 0) {
+      close_all({go[0], go[1]});
+      break;
+    }
+    const bool user = kind == LawContainment::kUserPidNamespace;
+    const uid_t uid = geteuid();
+    const gid_t gid = getegid();
+    pid_ = CloneIntoNamespace(user);
+    if (pid_ == 0) {
+      KeepOnly({in[0], out[1], err[1], go[0], status[1]});
+      NamespaceInit(command.c_str(), envp.data());
+    }
+    const int clone_error = errno;
+    close_all({go[0], status[1]});
+    bool ready = pid_ > 0;
+    if (ready && user) {   // this user is the namespace's only one, as itself
+      ready = WriteProcFile(pid_, "uid_map", std::to_string(uid) + " " + std::to_string(uid) + " 1\n") &&
+              WriteProcFile(pid_, "setgroups", "deny") &&
+              WriteProcFile(pid_, "gid_map", std::to_string(gid) + " " + std::to_string(gid) + " 1\n");
+    }
+    if (ready) ready = write(go[1], "g", 1) == 1;
+    close(go[1]);
+    if (ready) {
+      status_ = status[0];
+      fcntl(status_, F_SETFL, O_NONBLOCK);   // Reap looks, it does not wait
+      containment_ = kind;
+      break;
+    }
+    close(status[0]);
+    if (pid_ > 0) {   // made, but the maps were refused: it exits on the closed go pipe
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+    refusal = std::string(ContainmentName(kind)) + ": " + std::strerror(pid_ > 0 ? EPERM : clone_error);
+    pid_ = -1;
+    Refused(kind) = true;
+    if (asked) break;
   }
-  setpgid(pid_, pid_);   // both sides, so that the group exists before either goes on
-  close(in[0]);
-  close(out[1]);
-  close(err[1]);
+  if (pid_ <= 0) {
+    close_all({in[0], in[1], out[0], out[1], err[0], err[1]});
+    throw ControllerProcessError("external: cannot start the law's process" + (refusal.empty() ? "" : " (" + refusal + ")"));
+  }
+  ContainmentUsed() = containment_;
+  close_all({in[0], out[1], err[1]});
   to = in[1];
   from = out[0];
   errors = err[0];
@@ -189,33 +390,46 @@ ControllerChild::ControllerChild(const std::string& command) : token_(NewToken()
 std::string ControllerChild::Reap() {
   // its stdout closed: it is exiting, or it closed stdout and goes on (then Stop kills it)
   int status = 0;
-  for (int i = 0; i < 50 && !reaped_ && pid_ > 0; ++i) {
-    reaped_ = waitpid(pid_, &status, WNOHANG) == pid_;
-    if (!reaped_) usleep(2000);
+  for (int i = 0; i < 50 && !law_ended_ && pid_ > 0; ++i) {
+    if (status_ >= 0) {   // a namespace's init says how the law ended
+      law_ended_ = read(status_, &law_status_, sizeof(law_status_)) == sizeof(law_status_);
+    } else if (!reaped_) {
+      law_ended_ = reaped_ = waitpid(pid_, &status, WNOHANG) == pid_;
+      law_status_ = status;
+    }
+    if (!law_ended_) usleep(2000);
   }
-  if (!reaped_) return "the process closed its stdout";
-  return WIFEXITED(status) ? "the process exited with status " + std::to_string(WEXITSTATUS(status))
-                           : "the process was killed by signal " + std::to_string(WTERMSIG(status));
+  if (!law_ended_) return "the process closed its stdout";
+  return WIFEXITED(law_status_) ? "the process exited with status " + std::to_string(WEXITSTATUS(law_status_))
+                                : "the process was killed by signal " + std::to_string(WTERMSIG(law_status_));
 }
 
 void ControllerChild::Stop() {
   if (to >= 0) close(to);   // EOF: a well-behaved process exits
   to = -1;
   if (pid_ > 0) {
+    // 0.1 s to end by itself: the shell, or the namespace's init once its law has ended
     for (int i = 0; i < 50 && !reaped_; ++i) {
       reaped_ = waitpid(pid_, nullptr, WNOHANG) == pid_;
       if (!reaped_) usleep(2000);
     }
-    kill(-pid_, SIGKILL);   // its group: the shell, the law, whatever they started in it
-    if (!reaped_) waitpid(pid_, nullptr, 0);
-    reaped_ = true;
-    // what left the group (setsid) but kept the environment; a fork caught mid-way is
-    // found on the next pass
-    for (int pass = 0; pass < 3 && KillByToken(token_) > 0; ++pass) {
+    if (containment_ == LawContainment::kProcessGroup) {
+      kill(-pid_, SIGKILL);   // its group: the shell, the law, whatever they started in it
+      if (!reaped_) waitpid(pid_, nullptr, 0);
+      // what left the group (setsid) but kept the environment; a fork caught mid-way is
+      // found on the next pass
+      for (int pass = 0; pass < 3 && KillByToken(token_) > 0; ++pass) {
+      }
+    } else if (!reaped_) {
+      // the init: the kernel kills the rest of its namespace, and the init is reaped only
+      // once every process in it has gone
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
     }
+    reaped_ = true;
     pid_ = -1;
   }
-  for (int* fd : {&from, &errors}) {
+  for (int* fd : {&from, &errors, &status_}) {
     if (*fd >= 0) close(*fd);
     *fd = -1;
   }
@@ -347,38 +561,88 @@ void ExternalObservation::Validate() const {
   Require(protocol == 2 || depth == "none", "depth: depth " + depth + " needs protocol 2");
 }
 
-namespace {
-std::atomic<unsigned> shared_frames_made{0};
-}  // namespace
-
 SharedFrames::SharedFrames(size_t bytes) : size_(bytes) {
-  name_ = "/servobench-" + std::to_string(getpid()) + "-" + std::to_string(shared_frames_made++);
-  path_ = "/dev/shm" + name_;
-  const int fd = shm_open(name_.c_str(), O_CREAT | O_EXCL | O_RDWR, 0600);
-  if (fd < 0) throw ControllerProcessError("external: cannot make shared memory " + path_ + ": " + std::strerror(errno));
-  linked_ = true;
-  if (ftruncate(fd, static_cast<off_t>(bytes)) != 0) {
+  const char* asked = std::getenv("SERVOBENCH_SHARED_FRAMES");
+  const bool copied = asked && std::strcmp(asked, "copied") == 0;
+  if (asked && *asked && !copied && std::strcmp(asked, "sealed") != 0) {
+    throw ControllerProcessError(std::string("external: SERVOBENCH_SHARED_FRAMES is '") + asked +
+                                 "', not sealed or copied");
+  }
+  if (!copied) MakeSealed();
+  if (fd_ < 0) {
+    if (asked && !copied) throw ControllerProcessError("external: SERVOBENCH_SHARED_FRAMES=sealed: no memfd sealing here");
+    MakeCopied();
+  }
+}
+
+void SharedFrames::MakeSealed() {
+  const int fd = memfd_create("servobench-frames", MFD_CLOEXEC | MFD_ALLOW_SEALING);
+  if (fd < 0) return;   // an old kernel: copied frames
+  auto fail = [&](const char* what) {
     const std::string why = std::strerror(errno);
     close(fd);
+    throw ControllerProcessError(std::string("external: cannot ") + what + " shared memory: " + why);
+  };
+  if (ftruncate(fd, static_cast<off_t>(size_)) != 0) fail("size");
+  // its pages now: a page the law's memory cannot get later would fault the harness's write
+  if (fallocate(fd, 0, 0, static_cast<off_t>(size_)) != 0 && errno != EOPNOTSUPP) fail("fill");
+  void* p = mmap(nullptr, size_, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+  if (p == MAP_FAILED) fail("map");
+  if (fcntl(fd, F_ADD_SEALS, F_SEAL_SHRINK | F_SEAL_GROW | F_SEAL_SEAL) != 0) {
+    munmap(p, size_);
+    if (errno == EINVAL) {   // a kernel without seals
+      close(fd);
+      return;
+    }
+    fail("seal");
+  }
+  data_ = static_cast<unsigned char*>(p);
+  fd_ = fd;
+  sealed_ = linked_ = true;
+  path_ = "/proc/" + std::to_string(getpid()) + "/fd/" + std::to_string(fd);
+}
+
+void SharedFrames::MakeCopied() {
+  static std::atomic<unsigned> made{0};
+  name_ = "/servobench-" + std::to_string(getpid()) + "-" + std::to_string(made++);
+  path_ = "/dev/shm" + name_;
+  fd_ = shm_open(name_.c_str(), O_CREAT | O_EXCL | O_RDWR | O_CLOEXEC, 0600);
+  if (fd_ < 0) throw ControllerProcessError("external: cannot make shared memory " + path_ + ": " + std::strerror(errno));
+  linked_ = true;
+  if (ftruncate(fd_, static_cast<off_t>(size_)) != 0) {
+    const std::string why = std::strerror(errno);
     Unlink();
     throw ControllerProcessError("external: cannot size shared memory " + path_ + ": " + why);
   }
-  void* p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
-  close(fd);
-  if (p == MAP_FAILED) {
-    Unlink();
-    throw ControllerProcessError("external: cannot map shared memory " + path_ + ": " + std::strerror(errno));
-  }
-  data_ = static_cast<unsigned char*>(p);
+  own_.reset(new unsigned char[size_]);
+  data_ = own_.get();
 }
 
 SharedFrames::~SharedFrames() {
-  if (data_) munmap(data_, size_);
+  if (sealed_ && data_) munmap(data_, size_);
   Unlink();
+  if (fd_ >= 0) close(fd_);
+}
+
+void SharedFrames::Publish(size_t bytes) {
+  if (sealed_) return;   // written in place
+  for (size_t done = 0; done < bytes;) {
+    const ssize_t n = pwrite(fd_, data_ + done, bytes - done, static_cast<off_t>(done));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      throw ControllerProcessError("external: cannot write the frames into " + path_ + ": " +
+                                   std::strerror(n < 0 ? errno : ENOSPC));
+    }
+    done += static_cast<size_t>(n);
+  }
 }
 
 void SharedFrames::Unlink() {
-  if (linked_) shm_unlink(name_.c_str());
+  if (linked_ && !sealed_) shm_unlink(name_.c_str());   // copied: its fd is still written to
+  if (sealed_ && fd_ >= 0) {   // sealed: the path names this fd
+    close(fd_);
+    fd_ = -1;
+  }
   linked_ = false;
 }
 
@@ -512,6 +776,7 @@ std::string ExternalController::ObservationV2(const StereoBlobObservation& curre
       o["shm"] = {{"path", frames_->path()}, {"bytes", frames_->size()}};
       frames_announced_ = true;
     }
+    frames_->Publish(offset);
   }
   std::string line = o.dump();
   line.pop_back();   // the calibration's text, kept from cycle to cycle, spliced in

@@ -21,15 +21,21 @@
 // A reply that is late (timeout_s), not JSON, longer than kMaxReplyBytes, of the wrong size
 // or not finite, or a process that exits, throws ControllerProcessError with the process's
 // last stderr line: the loop ends the episode with reason controller_error, and a sweep
-// goes on. The process runs in a process group of its own, with only stdin, stdout and
-// stderr open and SERVOBENCH_CONTROLLER_TOKEN=<token> in its environment; at the end of its
-// episode (and on every failure, the handshake's included) its group is killed, and so is
-// every process that carries its token (a daemon that left the group), and each is reaped.
-// Its stderr is read all along (the last lines kept for a failure's reason), so a law that
-// logs never blocks on a full pipe.
+// goes on. The process has only stdin, stdout and stderr open and
+// SERVOBENCH_CONTROLLER_TOKEN=<token> in its environment. Nothing it starts outlives its
+// episode (LawContainment): where the kernel allows, it runs in a PID namespace of its own
+// under a small init of the harness's, and when that init goes (the law exited, the
+// episode ended, or the harness died) the kernel kills everything left in the namespace,
+// whatever it did (double fork, setsid, env -i); elsewhere it runs in a process group of
+// its own, and its group and every process with its token are killed at the end of the
+// episode. Its stderr is read all along (the last lines kept for a failure's reason), so a
+// law that logs never blocks on a full pipe. Its command runs only where the command line
+// (or Python's allow_commands) allowed it (CheckCommandAllowed).
 
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -49,10 +55,32 @@ class ControllerProcessError : public std::runtime_error {
 /// endless line would otherwise grow without bound until the timeout.
 constexpr size_t kMaxReplyBytes = 1 << 20;
 
-/// The process of an external law and everything it starts: started in a process group
-/// of its own, with a token in its environment; Stop() (also the destructor) closes its
-/// stdin, gives it 0.1 s to exit, then kills its group and every process with its token,
-/// and reaps them.
+/// What the command line allows specs and records to run as external laws' commands: the
+/// commands it gives itself (--command) and, with allow_all (--allow-commands, Python's
+/// allow_commands=True), any. The default allows none.
+void SetCommandPolicy(const std::vector<std::string>& allowed_commands, bool allow_all);
+/// Refuses (UsageError) a command the policy does not allow; where: what names it. Every
+/// entry calls it before anything runs, and every external law's process start calls it
+/// again, so that no path runs a command the policy refused.
+void CheckCommandAllowed(const std::string& command, const std::string& where);
+
+/// How an external law's processes are held to its episode:
+/// - kPidNamespace: a PID namespace of its own (as root, or with CAP_SYS_ADMIN);
+/// - kUserPidNamespace: the same inside a user namespace of its own that maps only this
+///   user (unprivileged, where the kernel allows user namespaces);
+/// - kProcessGroup: a process group of its own, and what carries its token (the fallback:
+///   a daemon that also drops its environment, `setsid env -i ...`, escapes it).
+/// The first that works here is used; SERVOBENCH_CONTAINMENT=process_group|pid_namespace|
+/// user_pid_namespace asks for one (tests; a kind that fails here is a ControllerProcessError).
+enum class LawContainment { kPidNamespace, kUserPidNamespace, kProcessGroup };
+const char* ContainmentName(LawContainment c);
+/// The containment of the law processes started since the last call, if any were (each
+/// episode's record names it: harness/episode.cc), and forgets it.
+std::optional<LawContainment> TakeContainmentUsed();
+
+/// The process of an external law and everything it starts (LawContainment), with a token
+/// in its environment; Stop() (also the destructor) closes its stdin, gives it 0.1 s to
+/// exit, then kills what is left of it and reaps it.
 class ControllerChild {
  public:
   explicit ControllerChild(const std::string& command);
@@ -63,12 +91,18 @@ class ControllerChild {
   /// Reaps the process after its stdout closed, waiting 0.1 s at most: "exited with status
   /// N", "killed by signal N", or "closed its stdout" when it goes on without it.
   std::string Reap();
+  LawContainment containment() const { return containment_; }
 
   int to = -1, from = -1, errors = -1;   // its stdin, stdout, stderr (ours non-blocking)
 
  private:
-  pid_t pid_ = -1;        // also its process group
+  // the namespace's init, or (process group) the shell: also its group
+  pid_t pid_ = -1;
   bool reaped_ = false;
+  LawContainment containment_ = LawContainment::kProcessGroup;
+  int status_ = -1;         // namespaces: the init writes the law's wait status here when it ends
+  bool law_ended_ = false;  // namespaces: that status has been read into law_status_
+  int law_status_ = 0;
   std::string token_;
 };
 
@@ -154,26 +188,44 @@ nlohmann::json ObservationMessage(const StereoBlobObservation& current, const St
 /// The calibration of the first `count` cameras, as protocol 2 sends it.
 nlohmann::json CalibrationJson(const StereoCalibration& calibration, int count);
 
-/// Shared memory for protocol 2's images: a POSIX shared-memory object made by the
-/// harness and named in the first observation that uses it; the process maps it
-/// read-only. The name is unlinked once that observation is answered (the mappings
-/// stay), so nothing is left behind however either side ends.
+/// Shared memory for protocol 2's images, named by a path in the first observation that
+/// uses it; the process maps it read-only. The law can never make the harness's writes
+/// fault (a SIGBUS, had it shrunk the memory under a mapping of the harness's):
+/// - sealed: a memfd sized, filled with pages and sealed against shrinking and growing
+///   (F_SEAL_SHRINK | F_SEAL_GROW | F_SEAL_SEAL), named /proc/PID/fd/N; the harness writes
+///   into its mapping;
+/// - copied (where memfd sealing is not there, or SERVOBENCH_SHARED_FRAMES=copied): a
+///   POSIX shared-memory object /dev/shm/servobench-PID-N that the harness never maps: it
+///   writes each frame into memory of its own and copies it in with pwrite, which a
+///   truncated object takes (it grows again) and cannot fault on.
+/// The name is given up once that observation is answered (the mappings stay), so nothing
+/// is left behind however either side ends.
 class SharedFrames {
  public:
   explicit SharedFrames(size_t bytes);   // throws ControllerProcessError
   ~SharedFrames();
   SharedFrames(const SharedFrames&) = delete;
   SharedFrames& operator=(const SharedFrames&) = delete;
+  /// Where the frames are written (then Publish()).
   unsigned char* data() { return data_; }
   size_t size() const { return size_; }
-  const std::string& path() const { return path_; }   // /dev/shm/servobench-PID-N
-  void Unlink();
+  const std::string& path() const { return path_; }
+  bool sealed() const { return sealed_; }
+  /// What data() holds in [0, bytes), where the law reads it (copied: a pwrite; sealed:
+  /// nothing to do). Throws ControllerProcessError.
+  void Publish(size_t bytes);
+  void Unlink();   // gives up the name (sealed: closes the fd the path names)
 
  private:
+  void MakeSealed();   // false-free: throws, or leaves fd_ < 0 where memfd sealing is not there
+  void MakeCopied();
+
   std::string name_, path_;
-  unsigned char* data_ = nullptr;
+  unsigned char* data_ = nullptr;   // sealed: the mapping; copied: memory of the harness's
+  std::unique_ptr<unsigned char[]> own_;
   size_t size_ = 0;
-  bool linked_ = false;
+  int fd_ = -1;
+  bool sealed_ = false, linked_ = false;
 };
 
 /// A twist law in another process: the pliers' laws (protocol 1), or any twist law on

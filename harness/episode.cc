@@ -189,6 +189,7 @@ EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer* renderer, const 
                       std::to_string(L.multisamples));
   }
   const std::unique_ptr<Scenario> scenario = Scenarios().Find(config.scenario).make(config);
+  TakeContainmentUsed();   // what an earlier episode of this process started is not this one's
   ServoLoop loop(config, rendered ? renderer : nullptr, sink);
   // the one place an episode ends: its run returns its end (none: done), then its judge is
   // called whatever that end was. What escapes as an exception is not an episode's end but
@@ -213,7 +214,11 @@ EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer* renderer, const 
   });
   EpisodeEnd end = run_end ? *run_end : judge_end ? *judge_end : EpisodeEnd{"converged", ""};   // the run's first
   if (end.detail.empty()) end.detail = loop.record().metrics.reason_detail;
-  return loop.Finish(end.reason, end.detail);
+  EpisodeRecord record = loop.Finish(end.reason, end.detail);
+  if (const std::optional<LawContainment> c = TakeContainmentUsed()) {
+    record.metadata["law_process"] = {{"containment", ContainmentName(*c)}};
+  }
+  return record;
 }
 
 }  // namespace servobench

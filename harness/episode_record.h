@@ -78,6 +78,9 @@ struct EpisodeRecord {
   // scenario-specific parts of the record (desired features, calibrations, the start
   // as drawn, projection matrices): written under these names as they are
   Json details = Json::object();
+  // how the episode ran, beside the run's own metadata (build, renderer, machine): the
+  // containment of an external law's processes ({"law_process": {"containment": ...}})
+  Json metadata = Json::object();
 };
 
 /// What a video recorder is shown each cycle: both views with current and desired blobs.

@@ -94,8 +94,10 @@ TEST(ReliabilityTest, AnExternalLawLeavesNoProcessBehindOnAnyPath) {
   const std::vector<Case> cases = {
       {"sleep 301.25", R"(read h; echo '{"protocol": "other/9"}'; exec sleep 301.25)", "the handshake answered"},
       {"sleep 302.25", kHandshake + "read o; sleep 302.25", "no cycle reply within"},
-      // the background child holds the law's stdout: no end of it, so the reply is late
-      {"sleep 303.25", "sleep 303.25 & " + kHandshake + "read o; exit 4", "no cycle reply within"},
+      // the background child holds the law's stdout: in a PID namespace of its own the law's
+      // exit ends it too, and its stdout with it (the exit is seen); in a process group,
+      // there is no end of its stdout, so the reply is late
+      {"sleep 303.25", "sleep 303.25 & " + kHandshake + "read o; exit 4", "exited with status 4|no cycle reply within"},
       {"sleep 303.75", "sleep 303.75 </dev/null >/dev/null 2>&1 & " + kHandshake + "read o; exit 4",
        "exited with status 4"},
       {"sleep 304.25", "setsid sleep 304.25 </dev/null >/dev/null 2>&1 & " + kHandshake + "read o; sleep 60",
@@ -112,7 +114,13 @@ TEST(ReliabilityTest, AnExternalLawLeavesNoProcessBehindOnAnyPath) {
     ASSERT_EQ(r.exit_code, 0) << c.script << ": " << r.err;
     const json m = Read(dir / "r.json")["metrics"];
     EXPECT_EQ(m["reason"], "controller_error") << c.script;
-    EXPECT_NE(m["reason_detail"].get<std::string>().find(c.detail), std::string::npos) << m["reason_detail"];
+    const std::string detail = m["reason_detail"];
+    const std::string containment = Read(dir / "r.json")["metadata"]["law_process"]["containment"];
+    const size_t bar = c.detail.find('|');   // what a PID namespace says | what a process group says
+    const std::string expected = bar == std::string::npos ? c.detail
+                                 : containment == "process_group" ? c.detail.substr(bar + 1)
+                                                                  : c.detail.substr(0, bar);
+    EXPECT_NE(detail.find(expected), std::string::npos) << containment << ": " << detail;
     EXPECT_EQ(Running(c.marker), 0) << c.script << " left its processes behind";
     KillLeftovers(c.marker);
   }

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "controllers/external.h"
+
 #include "geometry/pinhole.h"
 #include "controllers/projection_servo.h"
 #include "controllers/registry.h"
@@ -44,6 +46,7 @@ TEST(TcpServoTest, EveryRegisteredLawBringsThePointToItsGoal) {
     if (entry.name == "external") {
       params["command"] = "/usr/bin/python3 " + std::string(SERVOBENCH_SOURCE_DIR) +
                           "/examples/python_controller/projection_jacobian.py";
+      SetCommandPolicy({params["command"]}, false);   // as --command would allow it
     }
     const auto law = MakeTcpServoLaw(entry.name, params);
     Eigen::Vector3d P(0.55, -0.05, 0.40);

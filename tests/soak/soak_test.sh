@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Soak test of external controllers: one sweep of 20 pliers episodes (ideal perception)
+# Soak test of external controllers: one sweep of 22 pliers episodes (ideal perception) and a
+# rendered free-camera one (a protocol-2 law on images)
 # whose laws misbehave in every way tests/soak/README.md lists, then checks that each
 # episode ends as it should, that the sweep ends in bounded time, and that nothing the
 # controllers started outlives it (by the markers in their command lines and by
@@ -46,6 +47,9 @@ daemon_keep_working	/bin/sh @H@/daemon.sh @M@ keep working	converged
 daemon_close_working	/bin/sh @H@/daemon.sh @M@ close working	converged	
 daemon_keep_stuck	/bin/sh @H@/daemon.sh @M@ keep stuck	controller_error	no cycle reply within
 daemon_close_stuck	/bin/sh @H@/daemon.sh @M@ close stuck	controller_error	no cycle reply within
+daemon_envi_working	/bin/sh @H@/daemon.sh @M@ envi working	converged	
+daemon_envi_stuck	/bin/sh @H@/daemon.sh @M@ envi stuck	controller_error	no cycle reply within
+frames_shm_sealed	/usr/bin/python3 @H@/shm_truncating.py @M@ sealed	controller_error	exited with status 8 (its stderr: shm: refused
 stuck_one	/bin/sh @H@/stuck.sh @M@ one	controller_error	no cycle reply within
 stuck_tree	/bin/sh @H@/stuck.sh @M@ tree	controller_error	no cycle reply within
 stuck_handshake	/bin/sh @H@/stuck_handshake.sh @M@ read	controller_error	no handshake reply within
@@ -64,19 +68,25 @@ bound=$("$py" - "$work" "$marker" "$here" "$root" "$controller_timeout_s" "$conv
 import json, math, sys
 work, marker, here, root = sys.argv[1:5]
 timeout, converge_timeout = float(sys.argv[5]), float(sys.argv[6])
-controllers, cost = [], 0.0
+controllers, frames, cost = [], [], 0.0
 for i, line in enumerate(open(f"{work}/entries.txt")):
     label, command, reason, _ = line.rstrip("\n").split("\t")
     if command == "-":
         controllers.append({"name": "blob2d", "gains": [0.2]})
     else:
         command = command.replace("@M@", f"{marker}{i:02d}").replace("@H@", here).replace("@R@", root)
-        controllers.append({"name": "external", "gains": [0.2], "command": command,
-                            "timeout_s": converge_timeout if reason == "converged" else timeout})
-    cost += 6 if reason == "converged" else timeout + 2
-spec = {"format": 1, "name": "soak", "scenario": "pliers", "controllers": controllers,
-        "calibration": ["exact"], "start": {"poses": [{"rotation_deg": 20}]},
-        "episode": {"perception": "ideal", "timeout_s": 20}}
+        entry = {"name": "external", "gains": [0.2], "command": command,
+                 "timeout_s": converge_timeout if reason == "converged" else timeout}
+        if label.startswith("frames_"):   # a protocol-2 law on images: the free camera, rendered
+            frames.append({**entry, "protocol": 2, "images": True, "timeout_s": converge_timeout})
+        else:
+            controllers.append(entry)
+    cost += 6 if reason == "converged" or label.startswith("frames_") else timeout + 2
+spec = {"format": 1, "name": "soak", "controllers": controllers,
+        "parts": [{"name": "pliers", "scenario": "pliers", "calibration": ["exact"],
+                   "start": {"poses": [{"rotation_deg": 20}]}, "episode": {"perception": "ideal", "timeout_s": 20}},
+                  {"name": "frames", "scenario": "free_camera", "controllers": frames,
+                   "episode": {"perception": "rendered", "timeout_s": 5}}]}
 json.dump(spec, open(f"{work}/spec.json", "w"), indent=1)
 print(min(90, 15 + math.ceil(cost / 2)))
 PY
