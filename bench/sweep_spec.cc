@@ -341,6 +341,30 @@ std::vector<json> ControllerVariants(const json& cj, const std::string& p, const
                                                                : Values(it.value(), defaults[it.key()], pp));
     first[it.key()] = fields.back().second.front();
   }
+  auto check = [&](const json& controller) {
+    EpisodeConfigFromJson({{"scenario", scenario_name},
+                           {"controller", controller},
+                           {"episode", episode},
+                           {"scenario_params", scenario_params}});
+  };
+  // the law with every field at its first value: a refusal is the field's whose default
+  // instead makes it pass (a bad label is the label's, not the command's beside it)
+  try {
+    check(first);
+  } catch (const ConfigError& e) {
+    for (const auto& [key, values] : fields) {
+      json without = first;
+      without[key] = defaults[key];
+      try {
+        check(without);
+      } catch (const ConfigError&) {
+        continue;
+      }
+      const bool listed = values.size() > 1 || cj[key].is_array();
+      Fail(p + "." + key + (listed ? "[0]" : ""), e.what());
+    }
+    Fail(p, e.what());   // fields that only together are refused
+  }
   std::vector<std::vector<json>> params;
   for (const auto& [key, values] : fields) {
     const std::string pp = p + "." + key;
@@ -350,10 +374,7 @@ std::vector<json> ControllerVariants(const json& cj, const std::string& p, const
       json controller = first;
       controller[key] = values[i];
       try {
-        EpisodeConfigFromJson({{"scenario", scenario_name},
-                               {"controller", controller},
-                               {"episode", episode},
-                               {"scenario_params", scenario_params}});
+        if (i > 0) check(controller);   // the first values were checked together above
       } catch (const ConfigError& e) {
         Fail(listed ? pp + "[" + std::to_string(i) + "]" : pp, e.what());
       }

@@ -18,15 +18,23 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <sys/time.h>
+
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
 
+#include "bench/plugins.h"
 #include "bench/run_record.h"
 #include "bench/suite.h"
 #include "bench/sweep.h"
@@ -126,19 +134,173 @@ py::array_t<double> Array(const Eigen::MatrixXd& m) {
   return a;
 }
 
-// the numbers of a Python answer as n finite numbers, or ControllerProcessError saying why not
+// the numbers of a Python answer as n finite numbers of one axis, or ControllerProcessError
+// saying why not (what is not numbers raises in the conversion: the caller's py::error_already_set)
 Eigen::VectorXd FiniteNumbers(const py::handle& value, int n, const std::string& what) {
   const py::array_t<double, py::array::c_style | py::array::forcecast> a(py::reinterpret_borrow<py::object>(value));
+  if (a.ndim() != 1) {
+    std::string shape;
+    for (py::ssize_t d = 0; d < a.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(a.shape(d));
+    throw ControllerProcessError(what + " has shape (" + shape + "), not (" + std::to_string(n) + ",)");
+  }
   if (a.size() != n) {
     throw ControllerProcessError(what + " has " + std::to_string(a.size()) + " numbers, not " + std::to_string(n));
   }
   Eigen::VectorXd v(n);
   for (int i = 0; i < n; ++i) {
-    if (!std::isfinite(a.at(i))) throw ControllerProcessError(what + " is not finite");
-    v[i] = a.at(i);
+    if (!std::isfinite(a.data()[i])) throw ControllerProcessError(what + " is not finite");
+    v[i] = a.data()[i];
   }
   return v;
 }
+
+// --- the per-cycle timeout of in-process laws ---------------------------------------------
+
+// What the timeout raises in a Python law that overran (servobench.LawTimedOut, a
+// TimeoutError), and its Python type (set when the module is made).
+class LawTimedOut : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+py::handle& LawTimedOutType() {
+  static py::handle type;
+  return type;
+}
+
+// Calls an in-process law with its per-cycle timeout (timeout_s, as an external law's
+// reply has one). A call that overruns is stopped where Python can stop it: on the main
+// thread a SIGALRM timer (setitimer) whose Python handler raises LawTimedOut in the law, so
+// that a sleep is woken and a loop broken; on another thread (or where the program has a
+// SIGALRM handler of its own) a watchdog raises it asynchronously (PyThreadState_SetAsyncExc:
+// a loop is broken, a call blocked inside C returns first). A call that took longer than
+// timeout_s ends the episode as timeout, whether stopped or not (a law that catches
+// LawTimedOut too). One per law, made and destroyed with the GIL held.
+class LawClock {
+ public:
+  explicit LawClock(double timeout_s) : timeout_s_(timeout_s), thread_(PyThread_get_thread_ident()) {
+    py::module_ signal = py::module_::import("signal");
+    const bool main = thread_ == py::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
+    if (main && signal.attr("getsignal")(signal.attr("SIGALRM")).is(signal.attr("SIG_DFL"))) {
+      signal.attr("signal")(signal.attr("SIGALRM"), py::cpp_function([](py::object, py::object) {
+                              // a timer that fired as the call returned raises nothing later
+                              if (Armed()) throw LawTimedOut("the law overran its timeout_s");
+                            }));
+      alarm_ = true;
+      return;
+    }
+    watchdog_ = std::thread([this] { Watch(); });
+  }
+  ~LawClock() {
+    if (alarm_) {
+      Disarm();
+      py::module_ signal = py::module_::import("signal");
+      signal.attr("signal")(signal.attr("SIGALRM"), signal.attr("SIG_DFL"));
+    }
+    if (watchdog_.joinable()) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        stop_ = true;
+      }
+      wake_.notify_one();
+      py::gil_scoped_release release;   // the watchdog may be waiting for the GIL
+      watchdog_.join();
+    }
+  }
+  LawClock(const LawClock&) = delete;
+  LawClock& operator=(const LawClock&) = delete;
+
+  /// f(argument), GIL held; LawFailure("timeout") when it took longer than timeout_s.
+  py::object Call(const py::object& f, const py::object& argument, const std::string& name, int cycle) {
+    const auto start = std::chrono::steady_clock::now();
+    Arm();
+    py::object answer;
+    try {
+      answer = f(argument);
+    } catch (py::error_already_set& e) {
+      Disarm();
+      if (Overran(start) || e.matches(LawTimedOutType())) {
+        throw LawFailure("timeout", TimeoutDetail(name, cycle));
+      }
+      throw;
+    }
+    Disarm();
+    if (Overran(start)) throw LawFailure("timeout", TimeoutDetail(name, cycle));
+    return answer;
+  }
+
+ private:
+  static std::atomic<bool>& Armed() {
+    static std::atomic<bool> armed{false};
+    return armed;
+  }
+  bool Overran(std::chrono::steady_clock::time_point start) const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > timeout_s_;
+  }
+  std::string TimeoutDetail(const std::string& name, int cycle) const {
+    return name + " took longer than its timeout_s of " + FormatNumber(timeout_s_) + " s in cycle " +
+           std::to_string(cycle);
+  }
+  void Arm() {
+    if (alarm_) {
+      Armed() = true;
+      itimerval timer{};
+      timer.it_value.tv_sec = static_cast<time_t>(timeout_s_);
+      timer.it_value.tv_usec = static_cast<suseconds_t>((timeout_s_ - std::floor(timeout_s_)) * 1e6);
+      if (timer.it_value.tv_sec == 0 && timer.it_value.tv_usec == 0) timer.it_value.tv_usec = 1;
+      setitimer(ITIMER_REAL, &timer, nullptr);
+      return;
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    deadline_ = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                        std::chrono::duration<double>(timeout_s_));
+    armed_ = true;
+    wake_.notify_one();
+  }
+  void Disarm() {
+    if (alarm_) {
+      Armed() = false;
+      itimerval off{};
+      setitimer(ITIMER_REAL, &off, nullptr);
+      return;
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    armed_ = false;
+    PyThreadState_SetAsyncExc(thread_, nullptr);   // one raised as a C call returned: never raised later
+  }
+  // the watchdog: at an armed call's deadline, LawTimedOut is raised in the law's thread.
+  // It decides holding the GIL, which the law's thread holds from the call's return to
+  // Disarm: so it raises only in a call still running.
+  void Watch() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (!stop_) {
+      if (!armed_) {
+        wake_.wait(lock);
+        continue;
+      }
+      const auto deadline = deadline_;
+      if (wake_.wait_until(lock, deadline) != std::cv_status::timeout || !armed_ || deadline_ != deadline) continue;
+      lock.unlock();
+      {
+        py::gil_scoped_acquire gil;
+        std::lock_guard<std::mutex> again(mutex_);
+        if (armed_ && deadline_ == deadline && !stop_) {
+          PyThreadState_SetAsyncExc(thread_, LawTimedOutType().ptr());
+          armed_ = false;
+        }
+      }
+      lock.lock();
+    }
+  }
+
+  double timeout_s_;
+  unsigned long thread_;   // the law's (Python's thread ident)
+  bool alarm_ = false;
+  std::thread watchdog_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::chrono::steady_clock::time_point deadline_;
+  bool armed_ = false, stop_ = false;
+};
 
 // a Python exception as one line: its type and message
 std::string OneLine(py::error_already_set& e) {
@@ -366,11 +528,24 @@ py::object LawCallable(const std::string& name) {
   return py::object();
 }
 
+// an in-process law's per-cycle timeout (LawClock), as an external law's timeout_s
+struct LawTimeout {
+  double timeout_s = 10.0;
+  template <typename V>
+  void Describe(V& v) {
+    v("timeout_s", timeout_s, "longest a call of the callable may take, s (it ends the episode as timeout): (0, 60]; "
+                              "10 by default, for a first call that loads a model");
+  }
+  void Validate() const {
+    Require(timeout_s > 0 && timeout_s <= 60, "timeout_s " + FormatNumber(timeout_s) + " is out of range (0, 60]");
+  }
+};
+
 // a twist law that is a Python callable, obs (a dict) → the twist of E (6 numbers); or, named
 // kSteppedLaw, the law of a stepped episode, whose twists come from step()
 class PythonLaw : public Controller {
  public:
-  struct Params : TwistLawParams {
+  struct Params : TwistLawParams, LawTimeout {
     std::string callable;          // the bound callable's name: its module and qualified name
     bool images = false;           // each camera's RGB image and the desired ones
     std::string depth = "none";    // none | scalar | dense (privileged), as protocol 2's
@@ -382,9 +557,11 @@ class PythonLaw : public Controller {
       v("images", images, "pass each camera's RGB image (numpy, H×W×3 uint8) and the desired ones");
       v("depth", depth, "the depth passed: none, the scalar prior, or the dense maps and true points (privileged); "
                         "none | scalar | dense");
+      LawTimeout::Describe(v);
     }
     void Validate() const {
       TwistLawParams::Validate();
+      LawTimeout::Validate();
       Require(depth == "none" || depth == "scalar" || depth == "dense",
               "depth: unknown depth '" + depth + "' (known: none, scalar, dense)");
     }
@@ -394,10 +571,12 @@ class PythonLaw : public Controller {
       : Controller(params, control_period_s), params_(params), stepped_(params.callable == kSteppedLaw) {
     params.Validate();
     callable_ = LawCallable(params.callable);
+    if (callable_) clock_ = std::make_unique<LawClock>(params.timeout_s);
   }
   ~PythonLaw() override {
     if (!callable_) return;
     py::gil_scoped_acquire gil;
+    clock_.reset();
     callable_ = py::object();
     objects_.Clear();
   }
@@ -428,7 +607,7 @@ class PythonLaw : public Controller {
     const std::string name = "python law " + params_.callable;
     py::gil_scoped_acquire gil;
     try {
-      const py::object answer = callable_(objects_.Make(o));
+      const py::object answer = clock_->Call(callable_, objects_.Make(o), name, o.cycle);
       step.twist_E = FiniteNumbers(answer, 6, name + "'s twist");
     } catch (py::error_already_set& e) {
       // what the callable raised ends the episode, as an external law's failure does: its
@@ -444,6 +623,7 @@ class PythonLaw : public Controller {
   Params params_;
   bool stepped_;
   py::object callable_;
+  std::unique_ptr<LawClock> clock_;   // the callable's timeout
   mutable int cycle_ = 0;
   mutable ObservationObjects objects_;
 };
@@ -455,22 +635,29 @@ class PythonLaw : public Controller {
 // η). C is clipped as every TCP law's.
 class PythonTcpLaw : public TcpServoLaw {
  public:
-  struct Params : TcpServoConfig {
+  struct Params : TcpServoConfig, LawTimeout {
     std::string callable;
     template <typename V>
     void Describe(V& v) {
       TcpServoConfig::Describe(v);
       v("callable", callable, "the Python callable, module and qualified name (servobench.run(config, law=f) binds it)");
+      LawTimeout::Describe(v);
+    }
+    void Validate() const {
+      TcpServoConfig::Validate();
+      LawTimeout::Validate();
     }
   };
   explicit PythonTcpLaw(const Params& params)
       : TcpServoLaw(params), params_(params), stepped_(params.callable == kSteppedLaw) {
     params.Validate();
     callable_ = LawCallable(params.callable);
+    if (callable_) clock_ = std::make_unique<LawClock>(params.timeout_s);
   }
   ~PythonTcpLaw() override {
     if (!callable_) return;
     py::gil_scoped_acquire gil;
+    clock_.reset();
     callable_ = py::object();
   }
 
@@ -489,7 +676,7 @@ class PythonTcpLaw : public TcpServoLaw {
       const std::string name = "python law " + params_.callable;
       py::gil_scoped_acquire gil;
       try {
-        const py::object answer = callable_(TcpObjects(o));
+        const py::object answer = clock_->Call(callable_, TcpObjects(o), name, o.cycle);
         if (!py::isinstance<py::dict>(answer) || !answer.contains("C") || !answer.contains("done") ||
             !py::isinstance<py::bool_>(answer["done"])) {
           throw ControllerProcessError(name + " returned no {\"C\": [...], \"done\": true|false}");
@@ -521,6 +708,7 @@ class PythonTcpLaw : public TcpServoLaw {
   Params params_;
   bool stepped_;
   py::object callable_;
+  std::unique_ptr<LawClock> clock_;   // the callable's timeout
   int cycle_ = 0;
 };
 
@@ -668,6 +856,9 @@ void BindEpisodes(py::module_& m) {
       [](const std::string& config_text) {
         RefuseWhileStepping();
         const EpisodeConfig config = EpisodeConfigFromJson(nlohmann::json::parse(config_text), "$");
+        if (config.controller.params.contains("command")) {   // a law in another process: allowed?
+          CheckCommandAllowed(config.controller.params.value("command", ""), "the configuration");
+        }
         Renderer& renderer = SteppedEpisode::RendererFor(config.episode);
         const EpisodeRecord record = RunEpisode(config, renderer);
         return RunRecordJson(config, record, renderer).dump(1) + "\n";   // as `servobench run` writes it
@@ -719,6 +910,15 @@ void BindEpisodes(py::module_& m) {
     WriteFileAtomically(dir + "/scorecard.json", card.dump(1) + "\n");
     return card.dump();
   });
+  m.def(
+      "set_policy",
+      [](bool allow_commands, bool allow_plugins) {
+        SetCommandPolicy({}, allow_commands);
+        SetPluginPolicy({}, allow_plugins);
+      },
+      py::arg("allow_commands"), py::arg("allow_plugins"),
+      "What configurations, specs and folders may run from now on: their external laws' commands, their plug-ins "
+      "(the command line's --allow-commands and --allow-plugins).");
   m.def("bind_law", [](const std::string& name, py::object callable) { BoundLaws()[name] = std::move(callable); });
   m.def("unbind_law", [](const std::string& name) { BoundLaws().erase(name); });
 }
@@ -737,6 +937,7 @@ PYBIND11_MODULE(_servobench, m) {
           "python", "a Python callable in this process (servobench.run(config, law=f)): Q, Q*, Sv, J → {C, done}"));
   (void)registered;
 
+  LawTimedOutType() = py::register_exception<LawTimedOut>(m, "LawTimedOut", PyExc_TimeoutError);
   BindRegistries(m);
   BindEpisodes(m);
 }

@@ -10,6 +10,7 @@ them, twist laws that are Python callables in this process, and sweep folders as
 
 A record is the dict `servobench run` writes for the same configuration (docs/python.md).
 """
+import contextlib
 import json
 import os
 import pathlib
@@ -23,12 +24,14 @@ if "SERVOBENCH_MODELS" not in os.environ and _installed_models.is_dir():
 
 from . import _servobench  # noqa: E402
 from . import env as _env  # noqa: E402
-from .env import Env, make  # noqa: E402
+from .env import Env, make, config_json as _config_json  # noqa: E402
 from .vector import VectorEnv, vector  # noqa: E402
 from .datasets import collect, load_dataset  # noqa: E402
 
 __all__ = ["scenarios", "laws", "metrics", "run", "sweep", "suite", "load", "Records", "law_name", "make", "Env", "vector",
-           "VectorEnv", "collect", "load_dataset"]
+           "VectorEnv", "collect", "load_dataset", "LawTimedOut"]
+
+LawTimedOut = _servobench.LawTimedOut   # raised in an in-process law that overran its timeout_s
 
 
 def scenarios():
@@ -48,8 +51,23 @@ def metrics():
 
 
 def _idle():
-    if _env._in_flight is not None:
+    if _env.in_flight() is not None:
         raise RuntimeError("an environment's episode is in flight in this process: close() it (or let it end) first")
+
+
+@contextlib.contextmanager
+def _allowed(allow_commands, allow_plugins):
+    """What the call may run of what its configuration, spec or folder names, as the command
+    line's --allow-commands and --allow-plugins: external laws' commands and plug-ins are
+    data that people share, refused unless allowed (the default). Restored afterwards."""
+    for name, value in (("allow_commands", allow_commands), ("allow_plugins", allow_plugins)):
+        if not isinstance(value, bool):
+            raise ValueError(f"{name} is {value!r}, not True or False")
+    _servobench.set_policy(allow_commands, allow_plugins)
+    try:
+        yield
+    finally:
+        _servobench.set_policy(False, False)
 
 
 def law_name(law):
@@ -75,7 +93,7 @@ def _bind(config, law):
     return {**config, "controller": controller}, name
 
 
-def run(config, law=None):
+def run(config, law=None, allow_commands=False, allow_plugins=False):
     """One episode of `config` (a dict: scenario, controller, episode, scenario_params,
     seed), its record as a dict, the same as `servobench run` writes for it.
 
@@ -87,52 +105,66 @@ def run(config, law=None):
     "dense"; with images, `images` and `desired_images`: per camera an H×W×3 uint8 RGB
     numpy array (read-only). The callable declares what it sees by attributes `images`
     (bool) and `depth` ("none", "scalar", "dense"), or the configuration's controller
-    does. What it raises ends the episode with reason controller_error.
+    does. What it raises ends the episode with reason controller_error; a call that takes
+    longer than the controller's timeout_s (10 s unless it says) ends it as timeout.
+
+    allow_commands, allow_plugins: as the command line's --allow-commands and
+    --allow-plugins. A configuration is data (a shared record's, say): its external law's
+    command runs only with allow_commands=True, else ValueError names it.
     """
     _idle()
+    text = _config_json(config)
     name = None
     if law is not None:
         config, name = _bind(config, law)
+        text = _config_json(config)
     try:
-        return json.loads(_servobench.run(json.dumps(config)))
+        with _allowed(allow_commands, allow_plugins):
+            return json.loads(_servobench.run(text))
     finally:
         if name is not None:
             _servobench.unbind_law(name)
 
 
-def sweep(spec=None, out=None, jobs=0, force=False, laws=None):
+def sweep(spec=None, out=None, jobs=0, force=False, laws=None, allow_commands=False, allow_plugins=False):
     """Every episode of a sweep spec (a path or a dict; None: the default spec) into the
     folder `out`, in `jobs` worker processes (0: the CPUs this process may use), as
     `servobench sweep` runs it; returns load(out).
 
     laws: {name: callable} in-process laws the spec's controllers name as
     {"name": "python", "callable": name} (the workers are forked from this process, so
-    they call the same callables)."""
+    they call the same callables). allow_commands, allow_plugins: as the command line's
+    --allow-commands and --allow-plugins (the spec's or folder's external commands and
+    plug-ins run only when allowed)."""
     if out is None:
         raise ValueError("sweep: out (the sweep's folder) is required")
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 0:
+        raise ValueError(f"sweep: jobs is {jobs!r}, a number of workers (0: one per CPU)")
     _idle()
     bound = []
     try:
         for name, law in (laws or {}).items():
             _servobench.bind_law(name, law)
             bound.append(name)
-        if isinstance(spec, dict):
-            with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
-                json.dump(spec, f)
-                path = f.name
-            try:
-                _servobench.sweep(path, str(out), jobs, force)
-            finally:
-                os.unlink(path)
-        else:
-            _servobench.sweep("" if spec is None else str(spec), str(out), jobs, force)
+        with _allowed(allow_commands, allow_plugins):
+            if isinstance(spec, dict):
+                text = _config_json(spec)
+                with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+                    f.write(text)
+                    path = f.name
+                try:
+                    _servobench.sweep(path, str(out), jobs, force)
+                finally:
+                    os.unlink(path)
+            else:
+                _servobench.sweep("" if spec is None else str(spec), str(out), jobs, force)
     finally:
         for name in bound:
             _servobench.unbind_law(name)
     return load(out)
 
 
-def suite(out, controllers, suite="servobench-v1", quick=False, jobs=0):
+def suite(out, controllers, suite="servobench-v1", quick=False, jobs=0, allow_commands=False, allow_plugins=False):
     """Runs a suite (docs/suite.md) for these laws into the sweep folder `out`, as
     `servobench suite run` does, and returns its scorecard (also out/scorecard.json).
 
@@ -141,7 +173,9 @@ def suite(out, controllers, suite="servobench-v1", quick=False, jobs=0):
     {"callable": f, "depth": "dense"}), which runs in this process as the law {"name":
     "python", "callable": its module and qualified name} (twist laws: the observation as
     numpy arrays). The tasks a
-    law cannot take are left out for it: returned as scorecard["not_applicable"]."""
+    law cannot take are left out for it: returned as scorecard["not_applicable"].
+    allow_commands, allow_plugins: as the command line's (an external law's command runs
+    only with allow_commands=True)."""
     entries, laws = [], {}
     for c in controllers:
         if callable(c):
@@ -156,11 +190,13 @@ def suite(out, controllers, suite="servobench-v1", quick=False, jobs=0):
         for name, law in laws.items():   # bound while the spec is made: its probes name them
             _servobench.bind_law(name, law)
             bound.append(name)
-        spec_text, not_applicable = _servobench.suite_spec(suite, json.dumps(entries), bool(quick))
+        with _allowed(allow_commands, allow_plugins):
+            spec_text, not_applicable = _servobench.suite_spec(suite, _config_json(entries), bool(quick))
     finally:
         for name in bound:
             _servobench.unbind_law(name)
-    sweep(json.loads(spec_text), out=out, jobs=jobs, laws=laws)
+    sweep(json.loads(spec_text), out=out, jobs=jobs, laws=laws, allow_commands=allow_commands,
+          allow_plugins=allow_plugins)
     card = json.loads(_servobench.scorecard(str(out)))
     card["not_applicable"] = list(not_applicable)
     return card

@@ -230,7 +230,8 @@ def main(args):
     try:
         external = servobench.run({"scenario": "free_camera", "episode": episode,
                                    "controller": {"name": "external", "protocol": 2,
-                                                  "command": f"/usr/bin/python3 {script}"}})
+                                                  "command": f"/usr/bin/python3 {script}"}},
+                                  allow_commands=True)   # the benchmark's own law, written just above
     finally:
         os.unlink(script)
     out["in_process_ms"], out["subprocess_ms"] = per_cycle_ms(zero), per_cycle_ms(external)

@@ -67,13 +67,23 @@ def collect(out, scenario="poster", expert=None, episodes=8, seed=1, depth=False
             **scenario_params):
     """Runs `expert` (a callable (obs, info) -> twist; default experts.point_ibvs, which
     takes the true points) from `episodes` sampled starts (seeds seed, seed + 1, …) of the
-    scenario, and writes the samples into `out`. Returns the manifest (a dict)."""
+    scenario, and writes the samples into `out`. Returns the manifest (a dict). What the
+    command line refuses is refused here too (ValueError), before anything is written."""
+    for name, value in (("episodes", episodes), ("shard_size", shard_size)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise ValueError(f"collect: {name} is {value!r}, at least 1")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"collect: seed is {seed!r}, an integer from 0")
+    if not isinstance(depth, bool):
+        raise ValueError(f"collect: depth is {depth!r}, not True or False")
+    if expert is not None and not callable(expert):
+        raise ValueError(f"collect: expert is {expert!r}, not a callable (obs, info) -> twist")
     out = pathlib.Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     expert = expert or experts.point_ibvs
     start = dict(scenario_params.pop("start", {}))
     start.setdefault("sampled", True)
     env = env_module.make(scenario, episode=episode, depth="dense", start=start, **scenario_params)
+    out.mkdir(parents=True, exist_ok=True)
     buffer = {"image": [], "desired": [], "depth_m": [], "twist": [], "pose_error": [], "episode": [], "cycle": []}
     shards, seeds, build, total = [], [], None, 0
 

@@ -122,8 +122,40 @@ def _dict(items):
 
 
 _LAW_NAME = "servobench.env.Env.step"   # the record's name of the law an environment steps
-_in_flight = None           # the environment whose episode is in flight in this process, if any
+_in_flight = None           # weakly, the environment whose episode is in flight in this process
 _environments = weakref.WeakSet()
+
+
+def in_flight():
+    """The environment whose episode is in flight in this process, or None (one that was
+    dropped has ended its episode: Env.__del__)."""
+    return _in_flight() if _in_flight is not None else None
+
+
+def config_json(value, path="$"):
+    """value (a configuration, spec or list of controllers) as JSON text; a number that is
+    not finite (NaN, inf: JSON has none) or a value JSON cannot hold is a ValueError naming
+    its path, as the command line names a spec's."""
+    def check(v, where, depth=0):
+        if depth > 100:   # the C++ reader's limit (kMaxJsonDepth)
+            raise ValueError(f"{where}: nested deeper than 100")
+        if isinstance(v, float) and not np.isfinite(v):
+            raise ValueError(f"{where}: {v} is not a finite number")
+        if isinstance(v, (np.generic, np.ndarray)):
+            check(v.tolist(), where, depth)
+        elif isinstance(v, dict):
+            for k, x in v.items():
+                if not isinstance(k, str):
+                    raise ValueError(f"{where}: the key {k!r} is not a string")
+                check(x, f"{where}.{k}", depth + 1)
+        elif isinstance(v, (list, tuple)):
+            for i, x in enumerate(v):
+                check(x, f"{where}[{i}]", depth + 1)
+        elif not (v is None or isinstance(v, (str, bool, int, float))):
+            raise ValueError(f"{where}: {type(v).__name__} {v!r:.60} is not JSON (numbers, strings, lists, dicts)")
+
+    check(value, path)
+    return json.dumps(value, default=lambda v: v.tolist(), allow_nan=False)
 
 
 @atexit.register
@@ -146,11 +178,11 @@ class Env(_EnvBase):
         controller = {"name": "python", "callable": _LAW_NAME, "images": bool(images), "depth": depth}
         self._config = {"scenario": scenario, "scenario_params": scenario_params, "episode": dict(episode or {}),
                         "seed": seed, "controller": controller}
-        command = json.loads(_servobench.resolve(json.dumps({**self._config, "controller": {}})))["command"]
+        command = json.loads(_servobench.resolve(config_json({**self._config, "controller": {}})))["command"]
         self._tcp = command == "tcp_increment"
         if self._tcp:   # a TCP-increment law sees Q, Q*, Sv and J: neither images nor depth
             self._config["controller"] = {"name": "python", "callable": _LAW_NAME}
-        resolved = json.loads(_servobench.resolve(json.dumps(self._config)))
+        resolved = json.loads(_servobench.resolve(config_json(self._config)))
         self._config = resolved["config"]
         width, height = self._config["episode"]["width"], self._config["episode"]["height"]
         self._diagonal = float(np.hypot(width, height))
@@ -212,7 +244,8 @@ class Env(_EnvBase):
         """The episode has ended: its record, kept; or why it could not run."""
         global _in_flight
         self._running = False
-        _in_flight = None
+        if in_flight() is self:
+            _in_flight = None
         error = self._episode.error()
         if error:
             raise RuntimeError(error)
@@ -226,7 +259,7 @@ class Env(_EnvBase):
         Returns (obs, info)."""
         global _in_flight
         self._finish()
-        if _in_flight is not None:
+        if in_flight() is not None:
             raise RuntimeError("another environment's episode is in flight in this process: close() it first")
         config = json.loads(json.dumps(self._config))
         if seed is not None:
@@ -238,9 +271,9 @@ class Env(_EnvBase):
                 start["seed"] = start["seed"] * 7919 + int(seed)
         for key in ("scenario_params", "episode"):
             config[key].update((options or {}).get(key, {}))
-        self._episode = _servobench.SteppedEpisode(json.dumps(config))
+        self._episode = _servobench.SteppedEpisode(config_json(config))
         self._running = True
-        _in_flight = self
+        _in_flight = weakref.ref(self)
         message = self._episode.begin()
         if message is None:
             record = self._ended()
@@ -295,8 +328,16 @@ class Env(_EnvBase):
         return self._record
 
     def close(self):
-        if self._running:
+        if getattr(self, "_running", False):
             self._finish()
+
+    def __del__(self):
+        # a dropped environment (a notebook cell run again: e = make(...) twice) ends its
+        # episode, so that the process can run the next one
+        try:
+            self.close()
+        except Exception:  # noqa: BLE001 - a finaliser raises nothing; the episode's record says how it ended
+            pass
 
 
 def make(scenario, **kwargs):

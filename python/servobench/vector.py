@@ -34,6 +34,7 @@ environment and against what the machine allows (docs/python.md).
 import multiprocessing
 import os
 import pickle
+import threading
 import time
 
 import numpy as np
@@ -80,13 +81,35 @@ def _attach(layout, index):
     return blocks, slots
 
 
-def _worker(connection, go, done, scenario, kwargs, index, layout, cpu, spin_s):
+def _die_with(parent, with_signal):
+    """This worker ends when its parent does: with_signal, by the kernel's SIGKILL
+    (PR_SET_PDEATHSIG; only where the parent's creating thread is its main one, for the signal
+    comes when that thread ends); always, by the waits' liveness check (_wait)."""
+    if with_signal:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, 9, 0, 0, 0)   # PR_SET_PDEATHSIG, SIGKILL
+    if os.getppid() != parent:   # it died before the signal was asked for
+        os._exit(1)
+
+
+def _wait(go, parent):
+    """Blocks on the worker's semaphore, looking every _LIVENESS_S whether the parent lives
+    (a worker whose parent was killed would wait for ever, holding its shared memory)."""
+    while not go.acquire(timeout=_LIVENESS_S):
+        if os.getppid() != parent:
+            os._exit(1)
+
+
+def _worker(connection, go, done, scenario, kwargs, index, layout, cpu, spin_s, parent, parent_signal):
+    _die_with(parent, parent_signal)
     if cpu is not None:   # one core each: no migrations, and the lockstep waits less (measured)
         os.sched_setaffinity(0, {cpu})
 
     from . import env as env_module
 
     blocks, slots = _attach(layout, index)
+    connection.send(("attached", None))   # the parent can unlink the blocks' names now
     command, action, result = slots.pop("command"), slots.pop("action"), slots.pop("result")
     reply, info_bytes = slots.pop("reply"), slots.pop("info")
 
@@ -104,7 +127,7 @@ def _worker(connection, go, done, scenario, kwargs, index, layout, cpu, spin_s):
         sequence = 0
         while True:
             _spin_until(lambda: command[1] != sequence, spin_s)
-            go.acquire()
+            _wait(go, parent)
             sequence = int(command[1])
             if command[0] == _STEP:
                 obs, reward, terminated, truncated, info = env.step(action)
@@ -186,12 +209,16 @@ class VectorEnv:
         # with no more environments than cores, environment i runs on the i-th core
         cpus = sorted(os.sched_getaffinity(0))
         pinned = pin and n <= len(cpus)
+        # the workers die with this process (_die_with): the kernel's signal where this is the
+        # main thread (it comes when the creating thread ends), their liveness checks always
+        main = threading.current_thread() is threading.main_thread()
         self._go, self._done, self._sequence = [], [], [0] * n
         for i in range(n):
             parent, child = context.Pipe()
             go, done = context.Semaphore(0), context.Semaphore(0)
             process = context.Process(target=_worker, args=(child, go, done, scenario, kwargs, i, layout,
-                                                            cpus[i] if pinned else None, spin_s), daemon=True)
+                                                            cpus[i] if pinned else None, spin_s, os.getpid(), main),
+                                      daemon=True)
             process.start()
             child.close()   # the worker's end is the worker's alone: its exit ends the pipe
             self._connections.append(parent)
@@ -199,6 +226,20 @@ class VectorEnv:
             self._go.append(go)
             self._done.append(done)
         self._ended = [False] * n
+        # once every worker has mapped its blocks, their names go: nothing is left in /dev/shm
+        # however this process or its workers end (the mappings stay)
+        try:
+            for i in range(n):
+                failure, _ = self._pipe_reply(i)
+                if failure:
+                    raise RuntimeError(f"vector environment {i}: {failure}")
+        except BaseException:
+            for block in self._blocks:
+                block.unlink()
+            self.close()
+            raise
+        for block in self._blocks:
+            block.unlink()
 
     def _send(self, i, message=None):
         """Environment i steps with the action in its slot (message None), or reads message."""
@@ -317,8 +358,7 @@ class VectorEnv:
         self._views, self._leaves, self._command, self._action, self._result = {}, [], None, None, None
         self._reply_slots, self._info = None, None
         for block in self._blocks:
-            block.close()
-            block.unlink()
+            block.close()   # unlinked once the workers had mapped it
         self._blocks = []
 
     def __del__(self):
