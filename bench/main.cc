@@ -298,8 +298,10 @@ int main(int argc, char** argv) {
       std::printf("merged %d records into %s\n", n, merge_out.c_str());
     }
     if (summary_cmd->parsed()) {
-      const nlohmann::json summary = servobench::RebuildSummary(summary_dir, max_episodes);
-      std::printf("%s", servobench::SummaryTable(summary, summary_pool).c_str());
+      const nlohmann::json head = servobench::RebuildSummary(summary_dir, max_episodes);
+      // pooled rows take their medians from the episodes, which only the file holds whole
+      std::printf("%s", servobench::SummaryTable(summary_pool.empty() ? head : servobench::ReadSummaryFile(summary_dir),
+                                                 summary_pool).c_str());
       std::printf("wrote %s/summary.json\n", summary_dir.c_str());
     }
     if (compare_cmd->parsed()) {

@@ -186,50 +186,78 @@ nlohmann::json RunRecordJson(const EpisodeConfig& config, const EpisodeRecord& r
   return j;
 }
 
-void WriteFileAtomically(const std::string& path, const std::string& text, bool durable) {
+AtomicFileWriter::AtomicFileWriter(const std::string& path, bool durable) : path_(path), durable_(durable) {
   namespace fs = std::filesystem;
   const fs::path target(path);
   // the host too: tasks on two nodes of a shared file system may have one pid
   char host[256] = "";
   gethostname(host, sizeof(host) - 1);
-  const fs::path tmp = target.parent_path() / (".tmp-" + target.filename().string() + "-" + host + "-" +
-                                               std::to_string(getpid()));
-  const int fd = open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw EnvironmentError("cannot write '" + tmp.string() + "': " + std::strerror(errno));
-  auto fail = [&](const char* what) {
-    const int error = errno;
-    close(fd);
-    std::remove(tmp.c_str());
-    throw EnvironmentError(std::string("cannot ") + what + " '" + tmp.string() + "': " + std::strerror(error));
-  };
-  for (size_t done = 0; done < text.size();) {
-    const ssize_t n = write(fd, text.data() + done, text.size() - done);
+  tmp_ = (target.parent_path() / (".tmp-" + target.filename().string() + "-" + host + "-" + std::to_string(getpid())))
+             .string();
+  fd_ = open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw EnvironmentError("cannot write '" + tmp_ + "': " + std::strerror(errno));
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (fd_ >= 0) {
+    close(fd_);
+    std::remove(tmp_.c_str());
+  }
+}
+
+void AtomicFileWriter::Fail(const char* what, int error) {
+  if (fd_ >= 0) close(fd_);
+  fd_ = -1;
+  std::remove(tmp_.c_str());
+  throw EnvironmentError(std::string("cannot ") + what + " '" + tmp_ + "': " + std::strerror(error));
+}
+
+void AtomicFileWriter::Write(std::string_view text) {
+  buffer_.append(text);
+  if (buffer_.size() >= (size_t{1} << 20)) Flush();
+}
+
+void AtomicFileWriter::Flush() {
+  for (size_t done = 0; done < buffer_.size();) {
+    const ssize_t n = write(fd_, buffer_.data() + done, buffer_.size() - done);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      if (n == 0) errno = ENOSPC;
-      fail("write");
-    }
+    if (n <= 0) Fail("write", n == 0 ? ENOSPC : errno);
     done += static_cast<size_t>(n);
   }
-  if (durable && fsync(fd) != 0) fail("sync");
+  buffer_.clear();
+}
+
+void AtomicFileWriter::Commit() {
+  namespace fs = std::filesystem;
+  Flush();
+  if (durable_ && fsync(fd_) != 0) Fail("sync", errno);
+  const int fd = fd_;
+  fd_ = -1;
   if (close(fd) != 0) {
     const int error = errno;
-    std::remove(tmp.c_str());
-    throw EnvironmentError("cannot write '" + tmp.string() + "': " + std::strerror(error));
+    std::remove(tmp_.c_str());
+    throw EnvironmentError("cannot write '" + tmp_ + "': " + std::strerror(error));
   }
   std::error_code ec;
-  fs::rename(tmp, target, ec);
+  fs::rename(tmp_, path_, ec);
   if (ec) {
-    std::remove(tmp.c_str());
-    throw EnvironmentError("cannot rename '" + tmp.string() + "' to '" + path + "': " + ec.message());
+    std::remove(tmp_.c_str());
+    throw EnvironmentError("cannot rename '" + tmp_ + "' to '" + path_ + "': " + ec.message());
   }
-  if (durable) {   // the rename itself: the folder's entry
-    const int dir = open(target.parent_path().empty() ? "." : target.parent_path().c_str(), O_RDONLY | O_CLOEXEC);
+  if (durable_) {   // the rename itself: the folder's entry
+    const fs::path parent = fs::path(path_).parent_path();
+    const int dir = open(parent.empty() ? "." : parent.c_str(), O_RDONLY | O_CLOEXEC);
     if (dir >= 0) {
       fsync(dir);
       close(dir);
     }
   }
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& text, bool durable) {
+  AtomicFileWriter file(path, durable);
+  file.Write(text);
+  file.Commit();
 }
 
 }  // namespace servobench

@@ -4,6 +4,7 @@
 // recorded of its own and the per-cycle trace.
 
 #include <string>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
@@ -37,5 +38,28 @@ nlohmann::json RunRecordJson(const EpisodeConfig& config, const EpisodeRecord& r
 /// on the disk before the rename, so that a crash of the machine leaves the old file or the
 /// new one, never an empty one. Errors name the file and the system's reason (errno).
 void WriteFileAtomically(const std::string& path, const std::string& text, bool durable = true);
+
+/// A file written in pieces that is whole at its path or not there: written beside it
+/// (.tmp-NAME-HOST-PID), then synced and renamed by Commit(); what fails (a full disk) is
+/// an EnvironmentError naming the file and errno's text, and the file beside it is
+/// removed, as it is when the writer is destroyed without Commit().
+class AtomicFileWriter {
+ public:
+  explicit AtomicFileWriter(const std::string& path, bool durable = true);
+  ~AtomicFileWriter();
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+  void Write(std::string_view text);   // buffered: written by the MiB
+  void Commit();
+
+ private:
+  void Flush();
+  [[noreturn]] void Fail(const char* what, int error);
+
+  std::string path_, tmp_;
+  bool durable_;
+  int fd_ = -1;
+  std::string buffer_;
+};
 
 }  // namespace servobench

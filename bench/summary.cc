@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 #include <thread>
 
+#include "bench/run_record.h"
 #include "bench/statistics.h"
 #include "bench/sweep.h"
 #include "harness/errors.h"
@@ -47,8 +49,7 @@ std::optional<bool> HigherIsBetter(const std::string& metric) {
 }
 
 struct Group {
-  const EpisodeConfig* config = nullptr;
-  const SweepEpisode* first = nullptr;   // its first episode (a spec of parts: its part and tags)
+  const SweepEpisode* first = nullptr;   // its first episode: its configuration, part and tags
   int episodes = 0, recorded = 0, converged = 0;
   std::map<std::string, int> reasons;
   std::map<std::string, std::vector<double>> values;   // over converged episodes; task.NAME too
@@ -57,22 +58,23 @@ struct Group {
 json GroupJson(const std::string& key, const Group& g) {
   // what the group shares: the law and its parameters, the scenario's settings but the
   // start (which its episodes draw)
-  json settings = g.config->scenario_params;
+  const EpisodeConfig& config = g.first->config;
+  json settings = config.scenario_params;
   settings.erase("start");
   const auto [lo, hi] = WilsonInterval(g.converged, g.recorded);
   json j = {{"key", key},
-            {"scenario", g.config->scenario},
-            {"controller", g.config->controller.name},
-            {"parameters", g.config->controller.params},
+            {"scenario", config.scenario},
+            {"controller", config.controller.name},
+            {"parameters", config.controller.params},
             {"settings", settings},
-            {"perturbation", ToJson(g.config->episode.perturbation)},
+            {"perturbation", ToJson(config.episode.perturbation)},
             {"episodes", g.episodes},
             {"recorded", g.recorded},
             {"converged", g.converged},
             {kSuccessRate, g.recorded ? double(g.converged) / g.recorded : 0.0},
             {std::string(kSuccessRate) + "_ci95", {lo, hi}},
             {"reasons", g.reasons}};
-  if (g.first && !g.first->part.empty()) {
+  if (!g.first->part.empty()) {
     j["part"] = g.first->part;
     if (!g.first->tags.is_null()) j["tags"] = g.first->tags;
   }
@@ -88,8 +90,36 @@ json GroupJson(const std::string& key, const Group& g) {
 
 }  // namespace
 
-SummaryBuilder::SummaryBuilder(const SweepSpec& spec) : spec_(spec), outcomes_(spec.episodes.size()) {
-  for (size_t i = 0; i < spec.episodes.size(); ++i) index_of_id_[spec.episodes[i].id] = static_cast<int>(i);
+SummaryBuilder::SummaryBuilder(const SweepSpec& spec) {
+  for (const SweepEpisode& e : spec.episodes) Plan(SweepEpisode(e));
+  TakeSpec(spec);
+}
+
+SummaryBuilder::SummaryBuilder(const json& spec_source, const std::string& code_version, int64_t max_episodes) {
+  TakeSpec(ParseSweepSpec(spec_source, code_version, max_episodes, [this](SweepEpisode&& e) { Plan(std::move(e)); }));
+}
+
+void SummaryBuilder::TakeSpec(const SweepSpec& spec) {
+  spec_name_ = spec.name;
+  spec_source_ = spec.source;
+  collapsed_ = spec.collapsed;
+  outcomes_.resize(planned_.size());
+}
+
+void SummaryBuilder::Plan(SweepEpisode&& e) {
+  const auto [slot, fresh] = group_of_key_.emplace(e.group_key, static_cast<int>(groups_.size()));
+  index_of_id_[e.id] = static_cast<int>(planned_.size());
+  planned_.push_back({e.id, slot->second, e.config.seed, e.setting});
+  if (!fresh) return;
+  std::string law;
+  if (!e.part.empty()) {   // a spec of parts: each episode's entry names its law
+    try {
+      law = LawKey(e.config);
+    } catch (const UsageError&) {   // a law this build does not have (summarised from records)
+      law = e.group_key.substr(e.part.size() + 2, e.group_key.find(' ', e.part.size() + 2) - e.part.size() - 2);
+    }
+  }
+  groups_.push_back({e.group_key, std::move(e), law});
 }
 
 int SummaryBuilder::MetricId(const std::string& name) {
@@ -144,60 +174,65 @@ void SummaryBuilder::Add(const json& r, const std::string& where) {
   ++builds_[RecordBuild(r)];
 }
 
+json SummaryBuilder::EpisodeJson(size_t i) const {
+  const Planned& e = planned_[i];
+  const Outcome& o = outcomes_[i];
+  const PlannedGroup& g = groups_[e.group];
+  json metrics = json::object();
+  for (const auto& [id, v] : o.values) metrics[metric_names_[id]] = v;
+  json episode = {{"id", e.id}, {"group", g.key}, {"seed", e.seed}, {"converged", o.converged},
+                  {"reason", o.reason}, {"metrics", std::move(metrics)}};
+  if (!g.first.part.empty()) {   // a spec of parts: which part, and its tags (a suite's task, condition, third)
+    episode["part"] = g.first.part;
+    episode["law"] = g.law;
+    episode["setting"] = e.setting;
+    if (!g.first.tags.is_null()) episode["tags"] = g.first.tags;
+  }
+  return episode;
+}
+
 json SummaryBuilder::Finish() const {
-  std::vector<std::string> order;              // group keys in the spec's order
-  std::map<std::string, int> group_index;
-  std::vector<Group> groups;
-  std::vector<int> group_of(spec_.episodes.size());
+  json summary = Head();
+  json& episodes = summary["episodes"] = json::array();
+  ForEachEpisode([&](const json& e) { episodes.push_back(e); });
+  return summary;
+}
+
+void SummaryBuilder::ForEachEpisode(const std::function<void(const json&)>& episode) const {
+  for (size_t i = 0; i < planned_.size(); ++i) {
+    if (outcomes_[i].recorded) episode(EpisodeJson(i));
+  }
+}
+
+json SummaryBuilder::Head(const json& extra_metadata) const {
+  std::vector<Group> groups(groups_.size());
+  std::vector<int> group_of(planned_.size());
   int recorded = 0;
-  json episodes = json::array();
-  for (size_t i = 0; i < spec_.episodes.size(); ++i) {
-    const SweepEpisode& e = spec_.episodes[i];
-    const auto [slot, fresh] = group_index.emplace(e.group_key, static_cast<int>(groups.size()));
-    if (fresh) {
-      order.push_back(e.group_key);
-      groups.emplace_back();
-    }
-    Group& g = groups[group_of[i] = slot->second];
-    g.config = &e.config;
-    if (!g.first) g.first = &e;
+  for (size_t i = 0; i < planned_.size(); ++i) {
+    Group& g = groups[group_of[i] = planned_[i].group];
+    g.first = &groups_[planned_[i].group].first;
     ++g.episodes;
     const Outcome& o = outcomes_[i];
     if (!o.recorded) continue;
     ++g.recorded;
     ++recorded;
     ++g.reasons[o.reason];
-    json metrics = json::object();
-    for (const auto& [id, v] : o.values) {
-      metrics[metric_names_[id]] = v;
-      if (o.converged) g.values[metric_names_[id]].push_back(v);
+    if (o.converged) {
+      for (const auto& [id, v] : o.values) g.values[metric_names_[id]].push_back(v);
     }
     g.converged += o.converged;
-    json episode = {{"id", e.id}, {"group", e.group_key}, {"seed", e.config.seed}, {"converged", o.converged},
-                    {"reason", o.reason}, {"metrics", std::move(metrics)}};
-    if (!e.part.empty()) {   // a spec of parts: which part, and its tags (a suite's task, condition, third)
-      episode["part"] = e.part;
-      try {
-        episode["law"] = LawKey(e.config);
-      } catch (const UsageError&) {   // a law this build does not have (summarised from records)
-        episode["law"] = e.group_key.substr(e.part.size() + 2, e.group_key.find(' ', e.part.size() + 2) - e.part.size() - 2);
-      }
-      episode["setting"] = e.setting;
-      if (!e.tags.is_null()) episode["tags"] = e.tags;
-    }
-    episodes.push_back(std::move(episode));
   }
   json out_groups = json::array();
-  for (size_t g = 0; g < groups.size(); ++g) out_groups.push_back(GroupJson(order[g], groups[g]));
+  for (size_t g = 0; g < groups.size(); ++g) out_groups.push_back(GroupJson(groups_[g].key, groups[g]));
   int omitted = 0;
-  json comparisons = Comparisons(order, group_of, &omitted);
-  json meta = {{"spec_name", spec_.name},
-               {"spec", spec_.source},
-               {"episodes", spec_.episodes.size()},
+  json comparisons = Comparisons(group_of, &omitted);
+  json meta = {{"spec_name", spec_name_},
+               {"spec", spec_source_},
+               {"episodes", planned_.size()},
                {"recorded", recorded},
-               {"missing", static_cast<int>(spec_.episodes.size()) - recorded},
+               {"missing", static_cast<int>(planned_.size()) - recorded},
                {"builds", builds_},
-               {"collapsed", spec_.collapsed}};
+               {"collapsed", collapsed_}};
   if (foreign_records_ > 0) meta["foreign_records"] = {{"count", foreign_records_}, {"first", first_foreign_}};
   if (omitted > 0) meta["comparisons_omitted"] = omitted;
   char host[256] = "";
@@ -208,19 +243,36 @@ json SummaryBuilder::Finish() const {
       if (metadata_.contains(k)) meta[k] = metadata_[k];
     }
   }
+  meta.update(extra_metadata);
   return {{"schema", "servobench.summary/3"},
           {"metadata", meta},
           {"groups", out_groups},
-          {"comparisons", std::move(comparisons)},
-          {"episodes", std::move(episodes)}};
+          {"comparisons", std::move(comparisons)}};
 }
 
-json SummaryBuilder::Comparisons(const std::vector<std::string>& order, const std::vector<int>& group_of,
-                                 int* omitted) const {
+json WriteSummaryFile(const SummaryBuilder& builder, const std::string& path, const json& extra_metadata) {
+  const json head = builder.Head(extra_metadata);
+  std::string text = head.dump(2);
+  text.pop_back();   // its closing brace: the episodes come last, one a line
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  AtomicFileWriter file(path);
+  file.Write(text + ",\n  \"episodes\": [");
+  bool first = true;
+  builder.ForEachEpisode([&](const json& e) {
+    file.Write(first ? "\n    " : ",\n    ");
+    file.Write(e.dump());
+    first = false;
+  });
+  file.Write(first ? "]\n}\n" : "\n  ]\n}\n");
+  file.Commit();
+  return head;
+}
+
+json SummaryBuilder::Comparisons(const std::vector<int>& group_of, int* omitted) const {
   // episodes that differ only by their law pair up: the same scenario, start, seed, noise
   std::map<int, std::vector<int>> by_setting;
-  for (size_t i = 0; i < spec_.episodes.size(); ++i) {
-    if (outcomes_[i].recorded) by_setting[spec_.episodes[i].setting].push_back(static_cast<int>(i));
+  for (size_t i = 0; i < planned_.size(); ++i) {
+    if (outcomes_[i].recorded) by_setting[planned_[i].setting].push_back(static_cast<int>(i));
   }
   // (group a, group b) → episodes; the first kMaxComparisons pairs of groups met, setting
   // by setting in the spec's order: 1000 laws of one setting are 499,500 pairs
@@ -259,7 +311,7 @@ json SummaryBuilder::Comparisons(const std::vector<std::string>& order, const st
   auto compare = [&](size_t first) {
     for (size_t w = first; w < work.size(); w += threads) {
       const auto& [groups, members] = *work[w];
-      results[w] = ComparisonJson(order[groups.first], order[groups.second], members, metrics);
+      results[w] = ComparisonJson(groups_[groups.first].key, groups_[groups.second].key, members, metrics);
     }
   };
   std::vector<std::thread> pool;
@@ -295,6 +347,17 @@ json SummaryBuilder::ComparisonJson(const std::string& ka, const std::string& kb
       better[name] = {{"probability", p.probability}, {"ci95", {p.low, p.high}}, {"n", scores.size()}};
     }
     return {{"a", ka}, {"b", kb}, {"pairs", members.size()}, {"a_better", better}};
+  }
+}
+
+json ReadSummaryFile(const std::string& dir) {
+  const std::string path = dir + "/summary.json";
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw EnvironmentError("cannot read '" + path + "'");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw UsageError("'" + path + "' is not JSON: " + e.what());
   }
 }
 

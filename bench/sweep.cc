@@ -625,10 +625,10 @@ void RunSweep(const SweepOptions& options) {
   }
   progress.Update(done, true);
   if (!options.write_summary) return;
-  nlohmann::json summary = RebuildSummary(dir.string(), options.max_episodes);
-  summary["metadata"]["wall_time_s"] = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  summary["metadata"]["shard"] = std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);
-  WriteFileAtomically((dir / "summary.json").string(), summary.dump(2) + "\n");
+  const nlohmann::json summary = RebuildSummary(
+      dir.string(), options.max_episodes,
+      {{"wall_time_s", std::chrono::duration<double>(Clock::now() - wall_start).count()},
+       {"shard", std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count)}});
   if (options.print_table) std::printf("%s", SummaryTable(summary).c_str());
 }
 
@@ -688,23 +688,22 @@ SweepSpec SpecFromRecords(const std::string& dir, const nlohmann::json& source, 
 
 }  // namespace
 
-nlohmann::json RebuildSummary(const std::string& dir, int64_t max_episodes) {
+nlohmann::json RebuildSummary(const std::string& dir, int64_t max_episodes, const nlohmann::json& extra_metadata) {
   const nlohmann::json source = LoadSweepFolderSpec(dir);
-  SweepSpec parsed;
-  bool from_records = false;
-  try {
-    parsed = ParseSweepSpec(source, CodeVersion(), max_episodes);
+  std::unique_ptr<SummaryBuilder> builder;
+  nlohmann::json extra = extra_metadata;
+  try {   // the spec's episodes as it expands: what a summary keeps of each, not each whole
+    builder = std::make_unique<SummaryBuilder>(source, CodeVersion(), max_episodes);
   } catch (const UsageError& e) {
-    parsed = SpecFromRecords(dir, source, e);
-    from_records = true;
-    std::fprintf(stderr, "summary: warning: %s; summarised from the %zu records' own groups (episodes without a "
-                 "record are not counted as missing)\n", PrintableText(e.what()).c_str(), parsed.episodes.size());
+    builder = std::make_unique<SummaryBuilder>(SpecFromRecords(dir, source, e));
+    extra["from_records"] = true;
+    std::fprintf(stderr, "summary: warning: %s; summarised from the %lld records' own groups (episodes without a "
+                 "record are not counted as missing)\n", PrintableText(e.what()).c_str(),
+                 static_cast<long long>(builder->episodes()));
   }
-  SummaryBuilder builder(parsed);
   static const std::set<std::string> kept = {"id", "metrics", "metadata"};   // what a summary reads
-  ForEachRecord(dir, [&](nlohmann::json&& r, const std::string& where) { builder.Add(r, where); }, &kept);
-  nlohmann::json summary = builder.Finish();
-  if (from_records) summary["metadata"]["from_records"] = true;
+  ForEachRecord(dir, [&](nlohmann::json&& r, const std::string& where) { builder->Add(r, where); }, &kept);
+  const nlohmann::json summary = WriteSummaryFile(*builder, (fs::path(dir) / "summary.json").string(), extra);
   if (summary["metadata"].contains("foreign_records")) {
     const nlohmann::json& foreign = summary["metadata"]["foreign_records"];
     std::fprintf(stderr, "summary: warning: %d record%s in '%s' belong%s to no episode of its spec.json (first: '%s'): "
@@ -717,7 +716,6 @@ nlohmann::json RebuildSummary(const std::string& dir, int64_t max_episodes) {
                  "make (summary.h, kMaxComparisons)\n", kMaxComparisons,
                  summary["metadata"]["comparisons_omitted"].get<int>());
   }
-  WriteFileAtomically((fs::path(dir) / "summary.json").string(), summary.dump(2) + "\n");
   return summary;
 }
 

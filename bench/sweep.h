@@ -49,8 +49,12 @@ void RunSweep(const SweepOptions& options);
 
 /// Rebuilds DIR/summary.json from DIR/spec.json and the records in either layout (also
 /// after the shards of a cluster run), with a warning naming records of no episode of the
-/// spec. Returns the summary.
-nlohmann::json RebuildSummary(const std::string& dir, int64_t max_episodes = kDefaultMaxEpisodes);
+/// spec; extra_metadata goes into its metadata. It streams: the spec's episodes as it
+/// expands, the records one at a time, the episodes list as it is written (10^5 records in
+/// a few hundred MB: servobench bench, BM_Summary). Returns the summary without its
+/// episodes list (the file has it).
+nlohmann::json RebuildSummary(const std::string& dir, int64_t max_episodes = kDefaultMaxEpisodes,
+                              const nlohmann::json& extra_metadata = nlohmann::json::object());
 
 /// What a sweep folder (either layout) holds for the episodes of spec's shard i of N: the
 /// episodes with a whole record, how many of them each build other than this one wrote, and

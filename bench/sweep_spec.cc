@@ -438,16 +438,18 @@ std::vector<json> PerturbationVariants(const json& j, const json& episode) {
 // one that repeats an earlier episode (its seed draws nothing) is collapsed.
 void AddSeedEpisodes(const EpisodeConfig& base, size_t variant, const std::vector<uint64_t>& seeds,
                      const ScenarioEntry& scenario, const std::string& code_version, std::set<std::string>* seen,
-                     SweepSpec* spec) {
+                     SweepSpec* spec, const EpisodeSink& emit) {
   const std::string group_key = GroupKey(base);
   const json start = base.scenario_params.value("start", json::object());
   const bool sampled = start.value("sampled", false);
+  spec->seeds_draw_calibration |= scenario.draws_from_seed(base.scenario_params);
+  spec->seeds_draw_perturbation |= base.episode.perturbation.DrawsFromSeed();
   const bool draws_from_seed =
       scenario.draws_from_seed(base.scenario_params) || base.episode.perturbation.DrawsFromSeed();
   json identity = EpisodeConfigToJson(base);
   for (size_t s = 0; s < seeds.size(); ++s) {
     SweepEpisode e;
-    e.index = static_cast<int>(spec->episodes.size());
+    e.index = static_cast<int>(spec->episode_count);
     e.config = base;
     e.config.seed = seeds[s];
     identity["seed"] = seeds[s];
@@ -470,7 +472,8 @@ void AddSeedEpisodes(const EpisodeConfig& base, size_t variant, const std::vecto
     e.id = StableHash(full + "\n" + code_version);
     e.group_key = group_key;
     e.setting = static_cast<int>(variant * seeds.size() + s);
-    spec->episodes.push_back(std::move(e));
+    emit(std::move(e));
+    ++spec->episode_count;
   }
 }
 
@@ -480,18 +483,14 @@ void Warn(const json& j, const ScenarioEntry& scenario, const std::vector<uint64
   SweepSpec& spec = *out;
   if (spec.collapsed > 0) {
     spec.warnings.push_back(std::to_string(spec.collapsed) + " of the spec's " +
-                            std::to_string(spec.collapsed + spec.episodes.size()) +
+                            std::to_string(spec.collapsed + spec.episode_count) +
                             " episodes repeat another but for a seed that draws nothing (no calibration noise); "
-                            "running the " + std::to_string(spec.episodes.size()) + " distinct ones");
+                            "running the " + std::to_string(spec.episode_count) + " distinct ones");
   }
   // sampled starts with one seed: every start shares the one calibration-noise draw
   const json& start = j.contains("start") ? j["start"] : json();
   if (seeds.size() == 1 && start.is_object() && start.contains("sampled") && start["sampled"].value("count", 1) > 1) {
-    bool calibration = false, perturbation = false;
-    for (const SweepEpisode& e : spec.episodes) {
-      calibration |= scenario.draws_from_seed(e.config.scenario_params);
-      perturbation |= e.config.episode.perturbation.DrawsFromSeed();
-    }
+    const bool calibration = spec.seeds_draw_calibration, perturbation = spec.seeds_draw_perturbation;
     if (calibration || perturbation) {
       const std::string what = calibration && perturbation ? "calibration-noise draw and one pixel-noise/dropout sequence"
                                : calibration              ? "calibration-noise draw"
@@ -502,13 +501,15 @@ void Warn(const json& j, const ScenarioEntry& scenario, const std::vector<uint64
   }
 }
 
-SweepSpec ParseSingleSpec(const json& j, const std::string& code_version, int64_t max_episodes);
+SweepSpec ParseSingleSpec(const json& j, const std::string& code_version, int64_t max_episodes,
+                          const EpisodeSink& emit);
 
 // A spec of parts: each part expanded as a spec of its own with the shared controllers,
 // seeds and episode settings, then appended. A part's settings are numbered after the
 // previous parts' (a setting pairs episodes of one part across laws), its group keys start
 // with its name, and a part's refusal names it ("$.parts[2] (poster/hard): ...").
-SweepSpec ParsePartsSpec(const json& j, const std::string& code_version, int64_t max_episodes) {
+SweepSpec ParsePartsSpec(const json& j, const std::string& code_version, int64_t max_episodes,
+                         const EpisodeSink& emit) {
   // "suite": what a suite's spec says of itself (bench/suite.h), read by its scorecard
   OnlyKeys(j, "$", {"format", "name", "controllers", "parts", "seeds", "repetitions", "episode", "plugins", "suite"});
   SweepSpec spec;
@@ -550,8 +551,19 @@ SweepSpec ParsePartsSpec(const json& j, const std::string& code_version, int64_t
       sub["episode"] = episode;
     }
     SweepSpec one;
+    int settings = 0;
+    // each of the part's episodes, numbered after the previous parts', to the spec's sink
+    const EpisodeSink into_spec = [&](SweepEpisode&& e) {
+      settings = std::max(settings, e.setting + 1);
+      e.index = static_cast<int>(spec.episode_count++);
+      e.setting += setting_base;
+      e.group_key = name + ": " + e.group_key;
+      e.part = name;
+      e.tags = tags;
+      emit(std::move(e));
+    };
     try {
-      one = ParseSingleSpec(sub, code_version, max_episodes - static_cast<int64_t>(spec.episodes.size()));
+      one = ParseSingleSpec(sub, code_version, max_episodes - spec.episode_count, into_spec);
     } catch (const UsageError& e) {
       std::string what = e.what();
       const std::string prefix = "sweep spec: ";
@@ -560,16 +572,6 @@ SweepSpec ParsePartsSpec(const json& j, const std::string& code_version, int64_t
     }
     // the workers' first renderer; a part of another size has its own (bench/sweep.cc)
     if (i == 0) spec.width = one.width, spec.height = one.height, spec.multisamples = one.multisamples;
-    int settings = 0;
-    for (SweepEpisode& e : one.episodes) {
-      settings = std::max(settings, e.setting + 1);
-      e.index = static_cast<int>(spec.episodes.size());
-      e.setting += setting_base;
-      e.group_key = name + ": " + e.group_key;
-      e.part = name;
-      e.tags = tags;
-      spec.episodes.push_back(std::move(e));
-    }
     setting_base += settings;
     spec.collapsed += one.collapsed;
     for (const std::string& w : one.warnings) spec.warnings.push_back(name + ": " + w);
@@ -579,18 +581,25 @@ SweepSpec ParsePartsSpec(const json& j, const std::string& code_version, int64_t
 
 }  // namespace
 
-SweepSpec ParseSweepSpec(const json& j, const std::string& code_version, int64_t max_episodes) {
+SweepSpec ParseSweepSpec(const json& j, const std::string& code_version, int64_t max_episodes,
+                         const EpisodeSink& sink) {
   if (max_episodes < 1) throw UsageError("--max-episodes must be at least 1");
   if (!j.is_object()) Fail("$", std::string("expected an object, got ") + j.type_name());
   if (!j.contains("format")) Fail("$", "missing 'format' (this is format 1)");
   if (Integer(j["format"], "$.format", 0, 1000) != 1) Fail("$.format", "unsupported format (this is format 1)");
-  if (j.contains("parts")) return ParsePartsSpec(j, code_version, max_episodes);
-  return ParseSingleSpec(j, code_version, max_episodes);
+  std::vector<SweepEpisode> episodes;
+  const EpisodeSink keep = [&](SweepEpisode&& e) { episodes.push_back(std::move(e)); };
+  const EpisodeSink& emit = sink ? sink : keep;
+  SweepSpec spec = j.contains("parts") ? ParsePartsSpec(j, code_version, max_episodes, emit)
+                                       : ParseSingleSpec(j, code_version, max_episodes, emit);
+  spec.episodes = std::move(episodes);
+  return spec;
 }
 
 namespace {
 
-SweepSpec ParseSingleSpec(const json& j, const std::string& code_version, int64_t max_episodes) {
+SweepSpec ParseSingleSpec(const json& j, const std::string& code_version, int64_t max_episodes,
+                          const EpisodeSink& emit) {
   if (max_episodes < 1) throw UsageError("sweep spec: the parts expand to more episodes than the limit (--max-episodes N raises it)");
   SweepSpec spec;
   spec.source = j;
@@ -655,7 +664,7 @@ SweepSpec ParseSingleSpec(const json& j, const std::string& code_version, int64_
             Fail(p, ex.what());
           }
           // the setting pairs episodes across laws: same perturbation, variant and seed
-          AddSeedEpisodes(base, e * variants.size() + v, seeds, *scenario, code_version, &seen, &spec);
+          AddSeedEpisodes(base, e * variants.size() + v, seeds, *scenario, code_version, &seen, &spec, emit);
         }
       }
     }

@@ -5,6 +5,7 @@
 // fully resolved episode configurations.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -31,11 +32,18 @@ struct SweepEpisode {
 struct SweepSpec {
   nlohmann::json source;     // the spec as given
   std::string name;
-  std::vector<SweepEpisode> episodes;
+  std::vector<SweepEpisode> episodes;   // empty where they went to a sink (ParseSweepSpec)
+  int64_t episode_count = 0;            // the distinct episodes made
   int width = 320, height = 240, multisamples = 0;   // the workers' renderer
   int collapsed = 0;             // product entries that repeated an episode (left out)
   std::vector<std::string> warnings;   // what the user should know of the expansion
+  // whether some episode draws its calibration noise, or its perturbation, from its seed
+  bool seeds_draw_calibration = false, seeds_draw_perturbation = false;
 };
+
+/// Where the expansion puts each episode, in order, instead of SweepSpec::episodes: a
+/// reader of 10^5 episodes (the summary) keeps what it needs of each, not each config.
+using EpisodeSink = std::function<void(SweepEpisode&&)>;
 
 /// Parses and validates a spec, then expands it into distinct episodes. A spec of parts
 /// ({"format": 1, "controllers": [..], "parts": [{"name": .., "tags": {..}, "scenario": ..,
@@ -47,8 +55,9 @@ struct SweepSpec {
 /// naming the JSON path of the first problem ("$.controllers[1].gains[0]: ...").
 /// A spec that expands to more than max_episodes episodes (before repeats are left out) is
 /// refused before its episodes are made: a typo of 10^4 x 10^4 would fill the memory.
+/// With a sink, the episodes go to it as they are made (episodes stays empty).
 SweepSpec ParseSweepSpec(const nlohmann::json& spec, const std::string& code_version,
-                         int64_t max_episodes = kDefaultMaxEpisodes);
+                         int64_t max_episodes = kDefaultMaxEpisodes, const EpisodeSink& sink = nullptr);
 /// Reads a spec file; an unreadable file is an EnvironmentError, malformed JSON (a key
 /// given twice, nesting deeper than kMaxJsonDepth included) a UsageError.
 SweepSpec LoadSweepSpec(const std::string& path, const std::string& code_version,

@@ -6,9 +6,11 @@
 
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <random>
@@ -386,13 +388,38 @@ std::string SyntheticSweep(int n, RecordLayout layout) {
   return dir;
 }
 
+// The summary is `servobench summary DIR`, a process of its own (started once the records
+// are written), timed from here, and its peak resident memory (getrusage of the child)
+// reported as peak_rss_mb: what a node running workers beside it must leave the summary
+// (the target is at most 300 MB for 10^5 records).
 void BM_Summary(benchmark::State& state) {
   const RecordLayout layout = state.range(1) ? RecordLayout::kJsonLines : RecordLayout::kFiles;
   const std::string dir = SyntheticSweep(static_cast<int>(state.range(0)), layout);
-  for (auto _ : state) benchmark::DoNotOptimize(RebuildSummary(dir).size());
+  double peak_mb = 0;
+  for (auto _ : state) {
+    std::string exe = "/proc/self/exe", command = "summary", folder = dir;
+    char* argv[] = {exe.data(), command.data(), folder.data(), nullptr};
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    pid_t pid = -1;
+    const int spawned = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv, environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (spawned != 0) {
+      state.SkipWithError("cannot start servobench summary");
+      break;
+    }
+    int status = 0;
+    rusage usage{};
+    wait4(pid, &status, 0, &usage);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) state.SkipWithError("the summary failed");
+    peak_mb = usage.ru_maxrss / 1024.0;   // KiB
+  }
   std::filesystem::remove_all(dir);
+  state.counters["peak_rss_mb"] = peak_mb;
   state.SetLabel(std::to_string(state.range(0)) + " synthetic records, " +
-                 (layout == RecordLayout::kFiles ? "files: episodes/<id>.json" : "jsonl: one records file"));
+                 (layout == RecordLayout::kFiles ? "files: episodes/<id>.json" : "jsonl: one records file") +
+                 "; the summary's own process");
 }
 BENCHMARK(BM_Summary)->Args({100000, 0})->Args({100000, 1})->Iterations(1)->Unit(benchmark::kSecond);
 
