@@ -89,6 +89,17 @@ add_test(NAME fuzz.EveryMutatedSpecIsRefusedInOneLineOrRuns
           ${SERVOBENCH_TEST_TMPDIR}fuzz)
 set_tests_properties(fuzz.EveryMutatedSpecIsRefusedInOneLineOrRuns PROPERTIES TIMEOUT 600)
 
+# the Python entry points (run, make, sweep, suite, collect, vector) and the report's inputs,
+# mutated: each works or refuses in one line; none crashes, hangs, runs a command it was
+# not allowed or leaves output behind (tests/fuzz/fuzz_python.py)
+if(SERVOBENCH_PYTHON_MODULE)
+  add_test(NAME fuzz.EveryMutatedPythonCallAndReportInputWorksOrRefusesInOneLine
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_python.py $<TARGET_FILE:servobench>
+            ${SERVOBENCH_TEST_TMPDIR}fuzz_python)
+  set_tests_properties(fuzz.EveryMutatedPythonCallAndReportInputWorksOrRefusesInOneLine PROPERTIES TIMEOUT 600
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
+endif()
+
 # every ```sh block of docs/ runs (its commands must succeed, or exit as annotated), and
 # the scripts and subcommands its synopses name exist: the docs cannot drift from the code
 add_test(NAME docs.EveryCommandTheDocsShowRuns
