@@ -127,8 +127,8 @@ std::optional<LawContainment>& ContainmentUsed() {
   return used;
 }
 
-// The containments to try here, best first: SERVOBENCH_CONTAINMENT's alone, else each that
-// has not failed in this process (a kind the kernel refused once is not asked again).
+// The containments to try, best first: SERVOBENCH_CONTAINMENT's alone, else all three (the
+// start skips those the kernel has refused this process for good: Refused).
 std::vector<LawContainment> ContainmentsToTry() {
   const char* asked = std::getenv("SERVOBENCH_CONTAINMENT");
   if (asked && *asked) {
@@ -369,9 +369,12 @@ ControllerChild::ControllerChild(const std::string& command) : token_(NewToken()
       kill(pid_, SIGKILL);
       waitpid(pid_, nullptr, 0);
     }
-    refusal = std::string(ContainmentName(kind)) + ": " + std::strerror(pid_ > 0 ? EPERM : clone_error);
+    const int error = pid_ > 0 ? EPERM : clone_error;
+    refusal = std::string(ContainmentName(kind)) + ": " + std::strerror(error);
     pid_ = -1;
-    Refused(kind) = true;
+    // what the kernel refuses this process for good is not asked again (not a transient
+    // shortage: EAGAIN, ENOMEM, ENOSPC)
+    if (error == EPERM || error == EINVAL || error == ENOSYS) Refused(kind) = true;
     if (asked) break;
   }
   if (pid_ <= 0) {

@@ -19,14 +19,18 @@ struct Result {
   std::string err, out;
 };
 
-/// `env servobench args`: env is a shell prefix of VAR=value words. The executable is this
-/// build's, or SERVOBENCH_TEST_EXECUTABLE's (the CLI tests against another build: an older
-/// commit, to see which of them it fails).
+/// The executable the CLI tests run: this build's, or SERVOBENCH_TEST_EXECUTABLE's (the CLI
+/// tests against another build: an older commit, to see which of them it fails).
+inline std::string Executable() {
+  const char* other = std::getenv("SERVOBENCH_TEST_EXECUTABLE");
+  return other && *other ? other : SERVOBENCH_EXECUTABLE;
+}
+
+/// `env servobench args`: env is a shell prefix of VAR=value words.
 inline Result Servobench(const std::string& args, const std::string& env = "") {
   const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
   const std::string stem = ::testing::TempDir() + "/cli_" + test->test_suite_name() + "_" + test->name();
-  const char* other = std::getenv("SERVOBENCH_TEST_EXECUTABLE");
-  const std::string executable = other && *other ? other : SERVOBENCH_EXECUTABLE;
+  const std::string executable = Executable();
   const int status = std::system((env + " " + executable + " " + args + " 2>" + stem + ".err >" + stem +
                                   ".out").c_str());
   auto slurp = [](const std::string& p) {

@@ -90,11 +90,11 @@ TEST(HostileLawTest, ADaemonThatLeavesTheGroupAndDropsItsEnvironmentDiesWithTheE
     ASSERT_EQ(r.exit_code, 0) << containment << ": " << r.err;
     const json record = Read(dir / "r.json");
     EXPECT_EQ(record["metrics"]["reason"], "converged") << containment << ": " << record["metrics"].dump();
-    const std::string ran = record["metadata"]["law_process"]["containment"];
-    EXPECT_EQ(ran, containment.empty() ? (geteuid() == 0 ? "pid_namespace" : "user_pid_namespace") : containment);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     EXPECT_EQ(Living(marker), 0) << containment << ": the daemon outlived its episode";
     KillMarked(marker);
+    const std::string ran = record["metadata"].value("law_process", json::object()).value("containment", "none");
+    EXPECT_EQ(ran, containment.empty() ? (geteuid() == 0 ? "pid_namespace" : "user_pid_namespace") : containment);
   }
 }
 
@@ -110,7 +110,7 @@ TEST(HostileLawTest, AnUnprivilegedHarnessHoldsItsLawsInAUserNamespace) {
                               "setpriv --reuid=65534 --regid=65534 --clear-groups");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json record = Read(dir / "r.json");
-  const std::string ran = record["metadata"]["law_process"]["containment"];
+  const std::string ran = record["metadata"].value("law_process", json::object()).value("containment", "none");
   if (ran == "process_group") {
     KillMarked(marker);
     GTEST_SKIP() << "this kernel gives no user namespace to nobody";
@@ -134,7 +134,8 @@ TEST(HostileLawTest, AKilledHarnessTakesItsLawWithIt) {
   const pid_t pid = fork();
   if (pid == 0) {
     const std::string out = (dir / "r.json").string(), command = "/bin/sh " + law.string();
-    execl(SERVOBENCH_EXECUTABLE, "servobench", "run", "--scenario", "pliers", "--controller", "external",
+    const std::string exe = servobench_test::Executable();
+    execl(exe.c_str(), "servobench", "run", "--scenario", "pliers", "--controller", "external",
           "--perception", "ideal", "--allow-commands", "--command", command.c_str(), "--param",
           "controller.timeout_s=60", "--out", out.c_str(), static_cast<char*>(nullptr));
     _exit(127);

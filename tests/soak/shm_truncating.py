@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """shm_truncating.py MARK sealed|any: a protocol-2 law on images that, given the shared
-memory of its first observation, tries to shrink it under the harness (ftruncate to 0, then
-to a page) and to grow it, and says on stderr what the kernel let it do. A harness that
+memory of its first observation, tries to grow it and to shrink it under the harness
+(ftruncate to twice its size, to a page, to 0: left shrunk where that works), and says on
+stderr what the kernel let it do. A harness that
 mapped memory the law can shrink would die of SIGBUS on its next write; servobench's must
 not. It answers every cycle with a zero twist (a background `sleep MARK` waits meanwhile)
 and exits 8 on the third: the episode ends controller_error ("exited with status 8"),
@@ -28,7 +29,7 @@ for cycle, line in enumerate(sys.stdin):
         except OSError as e:
             fd = os.open(path, os.O_RDONLY)
             results.append(f"open for writing: {e.strerror}")
-        for size in (0, 4096, observation["shm"]["bytes"] * 2):
+        for size in (observation["shm"]["bytes"] * 2, 4096, 0):   # left shrunk where it may be
             try:
                 os.ftruncate(fd, size)
                 results.append(f"ftruncate {size}: done")
