@@ -149,6 +149,7 @@ void BM_ExternalRoundTrip(benchmark::State& state) {
       "/usr/bin/python3 -c 'import json, sys\n"
       "sys.stdin.readline(); print(json.dumps({\"protocol\": \"servobench.controller/1\"}), flush=True)\n"
       "for line in sys.stdin: json.loads(line); print(\"{\\\"twist_E\\\": [0, 0, 0, 0, 0, 0]}\", flush=True)'";
+  SetCommandPolicy({params.command}, false);   // the benchmark's own law, as --command allows one
   ExternalController law(params, 1.0 / 30);
   for (auto _ : state) benchmark::DoNotOptimize(law.Compute(o, o, cal).twist_E);
   state.SetLabel("trivial Python controller (json.loads per line), 2 blobs");
@@ -176,6 +177,7 @@ void BM_ExternalRoundTripImages(benchmark::State& state) {
                    "from servobench_client import Client\n"
                    "c = Client()\n"
                    "for o in c.observations(): [i.shape for i in (o.images or [])]; c.reply([0] * 6)'";
+  SetCommandPolicy({params.command}, false);   // the benchmark's own law, as --command allows one
   ExternalController law(params, 1.0 / 30);
   for (auto _ : state) benchmark::DoNotOptimize(law.Compute(o, o, view.calibration).twist_E);
   state.SetLabel(w > 0 ? "protocol 2, 2x" + std::to_string(w) + "x" + std::to_string(h) + " RGB in shared memory"
