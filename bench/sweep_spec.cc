@@ -479,7 +479,7 @@ void AddSeedEpisodes(const EpisodeConfig& base, size_t variant, const std::vecto
 
 // What the user should know of an expansion: repeats left out, one noise draw shared by
 // every sampled start.
-void Warn(const json& j, const ScenarioEntry& scenario, const std::vector<uint64_t>& seeds, SweepSpec* out) {
+void Warn(const json& j, const std::vector<uint64_t>& seeds, SweepSpec* out) {
   SweepSpec& spec = *out;
   if (spec.collapsed > 0) {
     spec.warnings.push_back(std::to_string(spec.collapsed) + " of the spec's " +
@@ -669,7 +669,7 @@ SweepSpec ParseSingleSpec(const json& j, const std::string& code_version, int64_
       }
     }
   }
-  Warn(j, *scenario, seeds, &spec);
+  Warn(j, seeds, &spec);
   return spec;
 }
 

@@ -319,63 +319,18 @@ ControllerChild::ControllerChild(const std::string& command) : token_(NewToken()
   std::string refusal;
   for (const LawContainment kind : kinds) {
     if (!asked && Refused(kind)) continue;
-    if (kind == LawContainment::kProcessGroup) {
-      // orphans of the process (a daemon's parent that exits) come to this process, so that
-      // they are reaped here rather than left to whoever is init
-      prctl(PR_SET_CHILD_SUBREAPER, 1);
-      pid_ = fork();
-      if (pid_ < 0) break;
-      if (pid_ == 0) {
-        setpgid(0, 0);
-        ExecLaw(law_pipes, command.c_str(), envp.data());
-      }
-      setpgid(pid_, pid_);   // both sides, so that the group exists before either goes on
+    const int error = kind == LawContainment::kProcessGroup
+                          ? StartInGroup(law_pipes, command, envp.data())
+                          : StartInNamespace(kind == LawContainment::kUserPidNamespace, law_pipes, command, envp.data());
+    if (error == 0) {
       containment_ = kind;
       break;
     }
-    // a namespace: go tells the init to start the law, status brings back the law's end
-    int go[2], status[2];
-    if (pipe2(go, O_CLOEXEC) != 0) break;
-    if (pipe2(status, O_CLOEXEC) != 0) {
-      close_all({go[0], go[1]});
-      break;
-    }
-    const bool user = kind == LawContainment::kUserPidNamespace;
-    const uid_t uid = geteuid();
-    const gid_t gid = getegid();
-    pid_ = CloneIntoNamespace(user);
-    if (pid_ == 0) {
-      KeepOnly({in[0], out[1], err[1], go[0], status[1]});
-      NamespaceInit(command.c_str(), envp.data());
-    }
-    const int clone_error = errno;
-    close_all({go[0], status[1]});
-    bool ready = pid_ > 0;
-    if (ready && user) {   // this user is the namespace's only one, as itself
-      ready = WriteProcFile(pid_, "uid_map", std::to_string(uid) + " " + std::to_string(uid) + " 1\n") &&
-              WriteProcFile(pid_, "setgroups", "deny") &&
-              WriteProcFile(pid_, "gid_map", std::to_string(gid) + " " + std::to_string(gid) + " 1\n");
-    }
-    if (ready) ready = write(go[1], "g", 1) == 1;
-    close(go[1]);
-    if (ready) {
-      status_ = status[0];
-      fcntl(status_, F_SETFL, O_NONBLOCK);   // Reap looks, it does not wait
-      containment_ = kind;
-      break;
-    }
-    close(status[0]);
-    if (pid_ > 0) {   // made, but the maps were refused: it exits on the closed go pipe
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-    const int error = pid_ > 0 ? EPERM : clone_error;
     refusal = std::string(ContainmentName(kind)) + ": " + std::strerror(error);
-    pid_ = -1;
     // what the kernel refuses this process for good is not asked again (not a transient
     // shortage: EAGAIN, ENOMEM, ENOSPC)
     if (error == EPERM || error == EINVAL || error == ENOSYS) Refused(kind) = true;
-    if (asked) break;
+    if (asked || kind == LawContainment::kProcessGroup) break;
   }
   if (pid_ <= 0) {
     close_all({in[0], in[1], out[0], out[1], err[0], err[1]});
@@ -388,6 +343,65 @@ ControllerChild::ControllerChild(const std::string& command) : token_(NewToken()
   errors = err[0];
   for (int fd : {to, from, errors}) fcntl(fd, F_SETFL, O_NONBLOCK);
   signal(SIGPIPE, SIG_IGN);   // a process that died is noticed as such, not as a signal
+}
+
+int ControllerChild::StartInGroup(const int law_pipes[3], const std::string& command, char* const* envp) {
+  // orphans of the process (a daemon's parent that exits) come to this process, so that
+  // they are reaped here rather than left to whoever is init
+  prctl(PR_SET_CHILD_SUBREAPER, 1);
+  pid_ = fork();
+  if (pid_ < 0) return errno;
+  if (pid_ == 0) {
+    setpgid(0, 0);
+    ExecLaw(law_pipes, command.c_str(), envp);
+  }
+  setpgid(pid_, pid_);   // both sides, so that the group exists before either goes on
+  return 0;
+}
+
+int ControllerChild::StartInNamespace(bool user, const int law_pipes[3], const std::string& command,
+                                      char* const* envp) {
+  // go tells the init to start the law (a user namespace's maps written), status brings
+  // back the law's end
+  int go[2], status[2];
+  if (pipe2(go, O_CLOEXEC) != 0) return errno;
+  if (pipe2(status, O_CLOEXEC) != 0) {
+    const int error = errno;
+    for (int fd : go) close(fd);
+    return error;
+  }
+  const uid_t uid = geteuid();
+  const gid_t gid = getegid();
+  pid_ = CloneIntoNamespace(user);
+  if (pid_ == 0) {
+    KeepOnly({law_pipes[0], law_pipes[1], law_pipes[2], go[0], status[1]});
+    NamespaceInit(command.c_str(), envp);
+  }
+  const int clone_error = errno;
+  close(go[0]);
+  close(status[1]);
+  bool ready = pid_ > 0;
+  if (ready && user) {   // this user is the namespace's only one, as itself
+    ready = WriteProcFile(pid_, "uid_map", std::to_string(uid) + " " + std::to_string(uid) + " 1\n") &&
+            WriteProcFile(pid_, "setgroups", "deny") &&
+            WriteProcFile(pid_, "gid_map", std::to_string(gid) + " " + std::to_string(gid) + " 1\n");
+  }
+  if (ready) ready = write(go[1], "g", 1) == 1;
+  close(go[1]);
+  if (ready) {
+    status_ = status[0];
+    fcntl(status_, F_SETFL, O_NONBLOCK);   // Reap looks, it does not wait
+    return 0;
+  }
+  close(status[0]);
+  if (pid_ <= 0) {
+    pid_ = -1;
+    return clone_error;
+  }
+  kill(pid_, SIGKILL);   // made, but its maps were refused (it exits on the closed go pipe too)
+  waitpid(pid_, nullptr, 0);
+  pid_ = -1;
+  return EPERM;
 }
 
 std::string ControllerChild::Reap() {

@@ -96,6 +96,10 @@ class ControllerChild {
   int to = -1, from = -1, errors = -1;   // its stdin, stdout, stderr (ours non-blocking)
 
  private:
+  // each starts the law as its containment says: 0, or the errno of what refused it
+  int StartInGroup(const int law_pipes[3], const std::string& command, char* const* envp);
+  int StartInNamespace(bool user, const int law_pipes[3], const std::string& command, char* const* envp);
+
   // the namespace's init, or (process group) the shell: also its group
   pid_t pid_ = -1;
   bool reaped_ = false;

@@ -5,7 +5,8 @@ memory of its first observation, tries to grow it and to shrink it under the har
 stderr what the kernel let it do. A harness that
 mapped memory the law can shrink would die of SIGBUS on its next write; servobench's must
 not. It answers every cycle with a zero twist (a background `sleep MARK` waits meanwhile)
-and exits 8 on the third: the episode ends controller_error ("exited with status 8"),
+and exits 8 on the third, before its reply: the episode ends controller_error ("exited
+with status 8"),
 its stderr saying "refused" (sealed memory) or "shrank" (a copy the harness never maps).
 "sealed" exits 9 at once where the kernel let it shrink the memory."""
 import json
@@ -41,7 +42,7 @@ for cycle, line in enumerate(sys.stdin):
         print(said, file=sys.stderr, flush=True)
         if shrank and want == "sealed":
             sys.exit(9)
-    print(json.dumps({"twist_E": [0, 0, 0, 0, 0, 0]}), flush=True)
-    if cycle == 2:
+    if cycle == 2:   # before its reply: the harness has delivered this cycle and waits for it
         print(said or "shm: none given", file=sys.stderr, flush=True)
         sys.exit(8)
+    print(json.dumps({"twist_E": [0, 0, 0, 0, 0, 0]}), flush=True)
