@@ -113,12 +113,11 @@ def run(config, law=None, allow_commands=False, allow_plugins=False):
     command runs only with allow_commands=True, else ValueError names it.
     """
     _idle()
-    text = _config_json(config)
     name = None
     if law is not None:
         config, name = _bind(config, law)
-        text = _config_json(config)
     try:
+        text = _config_json(config)
         with _allowed(allow_commands, allow_plugins):
             return json.loads(_servobench.run(text))
     finally:
