@@ -175,8 +175,9 @@ std::vector<std::string> ScenarioNames() {
   return names;
 }
 
-EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer* renderer, const FrameSink& sink) {
-  const LoopConfig& L = config.episode;
+Episode::Episode(const EpisodeConfig& config, Renderer* renderer, const FrameSink& sink)
+    : config_(config), sink_(sink) {
+  const LoopConfig& L = config_.episode;
   L.Validate();
   const bool rendered = L.perception == "rendered";
   if (rendered && !renderer) throw ConfigError("rendered perception needs a renderer");
@@ -188,37 +189,124 @@ EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer* renderer, const 
                       std::to_string(L.width) + "x" + std::to_string(L.height) + " with " +
                       std::to_string(L.multisamples));
   }
-  const std::unique_ptr<Scenario> scenario = Scenarios().Find(config.scenario).make(config);
+  scenario_ = Scenarios().Find(config_.scenario).make(config_);
   TakeContainmentUsed();   // what an earlier episode of this process started is not this one's
-  ServoLoop loop(config, rendered ? renderer : nullptr, sink);
-  // the one place an episode ends: its run returns its end (none: done), then its judge is
-  // called whatever that end was. What escapes as an exception is not an episode's end but
-  // a fault, recorded as such so that the sweep goes on.
-  auto guarded = [&](const std::function<MaybeEnd()>& step) -> MaybeEnd {
-    try {
-      return step();
-    } catch (const EnvironmentError&) {
-      throw;   // the machine, not the episode: a missing model, a dead renderer
-    } catch (const ControllerProcessError& e) {
-      // an external law that is late, malformed or gone: this episode's, the sweep goes on
-      return EpisodeEnd{"controller_error", e.what()};
-    } catch (const std::exception& e) {
-      // anything else that goes wrong inside an episode ends it, with what it said
-      return EpisodeEnd{"error", e.what()};
-    }
-  };
-  const MaybeEnd run_end = guarded([&] { return scenario->Run(loop); });
-  const MaybeEnd judge_end = guarded([&] {
-    scenario->Judge(loop);
+  loop_ = std::make_unique<ServoLoop>(config_, rendered ? renderer : nullptr, sink_);
+}
+
+// the phase (and its continuation, which may hold the scenario's state) before the
+// scenario and the loop they refer to
+Episode::~Episode() {
+  phase_.reset();
+  then_ = nullptr;
+}
+
+// the one place an episode ends: a phase's end, a scenario's, or what escapes as an
+// exception, which is not an episode's end but a fault, recorded as such so that the
+// sweep goes on
+MaybeEnd Episode::Guarded(const std::function<MaybeEnd()>& step) {
+  try {
+    return step();
+  } catch (const EnvironmentError&) {
+    throw;   // the machine, not the episode: a missing model, a dead renderer
+  } catch (const ControllerProcessError& e) {
+    // an external law that is late, malformed or gone: this episode's, the sweep goes on
+    return EpisodeEnd{"controller_error", e.what()};
+  } catch (const std::exception& e) {
+    // anything else that goes wrong inside an episode ends it, with what it said
+    return EpisodeEnd{"error", e.what()};
+  }
+}
+
+void Episode::Reset() {
+  if (reset_) throw std::logic_error("an Episode is reset once: make a new one");
+  reset_ = true;
+  Next first;
+  if (MaybeEnd failed = Guarded([&] {
+        first = scenario_->Initialize(*loop_);
+        return MaybeEnd();
+      })) {
+    end_ = *failed;
+    return;
+  }
+  Enter(std::move(first));
+}
+
+void Episode::Enter(Next next) {
+  if (!next.phase) {
+    end_ = next.end ? *next.end : EpisodeEnd{"converged", ""};
+    return;
+  }
+  phase_ = std::move(next.phase);
+  then_ = std::move(next.then);
+  loop_->BeginPhase(*phase_);
+  if (MaybeEnd stopped = Guarded([&] { return loop_->ObserveCycle(); })) end_ = *stopped;
+}
+
+void Episode::Step() {
+  if (!reset_ || done()) throw std::logic_error("Step on an episode that is not running");
+  bool reached = false;
+  if (MaybeEnd stopped = Guarded([&]() -> MaybeEnd {
+        const Outcome<bool> acted = loop_->ActCycle();
+        if (!acted.ok()) return acted.end();
+        reached = acted.value();
+        return std::nullopt;
+      })) {
+    end_ = *stopped;
+    return;
+  }
+  if (!reached) {
+    if (MaybeEnd stopped = Guarded([&] { return loop_->ObserveCycle(); })) end_ = *stopped;
+    return;
+  }
+  Next next;
+  const int cycles = loop_->phase_cycles();
+  if (MaybeEnd failed = Guarded([&] {
+        next = then_ ? then_(cycles) : Done();
+        return MaybeEnd();
+      })) {
+    end_ = *failed;
+    return;
+  }
+  Enter(std::move(next));
+}
+
+void Episode::Abort(EpisodeEnd end) {
+  if (done()) return;
+  if (!reset_) reset_ = true;
+  end_ = std::move(end);
+}
+
+bool Episode::law_due() const { return !done() && loop_->phase() && loop_->law_due(); }
+
+const ServoPhase* Episode::phase() const { return done() ? nullptr : phase_.get(); }
+
+EpisodeRecord Episode::Finish() {
+  if (!done()) throw std::logic_error("Finish before the episode has ended");
+  if (finished_) throw std::logic_error("an Episode is finished once");
+  finished_ = true;
+  // the phases are over (as their laws: an external TCP law's process ends with its phase)
+  phase_.reset();
+  then_ = nullptr;
+  // the judge is called whatever the end was; the run's end comes first
+  const MaybeEnd judge_end = Guarded([&] {
+    scenario_->Judge(*loop_);
     return MaybeEnd();
   });
-  EpisodeEnd end = run_end ? *run_end : judge_end ? *judge_end : EpisodeEnd{"converged", ""};   // the run's first
-  if (end.detail.empty()) end.detail = loop.record().metrics.reason_detail;
-  EpisodeRecord record = loop.Finish(end.reason, end.detail);
+  EpisodeEnd end = end_->reason != "converged" ? *end_ : judge_end ? *judge_end : *end_;
+  if (end.detail.empty()) end.detail = loop_->record().metrics.reason_detail;
+  EpisodeRecord record = loop_->Finish(end.reason, end.detail);
   if (const std::optional<LawContainment> c = TakeContainmentUsed()) {
     record.metadata["law_process"] = {{"containment", ContainmentName(*c)}};
   }
   return record;
+}
+
+EpisodeRecord RunEpisode(const EpisodeConfig& config, Renderer* renderer, const FrameSink& sink) {
+  Episode episode(config, renderer, sink);
+  episode.Reset();
+  while (!episode.done()) episode.Step();
+  return episode.Finish();
 }
 
 }  // namespace servobench

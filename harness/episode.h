@@ -1,21 +1,31 @@
 #pragma once
 // Running one servoing episode of any scenario: reading its configuration against the
-// registries (the scenario's and the law's descriptions) and RunEpisode. The scenario
-// (scenario.h, one file each under harness/scenarios/) sets the episode up and says what
-// each servo phase observes and commands; the one servo loop (servo_loop.h) runs every
-// phase: render → perceive → control → command → physics at the control rate, until the
-// law's goal is reached, it times out, loses its features, hits a joint limit or diverges.
-// The types it reads and writes are below it: episode_config.h and episode_record.h.
+// registries (the scenario's and the law's descriptions), the Episode as a state machine
+// (Reset, then Step a cycle at a time, as dm_control's Environment and EnvPool's envs do)
+// and RunEpisode, a loop over Step. The scenario (scenario.h, one file each under
+// harness/scenarios/) sets the episode up and says what each servo phase observes and
+// commands; the one servo loop (servo_loop.h) runs every phase's cycles: render →
+// perceive → control → command → physics at the control rate, until the law's goal is
+// reached, it times out, loses its features, hits a joint limit or diverges. The types it
+// reads and writes are below it: episode_config.h and episode_record.h.
 
+#include <functional>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "harness/episode_config.h"
 #include "harness/episode_record.h"
+#include "harness/termination.h"
 
 namespace servobench {
 
 class Renderer;
+class Scenario;
+class ServoLoop;
+class ServoPhase;
+struct Next;
 
 /// Reads an episode configuration in the form records carry it ({scenario, controller:
 /// {name, ...parameters}, seed, episode: {...}, scenario_params: {...}}); missing
@@ -34,7 +44,53 @@ std::string GroupKey(const EpisodeConfig& config);
 /// defaults, its gains ("point_ibvs[interaction=desired] gains=0.1").
 std::string LawKey(const EpisodeConfig& config);
 
-/// Runs one episode. Throws ConfigError for a renderer that does not fit the
+/// One episode, stepped. Reset sets the scenario up and runs on to the first cycle's
+/// observation; each Step is one cycle: the law's step on that observation, carried out,
+/// then the next cycle's observation (through the scenario's next phase when the goal was
+/// reached), until the episode ends; Finish judges it and gives its record. Between Steps
+/// the phase's law is due (law_due) with what phase() observed: an environment stepped
+/// from outside reads it there and hands its law the action (python/module.cc).
+/// Everything an episode does runs inside Reset and Step, on the caller's thread.
+class Episode {
+ public:
+  /// Throws ConfigError for a renderer that does not fit the configuration (see RunEpisode).
+  Episode(const EpisodeConfig& config, Renderer* renderer, const FrameSink& sink = {});
+  ~Episode();
+  Episode(const Episode&) = delete;
+  Episode& operator=(const Episode&) = delete;
+
+  void Reset();
+  void Step();
+  /// Ends the episode now with this end (an environment reset or closed mid-episode); a
+  /// no-op once it has ended.
+  void Abort(EpisodeEnd end);
+  bool done() const { return end_.has_value(); }
+  /// Whether the next Step asks the law of phase() (on its observed cycle).
+  bool law_due() const;
+  /// The phase whose cycle is observed, null once done.
+  const ServoPhase* phase() const;
+  const EpisodeConfig& config() const { return config_; }
+  ServoLoop& loop() { return *loop_; }
+  /// Judges the ended episode and returns its record; once.
+  EpisodeRecord Finish();
+
+ private:
+  // runs the step given, the episode's end when it throws one (or any fault of its own)
+  MaybeEnd Guarded(const std::function<MaybeEnd()>& step);
+  // runs phases until one has observed its first cycle, or the episode has ended
+  void Enter(Next next);
+
+  const EpisodeConfig config_;
+  const FrameSink sink_;   // the loop keeps a reference: the episode holds the sink
+  std::unique_ptr<Scenario> scenario_;
+  std::unique_ptr<ServoLoop> loop_;
+  std::unique_ptr<ServoPhase> phase_;
+  std::function<Next(int)> then_;
+  std::optional<EpisodeEnd> end_;   // once ended; "converged" when the task is done
+  bool reset_ = false, finished_ = false;
+};
+
+/// Runs one episode: Reset, Step until done, Finish. Throws ConfigError for a renderer that does not fit the
 /// configuration and EnvironmentError for a missing model; every failure of the episode
 /// itself ends it with a reason instead. renderer may be null with ideal perception; the
 /// sink sees frames only with rendered perception.

@@ -3,8 +3,11 @@
 // specific to it — its scene and start (from its parameters and seed), what each of its
 // servo phases observes and through which perception, which kind of command it takes,
 // when it has failed and why, and the metrics it measures. It never writes its own loop:
-// every phase runs through ServoLoop::Run (servo_loop.h), which owns cycle timing, the
-// termination reasons, the trace and the generic metrics.
+// Initialize sets the episode up and returns its first phase with what follows it (a
+// Next, servo_loop.h: each phase's continuation returns the next phase, or the end), the
+// episode (episode.h) steps every phase's cycles through the one ServoLoop (which owns
+// cycle timing, the termination reasons, the trace and the generic metrics), and Judge
+// measures the result, however the episode ended.
 //
 // A scenario is one file under harness/scenarios/ (CMake picks it up) that registers
 // itself, its own metrics declared in its entry (metrics.h):
@@ -14,7 +17,11 @@
 //     struct Params { ...; template <typename V> void Describe(V& v); void Validate() const; };
 //     static constexpr CommandKind kCommand = CommandKind::kTwist;
 //     MyScenario(const EpisodeConfig& config, const Params& params);
-//     MaybeEnd Run(ServoLoop& loop) override;   // nullopt: done; else why not
+//     Next Initialize(ServoLoop& loop) override {   // the scene, the goal, the start
+//       ...
+//       return Then(std::make_unique<MyPhase>(...), [this, &loop](int cycles) { ...; return Done(); });
+//     }
+//     void Judge(ServoLoop& loop) override;         // the metrics, from the record
 //   };
 //   [[maybe_unused]] const bool kRegistered = Scenarios().Register(ScenarioEntryFor<MyScenario>(
 //       "mine", "…", {HigherIsBetter("view_angle_deg", "deg", "…").Gate(1, 0)}));
@@ -39,6 +46,7 @@
 namespace servobench {
 
 class ServoLoop;
+struct Next;
 
 /// The kind of command a scenario's phases take, and so the registry its law comes from.
 enum class CommandKind {
@@ -49,12 +57,13 @@ enum class CommandKind {
 class Scenario {
  public:
   virtual ~Scenario() = default;
-  /// Sets the episode up and runs its servo phases through loop.Run. Returns nullopt when
-  /// the task is done (converged), or the end that stopped it (termination.h).
-  virtual MaybeEnd Run(ServoLoop& loop) = 0;
-  /// Measures the end, however the episode ended (converged or not, from wherever Run
+  /// Sets the episode up (the scene, the goal, the start) and returns its first phase and
+  /// its continuation, or the end when it cannot start (servo_loop.h's Next). The
+  /// continuations may capture this scenario and the loop: both outlive every phase.
+  virtual Next Initialize(ServoLoop& loop) = 0;
+  /// Measures the end, however the episode ended (converged or not, from wherever it
   /// stopped: a judge must cope with an episode that never reached its servo). The
-  /// episode calls it once, after Run; a scenario never calls it itself.
+  /// episode calls it once, at its end; a scenario never calls it itself.
   virtual void Judge(ServoLoop& loop) { (void)loop; }
 };
 

@@ -203,115 +203,128 @@ void ServoLoop::Show(const FrameView& frame) const {
   if (sink_ && rendered()) sink_(frame);
 }
 
-Outcome<int> ServoLoop::Run(ServoPhase& phase) {
-  const LoopConfig& L = loop();
-  const std::string prefix = Prefix(phase);
-  int streak = 0, guard_streak = 0;
-  double initial_error = 0;
-  // the law's commands not yet carried out (latency), one per cycle: none for a lost frame
-  std::deque<std::optional<LawStep>> pending;
-  LawStep last_carried;
-  Measurement last_seen;
-  for (int k = 0;; ++k) {
-    cycle_start_ = Clock::now();
-    if (MaybeEnd out_of_time = CheckTime(prefix, k)) return *out_of_time;
-    CycleRecord cycle;
-    cycle.k = static_cast<int>(record_.trace.size());
-    cycle.t_s = world_->time();
-    cycle.phase = phase.name();
-    const ImagePerturbationConfig& image = L.perturbation.image;
-    if (!lights_changed_ && image.light_change_factor != 1 && world_->time() >= image.light_change_at_s) {
-      world_->ScaleLighting(image.light_change_factor);   // once, from then on
-      lights_changed_ = true;
-    }
-
-    // the first frame of a phase is always seen: there is nothing to hold before it
-    const bool dropped = k > 0 && perturbation_.DropFrame();
-    LawStep step;
-    if (dropped) {
-      cycle.dropped = true;
-      cycle.image_features = last_seen.features;
-      cycle.image_error = last_seen.error;
-      last_X_WE_ = tool_pose_();
-      cycle.p_WE = last_X_WE_.translation();
-      cycle.r_WE = RotationLog(last_X_WE_.linear());
-      if (!record_.trace.empty()) {   // the law's last L, as for the features
-        cycle.rank = record_.trace.back().rank;
-        cycle.condition = record_.trace.back().condition;
-      }
-      record_.metrics.values["dropped_frames"] += 1;
-    } else {
-      Outcome<LawStep> controlled = ObserveAndControl(phase, prefix, &cycle, &last_seen);
-      if (!controlled.ok()) return controlled.end();
-      step = controlled.value();
-      if (!step.twist_E.allFinite() || !step.tcp_step.allFinite() || !last_seen.features.allFinite()) {
-        Push(cycle);
-        return EpisodeEnd{"diverged", prefix + "NaN in the features or the command"};
-      }
-      if (k == 0) initial_error = step.error_norm;
-      streak = step.at_goal ? streak + 1 : 0;
-      if (streak >= phase.goal_cycles(L)) {
-        Push(cycle);
-        return k + 1;
-      }
-      const double limit = L.diverged_factor * std::max(initial_error, phase.divergence_floor());
-      if (k > 10 && step.error_norm > limit) {
-        Push(cycle);
-        return EpisodeEnd{"diverged", prefix + "error " + std::to_string(step.error_norm) + " exceeds " +
-                                         std::to_string(L.diverged_factor) + " x the initial " +
-                                         std::to_string(initial_error)};
-      }
-      if (k == 0) last_carried = Stopped(step);
-    }
-
-    last_carried = Command(dropped ? nullptr : &step, &pending, last_carried);
-    cycle.twist_E = last_carried.twist_E;   // the trace keeps what was carried out
-    cycle.tcp_step = last_carried.tcp_step;
-    const ArmCommand command = Carry(phase, last_carried, &cycle);
-    carried_twist_E_ = command.speed_scale * last_carried.twist_E;
-    Push(cycle);
-    guard_streak = command.limit_guard_active ? guard_streak + 1 : 0;
-    if (!world_->Warnings().empty()) {
-      return EpisodeEnd{"diverged", prefix + "MuJoCo warning: " + world_->Warnings().front()};
-    }
-    if (guard_streak >= L.joint_limit_cycles) {
-      return EpisodeEnd{"joint_limit", prefix + "the joint-range guard held the arm for " +
-                                          std::to_string(guard_streak) + " cycles"};
-    }
-  }
+void ServoLoop::BeginPhase(ServoPhase& phase) {
+  run_ = PhaseRun();
+  run_.phase = &phase;
+  run_.prefix = Prefix(phase);
 }
 
-Outcome<LawStep> ServoLoop::ObserveAndControl(ServoPhase& phase, const std::string& prefix, CycleRecord* cycle,
-                                              Measurement* m) {
-  auto t0 = Clock::now();
+MaybeEnd ServoLoop::ObserveCycle() {
+  PhaseRun& r = run_;
+  if (!r.phase || r.observed) throw std::logic_error("ObserveCycle out of turn (BeginPhase, then Observe and Act)");
+  cycle_start_ = Clock::now();
+  if (MaybeEnd out_of_time = CheckTime(r.prefix, r.k)) return out_of_time;
+  r.observed = true;
+  CycleRecord& cycle = r.cycle = CycleRecord();
+  cycle.k = static_cast<int>(record_.trace.size());
+  cycle.t_s = world_->time();
+  cycle.phase = r.phase->name();
+  const ImagePerturbationConfig& image = loop().perturbation.image;
+  if (!lights_changed_ && image.light_change_factor != 1 && world_->time() >= image.light_change_at_s) {
+    world_->ScaleLighting(image.light_change_factor);   // once, from then on
+    lights_changed_ = true;
+  }
+
+  // the first frame of a phase is always seen: there is nothing to hold before it
+  r.dropped = r.k > 0 && perturbation_.DropFrame();
+  if (r.dropped) {
+    cycle.dropped = true;
+    cycle.image_features = r.last_seen.features;
+    cycle.image_error = r.last_seen.error;
+    last_X_WE_ = tool_pose_();
+    cycle.p_WE = last_X_WE_.translation();
+    cycle.r_WE = RotationLog(last_X_WE_.linear());
+    if (!record_.trace.empty()) {   // the law's last L, as for the features
+      cycle.rank = record_.trace.back().rank;
+      cycle.condition = record_.trace.back().condition;
+    }
+    record_.metrics.values["dropped_frames"] += 1;
+    return std::nullopt;
+  }
+  const auto t0 = Clock::now();
   {
     // renders inside Observe count as this cycle's, however Observe ends
     struct Counting {
       StageTimes** target;
       ~Counting() { *target = nullptr; }
     } counting{&cycle_times_};
-    cycle_times_ = &cycle->times;
+    cycle_times_ = &cycle.times;
     try {
-      Outcome<Measurement> observed = phase.Observe();
+      Outcome<Measurement> observed = r.phase->Observe();
       if (!observed.ok()) return observed.end();   // its detail says where
-      *m = std::move(observed.value());
+      r.last_seen = std::move(observed.value());
     } catch (const std::domain_error& e) {   // geometry's: e.g. a point projected from behind a camera
-      return EpisodeEnd{"features_lost", prefix + e.what()};
+      return EpisodeEnd{"features_lost", r.prefix + e.what()};
     }
   }
-  cycle->times.perception_ms = MsSince(t0) - cycle->times.render_ms;
+  cycle.times.perception_ms = MsSince(t0) - cycle.times.render_ms;
+  return std::nullopt;
+}
 
-  t0 = Clock::now();
+bool ServoLoop::law_due() const { return run_.observed && !run_.dropped && run_.phase->asks_law(); }
+
+Outcome<bool> ServoLoop::ActCycle() {
+  PhaseRun& r = run_;
+  if (!r.observed) throw std::logic_error("ActCycle before ObserveCycle");
+  r.observed = false;
+  const LoopConfig& L = loop();
+  CycleRecord& cycle = r.cycle;
+  const int k = r.k++;
+  LawStep step;
+  if (!r.dropped) {
+    Outcome<LawStep> controlled = Control();
+    if (!controlled.ok()) return controlled.end();
+    step = controlled.value();
+    if (!step.twist_E.allFinite() || !step.tcp_step.allFinite() || !r.last_seen.features.allFinite()) {
+      Push(cycle);
+      return EpisodeEnd{"diverged", r.prefix + "NaN in the features or the command"};
+    }
+    if (k == 0) r.initial_error = step.error_norm;
+    r.streak = step.at_goal ? r.streak + 1 : 0;
+    if (r.streak >= r.phase->goal_cycles(L)) {
+      Push(cycle);
+      return true;
+    }
+    const double limit = L.diverged_factor * std::max(r.initial_error, r.phase->divergence_floor());
+    if (k > 10 && step.error_norm > limit) {
+      Push(cycle);
+      return EpisodeEnd{"diverged", r.prefix + "error " + std::to_string(step.error_norm) + " exceeds " +
+                                       std::to_string(L.diverged_factor) + " x the initial " +
+                                       std::to_string(r.initial_error)};
+    }
+    if (k == 0) r.last_carried = Stopped(step);
+  }
+
+  r.last_carried = Command(r.dropped ? nullptr : &step, &r.pending, r.last_carried);
+  cycle.twist_E = r.last_carried.twist_E;   // the trace keeps what was carried out
+  cycle.tcp_step = r.last_carried.tcp_step;
+  const ArmCommand command = Carry(*r.phase, r.last_carried, &cycle);
+  carried_twist_E_ = command.speed_scale * r.last_carried.twist_E;
+  Push(cycle);
+  r.guard_streak = command.limit_guard_active ? r.guard_streak + 1 : 0;
+  if (!world_->Warnings().empty()) {
+    return EpisodeEnd{"diverged", r.prefix + "MuJoCo warning: " + world_->Warnings().front()};
+  }
+  if (r.guard_streak >= L.joint_limit_cycles) {
+    return EpisodeEnd{"joint_limit", r.prefix + "the joint-range guard held the arm for " +
+                                        std::to_string(r.guard_streak) + " cycles"};
+  }
+  return false;
+}
+
+Outcome<LawStep> ServoLoop::Control() {
+  PhaseRun& r = run_;
+  const auto t0 = Clock::now();
   LawStep step;
   try {
-    step = phase.Control(*m);
+    step = r.phase->Control(r.last_seen);
   } catch (const std::domain_error& e) {   // the law's: a rank-deficient Jacobian
-    return EpisodeEnd{"diverged", prefix + e.what()};
+    return EpisodeEnd{"diverged", r.prefix + e.what()};
   } catch (const LawFailure& e) {   // a law's own reason (feature_ibvs: too_few_inliers)
-    return EpisodeEnd{e.reason(), prefix + e.what()};
+    return EpisodeEnd{e.reason(), r.prefix + e.what()};
   }
-  cycle->times.control_ms = MsSince(t0);
-  Observed(*m, step, cycle);
+  r.cycle.times.control_ms = MsSince(t0);
+  Observed(r.last_seen, step, &r.cycle);
   return step;
 }
 
@@ -517,12 +530,17 @@ Outcome<Measurement> TcpIncrementPhase::Observe() {
     if (unit == FeatureUnit::kDegree) m.features[i] = p.QuantiseDegrees(m.features[i]);
   }
   m.error = m.features - Q_star_;
+  // what the law is given, complete with the observation (an environment reads it before
+  // it answers): nothing moves between the two halves of a cycle
+  Q_ = m.features;
+  Sv_ = hooks_.state();
+  J_model_ = hooks_.jacobian(Sv_);
   return measured;
 }
 
 LawStep TcpIncrementPhase::Control(const Measurement& m) {
-  Sv_ = hooks_.state();
-  const TcpServoStep step = law_->Step(m.features, Q_star_, Sv_, hooks_.jacobian(Sv_), hooks_.rotational);
+  (void)m;   // Q_, kept by Observe
+  const TcpServoStep step = law_->Step(Q_, Q_star_, Sv_, J_model_, hooks_.rotational);
   LawStep s;
   s.error = step.error;
   s.tcp_step = step.C;

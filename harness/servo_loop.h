@@ -1,13 +1,16 @@
 #pragma once
-// The one servo loop. A scenario hands it one servo phase at a time; per cycle it
-// observes (render and perceive), runs the law, checks the ends every phase shares and
-// carries the command out over one control period:
-//   timeout (simulated time, or cycles per phase) → observe → control → NaN, goal reached
-//   for converged_cycles, divergence → apply (physics) → MuJoCo warnings, joint-limit guard
+// The one servo loop. A scenario hands it one servo phase at a time (its Initialize and
+// the continuations it returns, scenario.h); the episode (episode.h) steps the phase's
+// cycles in two halves around its law:
+//   ObserveCycle: timeout (simulated time, or cycles per phase) → observe (render, perceive)
+//   ActCycle:     control → NaN, goal reached for converged_cycles, divergence → apply
+//                 (physics) → MuJoCo warnings, joint-limit guard
 // with the perturbations of episode.perturbation: a lost frame skips observe and control
 // (the last command held, or none), and latency carries out the command of k cycles ago;
-// and keeps the trace, the per-stage timings and the generic metrics. Phases take the two
-// kinds of command as they are: a twist (TwistPhase) or a TCP increment (TcpIncrementPhase).
+// and keeps the trace, the per-stage timings and the generic metrics. Between the halves
+// an environment stepped from outside (python/module.cc) reads what the law is about to
+// see and gives it its action. Phases take the two kinds of command as they are: a twist
+// (TwistPhase) or a TCP increment (TcpIncrementPhase).
 
 #include <chrono>
 #include <deque>
@@ -73,10 +76,31 @@ class ServoPhase {
   virtual double divergence_floor() const = 0;
   /// Cycles the goal test must hold to end the phase (a servo: converged_cycles).
   virtual int goal_cycles(const LoopConfig& loop) const { return loop.converged_cycles; }
+  /// Whether Control asks the episode's law (false: a scripted phase, the insertion).
+  virtual bool asks_law() const { return true; }
 
  private:
   std::string name_;
 };
+
+/// What a scenario does next (scenario.h): run a phase through the loop and then go on
+/// with `then`, called with the phase's cycles once its goal is reached (any other end of a
+/// phase ends the episode); or stop, the task done (no end) or the end that stopped it.
+/// A scenario's Initialize returns the first; each `then` the next: the episode's phases
+/// as a chain of continuations, so that the episode can be stepped a cycle at a time.
+struct Next {
+  std::unique_ptr<ServoPhase> phase;
+  std::function<Next(int cycles)> then;
+  MaybeEnd end;   // with no phase: nullopt, done; else why the episode stopped
+};
+/// The task is done (converged).
+inline Next Done() { return Next{}; }
+/// The episode stops with this end.
+inline Next Stop(EpisodeEnd end) { return Next{nullptr, nullptr, std::move(end)}; }
+/// Runs phase, then continues with then(cycles).
+inline Next Then(std::unique_ptr<ServoPhase> phase, std::function<Next(int cycles)> then) {
+  return Next{std::move(phase), std::move(then), std::nullopt};
+}
 
 class ServoLoop {
  public:
@@ -130,9 +154,26 @@ class ServoLoop {
   /// The episode's measurement perturbations: every phase's perception goes through it.
   FeaturePerturbation& perturbation() { return perturbation_; }
 
-  /// Runs a phase until its goal is reached for converged_cycles cycles and returns its
-  /// cycles, or returns the end that stopped it (timeout, diverged, features_lost …).
-  Outcome<int> Run(ServoPhase& phase);
+  /// Starts running a phase (one at a time: the episode's Step drives it). Its cycles then
+  /// run in two halves, ObserveCycle and ActCycle, until its goal is reached for
+  /// converged_cycles cycles or an end stops it (timeout, diverged, features_lost …).
+  void BeginPhase(ServoPhase& phase);
+  /// The cycle's first half: the time limits, the lighting change, the phase's observation
+  /// (none on a lost frame). Returns the end that stops the phase, if any.
+  MaybeEnd ObserveCycle();
+  /// Whether the observed cycle's second half asks the phase's law: not on a lost frame,
+  /// nor in a scripted phase.
+  bool law_due() const;
+  /// The cycle's second half: the law's step, the goal and divergence tests, the command
+  /// carried out. Returns true once the goal has held (the phase is done, after
+  /// phase_cycles() cycles), false while the phase goes on, or the end that stopped it.
+  Outcome<bool> ActCycle();
+  /// The cycles the current phase has run.
+  int phase_cycles() const { return run_.k; }
+  /// The phase being run (null before the first).
+  ServoPhase* phase() const { return run_.phase; }
+  /// Its name with ": " when it has one (what its ends' details begin with).
+  std::string phase_prefix() const { return run_.prefix; }
 
   /// A metric the loop declares (LoopMetrics(): several scenarios share it), one of the
   /// scenario's own (its entry's metrics), a label. An undeclared name is a programming
@@ -160,9 +201,24 @@ class ServoLoop {
   using Clock = std::chrono::steady_clock;
   // the end when the phase has run out of simulated time or of cycles
   MaybeEnd CheckTime(const std::string& prefix, int k) const;
-  // observes and runs the law, the renders counted as this cycle's
-  Outcome<LawStep> ObserveAndControl(ServoPhase& phase, const std::string& prefix, CycleRecord* cycle,
-                                     Measurement* m);
+  // a phase's cycles so far: what the tests and the command queue carry from cycle to cycle
+  struct PhaseRun {
+    ServoPhase* phase = nullptr;
+    std::string prefix;
+    int k = 0;                   // cycles done
+    int streak = 0;              // cycles the goal test has held
+    int guard_streak = 0;        // cycles the joint-range guard has held the arm
+    double initial_error = 0;
+    // the law's commands not yet carried out (latency), one per cycle: none for a lost frame
+    std::deque<std::optional<LawStep>> pending;
+    LawStep last_carried;
+    Measurement last_seen;
+    CycleRecord cycle;           // the cycle between its halves
+    bool dropped = false;        // its frame was lost
+    bool observed = false;       // its first half has run
+  };
+  // the law's step on the observed cycle, the renders counted as this cycle's
+  Outcome<LawStep> Control();
   // the command carried out this cycle: latency delays the law's, a lost frame holds or stops
   LawStep Command(const LawStep* computed, std::deque<std::optional<LawStep>>* pending,
                   const LawStep& last_carried) const;
@@ -200,6 +256,7 @@ class ServoLoop {
   bool twist_commands_ = false;
   Clock::time_point wall_start_;
   Clock::time_point cycle_start_;   // of the cycle being run
+  PhaseRun run_;
 };
 
 /// What a twist phase's perception found in one cycle's images: each camera's blobs, in
@@ -239,6 +296,12 @@ class TwistPhase : public ServoPhase {
   ArmCommand Apply(const LawStep& step) override;
   double divergence_floor() const override { return 1.0; }
 
+  /// What the law sees on the observed cycle: the observation, the desired one, the
+  /// believed calibration.
+  const StereoBlobObservation& current() const { return current_; }
+  const StereoBlobObservation& desired() const { return desired_; }
+  const StereoCalibration& believed() const { return believed_; }
+
  protected:
   ServoLoop& loop_;
   const Controller& law_;
@@ -266,11 +329,20 @@ class TcpIncrementPhase : public ServoPhase {
   ArmCommand Apply(const LawStep& step) override;
   double divergence_floor() const override { return 10.0; }
 
+  /// What the law sees on the observed cycle: Q (perturbed), Q*, the state Sv, the model
+  /// Jacobian at Sv, which components of Sv are angles.
+  const Eigen::VectorXd& Q() const { return Q_; }
+  const Eigen::VectorXd& Q_star() const { return Q_star_; }
+  const Eigen::VectorXd& Sv() const { return Sv_; }
+  const Eigen::MatrixXd& J_model() const { return J_model_; }
+  const std::vector<bool>& rotational() const { return hooks_.rotational; }
+
  private:
   ServoLoop& loop_;
   TcpPhaseHooks hooks_;
   std::unique_ptr<TcpServoLaw> law_;
-  Eigen::VectorXd Q_star_, Sv_;
+  Eigen::VectorXd Q_, Q_star_, Sv_;
+  Eigen::MatrixXd J_model_;
 };
 
 /// Each image's (u, v) from the eye-in-hand rig's stacked blob features, with θ in

@@ -16,13 +16,8 @@ endif()
 set(SERVOBENCH_PYTHON_MODULE ON PARENT_SCOPE)
 
 set(package_dir ${CMAKE_BINARY_DIR}/python/servobench)
-# the stepped episodes' stack switch, a library of its own so that its test links it alone
-add_library(servobench_stack_switch STATIC stack_switch.cc)
-target_include_directories(servobench_stack_switch PUBLIC ${PROJECT_SOURCE_DIR})
-set_target_properties(servobench_stack_switch PROPERTIES POSITION_INDEPENDENT_CODE ON)
-
 pybind11_add_module(_servobench module.cc)
-target_link_libraries(_servobench PRIVATE servobench::bench servobench_stack_switch)
+target_link_libraries(_servobench PRIVATE servobench::bench)
 set_target_properties(_servobench PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 # the package's Python files next to the module, copied on every build (a new file is
 # found by the glob's CONFIGURE_DEPENDS)

@@ -9,11 +9,10 @@
 // into dicts; ConfigError and UsageError (std::invalid_argument) arrive as ValueError.
 //
 // Everything runs on the caller's thread, which holds the renderer's EGL context (current
-// on the thread that made it; a process holds one renderer). A stepped episode runs as a
-// coroutine on that thread (its own stack, switched to and from: stack_switch.h): step()
-// switches into it with an action, and its law switches back with the next observation, so
-// a step costs two stack switches and no thread hand-over. No Python runs on the coroutine's
-// stack: its law stores the observation, and step() makes the Python objects.
+// on the thread that made it; a process holds one renderer). A stepped episode is the
+// harness's Episode (harness/episode.h) stepped a cycle at a time: step() hands its law the
+// action and steps on to the next cycle whose law is due, and the observation is read from
+// the phase there, as the law would be given it.
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -47,7 +46,7 @@
 #include "harness/metrics.h"
 #include "harness/renderer.h"
 #include "harness/scenario.h"
-#include "python/stack_switch.h"
+#include "harness/servo_loop.h"
 
 namespace py = pybind11;
 
@@ -398,19 +397,19 @@ py::dict TcpObjects(const TcpObservation& o) {
 
 // --- episodes stepped from Python ------------------------------------------------------
 
-// An episode run as a coroutine on the caller's thread. Resume() switches into it and
-// returns when its law has an observation (Suspend) or the episode has ended.
+// The environment's episode (harness/episode.h), stepped on the caller's thread: Begin
+// resets it and Step steps it with an action, each running on to the next cycle whose law
+// is due (a lost frame's cycle and a scripted phase's ask no law: they run through). Its
+// law, named kSteppedLaw, reads the action Step was given; the observation is read from
+// the phase between Steps, as that law would be given it.
 class SteppedEpisode {
  public:
-  explicit SteppedEpisode(EpisodeConfig config) : config_(std::move(config)), stack_(new char[kStackBytes]) {}
-  ~SteppedEpisode() {
-    // a coroutine left suspended is ended first, so that what its stack holds is destroyed
-    if (started_ && !finished_) Abort();
-  }
+  explicit SteppedEpisode(EpisodeConfig config) : config_(std::move(config)) {}
+  ~SteppedEpisode() { Abort(); }
   SteppedEpisode(const SteppedEpisode&) = delete;
   SteppedEpisode& operator=(const SteppedEpisode&) = delete;
 
-  /// The one suspended or running now (one at a time in a process), or null.
+  /// The one in flight now (one at a time in a process: its law reads the action), or null.
   static SteppedEpisode*& Current() {
     static SteppedEpisode* current = nullptr;
     return current;
@@ -419,21 +418,28 @@ class SteppedEpisode {
   /// Starts it; returns when the first observation is there or it has ended.
   void Begin() {
     if (Current() != nullptr) throw std::runtime_error("another episode is in flight in this process: close() it first");
-    episode_.Make(stack_.get(), kStackBytes, &Trampoline);
-    started_ = true;
-    Resume();
+    if (episode_ || finished_) throw std::runtime_error("an episode begins once");
+    Current() = this;
+    Guard([&] {
+      renderer_ = &RendererFor(config_.episode);
+      episode_ = std::make_unique<Episode>(config_, renderer_);
+      episode_->Reset();
+    });
   }
-  /// Hands the action to the suspended law and runs to the next observation or the end.
+  /// Hands the action to the law and runs to the next observation or the end.
   void Step(const Eigen::VectorXd& action) {
-    if (!started_ || finished_) throw std::runtime_error("step() without an episode: reset() first (the last one ended)");
+    if (!running()) throw std::runtime_error("step() without an episode: reset() first (the last one ended)");
     action_ = action;
-    Resume();
+    ++cycle_;
+    Guard([&] { episode_->Step(); });
   }
-  /// Ends a suspended episode: its law fails with "the environment was reset or closed".
+  /// Ends it now, before its law's step: "the environment was reset or closed".
   void Abort() {
-    if (!started_ || finished_) return;
-    aborting_ = true;
-    Resume();
+    if (!running()) return;
+    Guard([&] {
+      episode_->Abort(EpisodeEnd{"controller_error", episode_->loop().phase_prefix() +
+                                                         "the environment was reset or closed"});
+    });
   }
 
   bool finished() const { return finished_; }
@@ -442,46 +448,55 @@ class SteppedEpisode {
   const TcpObservation& tcp() const { return *tcp_; }
   const std::string& record() const { return record_; }
   const std::string& error() const { return error_; }
-  const EpisodeConfig& config() const { return config_; }
-
-  // on the coroutine, from the stepped laws: the observation out, the action back in
-  Eigen::VectorXd Suspend(TwistObservation o) {
-    twist_ = std::move(o);
-    return Yield();
-  }
-  Eigen::VectorXd Suspend(TcpObservation o) {
-    tcp_ = std::move(o);
-    return Yield();
-  }
+  /// The action the law carries out this cycle (its law's, from Step).
+  const Eigen::VectorXd& action() const { return action_; }
 
  private:
-  static constexpr size_t kStackBytes = size_t{16} << 20;   // the loop, MuJoCo and OpenCV on it
+  bool running() const { return Current() == this && episode_ && !finished_; }
 
-  static void Trampoline() {
-    SteppedEpisode* self = Current();
+  // runs f, then on to the next cycle whose law is due, and keeps what that law will see;
+  // at the end, the record (or why the episode could not run)
+  template <typename F>
+  void Guard(F f) {
+    twist_.reset();
+    tcp_.reset();
     try {
-      Renderer& renderer = RendererFor(self->config_.episode);
-      const EpisodeRecord record = RunEpisode(self->config_, renderer);
-      self->record_ = RunRecordJson(self->config_, record, renderer).dump(1) + "\n";
+      f();
+      while (!episode_->done() && !episode_->law_due()) episode_->Step();
+      if (episode_->done()) {
+        record_ = RunRecordJson(config_, episode_->Finish(), *renderer_).dump(1) + "\n";
+        End();
+      } else {
+        Observe();
+      }
     } catch (const std::exception& e) {
-      self->error_ = e.what();
-    } catch (...) {   // nothing may unwind past the coroutine's first frame
-      self->error_ = "the episode ended with an exception that is not a std::exception";
+      error_ = e.what();
+      End();
     }
-    self->finished_ = true;
-    self->twist_.reset();
-    self->tcp_.reset();
-    self->episode_.SwitchTo(self->caller_);   // for good: a finished episode is never resumed
   }
-  void Resume() {
-    Current() = this;
-    caller_.SwitchTo(episode_);
-    if (finished_) Current() = nullptr;
+  void End() {
+    finished_ = true;
+    twist_.reset();
+    tcp_.reset();
+    episode_.reset();
+    Current() = nullptr;
   }
-  Eigen::VectorXd Yield() {
-    episode_.SwitchTo(caller_);
-    if (aborting_) throw LawFailure("controller_error", "the environment was reset or closed");
-    return action_;
+  // what the due law is given, from its phase: a twist law's observation, or a TCP law's
+  // Q, Q*, Sv and J (a fresh TCP law each phase: its cycles count from 0 again)
+  void Observe() {
+    const ServoPhase* phase = episode_->phase();
+    if (phase != last_phase_) {
+      if (!dynamic_cast<const TwistPhase*>(phase)) cycle_ = 0;
+      last_phase_ = phase;
+    }
+    if (const auto* twist = dynamic_cast<const TwistPhase*>(phase)) {
+      twist_ = TwistObservation{twist->current(), twist->desired(), twist->believed(), cycle_,
+                                episode_->loop().control_period(), config_.controller.params.value("depth", "none")};
+    } else if (const auto* tcp = dynamic_cast<const TcpIncrementPhase*>(phase)) {
+      tcp_ = TcpObservation{tcp->Q(), tcp->Q_star(), tcp->Sv(), tcp->J_model(), tcp->rotational(), cycle_};
+    } else {
+      throw std::logic_error("a law is due in a phase that is neither a twist nor a TCP-increment phase");
+    }
   }
 
  public:
@@ -508,11 +523,13 @@ class SteppedEpisode {
   }
 
  private:
-  EpisodeConfig config_;
-  std::unique_ptr<char[]> stack_;   // the coroutine's (not zeroed: it is a stack)
-  StackContext caller_, episode_;
-  bool started_ = false, finished_ = false, aborting_ = false;
+  const EpisodeConfig config_;
+  Renderer* renderer_ = nullptr;
+  std::unique_ptr<Episode> episode_;
+  bool finished_ = false;
   Eigen::VectorXd action_;
+  int cycle_ = 0;                           // the law's cycle, as the stepped law counts
+  const ServoPhase* last_phase_ = nullptr;
   std::optional<TwistObservation> twist_;
   std::optional<TcpObservation> tcp_;
   std::string record_, error_;
@@ -599,11 +616,11 @@ class PythonLaw : public Controller {
     step.error = Error(step.features, Features(desired));
     step.interaction = Eigen::MatrixXd(0, 6);
     step.has_interaction = false;   // the callable's L (if any) is not the harness's to know
-    TwistObservation o{current, desired, calibration, cycle_++, control_period_s(), params_.depth};
     if (stepped_) {
-      step.twist_E = SteppedEpisode::Current()->Suspend(std::move(o));
+      step.twist_E = SteppedEpisode::Current()->action();
       return step;
     }
+    TwistObservation o{current, desired, calibration, cycle_++, control_period_s(), params_.depth};
     const std::string name = "python law " + params_.callable;
     py::gil_scoped_acquire gil;
     try {
@@ -667,12 +684,12 @@ class PythonTcpLaw : public TcpServoLaw {
     step.error = Q - Q_star;   // s − s*, as every law's
     step.J = J_model;
     RankAndCondition(J_model, &step.rank, &step.condition);
-    TcpObservation o{Q, Q_star, Sv, J_model, rotational, cycle_++};
     if (stepped_) {
-      step.C = SteppedEpisode::Current()->Suspend(std::move(o));
+      step.C = SteppedEpisode::Current()->action();
       const Eigen::VectorXd removable = ProjectionServoStep(J_model, Q_star, Q, 1.0, 0.0);
       step.within_eta = (J_model * removable).norm() <= config().eta_px;
     } else {
+      const TcpObservation o{Q, Q_star, Sv, J_model, rotational, cycle_++};
       const std::string name = "python law " + params_.callable;
       py::gil_scoped_acquire gil;
       try {

@@ -43,11 +43,6 @@ set(SERVOBENCH_TEST_LIBS servobench::bench nlohmann_json::nlohmann_json)
 servobench_folder_test(bench)
 target_compile_definitions(bench_test PRIVATE SERVOBENCH_EXECUTABLE="$<TARGET_FILE:servobench>")
 add_dependencies(bench_test servobench)
-# the stepped episodes' stack switch (python/stack_switch.h), where the module is built
-if(TARGET servobench_stack_switch)
-  set(SERVOBENCH_TEST_LIBS servobench_stack_switch)
-  servobench_folder_test(python)
-endif()
 
 # a real single-node Slurm, started by the test itself (as root; see tests/slurm/): the
 # job array equals a local sweep, and a cancelled task's rerun completes its episodes

@@ -31,7 +31,7 @@ class DotsScenario : public Scenario, public dots_task::DotsScenarioTraits {
   static void LoopDefaults(LoopConfig* loop) { loop->timeout_s = 90; }
 
   DotsScenario(const EpisodeConfig& config, const Params& params) : config_(config), params_(params) {}
-  MaybeEnd Run(ServoLoop& loop) override;
+  Next Initialize(ServoLoop& loop) override;
   void Judge(ServoLoop& loop) override { dots_task::Judge(loop, episode_); }
 
  private:
@@ -40,7 +40,7 @@ class DotsScenario : public Scenario, public dots_task::DotsScenarioTraits {
   DotsEpisode episode_;
 };
 
-MaybeEnd DotsScenario::Run(ServoLoop& loop) {
+Next DotsScenario::Initialize(ServoLoop& loop) {
   loop.LoadScene("dots");
   return dots_task::RunArm(loop, FindScene("dots").keyframe, config_, params_, &episode_);
 }

@@ -361,75 +361,75 @@ void RecordStart(ServoLoop& loop, const Eigen::Isometry3d& X_ET_start) {
                                     {"thetau_deg", ToJson3(RotationLog(X_ET_start.linear()) * 180 / M_PI)}};
 }
 
-MaybeEnd RunFreeCamera(ServoLoop& loop, const EpisodeConfig& config, const DotsParams& params, DotsEpisode* e) {
-  World& world = loop.world();
-  const int body = world.BodyId("free_camera");
-  *e = MakeEpisode(world, params);
+Next RunFreeCamera(ServoLoop& loop, const EpisodeConfig& config, const DotsParams& params, DotsEpisode* e) {
+  World* world = &loop.world();
+  const int body = world->BodyId("free_camera");
+  *e = MakeEpisode(*world, params);
   loop.UseToolPose([e] { return e->X_WE; });
-  auto place = [&](const Eigen::Isometry3d& X_WE) {
+  auto place = [world, body, e](const Eigen::Isometry3d& X_WE) {
     e->X_WE = X_WE;
-    world.SetMocapPose(body, X_WE * Eigen::Translation3d(0, 0, -0.06));
+    world->SetMocapPose(body, X_WE * Eigen::Translation3d(0, 0, -0.06));
   };
   place(e->X_WE_goal);
-  if (MaybeEnd lost = PerceiveGoal(loop, config, e)) return lost;
+  if (MaybeEnd lost = PerceiveGoal(loop, config, e)) return Stop(*lost);
 
   const Eigen::Isometry3d X_ET_start = params.StartX_ET();
   RecordStart(loop, X_ET_start);
   place(e->X_WT * X_ET_start.inverse());
 
   const double dt = loop.control_period();
-  DotsPhase phase(loop, loop.law(), *e, [&](const Vector6d& twist_E) {
+  const int substeps = loop.substeps();
+  return Servo(loop, std::make_unique<DotsPhase>(loop, loop.law(), *e, [=](const Vector6d& twist_E) {
     place(e->X_WE * SE3Exp(twist_E * dt));
-    world.Step(loop.substeps());   // time goes on; nothing in the scene has dynamics
+    world->Step(substeps);   // time goes on; nothing in the scene has dynamics
     return ArmCommand{};
-  });
-  return RunServo(loop, phase);
+  }));
 }
 
-MaybeEnd RunArm(ServoLoop& loop, const std::string& keyframe, const EpisodeConfig& config, const DotsParams& params,
-                DotsEpisode* e) {
-  World& world = loop.world();
+Next RunArm(ServoLoop& loop, const std::string& keyframe, const EpisodeConfig& config, const DotsParams& params,
+            DotsEpisode* e) {
+  World* world = &loop.world();
   ArmConfig arm_config;
   arm_config.tool_site = "eye_in_hand_E";
-  Arm& arm = loop.MakeArm(arm_config);
+  Arm* arm = &loop.MakeArm(arm_config);
 
-  *e = MakeEpisode(world, params);
-  const Eigen::VectorXd q_home = arm.JointPositions();
+  *e = MakeEpisode(*world, params);
+  const Eigen::VectorXd q_home = arm->JointPositions();
   Eigen::VectorXd q_goal, q_start;
-  if (!arm.SolveInverseKinematics(e->X_WE_goal, q_home, &q_goal)) {
-    return EpisodeEnd{"unreachable", "no joint configuration reaches the goal pose"};
+  if (!arm->SolveInverseKinematics(e->X_WE_goal, q_home, &q_goal)) {
+    return Stop({"unreachable", "no joint configuration reaches the goal pose"});
   }
   // the arm is at the goal after the IK
-  if (MaybeEnd lost = PerceiveGoal(loop, config, e)) return lost;
+  if (MaybeEnd lost = PerceiveGoal(loop, config, e)) return Stop(*lost);
 
   const Eigen::Isometry3d X_ET_start = params.StartX_ET();
   RecordStart(loop, X_ET_start);
-  if (!arm.SolveInverseKinematics(e->X_WT * X_ET_start.inverse(), q_goal, &q_start)) {
-    return EpisodeEnd{"unreachable", "no joint configuration reaches the start pose"};
+  if (!arm->SolveInverseKinematics(e->X_WT * X_ET_start.inverse(), q_goal, &q_start)) {
+    return Stop({"unreachable", "no joint configuration reaches the start pose"});
   }
-  world.ResetToKeyframe(keyframe);
-  world.SetJointPositions(arm_config.joints, q_start);
-  arm.Stop();
+  world->ResetToKeyframe(keyframe);
+  world->SetJointPositions(arm_config.joints, q_start);
+  arm->Stop();
 
   const double dt = loop.control_period();
-  DotsPhase phase(loop, loop.law(), *e, [&](const Vector6d& twist_E) {
-    const ArmCommand command = arm.CommandTwist(twist_E, dt);
-    world.Step(loop.substeps());
+  const int substeps = loop.substeps();
+  return Servo(loop, std::make_unique<DotsPhase>(loop, loop.law(), *e, [=](const Vector6d& twist_E) {
+    const ArmCommand command = arm->CommandTwist(twist_E, dt);
+    world->Step(substeps);
     return command;
-  });
-  return RunServo(loop, phase);
+  }));
 }
 
-MaybeEnd RunServo(ServoLoop& loop, DotsPhase& phase) {
-  const Outcome<int> cycles = loop.Run(phase);
-  if (!cycles.ok()) return cycles.end();
-  loop.Metric("cycles_to_converge", cycles.value());
-  const std::vector<CycleRecord>& trace = loop.record().trace;
-  loop.Metric("time_to_converge_s", trace.back().t_s - trace.front().t_s);   // first to last image
-  const LoopConfig& L = loop.loop();
-  loop.record().metrics.reason_detail = "every dot within " + FormatNumber(L.converged_px) + " px of its goal for " +
-                                        std::to_string(L.converged_cycles) + " cycles";
-  return std::nullopt;
+Next Servo(ServoLoop& loop, std::unique_ptr<DotsPhase> phase) {
+  return Then(std::move(phase), [loop = &loop](int cycles) {
+    loop->Metric("cycles_to_converge", cycles);
+    const std::vector<CycleRecord>& trace = loop->record().trace;
+    loop->Metric("time_to_converge_s", trace.back().t_s - trace.front().t_s);   // first to last image
+    const LoopConfig& L = loop->loop();
+    loop->record().metrics.reason_detail = "every dot within " + FormatNumber(L.converged_px) +
+                                           " px of its goal for " + std::to_string(L.converged_cycles) + " cycles";
+    return Done();
+  });
 }
 
 std::vector<FlagAlias> DotsScenarioTraits::Flags() {

@@ -252,16 +252,16 @@ struct DotsScenarioTraits {
 /// The free camera's episode in a loaded scene with the mocap body "free_camera" (the
 /// flange, E 0.06 m along its z): the camera at the goal, the goal perceived, then at the
 /// start, servoing by X_WE ← X_WE · exp(T Δt) each period.
-MaybeEnd RunFreeCamera(ServoLoop& loop, const EpisodeConfig& config, const DotsParams& params, DotsEpisode* episode);
+Next RunFreeCamera(ServoLoop& loop, const EpisodeConfig& config, const DotsParams& params, DotsEpisode* episode);
 /// The eye-in-hand arm's episode in a loaded scene with the PA-10 (at `keyframe`): goal and
 /// start reached by inverse kinematics, the twist carried out by the arm.
-MaybeEnd RunArm(ServoLoop& loop, const std::string& keyframe, const EpisodeConfig& config, const DotsParams& params,
-                DotsEpisode* episode);
+Next RunArm(ServoLoop& loop, const std::string& keyframe, const EpisodeConfig& config, const DotsParams& params,
+            DotsEpisode* episode);
 
 /// Writes the start as drawn (the target's pose in E) into the record.
 void RecordStart(ServoLoop& loop, const Eigen::Isometry3d& X_ET_start);
-/// Runs the phase; converged, its cycles and time to converge (Judge, from the
+/// The phase, then, converged, its cycles and time to converge (Judge, from the
 /// scenario's Judge, measures the rest however it ended).
-MaybeEnd RunServo(ServoLoop& loop, DotsPhase& phase);
+Next Servo(ServoLoop& loop, std::unique_ptr<DotsPhase> phase);
 
 }  // namespace servobench::dots_task

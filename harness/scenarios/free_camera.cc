@@ -13,7 +13,7 @@ FreeCameraScenario::Params::Params() {
   start.thetau_deg = Eigen::Vector3d(10, -10, 50);
 }
 
-MaybeEnd FreeCameraScenario::Run(ServoLoop& loop) {
+Next FreeCameraScenario::Initialize(ServoLoop& loop) {
   loop.LoadScene("free_camera");
   return dots_task::RunFreeCamera(loop, config_, params_, &episode_);
 }

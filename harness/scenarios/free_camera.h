@@ -23,7 +23,7 @@ class FreeCameraScenario : public Scenario, public dots_task::DotsScenarioTraits
   static void LoopDefaults(LoopConfig* loop) { loop->timeout_s = 60; }
 
   FreeCameraScenario(const EpisodeConfig& config, const Params& params) : config_(config), params_(params) {}
-  MaybeEnd Run(ServoLoop& loop) override;
+  Next Initialize(ServoLoop& loop) override;
   /// The performance tests' metrics (dots_task::Judge).
   void Judge(ServoLoop& loop) override { dots_task::Judge(loop, episode_); }
 

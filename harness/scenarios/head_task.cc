@@ -206,13 +206,13 @@ ArmCommand HeadTask::Move(const Eigen::Vector3d& p_target, const Eigen::Matrix3d
   return last;
 }
 
-Outcome<int> HeadTask::Servo(const std::string& phase, const std::function<Outcome<HeadMeasurement>()>& measure,
-                             const std::function<Eigen::VectorXd()>& state,
-                             const std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>& jacobian,
-                             const std::function<ArmCommand(const Eigen::VectorXd&, const Eigen::VectorXd&)>& apply,
-                             const std::vector<bool>& rotational) {
+Next HeadTask::Servo(const std::string& phase, std::function<Outcome<HeadMeasurement>()> measure,
+                     std::function<Eigen::VectorXd()> state,
+                     std::function<Eigen::MatrixXd(const Eigen::VectorXd&)> jacobian,
+                     std::function<ArmCommand(const Eigen::VectorXd&, const Eigen::VectorXd&)> apply,
+                     std::vector<bool> rotational, std::function<Next(int cycles)> then) {
   TcpPhaseHooks hooks;
-  hooks.measure = [&](Eigen::VectorXd* Q_star) -> Outcome<Measurement> {
+  hooks.measure = [this, measure = std::move(measure)](Eigen::VectorXd* Q_star) -> Outcome<Measurement> {
     for (cv::Mat& view : last_views_) view = cv::Mat();
     const Outcome<HeadMeasurement> measured = measure();
     if (!measured.ok()) {
@@ -228,12 +228,11 @@ Outcome<int> HeadTask::Servo(const std::string& phase, const std::function<Outco
     m.units = h.units.empty() ? std::vector<FeatureUnit>(h.Q.size(), FeatureUnit::kPixel) : h.units;
     return m;
   };
-  hooks.state = state;
-  hooks.jacobian = jacobian;
-  hooks.apply = apply;
-  hooks.rotational = rotational;
-  TcpIncrementPhase servo(phase, loop_, hooks);
-  return loop_.Run(servo);
+  hooks.state = std::move(state);
+  hooks.jacobian = std::move(jacobian);
+  hooks.apply = std::move(apply);
+  hooks.rotational = std::move(rotational);
+  return Then(std::make_unique<TcpIncrementPhase>(phase, loop_, std::move(hooks)), std::move(then));
 }
 
 std::vector<MetricSpec> PerSide(const MetricSpec& metric) {

@@ -234,14 +234,20 @@ class HeadTask {
   // cycle of measure, compute, move, so that the next image sees the hand at rest.
   ArmCommand Move(const Eigen::Vector3d& p_target, const Eigen::Matrix3d& R_target);
 
-  // One servo of the task, through the loop: measure Q and Q*, take the Jacobian at the
-  // state Sv, step the law, apply C, until the law's η test holds for converged_cycles
-  // cycles. Returns its cycles, or the end that stopped it (measure's included).
-  Outcome<int> Servo(const std::string& phase, const std::function<Outcome<HeadMeasurement>()>& measure,
-                     const std::function<Eigen::VectorXd()>& state,
-                     const std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>& jacobian,
-                     const std::function<ArmCommand(const Eigen::VectorXd&, const Eigen::VectorXd&)>& apply,
-                     const std::vector<bool>& rotational = {});
+  // One servo of the task, as a phase of the loop: measure Q and Q*, take the Jacobian at
+  // the state Sv, step the law, apply C, until the law's η test holds for converged_cycles
+  // cycles; then `then`, with its cycles (an end, measure's included, ends the episode).
+  // The functions are kept by the phase: what they capture must outlive it (the task's
+  // state in a shared_ptr, never a local by reference).
+  Next Servo(const std::string& phase, std::function<Outcome<HeadMeasurement>()> measure,
+             std::function<Eigen::VectorXd()> state, std::function<Eigen::MatrixXd(const Eigen::VectorXd&)> jacobian,
+             std::function<ArmCommand(const Eigen::VectorXd&, const Eigen::VectorXd&)> apply,
+             std::vector<bool> rotational, std::function<Next(int cycles)> then);
+  // The task is done: the record's detail of its success.
+  Next Succeed(const std::string& detail) {
+    loop_.record().metrics.reason_detail = detail;
+    return Done();
+  }
 
   void Metric(const std::string& name, double value) { loop_.TaskMetric(name, value); }
   void Label(const std::string& name, const std::string& value) { loop_.Label(name, value); }
@@ -284,13 +290,14 @@ struct AxisEstimate {
   Eigen::Vector3d p_far = Eigen::Vector3d::Zero();    // world frame
   Eigen::Vector3d direction = Eigen::Vector3d::Zero();   // from near to far, unit
 };
-/// Servoes the hand tip to camera c's image centre in X = x1, then X = x2.
-Outcome<AxisEstimate> EstimateOpticalAxis(HeadTask& t, int c);
-MaybeEnd RunOpticalAxis(HeadTask& t);
+/// Servoes the hand tip to camera c's image centre in X = x1, then X = x2, then hands
+/// the estimate to `then`.
+Next EstimateOpticalAxis(HeadTask& t, int c, std::function<Next(const AxisEstimate&)> then);
+Next RunOpticalAxis(HeadTask& t);
 
-// §5 (inspection.cc): calibrate, estimate the inspecting camera's axis, inspect;
-// returns the chosen hole
-Outcome<std::string> RunInspection(HeadTask& t);
+// §5 (inspection.cc): calibrate, estimate the inspecting camera's axis, inspect; then
+// `then` with the chosen hole
+Next RunInspection(HeadTask& t, std::function<Next(const std::string& hole)> then);
 
 // §6, §7 (peg_in_hole.cc)
 struct PegInfo {
@@ -338,20 +345,18 @@ struct BoardImages {
   BoardView board[2];
 };
 Outcome<BoardImages> SeeBoard(HeadTask& t);
-MaybeEnd RunPegInHole(HeadTask& t);
+Next RunPegInHole(HeadTask& t);
 
 /// A head scenario: the shared task context around the task's function, which returns
-/// the detail of its success, or the end that stopped it.
-template <Outcome<std::string> (*kTask)(HeadTask&)>
+/// its first phase and what follows (ending with HeadTask::Succeed), or the end that
+/// stopped it.
+template <Next (*kTask)(HeadTask&)>
 class HeadScenario : public Scenario, public HeadScenarioTraits {
  public:
   HeadScenario(const EpisodeConfig&, const HeadTaskConfig& params) : params_(params) {}
-  MaybeEnd Run(ServoLoop& loop) override {
+  Next Initialize(ServoLoop& loop) override {
     task_ = std::make_unique<HeadTask>(params_, loop);
-    const Outcome<std::string> done = kTask(*task_);
-    if (!done.ok()) return done.end();
-    loop.record().metrics.reason_detail = done.value();
-    return std::nullopt;
+    return kTask(*task_);
   }
   /// What was rendered, however the task ended.
   void Judge(ServoLoop& loop) override {

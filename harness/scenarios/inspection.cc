@@ -2,6 +2,8 @@
 // estimated axis, approached and turned by servoing the finger width and tilt, its face
 // segmented and described, and the nearest hole chosen.
 
+#include <memory>
+
 #include <opencv2/imgproc.hpp>
 
 #include "harness/scenarios/head_task.h"
@@ -118,101 +120,130 @@ Outcome<HandTip> FoundHandTip(HeadTask& t, int c, const std::string& phase) {
   return tip;
 }
 
+// An inspection's state across its two servos: the estimated axis and where on it the
+// peg is, how far it has been turned.
+struct Inspection {
+  HeadTask* t = nullptr;
+  const PegInfo* peg = nullptr;
+  int c = 0;
+  Eigen::Vector3d d, origin;   // the axis as estimated: through origin, towards the scene along d
+  double roll = 0, distance = 0, turned = 0;
+  Eigen::Matrix3d R;
+  double width_goal = 0;
+  HandTip last_tip;            // the turn's last: the tilt it left
+  std::function<Next(const std::string& hole)> then;
+
+  // the peg's bottom centre on the axis: kGraspDepth in front of the TCP along the tool's z
+  Eigen::Vector3d TcpFor(double at, const Eigen::Matrix3d& R_WE) const {
+    return Eigen::Vector3d(origin + at * d - kGraspDepth * R_WE.col(2));
+  }
+};
+
+// turn about the axis until the line between the finger tips is level: J = 1 deg per deg
+Next TurnPeg(std::shared_ptr<Inspection> s) {
+  return s->t->Servo(
+      "inspect_turn",
+      [s]() -> Outcome<HeadMeasurement> {
+        const Outcome<HandTip> measured = FoundHandTip(*s->t, s->c, "inspect_turn");
+        if (!measured.ok()) return measured.end();
+        const HandTip& tip = s->last_tip = measured.value();
+        HeadMeasurement m{Eigen::VectorXd::Constant(1, tip.tilt_rad * 180 / M_PI), Eigen::VectorXd::Zero(1), {}, {},
+                          {FeatureUnit::kDegree}};
+        m.points[s->c] = {tip.markers[0], tip.markers[1]};
+        return m;
+      },
+      [s] { return Eigen::VectorXd::Constant(1, s->turned); },
+      [](const Eigen::VectorXd&) { return Eigen::MatrixXd::Constant(1, 1, 180 / M_PI); },
+      [s](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
+        // the image's tilt (v down) grows with a turn about the axis into the scene (+d)
+        s->turned = Sv[0] + C[0];
+        s->R = FacingCamera(s->d, s->roll + s->turned);
+        return s->t->Move(s->TcpFor(s->distance, s->R), s->R);
+      },
+      {true},
+      [s](int cycles) {
+        HeadTask& t = *s->t;
+        t.Metric("cycles_inspect_turn", cycles);
+        t.Metric("inspection_distance_m", s->distance);
+        JudgeInspectionPose(t, *s->peg, s->d, s->c);
+        t.Metric("inspection_tilt_deg", s->last_tip.tilt_rad * 180 / M_PI);
+        const Outcome<std::string> chosen = ChooseHole(t, *s->peg, s->c);
+        if (!chosen.ok()) return Stop(chosen.end());
+        return s->then(chosen.value());
+      });
+}
+
 // Carries the peg onto camera c's estimated axis, approaches and turns it by servoing the
 // finger width and tilt, segments its face and picks the hole whose descriptor is nearest.
-Outcome<std::string> InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis, int c) {
+Next InspectPeg(HeadTask& t, const PegInfo& peg, const AxisEstimate& axis, int c,
+                std::function<Next(const std::string& hole)> then) {
   const HeadTaskConfig& task = t.task();
   World& world = t.world();
-  // the axis as estimated: through p_near, towards the scene along direction
-  const Eigen::Vector3d d = axis.direction;
+  auto s = std::make_shared<Inspection>();
+  s->t = &t;
+  s->peg = &peg;
+  s->c = c;
+  s->then = std::move(then);
+  s->d = axis.direction;
   // where on it the camera is: M's centre projected onto the estimated line
   const Eigen::Vector3d camera_centre = CameraCentre(t.calibration().cameras[c].M);
-  const Eigen::Vector3d origin = axis.p_near + d * d.dot(camera_centre - axis.p_near);
-  double roll = task.inspection_start_roll_deg * M_PI / 180;
+  s->origin = axis.p_near + s->d * s->d.dot(camera_centre - axis.p_near);
+  s->roll = task.inspection_start_roll_deg * M_PI / 180;
   double start = task.inspection_start_distance_m;
   if (t.task().start.sampled) {
-    roll += 0.5 * roll * t.StartNoise();
+    s->roll += 0.5 * s->roll * t.StartNoise();
     start += 0.05 * t.StartNoise();
   }
-  // the peg's bottom centre on the axis: kGraspDepth in front of the TCP along the tool's z
-  auto tcp_for = [&](double distance, const Eigen::Matrix3d& R) {
-    return Eigen::Vector3d(origin + distance * d - kGraspDepth * R.col(2));
-  };
-  Eigen::Matrix3d R = FacingCamera(d, roll);
-  if (MaybeEnd unreachable = t.PlaceTcp(tcp_for(start, R), R)) return *unreachable;
+  s->R = FacingCamera(s->d, s->roll);
+  if (MaybeEnd unreachable = t.PlaceTcp(s->TcpFor(start, s->R), s->R)) return Stop(*unreachable);
   GraspPeg(t, peg);
   world.Step(25);
 
   // approach along the axis: finger width (px) against distance, J = 1 px per mm
-  const double width_goal = task.inspection_finger_width * t.width();
-  double distance = start;
-  HandTip last_tip;   // the turn's last: the tilt it left
-  const Outcome<int> approach = t.Servo(
+  s->width_goal = task.inspection_finger_width * t.width();
+  s->distance = start;
+  return t.Servo(
       "inspect_approach",
-      [&]() -> Outcome<HeadMeasurement> {
-        const Outcome<HandTip> measured = FoundHandTip(t, c, "inspect_approach");
+      [s]() -> Outcome<HeadMeasurement> {
+        const Outcome<HandTip> measured = FoundHandTip(*s->t, s->c, "inspect_approach");
         if (!measured.ok()) return measured.end();
         const HandTip& tip = measured.value();
-        HeadMeasurement m{Eigen::VectorXd::Constant(1, tip.width_px), Eigen::VectorXd::Constant(1, width_goal), {}, {}, {}};
-        m.points[c] = {tip.markers[0], tip.markers[1]};
+        HeadMeasurement m{Eigen::VectorXd::Constant(1, tip.width_px), Eigen::VectorXd::Constant(1, s->width_goal),
+                          {}, {}, {}};
+        m.points[s->c] = {tip.markers[0], tip.markers[1]};
         return m;
       },
-      [&] { return Eigen::VectorXd::Constant(1, distance); },
-      [&](const Eigen::VectorXd&) { return Eigen::MatrixXd::Constant(1, 1, -1000.0); },   // nearer: wider
-      [&](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
+      [s] { return Eigen::VectorXd::Constant(1, s->distance); },
+      [](const Eigen::VectorXd&) { return Eigen::MatrixXd::Constant(1, 1, -1000.0); },   // nearer: wider
+      [s](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
         // the commanded pose, not the measured one: holding whatever the arm reached would
         // let its tracking errors add up (they turned the hand 6° off the axis)
-        distance = Sv[0] + C[0];
-        return t.Move(tcp_for(distance, R), R);
+        s->distance = Sv[0] + C[0];
+        return s->t->Move(s->TcpFor(s->distance, s->R), s->R);
+      },
+      {},
+      [s](int cycles) {
+        s->t->Metric("cycles_inspect_approach", cycles);
+        return TurnPeg(s);
       });
-  if (!approach.ok()) return approach.end();
-  t.Metric("cycles_inspect_approach", approach.value());
-  // turn about the axis until the line between the finger tips is level: J = 1 deg per deg
-  double turned = 0;
-  const Outcome<int> turn = t.Servo(
-      "inspect_turn",
-      [&]() -> Outcome<HeadMeasurement> {
-        const Outcome<HandTip> measured = FoundHandTip(t, c, "inspect_turn");
-        if (!measured.ok()) return measured.end();
-        const HandTip& tip = last_tip = measured.value();
-        HeadMeasurement m{Eigen::VectorXd::Constant(1, tip.tilt_rad * 180 / M_PI), Eigen::VectorXd::Zero(1), {}, {},
-                          {FeatureUnit::kDegree}};
-        m.points[c] = {tip.markers[0], tip.markers[1]};
-        return m;
-      },
-      [&] { return Eigen::VectorXd::Constant(1, turned); },
-      [&](const Eigen::VectorXd&) { return Eigen::MatrixXd::Constant(1, 1, 180 / M_PI); },
-      [&](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
-        // the image's tilt (v down) grows with a turn about the axis into the scene (+d)
-        turned = Sv[0] + C[0];
-        R = FacingCamera(d, roll + turned);
-        return t.Move(tcp_for(distance, R), R);
-      },
-      {true});
-  if (!turn.ok()) return turn.end();
-  t.Metric("cycles_inspect_turn", turn.value());
-  t.Metric("inspection_distance_m", distance);
-  JudgeInspectionPose(t, peg, d, c);
-  t.Metric("inspection_tilt_deg", last_tip.tilt_rad * 180 / M_PI);
-
-  return ChooseHole(t, peg, c);
 }
 
 // The whole inspection phase: calibrate for the hand facing the head, estimate the axis
 // of the inspecting camera (§4), inspect (§5).
-Outcome<std::string> RunInspection(HeadTask& t) {
+Next RunInspection(HeadTask& t, std::function<Next(const std::string& hole)> then) {
   const HeadTaskConfig& task = t.task();
   if (MaybeEnd failed = t.Calibrate(t.R_forward(),
                                     Eigen::Vector3d(0.5 * (task.axis_near_x_m + task.axis_far_x_m), 0, 0.40),
                                     Eigen::Vector3d(0.5 * (task.axis_near_x_m - task.axis_far_x_m) + 0.02, 0.12, 0.12))) {
-    return *failed;
+    return Stop(*failed);
   }
   const int c = task.inspection_camera == "left" ? 0 : 1;
-  const Outcome<AxisEstimate> axis = EstimateOpticalAxis(t, c);
-  if (!axis.ok()) return axis.end();
-  const CameraModel truth = t.TrueCamera(c);
-  t.Metric("axis_angle_deg", AngleBetweenLinesDeg(axis->direction, truth.X_WC.linear().col(2)));
-  return InspectPeg(t, FindPeg(task.peg), axis.value(), c);
+  return EstimateOpticalAxis(t, c, [task_context = &t, c, then = std::move(then)](const AxisEstimate& axis) {
+    HeadTask& t = *task_context;
+    const CameraModel truth = t.TrueCamera(c);
+    t.Metric("axis_angle_deg", AngleBetweenLinesDeg(axis.direction, truth.X_WC.linear().col(2)));
+    return InspectPeg(t, FindPeg(t.task().peg), axis, c, then);
+  });
 }
 
 std::vector<MetricSpec> InspectionMetrics() {
@@ -239,16 +270,16 @@ std::vector<MetricSpec> InspectionMetrics() {
 namespace servobench {
 namespace {
 
-Outcome<std::string> InspectionTask(head_task::HeadTask& t) {
+Next InspectionTask(head_task::HeadTask& t) {
   using namespace head_task;
-  const Outcome<std::string> chosen = RunInspection(t);
-  if (!chosen.ok()) return chosen;
-  const std::string right = FindPeg(t.task().peg).hole;
-  if (chosen.value() != right) {
-    return EpisodeEnd{"wrong_hole", "inspection chose the " + chosen.value() + " hole for the " + t.task().peg +
-                                        " (its hole: " + right + ")"};
-  }
-  return "inspection chose the " + chosen.value() + " hole";
+  return RunInspection(t, [task_context = &t](const std::string& chosen) {
+    const std::string right = FindPeg(task_context->task().peg).hole;
+    if (chosen != right) {
+      return Stop({"wrong_hole", "inspection chose the " + chosen + " hole for the " + task_context->task().peg +
+                                     " (its hole: " + right + ")"});
+    }
+    return task_context->Succeed("inspection chose the " + chosen + " hole");
+  });
 }
 
 [[maybe_unused]] const bool kRegistered = Scenarios().Register(ScenarioEntryFor<head_task::HeadScenario<InspectionTask>>(

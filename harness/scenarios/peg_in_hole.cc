@@ -169,6 +169,7 @@ class InsertPhase : public ServoPhase {
   }
   double divergence_floor() const override { return travel_; }   // the depth to go only shrinks
   int goal_cycles(const LoopConfig&) const override { return 1; }
+  bool asks_law() const override { return false; }   // scripted: no law, and nothing for an environment to say
 
   int moves() const { return moves_; }
   double peak_force() const { return peak_force_; }
@@ -185,15 +186,12 @@ class InsertPhase : public ServoPhase {
   int moves_ = 0;
 };
 
-// Inserts the aligned peg (InsertPhase) and judges the result against the scene's truth.
-MaybeEnd Insert(HeadTask& t, const PegInfo& peg, const std::string& hole) {
+// The insertion's result against the scene's truth: depth, misalignment, the hole the
+// peg is in; insertion_failed unless it is deep enough in its own hole.
+Next JudgeInsertion(HeadTask& t, const PegInfo& peg, const std::string& hole, double board_top, int bottom_site,
+                    const InsertPhase& insert) {
   const HeadTaskConfig& task = t.task();
   World& world = t.world();
-  const double board_top = world.SitePose(world.SiteId("hole_" + hole)).translation().z();
-  const int bottom_site = world.SiteId(peg.body + "_bottom");
-  InsertPhase insert(t, peg);
-  const Outcome<int> inserted = t.loop().Run(insert);
-  if (!inserted.ok()) return inserted.end();
   const double peak_force = insert.peak_force();
   const bool stopped = insert.stopped();
   t.Metric("cycles_insert", insert.moves());
@@ -237,9 +235,21 @@ MaybeEnd Insert(HeadTask& t, const PegInfo& peg, const std::string& hole) {
                   "%s hole's centre; peak contact force %.1f N",
                   1e3 * depth_reached, 1e3 * task.insert_depth_m, jammed ? ", jammed" : "", lateral_mm, hole.c_str(),
                   peak_force);
-    return EpisodeEnd{"insertion_failed", detail};
+    return Stop({"insertion_failed", detail});
   }
-  return std::nullopt;
+  return t.Succeed("the peg is in its hole");
+}
+
+// Inserts the aligned peg (InsertPhase), then judges the result against the scene's truth.
+Next Insert(HeadTask& t, const PegInfo& peg, const std::string& hole) {
+  World& world = t.world();
+  const double board_top = world.SitePose(world.SiteId("hole_" + hole)).translation().z();
+  const int bottom_site = world.SiteId(peg.body + "_bottom");
+  auto phase = std::make_unique<InsertPhase>(t, peg);
+  const InsertPhase* inserting = phase.get();   // the episode keeps it until its continuation has run
+  return Then(std::move(phase), [task_context = &t, peg = &peg, hole, board_top, bottom_site, inserting](int) {
+    return JudgeInsertion(*task_context, *peg, hole, board_top, bottom_site, *inserting);
+  });
 }
 
 // ---------------------------------------------------------------------------------------
@@ -371,29 +381,28 @@ Outcome<Eigen::Isometry3d> StartAboveHole(HeadTask& t, const PegInfo& peg, const
   return X_WH;
 }
 
-MaybeEnd RunCylinderInsertion(HeadTask& t, const std::string& hole) {
-  const HeadTaskConfig& task = t.task();
-  const PegInfo& peg = FindPeg("cylinder");
-  const Outcome<HoleGoal> hole_seen = MeasureHole(t, hole);
-  if (!hole_seen.ok()) return hole_seen.end();
-  const HoleGoal& goal = hole_seen.value();
-  const Matrix34d* M[2] = {&t.calibration().cameras[0].M, &t.calibration().cameras[1].M};
-
-  if (const Outcome<Eigen::Isometry3d> started = StartAboveHole(t, peg, hole, 0); !started.ok()) return started.end();
+// The cylinder's insertion across its servos: the hole as seen, the peg's last bottom
+// ellipses.
+struct CylinderInsertion {
+  HeadTask* t = nullptr;
+  const PegInfo* peg = nullptr;
+  std::string hole;
+  HoleGoal goal;
+  const Matrix34d* M[2] = {nullptr, nullptr};
+  LowerHalfEllipse last_peg[2];
 
   // the peg's bottom point, from the TCP: what the Jacobian is evaluated at
-  const Eigen::Vector3d bottom_from_tcp(0, 0, -kGraspDepth);
-  auto bottom_point = [&] { return Eigen::Vector3d(t.arm().ToolPose().translation() + bottom_from_tcp); };
-
-  LowerHalfEllipse last_peg[2];
-  auto measure_peg = [&](const std::string& phase) -> MaybeEnd {
+  Eigen::Vector3d BottomPoint() const {
+    return Eigen::Vector3d(t->arm().ToolPose().translation() + Eigen::Vector3d(0, 0, -kGraspDepth));
+  }
+  MaybeEnd MeasurePeg(const std::string& phase) {
     for (int c = 0; c < 2; ++c) {
       std::string detail;
       // the peg's face is the rim's shape, scaled: fit that, not a free ellipse; its edge
       // is sharpest in saturation (the peg is coloured, the board and table are not). The
       // fit looks 3 px around the region's bounding box.
       const std::optional<LowerHalfEllipse> found = MeasurePegRegion<LowerHalfEllipse>(
-          t, c, peg, *M[c], 4, &detail, [&](const cv::Mat& mask, const HeadView& view) {
+          *t, c, *peg, *M[c], 4, &detail, [&](const cv::Mat& mask, const HeadView& view) {
             return MeasureLowerHalfEllipse(mask, Saturation(view.bgr), goal.normal[c], {},
                                            Translated(goal.outline[c], -view.origin()));
           });
@@ -405,48 +414,69 @@ MaybeEnd RunCylinderInsertion(HeadTask& t, const std::string& hole) {
       }
     }
     return std::nullopt;
-  };
+  }
+};
+
+// Servoes the peg's tangent points to the hole's, raised by the phase's height: the
+// approach (i = 0), then the alignment (i = 1), then the insertion.
+Next ServoCylinder(std::shared_ptr<CylinderInsertion> s, int i) {
+  const HeadTaskConfig& task = s->t->task();
+  if (i == 2) {
+    JudgeAlignment(*s->t, *s->peg, s->hole, s->goal, s->last_peg);
+    return Insert(*s->t, *s->peg, s->hole);
+  }
+  const std::string phase = i == 0 ? "approach" : "align";
+  const double height = i == 0 ? task.approach_height_m : task.align_height_m;
   auto stacked = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     Eigen::VectorXd v(4);
     v << a, b;
     return v;
   };
-  auto servo_to = [&](const std::string& phase, double height) {
-    return t.Servo(
-        phase,
-        [&]() -> Outcome<HeadMeasurement> {
-          if (MaybeEnd lost = measure_peg(phase)) return *lost;
-          Eigen::Vector2d q_star[2];
-          for (int c = 0; c < 2; ++c) q_star[c] = CentredGoal(goal, c, last_peg[c]);
-          if (height > 0) {
-            // the goal raised by height: its 3D point from both views, lifted, reprojected
-            const Eigen::Vector3d P = TriangulateWithMatrices(*M[0], *M[1], q_star[0], q_star[1]) +
-                                      Eigen::Vector3d(0, 0, height);
-            for (int c = 0; c < 2; ++c) q_star[c] = ProjectWithMatrix(*M[c], P);
-          }
-          HeadMeasurement m{stacked(last_peg[0].tangent, last_peg[1].tangent),
-                        stacked(q_star[0], q_star[1]), {}, {}, {}};
-          for (int c = 0; c < 2; ++c) {
-            m.points[c].push_back(last_peg[c].tangent);
-            m.goals[c].push_back(q_star[c]);
-          }
-          return m;
-        },
-        [&] { return Eigen::VectorXd(t.arm().ToolPose().translation()); },
-        [&](const Eigen::VectorXd&) {
-          return Eigen::MatrixXd(StereoProjectionJacobian(*M[0], *M[1], bottom_point()));
-        },
-        [&](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
-          return t.Move(Sv.head<3>() + C.head<3>(), t.R_down());
-        });
-  };
-  for (const auto& [phase, height] : {std::pair{"approach", task.approach_height_m}, {"align", task.align_height_m}}) {
-    const Outcome<int> cycles = servo_to(phase, height);
-    if (!cycles.ok()) return cycles.end();
-    t.Metric(std::string("cycles_") + phase, cycles.value());
+  return s->t->Servo(
+      phase,
+      [s, phase, height, stacked]() -> Outcome<HeadMeasurement> {
+        if (MaybeEnd lost = s->MeasurePeg(phase)) return *lost;
+        Eigen::Vector2d q_star[2];
+        for (int c = 0; c < 2; ++c) q_star[c] = CentredGoal(s->goal, c, s->last_peg[c]);
+        if (height > 0) {
+          // the goal raised by height: its 3D point from both views, lifted, reprojected
+          const Eigen::Vector3d P = TriangulateWithMatrices(*s->M[0], *s->M[1], q_star[0], q_star[1]) +
+                                    Eigen::Vector3d(0, 0, height);
+          for (int c = 0; c < 2; ++c) q_star[c] = ProjectWithMatrix(*s->M[c], P);
+        }
+        HeadMeasurement m{stacked(s->last_peg[0].tangent, s->last_peg[1].tangent), stacked(q_star[0], q_star[1]),
+                          {}, {}, {}};
+        for (int c = 0; c < 2; ++c) {
+          m.points[c].push_back(s->last_peg[c].tangent);
+          m.goals[c].push_back(q_star[c]);
+        }
+        return m;
+      },
+      [s] { return Eigen::VectorXd(s->t->arm().ToolPose().translation()); },
+      [s](const Eigen::VectorXd&) {
+        return Eigen::MatrixXd(StereoProjectionJacobian(*s->M[0], *s->M[1], s->BottomPoint()));
+      },
+      [s](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) { return s->t->Move(Sv.head<3>() + C.head<3>(), s->t->R_down()); },
+      {},
+      [s, phase, i](int cycles) {
+        s->t->Metric("cycles_" + phase, cycles);
+        return ServoCylinder(s, i + 1);
+      });
+}
+
+Next RunCylinderInsertion(HeadTask& t, const std::string& hole) {
+  auto s = std::make_shared<CylinderInsertion>();
+  s->t = &t;
+  s->peg = &FindPeg("cylinder");
+  s->hole = hole;
+  const Outcome<HoleGoal> hole_seen = MeasureHole(t, hole);
+  if (!hole_seen.ok()) return Stop(hole_seen.end());
+  s->goal = hole_seen.value();
+  for (int c = 0; c < 2; ++c) s->M[c] = &t.calibration().cameras[c].M;
+  if (const Outcome<Eigen::Isometry3d> started = StartAboveHole(t, *s->peg, hole, 0); !started.ok()) {
+    return Stop(started.end());
   }
-  JudgeAlignment(t, peg, hole, goal, last_peg);
-  return Insert(t, peg, hole);
+  return ServoCylinder(s, 0);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -596,48 +626,69 @@ void JudgeCuboidAlignment(HeadTask& t, const PegInfo& peg, const Eigen::Isometry
   }
 }
 
-MaybeEnd RunCuboidInsertion(HeadTask& t, const std::string& hole) {
-  const HeadTaskConfig& task = t.task();
-  const PegInfo& peg = FindPeg("cuboid");
-  const Outcome<RectangleGoal> hole_seen = MeasureRectangleHole(t, hole);
-  if (!hole_seen.ok()) return hole_seen.end();
-  const RectangleGoal& goal = hole_seen.value();
-  const Matrix34d M[2] = {t.calibration().cameras[0].M, t.calibration().cameras[1].M};
-  const Outcome<Eigen::Isometry3d> started = StartAboveHole(t, peg, hole, task.insert_start_yaw_deg);
-  if (!started.ok()) return started.end();
-  const Eigen::Isometry3d X_WH = started.value();
-
+// The cuboid's insertion across its servos: the hole as seen, the peg's edge corners.
+struct CuboidInsertion {
+  HeadTask* t = nullptr;
+  const PegInfo* peg = nullptr;
+  std::string hole;
+  RectangleGoal goal;
+  Matrix34d M[2];
+  Eigen::Isometry3d X_WH;
   Eigen::Vector3d corner_from_tcp[2];   // this cycle's, for the model Jacobian
   HeadMeasurement last;
-  auto servo_to = [&](const std::string& phase, double height) {
-    return t.Servo(
-        phase,
-        [&]() -> Outcome<HeadMeasurement> {
-          BottomEdge edges[2];
-          if (MaybeEnd lost = MeasureCuboidEdges(t, peg, M, phase, edges, corner_from_tcp)) return *lost;
-          return last = CuboidMeasurement(goal, M, edges, height);
-        },
-        [&] {
-          const Eigen::Isometry3d X = t.arm().ToolPose();
-          Eigen::Vector4d Sv;
-          Sv << X.translation(), HandYaw(X.linear(), t.R_down());
-          return Eigen::VectorXd(Sv);
-        },
-        // the measurement model from M: the peg's edge corners carried by the hand
-        [&](const Eigen::VectorXd& Sv) { return Eigen::MatrixXd(CuboidEdgeJacobian(M, corner_from_tcp, Sv.head<4>())); },
-        [&](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
-          // the commanded turn on the fingers-down pose: no tilt creeps in
-          return t.Move(Sv.head<3>() + C.head<3>(), RotZ(Sv[3] + C[3]) * t.R_down());
-        },
-        {false, false, false, true});
-  };
-  for (const auto& [phase, height] : {std::pair{"approach", task.approach_height_m}, {"align", task.align_height_m}}) {
-    const Outcome<int> cycles = servo_to(phase, height);
-    if (!cycles.ok()) return cycles.end();
-    t.Metric(std::string("cycles_") + phase, cycles.value());
+};
+
+// Servoes the peg's near bottom edge to the hole's, raised by the phase's height: the
+// approach (i = 0), then the alignment (i = 1), then the insertion.
+Next ServoCuboid(std::shared_ptr<CuboidInsertion> s, int i) {
+  const HeadTaskConfig& task = s->t->task();
+  if (i == 2) {
+    JudgeCuboidAlignment(*s->t, *s->peg, s->X_WH, s->last);
+    return Insert(*s->t, *s->peg, s->hole);
   }
-  JudgeCuboidAlignment(t, peg, X_WH, last);
-  return Insert(t, peg, hole);
+  const std::string phase = i == 0 ? "approach" : "align";
+  const double height = i == 0 ? task.approach_height_m : task.align_height_m;
+  return s->t->Servo(
+      phase,
+      [s, phase, height]() -> Outcome<HeadMeasurement> {
+        BottomEdge edges[2];
+        if (MaybeEnd lost = MeasureCuboidEdges(*s->t, *s->peg, s->M, phase, edges, s->corner_from_tcp)) return *lost;
+        return s->last = CuboidMeasurement(s->goal, s->M, edges, height);
+      },
+      [s] {
+        const Eigen::Isometry3d X = s->t->arm().ToolPose();
+        Eigen::Vector4d Sv;
+        Sv << X.translation(), HandYaw(X.linear(), s->t->R_down());
+        return Eigen::VectorXd(Sv);
+      },
+      // the measurement model from M: the peg's edge corners carried by the hand
+      [s](const Eigen::VectorXd& Sv) {
+        return Eigen::MatrixXd(CuboidEdgeJacobian(s->M, s->corner_from_tcp, Sv.head<4>()));
+      },
+      [s](const Eigen::VectorXd& Sv, const Eigen::VectorXd& C) {
+        // the commanded turn on the fingers-down pose: no tilt creeps in
+        return s->t->Move(Sv.head<3>() + C.head<3>(), RotZ(Sv[3] + C[3]) * s->t->R_down());
+      },
+      {false, false, false, true},
+      [s, phase, i](int cycles) {
+        s->t->Metric("cycles_" + phase, cycles);
+        return ServoCuboid(s, i + 1);
+      });
+}
+
+Next RunCuboidInsertion(HeadTask& t, const std::string& hole) {
+  auto s = std::make_shared<CuboidInsertion>();
+  s->t = &t;
+  s->peg = &FindPeg("cuboid");
+  s->hole = hole;
+  const Outcome<RectangleGoal> hole_seen = MeasureRectangleHole(t, hole);
+  if (!hole_seen.ok()) return Stop(hole_seen.end());
+  s->goal = hole_seen.value();
+  for (int c = 0; c < 2; ++c) s->M[c] = t.calibration().cameras[c].M;
+  const Outcome<Eigen::Isometry3d> started = StartAboveHole(t, *s->peg, hole, t.task().insert_start_yaw_deg);
+  if (!started.ok()) return Stop(started.end());
+  s->X_WH = started.value();
+  return ServoCuboid(s, 0);
 }
 
 // make_board.py builds the walls the clearance moves
@@ -665,31 +716,28 @@ void SetHoleClearance(World& world, double clearance_mm) {
   world.Forward();
 }
 
-MaybeEnd RunPegInHole(HeadTask& t) {
+// The peg aligned over its hole and inserted, once the hole is known.
+Next InsertIntoHole(HeadTask& t, const std::string& hole) {
+  t.Label("hole", hole);
+  // the hand as it will be servoed, fingers down, over the board
+  if (MaybeEnd failed = t.Calibrate(t.R_down(), Eigen::Vector3d(0.62, 0, 0.34), Eigen::Vector3d(0.07, 0.17, 0.07))) {
+    return Stop(*failed);
+  }
+  return t.task().peg == "cylinder" ? RunCylinderInsertion(t, hole) : RunCuboidInsertion(t, hole);
+}
+
+Next RunPegInHole(HeadTask& t) {
   const HeadTaskConfig& task = t.task();
   SetHoleClearance(t.world(), task.hole_clearance_mm);
   // the hole: given, or chosen by inspecting the peg
-  const Outcome<std::string> hole = task.hole.empty() ? RunInspection(t) : Outcome<std::string>(task.hole);
-  if (!hole.ok()) return hole.end();
-  t.Label("hole", hole.value());
-  // the hand as it will be servoed, fingers down, over the board
-  if (MaybeEnd failed = t.Calibrate(t.R_down(), Eigen::Vector3d(0.62, 0, 0.34), Eigen::Vector3d(0.07, 0.17, 0.07))) {
-    return failed;
-  }
-  return task.peg == "cylinder" ? RunCylinderInsertion(t, hole.value()) : RunCuboidInsertion(t, hole.value());
+  if (!task.hole.empty()) return InsertIntoHole(t, task.hole);
+  return RunInspection(t, [task_context = &t](const std::string& hole) { return InsertIntoHole(*task_context, hole); });
 }
-
 
 }  // namespace servobench::head_task
 
 namespace servobench {
 namespace {
-
-Outcome<std::string> PegInHoleTask(head_task::HeadTask& t) {
-  using namespace head_task;
-  if (MaybeEnd failed = head_task::RunPegInHole(t)) return *failed;
-  return std::string("the peg is in its hole");
-}
 
 std::vector<MetricSpec> PegInHoleMetrics() {
   using head_task::Concat;
@@ -716,7 +764,7 @@ std::vector<MetricSpec> PegInHoleMetrics() {
   return Concat(Concat(head_task::HeadCalibrationMetrics(), head_task::InspectionMetrics()), m);
 }
 
-[[maybe_unused]] const bool kRegistered = Scenarios().Register(ScenarioEntryFor<head_task::HeadScenario<PegInHoleTask>>(
+[[maybe_unused]] const bool kRegistered = Scenarios().Register(ScenarioEntryFor<head_task::HeadScenario<head_task::RunPegInHole>>(
     "peg_in_hole", "Pauli et al. §6, §7: cylinder and cuboid aligned over their hole and inserted", PegInHoleMetrics()));
 
 }  // namespace

@@ -158,7 +158,7 @@ class PliersScenario : public Scenario {
   static Observables ObservablesOf(const Params&) { return {2, 2, true, false}; }
 
   PliersScenario(const EpisodeConfig& config, const Params& params) : config_(config), params_(params) {}
-  MaybeEnd Run(ServoLoop& loop) override;
+  Next Initialize(ServoLoop& loop) override;
   void Judge(ServoLoop& loop) override;
 
  private:
@@ -171,6 +171,11 @@ class PliersScenario : public Scenario {
   Eigen::Isometry3d X_WE_goal_ = Eigen::Isometry3d::Identity();
   const RigInfo* rig_ = nullptr;
   int cameras_[2] = {-1, -1};
+  // what the servo phase is given: the goal's blobs and features, the believed calibration
+  std::vector<Blob> desired_blobs_[2];
+  StereoBlobObservation desired_;
+  Eigen::VectorXd desired_rad_;
+  StereoCalibration believed_;
 };
 
 Eigen::Isometry3d PliersScenario::StartPose(const Eigen::Isometry3d& X_WT) const {
@@ -272,7 +277,7 @@ void PliersScenario::Judge(ServoLoop& loop) {
   loop.Metric("image_max_deviation", points ? deviation / points : 0);
 }
 
-MaybeEnd PliersScenario::Run(ServoLoop& loop) {
+Next PliersScenario::Initialize(ServoLoop& loop) {
   const SceneInfo& scene = FindScene("pliers");
   rig_ = &FindRig(scene, "eye_in_hand");
   World& world = loop.LoadScene("pliers");
@@ -291,26 +296,28 @@ MaybeEnd PliersScenario::Run(ServoLoop& loop) {
   const Eigen::VectorXd q_home = arm.JointPositions();
   Eigen::VectorXd q_goal, q_start;
   if (!arm.SolveInverseKinematics(X_WE_goal_, q_home, &q_goal)) {
-    return EpisodeEnd{"unreachable", "no joint configuration reaches the goal pose"};
+    return Stop({"unreachable", "no joint configuration reaches the goal pose"});
   }
 
   // desired features: perceived at the goal (the arm is there after the IK)
-  std::vector<Blob> desired[2];
+  std::vector<Blob>* desired = desired_blobs_;
   BlobSight goal_sight;
   for (int c = 0; c < 2; ++c) {
     desired[c] = CanonicalOrder(Perceive(loop, c, &goal_sight.views[c], &goal_sight.depth_m[c]));
     if (desired[c].size() != 2) {
-      return EpisodeEnd{"features_lost", std::string(c == kLeft ? "left" : "right") + " camera sees " +
-                                             std::to_string(desired[c].size()) + " blobs at the goal, 2 expected"};
+      return Stop({"features_lost", std::string(c == kLeft ? "left" : "right") + " camera sees " +
+                                        std::to_string(desired[c].size()) + " blobs at the goal, 2 expected"});
     }
   }
   const StereoCalibration truth = TrueCalibration(world, *rig_, arm_config.tool_site, L.width, L.height);
-  const StereoCalibration believed = PerturbCalibration(truth, params_.calibration_noise, config_.seed);
-  StereoBlobObservation desired_observation = MakeStereoBlobObservation(desired[kLeft], desired[kRight], believed);
+  believed_ = PerturbCalibration(truth, params_.calibration_noise, config_.seed);
+  const StereoCalibration& believed = believed_;
+  desired_ = MakeStereoBlobObservation(desired[kLeft], desired[kRight], believed);
+  StereoBlobObservation& desired_observation = desired_;
   desired_observation.oriented_blobs = true;
   // the depth prior: the goal's distance to the target, along the optical axis
   AttachDeclared(loop, goal_sight, params_.goal_distance_m, &desired_observation);
-  const Eigen::VectorXd desired_rad = StackImageFeatures(desired_observation);
+  const Eigen::VectorXd& desired_rad = desired_rad_ = StackImageFeatures(desired_observation);
   EpisodeRecord& record = loop.record();
   record.details["desired"] = {{"image_features", ToJson(BlobMeasurement(desired_observation, desired_rad).features)},
                                {"features", ToJson(law.Features(desired_observation))}};
@@ -321,21 +328,21 @@ MaybeEnd PliersScenario::Run(ServoLoop& loop) {
   record.details["start"] = {{"p_WE", ToJson3(X_WE_start.translation())},
                              {"r_WE", ToJson3(RotationLog(X_WE_start.linear()))}};
   if (!arm.SolveInverseKinematics(X_WE_start, q_goal, &q_start)) {
-    return EpisodeEnd{"unreachable", "no joint configuration reaches the start pose"};
+    return Stop({"unreachable", "no joint configuration reaches the start pose"});
   }
   world.ResetToKeyframe(scene.keyframe);
   world.SetJointPositions(arm_config.joints, q_start);
   arm.Stop();
 
-  Phase phase(*this, loop, law, desired_observation, believed, desired_rad, desired);
-  const Outcome<int> servo = loop.Run(phase);
-  if (!servo.ok()) return servo.end();
-  arm.Stop();
-  const LoopConfig& done = loop.loop();
-  loop.record().metrics.reason_detail = "image error below " + FormatNumber(done.converged_px) + " px and " +
-                                        FormatNumber(done.converged_deg) + " deg for " +
-                                        std::to_string(done.converged_cycles) + " cycles";
-  return std::nullopt;
+  return Then(std::make_unique<Phase>(*this, loop, law, desired_, believed_, desired_rad_, desired_blobs_),
+              [loop = &loop, arm = &arm](int) {
+                arm->Stop();
+                const LoopConfig& done = loop->loop();
+                loop->record().metrics.reason_detail = "image error below " + FormatNumber(done.converged_px) +
+                                                      " px and " + FormatNumber(done.converged_deg) + " deg for " +
+                                                      std::to_string(done.converged_cycles) + " cycles";
+                return Done();
+              });
 }
 
 std::vector<SpecAxis> PliersScenario::SpecAxes() { return {{"calibration", ExpandCalibrationAxis}}; }

@@ -71,7 +71,7 @@ class TexturedScenario : public Scenario, public dots_task::DotsScenarioTraits {
   }
 
   TexturedScenario(const EpisodeConfig& config, const Params& params) : config_(config), params_(params) {}
-  MaybeEnd Run(ServoLoop& loop) override {
+  Next Initialize(ServoLoop& loop) override {
     const bool free = params_.mount == "free";
     const std::string scene = free ? Scenes::kFreeCamera : Scenes::kArm;
     World& world = loop.LoadScene(scene);

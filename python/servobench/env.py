@@ -3,11 +3,11 @@
 the twist of E, or for the head scenarios (TCP-increment laws) the increment C of Sv.
 
 The episode is servobench's own loop, run as `servobench run` runs it, with the law
-"python" named servobench.env.Env.step: the episode runs as a coroutine on the caller's
-thread (_servobench.SteppedEpisode), its law hands each cycle's observation back to step()
-and takes step()'s action. So the loop's limits, perturbations, goal test and record are
-exactly run()'s: env.record() is the record servobench.run() writes for the same
-configuration and the same actions.
+"python" named servobench.env.Env.step: the harness's Episode stepped on the caller's
+thread (_servobench.SteppedEpisode), each step() one Step with its action, the next
+cycle's observation read as that law is given it. So the loop's limits, perturbations,
+goal test and record are exactly run()'s: env.record() is the record servobench.run()
+writes for the same configuration and the same actions.
 
 obs:  "images"  per camera an H×W×3 uint8 RGB image, a read-only view of the loop's own
                 frame (no copy; kept valid by the array itself)

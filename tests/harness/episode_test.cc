@@ -171,7 +171,7 @@ class ThrowingScenario : public Scenario {
   static std::vector<SpecAxis> SpecAxes() { return {}; }
   static bool DrawsFromSeed(const Params&) { return false; }
   ThrowingScenario(const EpisodeConfig& config, const Params&) : config_(config) {}
-  MaybeEnd Run(ServoLoop& loop) override {
+  Next Initialize(ServoLoop& loop) override {
     loop.LoadScene("pliers");
     ArmConfig arm;
     arm.tool_site = "eye_in_hand_E";
@@ -189,9 +189,7 @@ class ThrowingScenario : public Scenario {
     hooks.state = [] { return Eigen::VectorXd(Eigen::Vector2d::Zero()); };
     hooks.jacobian = [](const Eigen::VectorXd&) { return Eigen::MatrixXd(Eigen::Matrix2d::Identity()); };
     hooks.apply = [](const Eigen::VectorXd&, const Eigen::VectorXd&) { return ArmCommand{}; };
-    TcpIncrementPhase phase("measure", loop, hooks);
-    const Outcome<int> cycles = loop.Run(phase);
-    return cycles.ok() ? MaybeEnd() : cycles.end();
+    return Then(std::make_unique<TcpIncrementPhase>("measure", loop, hooks), [](int) { return Done(); });
   }
 
   static inline bool nan_ = false;
