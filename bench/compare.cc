@@ -585,6 +585,17 @@ int RunCompareCommand(const std::string& base_path, const std::string& new_path,
   if (!options.population && common) {
     regressions += ComparePaired(base_episodes, new_episodes, lost, tolerances);
   } else {
+    // the same spec on both sides, each listing its episodes, and not one id in common: a
+    // baseline that paired no longer does (a change that entered every episode's id), and
+    // a population test would pass where the paired one would have gated each episode
+    if (!options.population && differences.empty() && base_episodes.listed && new_episodes.listed &&
+        !base_episodes.by_id.empty() && !new_episodes.by_id.empty()) {
+      std::printf("compare: no episode of %s has its id in %s, from the same spec: they no longer pair (did a "
+                  "change enter every episode's id?); compared as populations below, --population to ask for "
+                  "that  REGRESSION\n",
+                  base_path.c_str(), new_path.c_str());
+      ++regressions;
+    }
     regressions += ComparePopulations(base, now, base_episodes, new_episodes, tolerances, options.alpha);
   }
   std::printf("compare: %d regression%s\n", regressions, regressions == 1 ? "" : "s");

@@ -446,7 +446,9 @@ void AddSeedEpisodes(const EpisodeConfig& base, size_t variant, const std::vecto
   spec->seeds_draw_perturbation |= base.episode.perturbation.DrawsFromSeed();
   const bool draws_from_seed =
       scenario.draws_from_seed(base.scenario_params) || base.episode.perturbation.DrawsFromSeed();
-  json identity = EpisodeConfigToJson(base);
+  // what the episode is: its fields that differ from their defaults (a field added at its
+  // default leaves every id as it was)
+  json identity = EpisodeIdentity(base);
   for (size_t s = 0; s < seeds.size(); ++s) {
     SweepEpisode e;
     e.index = static_cast<int>(spec->episode_count);

@@ -213,4 +213,21 @@ std::string DifferingFields(const Json& params, const Json& defaults,
   return out;
 }
 
+Json NonDefaultMembers(const Json& value, const Json& defaults) {
+  if (!value.is_object() || !defaults.is_object()) return value;
+  Json out = Json::object();
+  for (auto it = value.begin(); it != value.end(); ++it) {
+    const auto d = defaults.find(it.key());
+    if (d == defaults.end()) {
+      out[it.key()] = it.value();
+    } else if (it.value().is_object() && d->is_object()) {
+      Json inner = NonDefaultMembers(it.value(), *d);
+      if (!inner.empty()) out[it.key()] = std::move(inner);
+    } else if (it.value() != *d) {
+      out[it.key()] = it.value();
+    }
+  }
+  return out;
+}
+
 }  // namespace servobench

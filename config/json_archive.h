@@ -278,6 +278,11 @@ void SetJsonPath(Json* root, const std::string& dotted_path, const std::string& 
 std::string DifferingFields(const Json& params, const Json& defaults,
                             const std::set<std::string>& skip = {});
 
+/// `value` without the members equal to `defaults`' (recursively through nested objects;
+/// an object left empty is left out): what of a configuration is not its default. A member
+/// `defaults` lacks is kept.
+Json NonDefaultMembers(const Json& value, const Json& defaults);
+
 /// A number as a short label ("0.1", "0.025"): six significant digits.
 std::string FormatNumber(double x);
 

@@ -116,6 +116,24 @@ Json EpisodeConfigToJson(const EpisodeConfig& c) {
   return j;
 }
 
+Json EpisodeIdentity(const EpisodeConfig& c) {
+  const ScenarioEntry& scenario = Scenarios().Find(c.scenario);
+  const LawInfo law = FindLaw(scenario.command, c.controller.name, "$.controller");
+  LoopConfig loop_defaults;
+  scenario.loop_defaults(&loop_defaults);
+  Json identity = {{"scenario", c.scenario}, {"seed", c.seed}};
+  Json controller = NonDefaultMembers(c.controller.params, law.defaults);
+  controller["name"] = c.controller.name;
+  identity["controller"] = std::move(controller);
+  if (Json episode = NonDefaultMembers(ToJson(c.episode), ToJson(loop_defaults)); !episode.empty()) {
+    identity["episode"] = std::move(episode);
+  }
+  if (Json params = NonDefaultMembers(c.scenario_params, scenario.defaults); !params.empty()) {
+    identity["scenario_params"] = std::move(params);
+  }
+  return identity;
+}
+
 EpisodeConfig DefaultEpisodeConfig(const std::string& scenario, const std::string& controller) {
   Json j = {{"scenario", scenario}};
   if (!controller.empty()) j["controller"] = {{"name", controller}};

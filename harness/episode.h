@@ -34,6 +34,12 @@ struct Next;
 EpisodeConfig EpisodeConfigFromJson(const Json& j, const std::string& path = "$");
 /// The resolved configuration, every field written: the episode's identity.
 Json EpisodeConfigToJson(const EpisodeConfig& config);
+/// The episode's identity: its configuration (as EpisodeConfigToJson writes it) with every
+/// field at its default left out (the scenario's parameters', the law's, the loop's and its
+/// perturbations'), the scenario, the law's name and the seed always in. A field added
+/// later at its default leaves every identity, and so every sweep's episode ids, as they
+/// were; a default that changes changes what an id runs, which compare then sees.
+Json EpisodeIdentity(const EpisodeConfig& config);
 /// A scenario at its defaults with a law (empty: the scenario's default law).
 EpisodeConfig DefaultEpisodeConfig(const std::string& scenario, const std::string& controller = "");
 

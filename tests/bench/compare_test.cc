@@ -184,6 +184,29 @@ TEST(CompareTest, SummariesOfDifferentSpecsAreRefusedUnlessAllowed) {
   EXPECT_THROW(RunCompareCommand(base_path.string(), base_path.string(), bad), UsageError);
 }
 
+// The same spec on both sides and not one id in common: a baseline that no longer pairs
+// (a change entered every episode's id) is a regression, never a quiet population test
+// that passes; asked for by --population, the population test stands alone
+TEST(CompareTest, ABaselineThatNoLongerPairsIsARegression) {
+  const fs::path base_path = Baseline("baseline");
+  json renamed = Read(base_path);
+  for (json& e : renamed["episodes"]) e["id"] = "x" + e["id"].get<std::string>();
+  const std::string path = Write(renamed, "renamed_ids.json");
+  ::testing::internal::CaptureStdout();
+  const int exit_code = RunCompareCommand(base_path.string(), path, {});
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  EXPECT_EQ(exit_code, 1);
+  EXPECT_NE(out.find("they no longer pair"), std::string::npos) << out;
+  CompareOptions population;
+  population.population = true;
+  EXPECT_EQ(RunCompareCommand(base_path.string(), path, population), 0);
+  // summaries of other specs share no episodes by design: compared as populations
+  renamed["metadata"]["spec"]["repetitions"] = 5;
+  CompareOptions allow;
+  allow.allow_spec_change = true;
+  EXPECT_EQ(RunCompareCommand(base_path.string(), Write(renamed, "renamed_other_spec.json"), allow), 0);
+}
+
 // A summary whose groups and episodes disagree is refused (UsageError: exit 2), whichever
 // side it is and however they disagree; before this check an emptied episode list under
 // intact groups compared as "0 regressions" (exit 0)
