@@ -214,6 +214,38 @@ void BM_PhysicsStep(benchmark::State& state) {
 }
 BENCHMARK(BM_PhysicsStep)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
+// A scene's world for an episode: compiled from its MJCF (World::Load, what every episode
+// paid before models were compiled once) against a copy of the model compiled once
+// (World::Compiled, what the loop does: range 1); per scene (range 0: pliers, dots,
+// peg_in_hole)
+void BM_SceneWorld(benchmark::State& state) {
+  const char* scenes[] = {"pliers", "dots", "peg_in_hole"};
+  const std::string path = ModelPath(FindScene(scenes[state.range(0)]));
+  if (state.range(1)) World::Compiled(path);   // the one compile, before the timing
+  for (auto _ : state) {
+    if (state.range(1)) {
+      benchmark::DoNotOptimize(World::Compiled(path));
+    } else {
+      benchmark::DoNotOptimize(World::Load(path));
+    }
+  }
+  state.SetLabel(std::string(scenes[state.range(0)]) + (state.range(1) ? ", compiled once" : ", compiled each time"));
+}
+BENCHMARK(BM_SceneWorld)->ArgsProduct({{0, 1, 2}, {0, 1}})->Unit(benchmark::kMillisecond);
+
+// Short ideal episodes (15 cycles of the free camera, and of the pliers), one after another
+// as a sweep's worker runs them: episodes per second
+void BM_ShortIdealEpisodes(benchmark::State& state) {
+  const char* scenario = state.range(0) ? "pliers" : "free_camera";
+  EpisodeConfig config = DefaultEpisodeConfig(scenario, state.range(0) ? "blob2d" : "");
+  config.episode.perception = "ideal";
+  config.episode.timeout_s = 0.5;
+  for (auto _ : state) benchmark::DoNotOptimize(RunEpisode(config, nullptr));
+  state.counters["episodes_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.SetLabel(std::string(scenario) + ", ideal, 15 cycles");
+}
+BENCHMARK(BM_ShortIdealEpisodes)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
 // the head scenarios' stages: a head view as they render it (1280x960, 4x MSAA), the
 // board with its holes, the round rim's lower half ellipse and the standing cuboid's
 // bottom edge

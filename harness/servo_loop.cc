@@ -65,7 +65,7 @@ ServoLoop::ServoLoop(const EpisodeConfig& config, Renderer* renderer, const Fram
 
 World& ServoLoop::LoadScene(const std::string& scene_name) {
   const SceneInfo& scene = FindScene(scene_name);
-  world_ = World::Load(ModelPath(scene));
+  world_ = World::Compiled(ModelPath(scene));
   world_->ResetToKeyframe(scene.keyframe);
   const double period = 1.0 / config_.episode.control_rate_hz, timestep = world_->timestep();
   if (period < timestep * (1 - 1e-9)) {

@@ -112,7 +112,8 @@ class ServoLoop {
   int width() const { return config_.episode.width; }
   int height() const { return config_.episode.height; }
 
-  /// Loads a scene at its keyframe (the scenario's world for the episode).
+  /// Loads a scene at its keyframe (the scenario's world for the episode): a fresh world
+  /// of the scene's model, compiled once per process (World::Compiled).
   World& LoadScene(const std::string& scene);
   World& world() { return *world_; }
   const World& world() const { return *world_; }
@@ -240,7 +241,7 @@ class ServoLoop {
   ImagePerturbation image_perturbation_;
   bool lights_changed_ = false;
   Vector6d carried_twist_E_ = Vector6d::Zero();   // the twist carried out last (motion blur)
-  std::unique_ptr<World> world_;
+  std::shared_ptr<World> world_;   // the scene's, from the model compiled once (World::Compiled)
   std::unique_ptr<Controller> law_;
   ObservationNeeds needs_;
   std::unique_ptr<Arm> arm_;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <mutex>
 
 #include "harness/errors.h"
@@ -61,6 +62,62 @@ std::unique_ptr<World> World::Load(const std::string& mjcf_path) {
   std::unique_ptr<World> world(new World(mjcf_path, model));
   world->load_warning_ = OneLine(error);
   return world;
+}
+
+namespace {
+
+// Each path's model, compiled once in this process and never changed, and the worlds made
+// from it that are idle (at most one kept: a process runs one episode at a time).
+struct CompiledModels {
+  struct Entry {
+    mjModel* pristine = nullptr;
+    std::string load_warning;
+    std::vector<std::unique_ptr<World>> idle;
+  };
+  std::mutex mutex;
+  std::map<std::string, Entry> by_path;
+
+  static CompiledModels& Get() {
+    static auto* models = new CompiledModels();   // never destroyed: worlds may go back at exit
+    return *models;
+  }
+};
+
+}  // namespace
+
+std::shared_ptr<World> World::Compiled(const std::string& mjcf_path) {
+  CompiledModels& models = CompiledModels::Get();
+  std::unique_ptr<World> world;
+  {
+    std::lock_guard<std::mutex> lock(models.mutex);
+    CompiledModels::Entry& entry = models.by_path[mjcf_path];
+    if (!entry.pristine) {
+      std::unique_ptr<World> loaded = Load(mjcf_path);   // its errors, before anything is kept
+      entry.pristine = mj_copyModel(nullptr, loaded->model_);
+      entry.load_warning = loaded->load_warning_;
+      entry.idle.push_back(std::move(loaded));
+    }
+    if (!entry.idle.empty()) {
+      world = std::move(entry.idle.back());
+      entry.idle.pop_back();
+      world->ResetFrom(entry.pristine);
+    } else {
+      world.reset(new World(mjcf_path, mj_copyModel(nullptr, entry.pristine)));
+      world->load_warning_ = entry.load_warning;
+    }
+  }
+  return std::shared_ptr<World>(world.release(), [](World* w) {
+    CompiledModels& models = CompiledModels::Get();
+    std::lock_guard<std::mutex> lock(models.mutex);
+    std::vector<std::unique_ptr<World>>& idle = models.by_path[w->path()].idle;
+    if (idle.empty()) idle.emplace_back(w); else delete w;
+  });
+}
+
+void World::ResetFrom(const mjModel* pristine) {
+  mj_copyModel(model_, pristine);   // the same sizes: copied into this model's buffers
+  mj_resetData(model_, data_);
+  mj_forward(model_, data_);
 }
 
 World::World(std::string path, mjModel* model) : path_(std::move(path)), model_(model) {

@@ -22,6 +22,13 @@ class World {
   /// Loads an MJCF file. Throws EnvironmentError naming the file and carrying MuJoCo's
   /// parser message when the file is missing or does not compile.
   static std::unique_ptr<World> Load(const std::string& mjcf_path);
+  /// The same world, from a model compiled once per process: the first call for a path
+  /// compiles it (as Load, with Load's errors) and keeps that model pristine; each call
+  /// then gives a world whose model is a copy of it and whose data is fresh, taking back
+  /// an idle one when there is one (its model copied over again, its data reset). What an
+  /// episode changed in its model (a geom's size, the lights) is undone there. The world
+  /// goes back when the last shared_ptr to it goes.
+  static std::shared_ptr<World> Compiled(const std::string& mjcf_path);
   ~World();
   World(const World&) = delete;
   World& operator=(const World&) = delete;
@@ -116,6 +123,8 @@ class World {
 
  private:
   World(std::string path, mjModel_* model);
+  // the model and data as a fresh world's (Compiled's reuse)
+  void ResetFrom(const mjModel_* pristine);
   int IdOrThrow(int type, const std::string& name, const char* what) const;
 
   std::string path_;
