@@ -16,7 +16,10 @@ target_link_libraries(servobench_bench
   PUBLIC "$<LINK_LIBRARY:WHOLE_ARCHIVE,servobench_harness>" nlohmann_json::nlohmann_json ${OpenCV_LIBS}
   PRIVATE ${CMAKE_DL_LIBS})
 
-add_executable(servobench main.cc)
+# the command line: main.cc and its subcommands, one file each (bench/commands/), linked
+# into the executable itself so that each file's registration is kept
+file(GLOB command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cc)
+add_executable(servobench main.cc ${command_sources})
 target_link_libraries(servobench PRIVATE servobench::bench servobench_benchmarks CLI11::CLI11)
 # plug-ins (harness/plugin.h) resolve the registries and laws against the executable
 set_target_properties(servobench PROPERTIES ENABLE_EXPORTS ON)

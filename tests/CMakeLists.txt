@@ -44,6 +44,17 @@ servobench_folder_test(bench)
 target_compile_definitions(bench_test PRIVATE SERVOBENCH_EXECUTABLE="$<TARGET_FILE:servobench>")
 add_dependencies(bench_test servobench)
 
+# the command line with the test-only subcommands of tests/commands/ (one file each): a
+# subcommand is a file that registers itself (bench/commands/subcommand.h)
+file(GLOB servobench_command_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/commands/*.cc)
+file(GLOB test_command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cc)
+add_executable(servobench_test_commands ${PROJECT_SOURCE_DIR}/bench/main.cc ${servobench_command_sources}
+               ${test_command_sources})
+target_link_libraries(servobench_test_commands PRIVATE servobench::bench servobench_benchmarks CLI11::CLI11)
+target_compile_definitions(bench_test PRIVATE
+  SERVOBENCH_TEST_COMMANDS_EXECUTABLE="$<TARGET_FILE:servobench_test_commands>")
+add_dependencies(bench_test servobench_test_commands)
+
 # a real single-node Slurm, started by the test itself (as root; see tests/slurm/): the
 # job array equals a local sweep, and a cancelled task's rerun completes its episodes
 add_test(NAME slurm.ArrayEqualsLocalAndACancelledTaskReruns
