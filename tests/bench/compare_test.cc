@@ -15,7 +15,6 @@
 
 #include "harness/errors.h"
 #include "harness/metrics.h"
-#include "harness/scenario.h"
 
 namespace servobench {
 namespace {
@@ -53,19 +52,28 @@ double Allowed(const MetricSpec& t, double base) {
   return std::max(t.abs_tolerance, t.rel_tolerance * std::abs(base));
 }
 
-// the gated metrics of the loop and the built-in scenarios (not the test-only scenario's:
-// no baseline runs it; declared_extension_test.cc gates that one)
+// every gated metric of the loop and of every registered scenario, test-only ones and
+// those no committed baseline runs included
 std::vector<MetricSpec> Gated() {
-  std::set<std::string> test_only;
-  for (const ScenarioEntry& s : Scenarios().entries()) {
-    if (s.name.rfind("test_", 0) != 0) continue;
-    for (const MetricSpec& m : s.metrics) test_only.insert(kTaskMetricPrefix + m.name);
-  }
   std::vector<MetricSpec> gated;
   for (const MetricSpec& m : DeclaredMetrics()) {
-    if (m.gated && !test_only.count(m.name)) gated.push_back(m);
+    if (m.gated) gated.push_back(m);
   }
   return gated;
+}
+
+// Pushes metric t of episode e of summary base just past its tolerance (compare: exit 1)
+// and just inside it (exit 0).
+void ExpectGatedAt(const fs::path& base_path, const json& base, size_t e, const MetricSpec& t,
+                   const std::string& what) {
+  json pushed = base;
+  json& v = pushed["episodes"][e]["metrics"][t.name];
+  const double b = v.get<double>();
+  const double worse = t.better == Better::kHigher ? -1 : 1;
+  v = b + worse * (Allowed(t, b) * 1.01 + 1e-6);
+  EXPECT_EQ(RunCompareCommand(base_path.string(), Write(pushed, "pushed.json"), {}), 1) << what << " " << t.name;
+  v = b + worse * Allowed(t, b) * 0.99;
+  EXPECT_EQ(RunCompareCommand(base_path.string(), Write(pushed, "inside.json"), {}), 0) << what << " " << t.name;
 }
 
 TEST(CompareTest, EveryGatedMetricOfOneEpisodePushedPastItsToleranceIsARegression) {
@@ -81,16 +89,7 @@ TEST(CompareTest, EveryGatedMetricOfOneEpisodePushedPastItsToleranceIsARegressio
         const json& episode = base["episodes"][e];
         if (!episode["converged"].get<bool>() || !episode["metrics"].contains(t.name)) continue;
         if (!groups.insert(episode["group"].get<std::string>()).second) continue;
-        json pushed = base;
-        json& v = pushed["episodes"][e]["metrics"][t.name];
-        const double b = v.get<double>();
-        const double worse = t.better == Better::kHigher ? -1 : 1;
-        v = b + worse * (Allowed(t, b) * 1.01 + 1e-6);
-        EXPECT_EQ(RunCompareCommand(base_path.string(), Write(pushed, "pushed.json"), {}), 1)
-            << baseline << " episode " << e << " " << t.name;
-        v = b + worse * Allowed(t, b) * 0.99;
-        EXPECT_EQ(RunCompareCommand(base_path.string(), Write(pushed, "inside.json"), {}), 0)
-            << baseline << " episode " << e << " " << t.name;
+        ExpectGatedAt(base_path, base, e, t, std::string(baseline) + " episode " + std::to_string(e));
         exercised.insert(t.name);
       }
     }
@@ -112,11 +111,19 @@ TEST(CompareTest, EveryGatedMetricOfOneEpisodePushedPastItsToleranceIsARegressio
     lost["episodes"] = kept;
     EXPECT_EQ(RunCompareCommand(base_path.string(), Write(lost, "lost.json"), {}), 1) << baseline;
   }
-  // every gate but the success rate (a population's) is exercised per episode
+  // every other gate but the success rate (a population's), of a scenario that no
+  // committed baseline runs (a new or test-only one): on a baseline episode that carries it
+  // at 1, in both summaries, so that a scenario with a gated metric needs no baseline
+  const fs::path base_path = Baseline("baseline");
   for (const MetricSpec& t : Gated()) {
-    if (t.name != "success_rate") {
-      EXPECT_TRUE(exercised.count(t.name)) << t.name;
-    }
+    if (t.name == "success_rate" || exercised.count(t.name)) continue;
+    json base = Read(base_path);
+    size_t e = 0;
+    while (!base["episodes"][e]["converged"].get<bool>()) ++e;
+    base["episodes"][e]["metrics"][t.name] = 1.0;
+    const fs::path carried = Write(base, "carried_" + t.name + ".json");
+    EXPECT_EQ(RunCompareCommand(carried.string(), carried.string(), {}), 0) << t.name;
+    ExpectGatedAt(carried, base, e, t, "a metric no baseline measures");
   }
 }
 

@@ -54,8 +54,8 @@ TEST(LayeringTest, EachFolderIncludesOnlyTheFoldersBelowIt) {
       ++files;
       for (const std::string& inc : includes) {
         const std::string to = FolderOf(inc);
-        // the executable's main sits above every library: it runs the benchmarks too
-        if (file == "bench/main.cc" && to == "benchmarks") continue;
+        // the executable's bench subcommand sits above every library: it runs the benchmarks
+        if (file == "bench/commands/bench.cc" && to == "benchmarks") continue;
         EXPECT_TRUE(to == folder || allowed.count(to)) << file << " includes " << inc << ", above " << folder;
       }
     }
