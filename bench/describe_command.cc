@@ -48,8 +48,38 @@ void DescribeScenario(const ScenarioEntry& s) {
     for (const SpecAxis& a : s.axes) keys += (keys.empty() ? "" : ", ") + a.key;
     std::printf("  sweep-spec keys of its own: %s\n", keys.c_str());
   }
-  std::printf("  its own metrics (metrics.task; name, unit, better, compare, meaning):\n");
-  PrintMetrics(kTaskMetricPrefix, s.metrics);
+  if (s.metrics.empty()) {
+    std::printf("  no metrics of its own (those of every episode: describe metrics)\n");
+  } else {
+    std::printf("  its own metrics (metrics.task; name, unit, better, compare, meaning):\n");
+    PrintMetrics(kTaskMetricPrefix, s.metrics);
+  }
+}
+
+nlohmann::json ParametersJson(const std::vector<ParameterDoc>& parameters) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const ParameterDoc& p : parameters) {
+    out.push_back({{"path", p.path}, {"type", p.type}, {"default", p.default_value}, {"range", p.range}, {"doc", p.doc}});
+  }
+  return out;
+}
+
+nlohmann::json MetricJson(const MetricSpec& m, const std::string& prefix) {
+  return {{"name", prefix + m.name}, {"unit", m.unit},        {"better", BetterName(m.better)}, {"gated", m.gated},
+          {"abs", m.abs_tolerance},  {"rel", m.rel_tolerance}, {"description", m.description}};
+}
+
+template <typename Registry>
+void AppendLaws(const Registry& registry, const char* kind, nlohmann::json* out) {
+  for (const auto& law : registry.entries()) {
+    nlohmann::json entry = {{"name", law.name}, {"kind", kind}, {"description", law.description},
+                            {"parameters", ParametersJson(law.parameters)}};
+    if (law.needs) {   // what it observes besides features, at its defaults
+      const ObservationNeeds needs = law.needs(law.defaults);
+      entry["needs"] = {{"images", needs.images}, {"depth", DepthNeedName(needs.depth)}, {"regions", needs.regions}};
+    }
+    out->push_back(std::move(entry));
+  }
 }
 
 template <typename Registry>
@@ -69,6 +99,32 @@ void ListLaws(const Registry& registry, const char* kind, std::string* out) {
 
 }  // namespace
 
+nlohmann::json Declarations() {
+  nlohmann::json scenarios = nlohmann::json::array();
+  for (const ScenarioEntry& s : Scenarios().entries()) {
+    nlohmann::json keys = nlohmann::json::array(), metrics = nlohmann::json::array();
+    for (const SpecAxis& a : s.axes) keys.push_back(a.key);
+    for (const MetricSpec& m : s.metrics) metrics.push_back(MetricJson(m, kTaskMetricPrefix));
+    scenarios.push_back({{"name", s.name},
+                         {"description", s.description},
+                         {"command", s.command == CommandKind::kTwist ? "twist" : "tcp_increment"},
+                         {"default_controller", s.default_controller},
+                         {"ideal_perception", s.ideal_perception},
+                         {"parameters", ParametersJson(s.parameters)},
+                         {"spec_keys", keys},
+                         {"metrics", metrics}});
+  }
+  nlohmann::json laws = nlohmann::json::array();
+  AppendLaws(Controllers(), "twist", &laws);
+  AppendLaws(TcpServoLaws(), "tcp_increment", &laws);
+  nlohmann::json metrics = nlohmann::json::array();
+  for (const MetricSpec& m : DeclaredMetrics()) metrics.push_back(MetricJson(m, ""));
+  return {{"scenarios", scenarios},
+          {"laws", laws},
+          {"metrics", metrics},
+          {"episode", ParametersJson(DocumentParameters<EpisodeConfig>())}};
+}
+
 std::string RegistryOverview() {
   std::string out = "scenarios:\n";
   for (const ScenarioEntry& s : Scenarios().entries()) {
@@ -80,7 +136,28 @@ std::string RegistryOverview() {
   return out;
 }
 
-void RunDescribeCommand(const std::string& name) {
+void RunDescribeCommand(const std::string& name, bool as_json) {
+  if (as_json) {
+    const nlohmann::json all = Declarations();
+    if (name.empty()) {
+      std::printf("%s\n", all.dump(1).c_str());
+      return;
+    }
+    nlohmann::json named = nlohmann::json::array();
+    for (const char* kind : {"scenarios", "laws"}) {
+      for (const nlohmann::json& entry : all[kind]) {
+        if (entry["name"] == name) named.push_back(entry);
+      }
+    }
+    if (name == "metrics") named = all["metrics"];
+    if (name == "episode") named = all["episode"];
+    if (named.empty()) {
+      throw UsageError("describe: no scenario or law '" + name + "' (known: " + Scenarios().Names() + "; " +
+                       Controllers().Names() + "; " + TcpServoLaws().Names() + "; episode, metrics)");
+    }
+    std::printf("%s\n", named.dump(1).c_str());
+    return;
+  }
   if (name.empty()) {
     std::printf("%s\n", RegistryOverview().c_str());
     std::printf("metrics of every episode (name, unit, better, compare, meaning):\n");

@@ -6,12 +6,24 @@
 
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 namespace servobench {
+
+/// Every declaration, as data: {"scenarios": [{name, description, command, default_controller,
+/// ideal_perception, parameters: [{path, type, default, range, doc}], spec_keys, metrics}],
+/// "laws": [{name, kind ("twist" | "tcp_increment"), description, parameters, needs}],
+/// "metrics": [{name, unit, better, gated, abs, rel, description}] (every declared metric,
+/// the scenarios' as task.NAME), "episode": [parameters]}: what `describe --json` prints and
+/// the Python module's scenarios(), laws() and metrics() return, so that scripts read the
+/// declarations rather than name a scenario, law or metric.
+nlohmann::json Declarations();
 
 /// The overview `run --help` ends with: scenarios and laws, one line each.
 std::string RegistryOverview();
 
-/// Prints the description; throws UsageError for a name no registry has.
-void RunDescribeCommand(const std::string& name);
+/// Prints the description (as_json: Declarations(), or the named scenario's or law's entry of
+/// it); throws UsageError for a name no registry has.
+void RunDescribeCommand(const std::string& name, bool as_json = false);
 
 }  // namespace servobench

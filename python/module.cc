@@ -33,6 +33,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "bench/describe_command.h"
 #include "bench/plugins.h"
 #include "bench/run_record.h"
 #include "bench/suite.h"
@@ -801,23 +802,6 @@ class PyStepped {
   ObservationObjects objects_;
 };
 
-// a registry's laws or scenarios with their parameters, as JSON text
-nlohmann::json ParametersJson(const std::vector<ParameterDoc>& parameters) {
-  nlohmann::json out = nlohmann::json::array();
-  for (const ParameterDoc& p : parameters) {
-    out.push_back({{"path", p.path}, {"type", p.type}, {"default", p.default_value}, {"range", p.range}, {"doc", p.doc}});
-  }
-  return out;
-}
-
-template <typename Registry>
-void AppendLaws(const Registry& registry, const char* kind, nlohmann::json* out) {
-  for (const auto& law : registry.entries()) {
-    out->push_back({{"name", law.name}, {"kind", kind}, {"description", law.description},
-                    {"parameters", ParametersJson(law.parameters)}});
-  }
-}
-
 void RefuseWhileStepping() {
   if (SteppedEpisode::Current() != nullptr) {
     throw std::runtime_error("an environment's episode is in flight in this process: close() it (or let it end) first");
@@ -826,31 +810,10 @@ void RefuseWhileStepping() {
 
 // the registries' descriptions and resolution: scenarios(), laws(), metrics(), resolve()
 void BindRegistries(py::module_& m) {
-  m.def("scenarios", [] {
-    nlohmann::json out = nlohmann::json::array();
-    for (const ScenarioEntry& s : Scenarios().entries()) {
-      out.push_back({{"name", s.name},
-                     {"description", s.description},
-                     {"command", s.command == CommandKind::kTwist ? "twist" : "tcp_increment"},
-                     {"default_controller", s.default_controller},
-                     {"parameters", ParametersJson(s.parameters)}});
-    }
-    return out.dump();
-  });
-  m.def("laws", [] {
-    nlohmann::json out = nlohmann::json::array();
-    AppendLaws(Controllers(), "twist", &out);
-    AppendLaws(TcpServoLaws(), "tcp_increment", &out);
-    return out.dump();
-  });
-  m.def("metrics", [] {
-    nlohmann::json out = nlohmann::json::array();
-    for (const MetricSpec& metric : DeclaredMetrics()) {
-      out.push_back({{"name", metric.name}, {"unit", metric.unit}, {"better", BetterName(metric.better)},
-                     {"description", metric.description}});
-    }
-    return out.dump();
-  });
+  // the declarations as `servobench describe --json` prints them (bench/describe_command.h)
+  m.def("scenarios", [] { return Declarations()["scenarios"].dump(); });
+  m.def("laws", [] { return Declarations()["laws"].dump(); });
+  m.def("metrics", [] { return Declarations()["metrics"].dump(); });
   m.def(
       "resolve",
       [](const std::string& config_text) {

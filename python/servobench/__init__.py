@@ -36,17 +36,20 @@ LawTimedOut = _servobench.LawTimedOut   # raised in an in-process law that overr
 
 def scenarios():
     """Every scenario: name, description, the command its laws give (twist or
-    tcp_increment), its default law and its parameters (path, type, default, range, doc)."""
+    tcp_increment), its default law, ideal_perception, its parameters (path, type, default,
+    range, doc), its own spec keys and its metrics (as `servobench describe --json`)."""
     return json.loads(_servobench.scenarios())
 
 
 def laws():
-    """Every law: name, kind (twist or tcp_increment), description and parameters."""
+    """Every law: name, kind (twist or tcp_increment), description, parameters and, for a
+    twist law, what it observes at its defaults (needs)."""
     return json.loads(_servobench.laws())
 
 
 def metrics():
-    """Every declared metric: name, unit, better (lower, higher, neither), description."""
+    """Every declared metric: name, unit, better (lower, higher, neither), gated with its
+    abs and rel tolerances, description."""
     return json.loads(_servobench.metrics())
 
 
