@@ -112,7 +112,8 @@ nlohmann::json Declarations() {
                          {"ideal_perception", s.ideal_perception},
                          {"parameters", ParametersJson(s.parameters)},
                          {"spec_keys", keys},
-                         {"metrics", metrics}});
+                         {"metrics", metrics},
+                         {"figures", s.figures}});
   }
   nlohmann::json laws = nlohmann::json::array();
   AppendLaws(Controllers(), "twist", &laws);

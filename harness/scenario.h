@@ -99,6 +99,10 @@ struct ScenarioEntry {
   // what its observation holds with these parameters (controllers/observables.h), so that
   // a law that cannot work on it is refused before any episode runs; nullopt: unstated
   std::function<std::optional<Observables>(const Json& params)> observables;
+  // the figures its records are drawn as (scripts/figures.py's kinds: "oriented_blobs",
+  // "points", "head_phases", "optical_axis"), written into every record; none: the generic
+  // one (the feature errors against the cycle), never another scenario's
+  std::vector<std::string> figures;
   std::function<std::unique_ptr<Scenario>(const EpisodeConfig& config)> make;
 };
 
@@ -108,6 +112,11 @@ template <typename T>
 struct HasObservablesOf<T, std::void_t<decltype(T::ObservablesOf(std::declval<const typename T::Params&>()))>>
     : std::true_type {};
 
+template <typename T, typename = void>
+struct HasFiguresOf : std::false_type {};
+template <typename T>
+struct HasFiguresOf<T, std::void_t<decltype(T::Figures())>> : std::true_type {};
+
 /// The entry of scenario class T (see the top of this file). T also defines
 ///   static void LoopDefaults(LoopConfig*);
 ///   static std::string GroupLabel(const Params&);
@@ -115,6 +124,7 @@ struct HasObservablesOf<T, std::void_t<decltype(T::ObservablesOf(std::declval<co
 ///   static std::vector<SpecAxis> SpecAxes();
 ///   static bool DrawsFromSeed(const Params&);   // does the episode's seed draw anything
 ///   static Observables ObservablesOf(const Params&);   // optional: what it observes
+///   static std::vector<std::string> Figures();          // optional: its records' figures
 ///   static constexpr const char* kDefaultController; static constexpr bool kIdealPerception;
 template <typename T>
 ScenarioEntry ScenarioEntryFor(std::string name, std::string description, std::vector<MetricSpec> metrics = {}) {
@@ -145,6 +155,7 @@ ScenarioEntry ScenarioEntryFor(std::string name, std::string description, std::v
       return std::nullopt;
     }
   };
+  if constexpr (HasFiguresOf<T>::value) e.figures = T::Figures();
   e.make = [](const EpisodeConfig& config) -> std::unique_ptr<Scenario> {
     return std::make_unique<T>(config, ConfigFromJson<Params>(config.scenario_params));
   };

@@ -55,6 +55,12 @@ ServoLoop::ServoLoop(const EpisodeConfig& config, Renderer* renderer, const Fram
   if (scenario_.command == CommandKind::kTwist) {
     needs_ = Controllers().Find(config.controller.name).needs(config.controller.params);
   }
+  // what the record is drawn as and what its features are made of, from the scenario's
+  // declarations: a figure script reads these, never the scenario's name
+  if (!scenario_.figures.empty()) record_.details["figures"] = scenario_.figures;
+  if (const std::optional<Observables> o = scenario_.observables(config.scenario_params)) {
+    record_.details["observed"] = {{"cameras", o->cameras}, {"points", o->points}, {"oriented_blobs", o->oriented_blobs}};
+  }
   if (needs_.images || needs_.depth != DepthNeed::kNone || needs_.regions) {
     record_.details["observation"] = {{"images", needs_.images}, {"depth", DepthNeedName(needs_.depth)},
                                       {"regions", needs_.regions},

@@ -100,14 +100,40 @@ def image_trajectories(ax, run):
     ax.legend(fontsize=6, loc="best")
 
 
-POINT_SCENARIOS = ("free_camera", "dots", "poster", "clutter")
-
-
 def point_count(run):
-    """(cameras, points) of a point scenario's record: its features are (u, v) per point
-    and camera, the cameras' in turn."""
-    cameras = 2 if run["config"]["scenario_params"].get("camera", "mono") == "stereo" else 1
-    return cameras, len(run["desired"]["image_features"]) // (2 * cameras)
+    """(cameras, points) of a record whose features are (u, v) per point and camera, the
+    cameras' in turn: what its scenario declares it observes (the record's "observed")."""
+    observed = run.get("observed", {})
+    cameras = observed.get("cameras") or 1
+    return cameras, observed.get("points") or len(run["desired"]["image_features"]) // (2 * cameras)
+
+
+def figures_of(run):
+    """The figures the record's scenario declares it is drawn as (its "figures"); none:
+    the generic figure."""
+    figures = run.get("figures")
+    return figures if isinstance(figures, list) and figures else ["generic"]
+
+
+def generic_figure(run, path):
+    """Any scenario's run: each feature error against the cycle, and the tool's path."""
+    trace = run["trace"]
+    k = [c["k"] for c in trace]
+    fig = plt.figure(figsize=(11, 4.2))
+    fig.suptitle(f"{run['config']['scenario']}, {run['config']['controller']['name']}: "
+                 f"{run['metrics']['reason']} after {run['metrics']['iterations']} cycles", fontsize=10)
+    ax = fig.add_subplot(1, 2, 1)
+    for i, e in enumerate(columns([c for c in trace if c.get("image_error")], "image_error")):
+        ax.plot(k[:len(e)], e, lw=1, color=f"C{i % 10}")
+    ax.set_title("feature errors against the goal (the scenario's units)", fontsize=9)
+    ax.set_xlabel("iteration")
+    ax = fig.add_subplot(1, 2, 2, projection="3d")
+    p = columns(trace, "p_WE")
+    ax.plot(p[0], p[1], p[2], lw=1.5)
+    ax.set_title("tool path (m, world)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
 
 
 def point_trajectories(ax, run, title=True):
@@ -239,7 +265,7 @@ def run_figure(run, path):
 def comparison_figure(runs, names, path):
     fig, axes = plt.subplots(1, len(runs), figsize=(6 * len(runs), 4.6), squeeze=False)
     for ax, run, name in zip(axes[0], runs, names):
-        points = run["config"].get("scenario") in POINT_SCENARIOS
+        points = "points" in figures_of(run)
         (point_trajectories(ax, run, title=False) if points else image_trajectories(ax, run))
         m = run["metrics"]
         # what the record measured: a metric it lacks is left out, never a KeyError
@@ -441,14 +467,11 @@ def sweep_figures(summary, out_dir):
     return written
 
 
-HEAD_SCENARIOS = ("optical_axis", "inspection", "peg_in_hole")
-
-
 def head_title(run):
     c = run["config"]
     p = c["scenario_params"]
     m = run["metrics"]
-    extra = p.get("peg", "") if c["scenario"] != "optical_axis" else ""
+    extra = p.get("peg", "") if "optical_axis" not in figures_of(run) else ""
     return (f"{c['scenario']} {extra}, {c['controller']['name']} s = {c['controller']['servo_factor']:g}, "
             f"zoom {p['head']['zoom']:g}: {m['reason']} after {m['iterations']} cycles")
 
@@ -482,7 +505,7 @@ def head_figure(run, path):
                 ax.plot(q[i], q[i + 1], "o-", ms=3, label=f"point {i // step}")
                 ax.plot([q[i][0]], [q[i + 1][0]], "ks", ms=5)
                 ax.plot([goal[i]], [goal[i + 1]], "r+", ms=14, mew=2)
-            if run["config"]["scenario"] == "optical_axis":
+            if "optical_axis" in figures_of(run):
                 ax.set_xlim(0, width)
                 ax.set_ylim(height, 0)
                 ax.set_aspect("equal")
@@ -597,23 +620,32 @@ def print_groups(summary, declared):
                       f"(n {stat.get('n', '?')}, {spec['better']})")
 
 
+# each figure kind a scenario may declare (harness/scenario.h's ScenarioEntry::figures):
+# its function and the suffix of its file
+FIGURES = {
+    "oriented_blobs": (lambda run, path: run_figure(run, path), ""),
+    "points": (lambda run, path: point_figure(run, path), ""),
+    "head_phases": (lambda run, path: head_figure(run, path), ""),
+    "optical_axis": (lambda run, path: axis_figure(run, path), "_fig4"),
+    "generic": (lambda run, path: generic_figure(run, path), ""),
+}
+
+
 def draw_runs(runs, paths, out_dir):
     names = [os.path.splitext(os.path.basename(p))[0] for p in paths]
+    for run, name in zip(runs, names):   # every kind known before anything is drawn
+        for kind in figures_of(run):
+            if kind not in FIGURES:
+                fail(f"'{name}': a figure '{kind}' this script does not draw (known: {', '.join(sorted(FIGURES))})")
     for run, name in zip(runs, names):
-        out = os.path.join(out_dir, name + ".png")
-        if run["config"].get("scenario") in HEAD_SCENARIOS:
-            head_figure(run, out)
-            if run["config"]["scenario"] == "optical_axis":
-                fig4 = os.path.join(out_dir, name + "_fig4.png")
-                axis_figure(run, fig4)
-                print(f"wrote {fig4}")
-        elif run["config"].get("scenario") in POINT_SCENARIOS:
-            point_figure(run, out)
-        else:
-            run_figure(run, out)
-        print(f"wrote {out}")
-    pliers = [(r, n) for r, n in zip(runs, names) if r["config"].get("scenario") not in HEAD_SCENARIOS]
-    runs, names = [r for r, _ in pliers], [n for _, n in pliers]
+        for kind in figures_of(run):
+            draw, suffix = FIGURES[kind]
+            out = os.path.join(out_dir, name + suffix + ".png")
+            draw(run, out)
+            print(f"wrote {out}")
+    # the image courses side by side, for the records drawn as blobs or points
+    compared = [(r, n) for r, n in zip(runs, names) if {"oriented_blobs", "points"} & set(figures_of(r))]
+    runs, names = [r for r, _ in compared], [n for _, n in compared]
     if len(runs) > 1:
         out = os.path.join(out_dir, "comparison.png")
         comparison_figure(runs, names, out)

@@ -237,6 +237,8 @@ struct DotsScenarioTraits {
   static std::string GroupLabel(const DotsParams& p);   // camera, canonical task, calibration
   static std::set<std::string> Labelled() { return {"camera", "canonical", "calibration", "calibration_noise"}; }
   static std::vector<SpecAxis> SpecAxes() { return {{"calibration", ExpandCalibrationAxis}}; }
+  /// each point's image course per camera, the camera's path
+  static std::vector<std::string> Figures() { return {"points"}; }
   /// --goal-pose, --start-pose, --canonical, --camera, --calibration, the sampled start's.
   static std::vector<FlagAlias> Flags();
   // the seed draws the calibration noise, and nothing else (the start has its own)

@@ -144,6 +144,8 @@ struct HeadScenarioTraits {
   /// They estimate their calibration: the episode's seed draws nothing (a sampled start
   /// has a seed of its own).
   static bool DrawsFromSeed(const HeadTaskConfig&) { return false; }
+  /// per phase, the measured points' course towards their goal
+  static std::vector<std::string> Figures() { return {"head_phases"}; }
 };
 
 }  // namespace servobench

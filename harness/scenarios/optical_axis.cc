@@ -162,9 +162,16 @@ std::vector<MetricSpec> OpticalAxisMetrics() {
   return Concat(Concat(head_task::HeadCalibrationMetrics(), head_task::AxisEstimationMetrics()), m);
 }
 
-[[maybe_unused]] const bool kRegistered = Scenarios().Register(ScenarioEntryFor<head_task::HeadScenario<head_task::RunOpticalAxis>>(
-    "optical_axis", "Pauli et al. §4: each head camera's optical axis from two servoed hand-tip points",
-    OpticalAxisMetrics()));
+// the head's phases, and Pauli et al.'s Fig. 4: the tip's course in each plane, in the image
+ScenarioEntry OpticalAxisEntry() {
+  ScenarioEntry e = ScenarioEntryFor<head_task::HeadScenario<head_task::RunOpticalAxis>>(
+      "optical_axis", "Pauli et al. §4: each head camera's optical axis from two servoed hand-tip points",
+      OpticalAxisMetrics());
+  e.figures.push_back("optical_axis");
+  return e;
+}
+
+[[maybe_unused]] const bool kRegistered = Scenarios().Register(OpticalAxisEntry());
 
 }  // namespace
 

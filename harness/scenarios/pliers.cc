@@ -156,6 +156,8 @@ class PliersScenario : public Scenario {
   static bool DrawsFromSeed(const Params& p) { return !p.calibration_noise.IsZero(); }
   // the stereo rig's two cameras, each seeing the two handles as oriented blobs
   static Observables ObservablesOf(const Params&) { return {2, 2, true, false}; }
+  // Cervera et al.'s Fig. 6/7: the blobs' errors, the twist, the image and tool paths
+  static std::vector<std::string> Figures() { return {"oriented_blobs"}; }
 
   PliersScenario(const EpisodeConfig& config, const Params& params) : config_(config), params_(params) {}
   Next Initialize(ServoLoop& loop) override;

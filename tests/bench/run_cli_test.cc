@@ -62,6 +62,25 @@ TEST(RunCliTest, WritesARecordWithMetadataMetricsTraceAndAVideo) {
   const Result f = RunServobench(figures);
   ASSERT_EQ(f.exit_code, 0) << f.stderr_text;
   EXPECT_GT(fs::file_size(dir / "figs" / "run.png"), 10000u);
+
+  // the figure is the one the record's scenario declares, never chosen by its name: the
+  // record says what it is drawn as and what its features are made of
+  EXPECT_EQ(j["figures"], nlohmann::json::array({"oriented_blobs"}));
+  EXPECT_EQ(j["observed"]["cameras"], 2);
+  EXPECT_EQ(j["observed"]["points"], 2);
+  nlohmann::json undeclared = j;   // a scenario that declares none: the generic figure
+  undeclared.erase("figures");
+  std::ofstream(dir / "undeclared.json") << undeclared.dump();
+  nlohmann::json unknown = j;      // a kind the script does not draw: refused by name
+  unknown["figures"] = {"sky_map"};
+  std::ofstream(dir / "unknown.json") << unknown.dump();
+  const Result g = RunServobench("figures " + (dir / "undeclared.json").string() + " --out " + (dir / "figs").string());
+  ASSERT_EQ(g.exit_code, 0) << g.stderr_text;
+  EXPECT_NE(g.stdout_text.find("undeclared.png"), std::string::npos) << g.stdout_text;
+  EXPECT_GT(fs::file_size(dir / "figs" / "undeclared.png"), 10000u);
+  const Result u = RunServobench("figures " + (dir / "unknown.json").string() + " --out " + (dir / "figs").string());
+  EXPECT_EQ(u.exit_code, 2);
+  EXPECT_NE(u.stderr_text.find("a figure 'sky_map' this script does not draw"), std::string::npos) << u.stderr_text;
 }
 
 TEST(RunCliTest, BadInputIsAUsageErrorAndWritesNothing) {

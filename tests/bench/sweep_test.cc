@@ -80,9 +80,21 @@ TEST(SweepTest, SameRecordsWithOneOrTwoWorkersAndShardsUnionToTheWhole) {
   EXPECT_EQ(json::parse(a)["groups"], json::parse(b)["groups"]);
 }
 
+// kSpec with ten sampled starts (40 episodes): long enough that the kill lands mid-run
+// however fast the episodes are (8 finished between two polls once the model was compiled
+// once per worker)
+constexpr const char* kLongSpec = R"({
+  "format": 1, "name": "test-long",
+  "controllers": [{"name": "blob2d", "gains": [0.2, 0.3]}],
+  "calibration": ["exact", {"preset": "coarse", "name": "coarse"}],
+  "start": {"sampled": {"count": 10}},
+  "repetitions": 1,
+  "episode": {"timeout_s": 3}
+})";
+
 TEST(SweepTest, ASweepKilledMidRunResumesWithEveryEpisodeRecordedOnce) {
   const fs::path dir = Scratch("kill");
-  const fs::path spec = WriteSpec(dir, kSpec);
+  const fs::path spec = WriteSpec(dir, kLongSpec);
   const fs::path out = dir / "out";
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
@@ -107,12 +119,12 @@ TEST(SweepTest, ASweepKilledMidRunResumesWithEveryEpisodeRecordedOnce) {
   waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFSIGNALED(status)) << "the sweep finished before it could be killed";
   const size_t before = Records(out).size();
-  EXPECT_LT(before, 8u);
+  EXPECT_LT(before, 40u);
 
   const Result again = Servobench("sweep " + spec.string() + " --out " + out.string() + " -j 2");
   ASSERT_EQ(again.exit_code, 0) << again.err;
   const auto records = Records(out);
-  EXPECT_EQ(records.size(), 8u);
+  EXPECT_EQ(records.size(), 40u);
   for (const auto& [id, r] : records) EXPECT_NE(r["metrics"]["reason"], "crashed") << id;
 }
 
