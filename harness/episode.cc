@@ -244,7 +244,7 @@ void Episode::Reset() {
         first = scenario_->Initialize(*loop_);
         return MaybeEnd();
       })) {
-    end_ = *failed;
+    End(*failed);
     return;
   }
   Enter(std::move(first));
@@ -252,13 +252,31 @@ void Episode::Reset() {
 
 void Episode::Enter(Next next) {
   if (!next.phase) {
-    end_ = next.end ? *next.end : EpisodeEnd{"converged", ""};
+    End(next.end ? *next.end : EpisodeEnd{"converged", ""});
     return;
   }
   phase_ = std::move(next.phase);
   then_ = std::move(next.then);
+  judge_ = std::move(next.judge);
   loop_->BeginPhase(*phase_);
-  if (MaybeEnd stopped = Guarded([&] { return loop_->ObserveCycle(); })) end_ = *stopped;
+  if (MaybeEnd stopped = Guarded([&] { return loop_->ObserveCycle(); })) End(*stopped);
+}
+
+void Episode::JudgePhase() {
+  if (!judge_) return;
+  const std::function<void()> judge = std::move(judge_);
+  judge_ = nullptr;
+  // a judge that fails measures nothing more; the episode's end stays its own
+  Guarded([&] {
+    judge();
+    return MaybeEnd();
+  });
+}
+
+void Episode::End(EpisodeEnd end) {
+  if (done()) return;
+  JudgePhase();
+  end_ = std::move(end);
 }
 
 void Episode::Step() {
@@ -270,20 +288,21 @@ void Episode::Step() {
         reached = acted.value();
         return std::nullopt;
       })) {
-    end_ = *stopped;
+    End(*stopped);
     return;
   }
   if (!reached) {
-    if (MaybeEnd stopped = Guarded([&] { return loop_->ObserveCycle(); })) end_ = *stopped;
+    if (MaybeEnd stopped = Guarded([&] { return loop_->ObserveCycle(); })) End(*stopped);
     return;
   }
+  JudgePhase();
   Next next;
   const int cycles = loop_->phase_cycles();
   if (MaybeEnd failed = Guarded([&] {
         next = then_ ? then_(cycles) : Done();
         return MaybeEnd();
       })) {
-    end_ = *failed;
+    End(*failed);
     return;
   }
   Enter(std::move(next));
@@ -291,8 +310,8 @@ void Episode::Step() {
 
 void Episode::Abort(EpisodeEnd end) {
   if (done()) return;
-  if (!reset_) reset_ = true;
-  end_ = std::move(end);
+  reset_ = true;
+  End(std::move(end));
 }
 
 bool Episode::law_due() const { return !done() && loop_->phase() && loop_->law_due(); }
@@ -306,6 +325,7 @@ EpisodeRecord Episode::Finish() {
   // the phases are over (as their laws: an external TCP law's process ends with its phase)
   phase_.reset();
   then_ = nullptr;
+  judge_ = nullptr;
   // the judge is called whatever the end was; the run's end comes first
   const MaybeEnd judge_end = Guarded([&] {
     scenario_->Judge(*loop_);

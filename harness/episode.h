@@ -85,6 +85,10 @@ class Episode {
   MaybeEnd Guarded(const std::function<MaybeEnd()>& step);
   // runs phases until one has observed its first cycle, or the episode has ended
   void Enter(Next next);
+  // the episode's end; the phase that was running measures itself (its judge) first
+  void End(EpisodeEnd end);
+  // the running phase's judge, once
+  void JudgePhase();
 
   const EpisodeConfig config_;
   const FrameSink sink_;   // the loop keeps a reference: the episode holds the sink
@@ -92,6 +96,7 @@ class Episode {
   std::unique_ptr<ServoLoop> loop_;
   std::unique_ptr<ServoPhase> phase_;
   std::function<Next(int)> then_;
+  std::function<void()> judge_;   // the running phase's, until it has run
   std::optional<EpisodeEnd> end_;   // once ended; "converged" when the task is done
   bool reset_ = false, finished_ = false;
 };

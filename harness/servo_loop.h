@@ -92,14 +92,20 @@ struct Next {
   std::unique_ptr<ServoPhase> phase;
   std::function<Next(int cycles)> then;
   MaybeEnd end;   // with no phase: nullopt, done; else why the episode stopped
+  // what the phase measures as it ends, however it ends: before `then` when its goal is
+  // reached, and when it ends the episode (so that a phase that times out still says
+  // where it left things); none: nothing of its own
+  std::function<void()> judge;
 };
 /// The task is done (converged).
 inline Next Done() { return Next{}; }
 /// The episode stops with this end.
 inline Next Stop(EpisodeEnd end) { return Next{nullptr, nullptr, std::move(end)}; }
-/// Runs phase, then continues with then(cycles).
-inline Next Then(std::unique_ptr<ServoPhase> phase, std::function<Next(int cycles)> then) {
-  return Next{std::move(phase), std::move(then), std::nullopt};
+/// Runs phase, then continues with then(cycles); judge (if any) measures the phase as it
+/// ends, however it ends.
+inline Next Then(std::unique_ptr<ServoPhase> phase, std::function<Next(int cycles)> then,
+                 std::function<void()> judge = nullptr) {
+  return Next{std::move(phase), std::move(then), std::nullopt, std::move(judge)};
 }
 
 class ServoLoop {

@@ -210,7 +210,8 @@ Next HeadTask::Servo(const std::string& phase, std::function<Outcome<HeadMeasure
                      std::function<Eigen::VectorXd()> state,
                      std::function<Eigen::MatrixXd(const Eigen::VectorXd&)> jacobian,
                      std::function<ArmCommand(const Eigen::VectorXd&, const Eigen::VectorXd&)> apply,
-                     std::vector<bool> rotational, std::function<Next(int cycles)> then) {
+                     std::vector<bool> rotational, std::function<Next(int cycles)> then,
+                     std::function<void()> judge) {
   TcpPhaseHooks hooks;
   hooks.measure = [this, measure = std::move(measure)](Eigen::VectorXd* Q_star) -> Outcome<Measurement> {
     for (cv::Mat& view : last_views_) view = cv::Mat();
@@ -232,7 +233,7 @@ Next HeadTask::Servo(const std::string& phase, std::function<Outcome<HeadMeasure
   hooks.jacobian = std::move(jacobian);
   hooks.apply = std::move(apply);
   hooks.rotational = std::move(rotational);
-  return Then(std::make_unique<TcpIncrementPhase>(phase, loop_, std::move(hooks)), std::move(then));
+  return Then(std::make_unique<TcpIncrementPhase>(phase, loop_, std::move(hooks)), std::move(then), std::move(judge));
 }
 
 std::vector<MetricSpec> PerSide(const MetricSpec& metric) {

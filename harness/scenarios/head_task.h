@@ -238,13 +238,15 @@ class HeadTask {
 
   // One servo of the task, as a phase of the loop: measure Q and Q*, take the Jacobian at
   // the state Sv, step the law, apply C, until the law's η test holds for converged_cycles
-  // cycles; then `then`, with its cycles (an end, measure's included, ends the episode).
+  // cycles; then `then`, with its cycles (an end, measure's included, ends the episode);
+  // `judge` measures the servo as it ends, however it ends (Next::judge).
   // The functions are kept by the phase: what they capture must outlive it (the task's
   // state in a shared_ptr, never a local by reference).
   Next Servo(const std::string& phase, std::function<Outcome<HeadMeasurement>()> measure,
              std::function<Eigen::VectorXd()> state, std::function<Eigen::MatrixXd(const Eigen::VectorXd&)> jacobian,
              std::function<ArmCommand(const Eigen::VectorXd&, const Eigen::VectorXd&)> apply,
-             std::vector<bool> rotational, std::function<Next(int cycles)> then);
+             std::vector<bool> rotational, std::function<Next(int cycles)> then,
+             std::function<void()> judge = nullptr);
   // The task is done: the record's detail of its success.
   Next Succeed(const std::string& detail) {
     loop_.record().metrics.reason_detail = detail;

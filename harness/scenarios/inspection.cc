@@ -162,14 +162,17 @@ Next TurnPeg(std::shared_ptr<Inspection> s) {
       },
       {true},
       [s](int cycles) {
-        HeadTask& t = *s->t;
-        t.Metric("cycles_inspect_turn", cycles);
-        t.Metric("inspection_distance_m", s->distance);
-        JudgeInspectionPose(t, *s->peg, s->d, s->c);
-        t.Metric("inspection_tilt_deg", s->last_tip.tilt_rad * 180 / M_PI);
-        const Outcome<std::string> chosen = ChooseHole(t, *s->peg, s->c);
+        s->t->Metric("cycles_inspect_turn", cycles);
+        const Outcome<std::string> chosen = ChooseHole(*s->t, *s->peg, s->c);
         if (!chosen.ok()) return Stop(chosen.end());
         return s->then(chosen.value());
+      },
+      // how squarely the camera sees the face, however the turn ended
+      [s] {
+        HeadTask& t = *s->t;
+        t.Metric("inspection_distance_m", s->distance);
+        JudgeInspectionPose(t, *s->peg, s->d, s->c);
+        if (s->last_tip.found) t.Metric("inspection_tilt_deg", s->last_tip.tilt_rad * 180 / M_PI);
       });
 }
 

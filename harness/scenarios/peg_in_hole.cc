@@ -336,6 +336,7 @@ void JudgeAlignment(HeadTask& t, const PegInfo& peg, const std::string& hole, co
   t.Metric("aligned_lateral_mm", 1e3 * (bottom - centre).head<2>().norm());
   t.Metric("aligned_height_mm", 1e3 * (bottom.z() - centre.z()));
   for (int c = 0; c < 2; ++c) {
+    if (!measured[c].found) continue;   // an alignment that lost the peg: only the truth above
     const CameraModel camera = t.TrueCamera(c);
     auto tangent = [&](const Eigen::Vector3d& p) {
       Eigen::Vector2d best = Eigen::Vector2d::Zero();
@@ -421,10 +422,7 @@ struct CylinderInsertion {
 // approach (i = 0), then the alignment (i = 1), then the insertion.
 Next ServoCylinder(std::shared_ptr<CylinderInsertion> s, int i) {
   const HeadTaskConfig& task = s->t->task();
-  if (i == 2) {
-    JudgeAlignment(*s->t, *s->peg, s->hole, s->goal, s->last_peg);
-    return Insert(*s->t, *s->peg, s->hole);
-  }
+  if (i == 2) return Insert(*s->t, *s->peg, s->hole);
   const std::string phase = i == 0 ? "approach" : "align";
   const double height = i == 0 ? task.approach_height_m : task.align_height_m;
   auto stacked = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -461,7 +459,10 @@ Next ServoCylinder(std::shared_ptr<CylinderInsertion> s, int i) {
       [s, phase, i](int cycles) {
         s->t->Metric("cycles_" + phase, cycles);
         return ServoCylinder(s, i + 1);
-      });
+      },
+      // where the alignment left the peg, however it ended
+      i == 1 ? std::function<void()>([s] { JudgeAlignment(*s->t, *s->peg, s->hole, s->goal, s->last_peg); })
+             : nullptr);
 }
 
 Next RunCylinderInsertion(HeadTask& t, const std::string& hole) {
@@ -618,6 +619,7 @@ void JudgeCuboidAlignment(HeadTask& t, const PegInfo& peg, const Eigen::Isometry
   const Eigen::Vector3d other = X_WPeg * Eigen::Vector3d(-0.01, 0, -0.03);
   if (other.x() > edge_mid.x()) edge_mid = other;
   const Eigen::Vector3d centred = X_WH.translation() + Eigen::Vector3d(0.01, 0, t.task().align_height_m);
+  if (last.Q.size() != 6) return;   // no edge measured yet: only the truth above
   for (int c = 0; c < 2; ++c) {
     const CameraModel camera = t.TrueCamera(c);
     const std::string side = kSideNames[c];
@@ -642,10 +644,7 @@ struct CuboidInsertion {
 // approach (i = 0), then the alignment (i = 1), then the insertion.
 Next ServoCuboid(std::shared_ptr<CuboidInsertion> s, int i) {
   const HeadTaskConfig& task = s->t->task();
-  if (i == 2) {
-    JudgeCuboidAlignment(*s->t, *s->peg, s->X_WH, s->last);
-    return Insert(*s->t, *s->peg, s->hole);
-  }
+  if (i == 2) return Insert(*s->t, *s->peg, s->hole);
   const std::string phase = i == 0 ? "approach" : "align";
   const double height = i == 0 ? task.approach_height_m : task.align_height_m;
   return s->t->Servo(
@@ -673,7 +672,9 @@ Next ServoCuboid(std::shared_ptr<CuboidInsertion> s, int i) {
       [s, phase, i](int cycles) {
         s->t->Metric("cycles_" + phase, cycles);
         return ServoCuboid(s, i + 1);
-      });
+      },
+      // where the alignment left the peg, however it ended
+      i == 1 ? std::function<void()>([s] { JudgeCuboidAlignment(*s->t, *s->peg, s->X_WH, s->last); }) : nullptr);
 }
 
 Next RunCuboidInsertion(HeadTask& t, const std::string& hole) {

@@ -157,5 +157,49 @@ TEST(EpisodeStepsTest, AScenariosPhasesRunInTurnThroughTheirContinuations) {
   ExpectSameEpisode(r, RunEpisode(DefaultEpisodeConfig("test_two_phases"), nullptr));
 }
 
+// one countdown phase with a judge: it measures the phase as it ends, before the
+// continuation when the goal is reached, and when the phase ends the episode (a timeout)
+class JudgedPhaseScenario : public TwoPhaseScenario {
+ public:
+  JudgedPhaseScenario(const EpisodeConfig& c, const Params& p) : TwoPhaseScenario(c, p) {}
+  Next Initialize(ServoLoop& loop) override {
+    loop.LoadScene("free_camera");
+    loop.UseToolPose([] { return Eigen::Isometry3d::Identity(); });
+    return Then(
+        std::make_unique<Countdown>("counted", 5),
+        [loop = &loop](int) {
+          // the judge ran first
+          loop->TaskMetric("judged_before_then", loop->record().metrics.task.count("judged_cycles") ? 1 : 0);
+          return Done();
+        },
+        [loop = &loop] { loop->TaskMetric("judged_cycles", loop->phase_cycles()); });
+  }
+};
+
+TEST(EpisodeStepsTest, APhasesJudgeMeasuresItHoweverItEnds) {
+  if (!Scenarios().Has("test_judged_phase")) {
+    Scenarios().Register(ScenarioEntryFor<JudgedPhaseScenario>(
+        "test_judged_phase", "test only",
+        {Measured("judged_cycles", "cycles", "the phase's cycles when it ended"),
+         Measured("judged_before_then", "1", "1 when the judge ran before the continuation")}));
+  }
+  const EpisodeRecord done = RunEpisode(DefaultEpisodeConfig("test_judged_phase"), nullptr);
+  EXPECT_EQ(done.metrics.reason, "converged");
+  EXPECT_EQ(done.metrics.task.at("judged_cycles"), 5);
+  EXPECT_EQ(done.metrics.task.at("judged_before_then"), 1);
+  EpisodeConfig short_of_cycles = DefaultEpisodeConfig("test_judged_phase");
+  short_of_cycles.episode.max_cycles_per_phase = 3;
+  const EpisodeRecord cut = RunEpisode(short_of_cycles, nullptr);
+  EXPECT_EQ(cut.metrics.reason, "timeout");
+  EXPECT_EQ(cut.metrics.task.at("judged_cycles"), 3);
+  EXPECT_EQ(cut.metrics.task.count("judged_before_then"), 0u);
+  // and an abort from outside judges the running phase too
+  Episode aborted(DefaultEpisodeConfig("test_judged_phase"), nullptr);
+  aborted.Reset();
+  aborted.Step();
+  aborted.Abort({"controller_error", "stopped"});
+  EXPECT_EQ(aborted.Finish().metrics.task.at("judged_cycles"), 1);
+}
+
 }  // namespace
 }  // namespace servobench

@@ -4,6 +4,8 @@
 
 #include "harness/episode.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "harness/renderer.h"
@@ -88,6 +90,35 @@ TEST(HeadTasksTest, ACylinderIsInsertedIntoTheRoundHole) {
   }
   EXPECT_LT(insert.back()->p_WE.z(), insert.front()->p_WE.z() - 0.015);   // the hand went down with it
   EXPECT_EQ(r.metrics.iterations, static_cast<int>(r.trace.size()));
+}
+
+// An alignment that runs out of time still says where it left the peg (its phase's judge,
+// harness/servo_loop.h's Next::judge): the same metrics a converged alignment measures,
+// taken when the episode ends in it
+TEST(HeadTasksTest, AnAlignmentThatTimesOutStillMeasuresWhereItLeftThePeg) {
+  const EpisodeConfig c = Head("peg_in_hole", {{"peg", "cylinder"}, {"hole", "circle"}});
+  const EpisodeRecord full = RunEpisode(c, HeadRenderer(c));
+  ASSERT_EQ(full.metrics.reason, "converged") << full.metrics.reason_detail;
+  // the simulated time of the alignment's third cycle: the episode's timeout
+  double at = 0;
+  int seen = 0;
+  for (const CycleRecord& k : full.trace) {
+    if (k.phase == "align" && ++seen == 3) at = k.t_s;
+  }
+  ASSERT_GT(at, 0);
+  EpisodeConfig short_of_time = c;
+  short_of_time.episode.timeout_s = at;
+  const EpisodeRecord cut = RunEpisode(short_of_time, HeadRenderer(short_of_time));
+  EXPECT_EQ(cut.metrics.reason, "timeout");
+  EXPECT_EQ(cut.metrics.reason_detail.rfind("align: ", 0), 0u) << cut.metrics.reason_detail;
+  for (const char* metric : {"aligned_lateral_mm", "aligned_height_mm", "peg_tangent_error_px_left", "goal_error_px_right"}) {
+    EXPECT_TRUE(std::isfinite(Task(cut, metric))) << metric;
+    EXPECT_TRUE(std::isfinite(Task(full, metric))) << metric;
+  }
+  // not yet aligned: higher above the hole than the converged alignment left it
+  EXPECT_GT(Task(cut, "aligned_height_mm"), Task(full, "aligned_height_mm"));
+  EXPECT_TRUE(std::isnan(Task(cut, "cycles_align")));   // it never finished
+  EXPECT_TRUE(std::isnan(Task(cut, "inserted")));       // nor was the peg inserted
 }
 
 TEST(HeadTasksTest, ACuboidIsTurnedAndInsertedIntoTheRectangularHole) {
