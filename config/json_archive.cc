@@ -213,6 +213,18 @@ std::string DifferingFields(const Json& params, const Json& defaults,
   return out;
 }
 
+std::string GroupKeyValue(const Json& value) {
+  if (value.is_number()) return FormatNumber(value.get<double>());
+  if (value.is_array() && !value.empty() && value[0].is_number()) {
+    bool uniform = true;
+    for (const Json& x : value) uniform &= x == value[0];
+    std::string out;
+    for (size_t i = 0; i < (uniform ? 1 : value.size()); ++i) out += (i ? "," : "") + GroupKeyValue(value[i]);
+    return out;
+  }
+  return value.is_string() ? value.get<std::string>() : value.dump();
+}
+
 Json NonDefaultMembers(const Json& value, const Json& defaults) {
   if (!value.is_object() || !defaults.is_object()) return value;
   Json out = Json::object();

@@ -278,6 +278,19 @@ void SetJsonPath(Json* root, const std::string& dotted_path, const std::string& 
 std::string DifferingFields(const Json& params, const Json& defaults,
                             const std::set<std::string>& skip = {});
 
+/// A field a summary's group key always names, whatever its value (a law's gains): its
+/// path in the parameters, the label it goes by, and whether it follows the bracketed
+/// fields ("blob2d[interaction=desired] gains=0.1") or leads them ("broyden[s=0.5,eta=0.5]").
+struct GroupKeyField {
+  std::string path;
+  std::string label;
+  bool after_brackets = false;
+};
+
+/// A parameter's value as a group key shows it: a number in six significant digits, a
+/// list of equal numbers as one, any other list comma-joined, anything else its JSON.
+std::string GroupKeyValue(const Json& value);
+
 /// `value` without the members equal to `defaults`' (recursively through nested objects;
 /// an object left empty is left out): what of a configuration is not its default. A member
 /// `defaults` lacks is kept.

@@ -71,6 +71,8 @@ struct TwistLawParams {
   void Validate() const;   // throws ConfigError naming the bad field
   /// --gain, --gains, --interaction (every twist law's; a law adds its own to these).
   static std::vector<FlagAlias> Flags();
+  /// A summary's group key always names the gains, after the other differing fields.
+  static std::vector<GroupKeyField> KeyFields() { return {{"gains", "gains", true}}; }
 };
 
 /// What a law throws when it cannot go on for a reason of its own (feature_ibvs: too few

@@ -48,6 +48,8 @@ struct LawEntry {
   std::function<ObservationNeeds(const Json& params)> needs;
   /// The law from resolved parameters; the period is the control period the loop runs.
   std::function<std::unique_ptr<Law>(const Json& params, double control_period_s)> make;
+  /// The fields its summary group key always names (its Params' KeyFields()).
+  std::vector<GroupKeyField> key_fields;
 };
 
 /// The entry of law class T (T::Params described, T constructible from it and, for twist
@@ -70,6 +72,7 @@ auto LawEntryFor(std::string name, std::string description) {
     return RefusalOf<T>(p, o);
   };
   e.needs = [](const Json& params) { return NeedsOf<T>(ConfigFromJson<Params>(params)); };
+  e.key_fields = Params::KeyFields();
   e.make = [](const Json& params, double control_period_s) -> std::unique_ptr<Base> {
     const Params p = ConfigFromJson<Params>(params);
     if constexpr (std::is_base_of_v<Controller, T>) {

@@ -36,6 +36,8 @@ struct TcpServoConfig {
   }
   void Validate() const;   // throws ConfigError naming the bad field
   /// --servo-factor, --eta (every TCP-increment law's).
+  /// A summary's group key always names s and η, first in its brackets.
+  static std::vector<GroupKeyField> KeyFields() { return {{"servo_factor", "s", false}, {"eta_px", "eta", false}}; }
   static std::vector<FlagAlias> Flags() {
     return {PathFlag("--servo-factor", "controller.servo_factor", "the law's s (default 0.5)"),
             PathFlag("--eta", "controller.eta_px", "the law's stop threshold η in px (default 0.5)")};

@@ -25,16 +25,17 @@ struct LawInfo {
   std::function<Json(const Json&, const std::string&)> resolve;
   std::function<std::optional<std::string>(const Json&, const Observables&)> refuses;
   std::function<ObservationNeeds(const Json&)> needs;
+  std::vector<GroupKeyField> key_fields;
 };
 
 LawInfo FindLaw(CommandKind kind, const std::string& name, const std::string& path) {
   try {
     if (kind == CommandKind::kTwist) {
       const auto& e = Controllers().Find(name);
-      return {e.defaults, e.resolve, e.refuses, e.needs};
+      return {e.defaults, e.resolve, e.refuses, e.needs, e.key_fields};
     }
     const auto& e = TcpServoLaws().Find(name);
-    return {e.defaults, e.resolve, e.refuses, e.needs};
+    return {e.defaults, e.resolve, e.refuses, e.needs, e.key_fields};
   } catch (const ConfigError& e) {
     throw ConfigError(path + ": " + e.what());
   }
@@ -157,34 +158,29 @@ std::string LawKey(const EpisodeConfig& c) {
   const LawInfo law = FindLaw(scenario.command, c.controller.name, "$.controller");
   std::string key = c.controller.name;
   // a law that carries a label (an external one) goes by it rather than by its command
-  std::set<std::string> skip = {"gains"};
+  std::set<std::string> skip;
   const std::string label = c.controller.params.value("label", std::string());
   if (!label.empty()) {
     key += "(" + label + ")";
     skip.insert({"label", "command"});
   }
-  if (scenario.command == CommandKind::kTwist) {
-    // the gains always, the other parameters where they differ from the law's defaults
-    const std::string differing = DifferingFields(c.controller.params, law.defaults, skip);
-    if (!differing.empty()) key += "[" + differing + "]";
-    std::string gains;
-    const Json& g = c.controller.params["gains"];
-    bool uniform = true;
-    for (const Json& x : g) uniform &= x == g[0];
-    for (size_t i = 0; i < (uniform ? 1 : g.size()); ++i) {
-      gains += (i ? "," : "") + FormatNumber(g[i].get<double>());
+  // the fields the law's key always names (its declaration: blob2d's gains, a TCP law's s
+  // and η), then the other parameters where they differ from the law's defaults
+  std::string leading, trailing;
+  for (const GroupKeyField& f : law.key_fields) {
+    skip.insert(f.path);
+    if (!c.controller.params.contains(f.path)) continue;
+    const std::string shown = f.label + "=" + GroupKeyValue(c.controller.params[f.path]);
+    if (f.after_brackets) {
+      trailing += " " + shown;
+    } else {
+      leading += (leading.empty() ? "" : ",") + shown;
     }
-    key += " gains=" + gains;
-  } else {
-    // the servo factor and η always, the others where they differ
-    key += "[s=" + FormatNumber(c.controller.params["servo_factor"].get<double>()) +
-           ",eta=" + FormatNumber(c.controller.params["eta_px"].get<double>());
-    skip.erase("gains");
-    skip.insert({"servo_factor", "eta_px"});
-    const std::string differing = DifferingFields(c.controller.params, law.defaults, skip);
-    key += (differing.empty() ? "" : "," + differing) + "]";
   }
-  return key;
+  const std::string differing = DifferingFields(c.controller.params, law.defaults, skip);
+  const std::string bracketed = leading + (!leading.empty() && !differing.empty() ? "," : "") + differing;
+  if (!bracketed.empty()) key += "[" + bracketed + "]";
+  return key + trailing;
 }
 
 std::vector<std::string> ScenarioNames() {

@@ -20,7 +20,9 @@ namespace servobench {
 
 /// Bumped whenever a registry, LawEntry, ScenarioEntry, Controller, TcpServoLaw or
 /// Scenario changes in a way a compiled plug-in would not survive.
-constexpr int kPluginAbiVersion = 2;   // 2: ScenarioEntry::metrics
+// 2: ScenarioEntry::metrics; 3: Scenario::Initialize (the episode as a state machine),
+// ScenarioEntry::figures, LawEntry::key_fields
+constexpr int kPluginAbiVersion = 3;
 
 /// What a plug-in may register into.
 struct PluginRegistries {
