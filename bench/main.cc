@@ -75,9 +75,16 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   servobench::SharedOptions shared;
   std::vector<std::pair<CLI::App*, servobench::SubcommandRun>> commands;
-  for (const servobench::Subcommand& s : servobench::Subcommands().entries()) {
-    CLI::App* command = app.add_subcommand(s.name, s.description);
-    commands.emplace_back(command, s.setup(command, shared));
+  try {
+    for (const servobench::Subcommand& s : servobench::Subcommands().entries()) {
+      CLI::App* command = app.add_subcommand(s.name, s.description);
+      commands.emplace_back(command, s.setup(command, shared));
+    }
+  } catch (const CLI::ConstructionError& e) {
+    // a flag a plug-in's law or scenario defines that a subcommand has already (or a bad name)
+    std::fprintf(stderr, "servobench: the command line cannot be built: %s (a plug-in's flag?)\n",
+                 servobench::PrintableText(e.what()).c_str());
+    return kExitUsage;
   }
   try {
     app.parse(argc, argv);

@@ -254,16 +254,16 @@ void Episode::Enter(Next next) {
   phase_ = std::move(next.phase);
   then_ = std::move(next.then);
   judge_ = std::move(next.judge);
+  ++phases_begun_;
   loop_->BeginPhase(*phase_);
   if (MaybeEnd stopped = Guarded([&] { return loop_->ObserveCycle(); })) End(*stopped);
 }
 
-void Episode::JudgePhase() {
-  if (!judge_) return;
+MaybeEnd Episode::JudgePhase() {
+  if (!judge_) return std::nullopt;
   const std::function<void()> judge = std::move(judge_);
   judge_ = nullptr;
-  // a judge that fails measures nothing more; the episode's end stays its own
-  Guarded([&] {
+  return Guarded([&] {
     judge();
     return MaybeEnd();
   });
@@ -271,7 +271,10 @@ void Episode::JudgePhase() {
 
 void Episode::End(EpisodeEnd end) {
   if (done()) return;
-  JudgePhase();
+  // the episode's end stays the one that ended it; a judge that fails then says so
+  if (const MaybeEnd failed = JudgePhase()) {
+    loop_->record().details["phase_judge_failed"] = {{"reason", failed->reason}, {"detail", failed->detail}};
+  }
   end_ = std::move(end);
 }
 
@@ -291,9 +294,16 @@ void Episode::Step() {
     if (MaybeEnd stopped = Guarded([&] { return loop_->ObserveCycle(); })) End(*stopped);
     return;
   }
-  JudgePhase();
-  Next next;
+  if (MaybeEnd failed = JudgePhase()) {   // a judge that fails ends the episode, as any fault does
+    End(*failed);
+    return;
+  }
+  // the phase is over before the next begins (an external TCP law's process with it): what
+  // a continuation needs of it, its judge kept
   const int cycles = loop_->phase_cycles();
+  loop_->EndPhase();
+  phase_.reset();
+  Next next;
   if (MaybeEnd failed = Guarded([&] {
         next = then_ ? then_(cycles) : Done();
         return MaybeEnd();

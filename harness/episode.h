@@ -75,6 +75,8 @@ class Episode {
   bool law_due() const;
   /// The phase whose cycle is observed, null once done.
   const ServoPhase* phase() const;
+  /// How many phases have begun (a new phase is a new number, whatever its address).
+  int phases_begun() const { return phases_begun_; }
   const EpisodeConfig& config() const { return config_; }
   ServoLoop& loop() { return *loop_; }
   /// Judges the ended episode and returns its record; once.
@@ -87,8 +89,8 @@ class Episode {
   void Enter(Next next);
   // the episode's end; the phase that was running measures itself (its judge) first
   void End(EpisodeEnd end);
-  // the running phase's judge, once
-  void JudgePhase();
+  // the running phase's judge, once; the end it failed with, if it threw
+  MaybeEnd JudgePhase();
 
   const EpisodeConfig config_;
   const FrameSink sink_;   // the loop keeps a reference: the episode holds the sink
@@ -99,6 +101,7 @@ class Episode {
   std::function<void()> judge_;   // the running phase's, until it has run
   std::optional<EpisodeEnd> end_;   // once ended; "converged" when the task is done
   bool reset_ = false, finished_ = false;
+  int phases_begun_ = 0;
 };
 
 /// Runs one episode: Reset, Step until done, Finish. Throws ConfigError for a renderer that does not fit the

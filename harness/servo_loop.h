@@ -175,6 +175,8 @@ class ServoLoop {
   /// carried out. Returns true once the goal has held (the phase is done, after
   /// phase_cycles() cycles), false while the phase goes on, or the end that stopped it.
   Outcome<bool> ActCycle();
+  /// The phase is over (its object is about to go): the loop holds it no longer.
+  void EndPhase() { run_ = PhaseRun(); }
   /// The cycles the current phase has run.
   int phase_cycles() const { return run_.k; }
   /// The phase being run (null before the first).

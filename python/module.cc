@@ -486,9 +486,9 @@ class SteppedEpisode {
   // Q, Q*, Sv and J (a fresh TCP law each phase: its cycles count from 0 again)
   void Observe() {
     const ServoPhase* phase = episode_->phase();
-    if (phase != last_phase_) {
+    if (episode_->phases_begun() != phases_seen_) {   // a new phase (its address may be the last one's)
       if (!dynamic_cast<const TwistPhase*>(phase)) cycle_ = 0;
-      last_phase_ = phase;
+      phases_seen_ = episode_->phases_begun();
     }
     if (const auto* twist = dynamic_cast<const TwistPhase*>(phase)) {
       twist_ = TwistObservation{twist->current(), twist->desired(), twist->believed(), cycle_,
@@ -530,7 +530,7 @@ class SteppedEpisode {
   bool finished_ = false;
   Eigen::VectorXd action_;
   int cycle_ = 0;                           // the law's cycle, as the stepped law counts
-  const ServoPhase* last_phase_ = nullptr;
+  int phases_seen_ = 0;
   std::optional<TwistObservation> twist_;
   std::optional<TcpObservation> tcp_;
   std::string record_, error_;

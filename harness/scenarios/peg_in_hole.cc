@@ -188,13 +188,21 @@ class InsertPhase : public ServoPhase {
 
 // The insertion's result against the scene's truth: depth, misalignment, the hole the
 // peg is in; insertion_failed unless it is deep enough in its own hole.
+// What the insertion phase ran into, kept as it ends (its judge): the phase goes before
+// its continuation runs.
+struct InsertionResult {
+  int moves = 0;
+  double peak_force = 0;
+  bool stopped = false;
+};
+
 Next JudgeInsertion(HeadTask& t, const PegInfo& peg, const std::string& hole, double board_top, int bottom_site,
-                    const InsertPhase& insert) {
+                    const InsertionResult& insert) {
   const HeadTaskConfig& task = t.task();
   World& world = t.world();
-  const double peak_force = insert.peak_force();
-  const bool stopped = insert.stopped();
-  t.Metric("cycles_insert", insert.moves());
+  const double peak_force = insert.peak_force;
+  const bool stopped = insert.stopped;
+  t.Metric("cycles_insert", insert.moves);
   t.Metric("insert_peak_force_n", peak_force);
   const Eigen::Vector3d bottom = world.SitePose(bottom_site).translation();
   const Eigen::Isometry3d X_WPeg = world.BodyPose(world.BodyId(peg.body));
@@ -246,10 +254,16 @@ Next Insert(HeadTask& t, const PegInfo& peg, const std::string& hole) {
   const double board_top = world.SitePose(world.SiteId("hole_" + hole)).translation().z();
   const int bottom_site = world.SiteId(peg.body + "_bottom");
   auto phase = std::make_unique<InsertPhase>(t, peg);
-  const InsertPhase* inserting = phase.get();   // the episode keeps it until its continuation has run
-  return Then(std::move(phase), [task_context = &t, peg = &peg, hole, board_top, bottom_site, inserting](int) {
-    return JudgeInsertion(*task_context, *peg, hole, board_top, bottom_site, *inserting);
-  });
+  const InsertPhase* inserting = phase.get();   // alive until its judge has run
+  auto result = std::make_shared<InsertionResult>();
+  return Then(
+      std::move(phase),
+      [task_context = &t, peg = &peg, hole, board_top, bottom_site, result](int) {
+        return JudgeInsertion(*task_context, *peg, hole, board_top, bottom_site, *result);
+      },
+      [result, inserting] {
+        *result = {inserting->moves(), inserting->peak_force(), inserting->stopped()};
+      });
 }
 
 // ---------------------------------------------------------------------------------------
@@ -647,6 +661,7 @@ Next ServoCuboid(std::shared_ptr<CuboidInsertion> s, int i) {
   if (i == 2) return Insert(*s->t, *s->peg, s->hole);
   const std::string phase = i == 0 ? "approach" : "align";
   const double height = i == 0 ? task.approach_height_m : task.align_height_m;
+  s->last = HeadMeasurement();   // its judge reads this phase's measurements only
   return s->t->Servo(
       phase,
       [s, phase, height]() -> Outcome<HeadMeasurement> {
