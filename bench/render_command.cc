@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "bench/run_record.h"
+#include "config/json_archive.h"
 #include "harness/camera.h"
 #include "harness/errors.h"
 #include "harness/renderer.h"
@@ -134,7 +135,7 @@ void RunRenderCommand(const RenderCommandOptions& options) {
   render_options.height = options.height;
   render_options.shadows = options.shadows;
   render_options.multisamples = options.multisamples;
-  render_options.Validate();
+  ValidateConfig(render_options);
   if (options.out_dir.empty()) throw UsageError("--out is required");
   const SceneInfo& scene = FindScene(options.scene);
   const RigInfo& rig = FindRig(scene, options.rig);

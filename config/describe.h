@@ -11,8 +11,11 @@
 // and that list drives everything that names a field: record JSON, sweep specs (with
 // JSON-path errors and the allowed keys), command-line overrides (--param a.b=value) and
 // the parameters that tell one controller variant from another in summaries
-// (json_archive.h). Ranges are not part of it: they live only in the struct's
-// Validate(), which throws ConfigError.
+// (json_archive.h). A field's doc ends in its range ("σ of the noise, px; [0, 20]",
+// parameter_range.h's grammar), and that one statement is what reading enforces, what
+// describe and the docs print and what ValidateConfig checks of a struct made in code;
+// the struct's Validate() keeps only what relates its fields to each other (the
+// range's ", QUALIFIER").
 //
 // A field may also be read under a short name a spec uses ("axis" for "axis_T"):
 // v.Alias("axis", "axis_T") before the field; it is always written under its own name.

@@ -25,6 +25,9 @@ namespace servobench {
 
 using Json = nlohmann::json;
 
+/// A number as a short label ("0.1", "0.025"): six significant digits.
+std::string FormatNumber(double x);
+
 namespace config_detail {
 
 template <typename T, typename = void>
@@ -95,11 +98,79 @@ void FromJson(const Json& j, const std::string& path, T* value);
 
 namespace config_detail {
 
+// The range a field's doc states ("what it is; RANGE", parameter_range.h), enforced: the
+// one statement of it, so that Validate() is left with what relates fields to each other.
+inline bool InRange(double x, const ParameterRange& r) {
+  if (r.also && x == *r.also) return true;
+  const bool above = r.low_open ? x > r.low : x >= r.low;
+  const bool below = r.high_open ? x < r.high : x <= r.high;
+  return above && below;   // NaN is neither
+}
+
+template <typename F>
+void CheckRange(const F& field, const char* doc, const std::string& path) {
+  if constexpr (std::is_arithmetic_v<F> || IsEigenVector<F>::value || std::is_same_v<F, std::string>) {
+    if (!doc) return;
+    const std::string range_text = SplitParameterDoc(doc).range;
+    if (range_text.empty()) return;
+    const ParameterRange r = ParseParameterRange(range_text);
+    if constexpr (std::is_same_v<F, bool>) {
+      return;
+    } else if (r.kind == ParameterRange::Kind::kChoices) {
+      if constexpr (std::is_same_v<F, std::string> || std::is_integral_v<F>) {
+        std::string value;
+        if constexpr (std::is_same_v<F, std::string>) value = field;
+        else value = std::to_string(field);
+        if (value.empty() && r.empty_allowed) return;
+        for (const std::string& c : r.choices) {
+          if (c == value) return;
+        }
+        std::string known;
+        for (const std::string& c : r.choices) known += (known.empty() ? "" : ", ") + c;
+        Fail(path, "unknown value '" + value + "' (known: " + known + (r.empty_allowed ? ", or empty" : "") + ")");
+      }
+    } else if (r.kind == ParameterRange::Kind::kInterval) {
+      if constexpr (std::is_same_v<F, std::string>) {
+        return;
+      } else if constexpr (IsEigenVector<F>::value) {
+        if (r.null_allowed && field.array().isNaN().all()) return;
+        for (int i = 0; i < field.size(); ++i) {
+          if (!InRange(field[i], r)) {
+            Fail(path + "[" + std::to_string(i) + "]", FormatNumber(field[i]) + " is out of range " + range_text);
+          }
+        }
+      } else if (!InRange(static_cast<double>(field), r)) {
+        const std::string shown = std::is_integral_v<F> ? std::to_string(field) : FormatNumber(field);
+        Fail(path, shown + " is out of range " + range_text);
+      }
+    }
+  }
+}
+
+// Every leaf of a described struct against its stated range, nested structs included.
+class RangeChecker {
+ public:
+  explicit RangeChecker(std::string prefix) : prefix_(std::move(prefix)) {}
+  void Alias(const char*, const char*) {}
+  template <typename F>
+  void operator()(const char* name, F& field, const char* doc = nullptr) {
+    if constexpr (IsDescribed<F>::value) {
+      RangeChecker nested(prefix_ + name + ".");
+      field.Describe(nested);
+    } else {
+      CheckRange(field, doc, prefix_ + name);
+    }
+  }
+
+ private:
+  std::string prefix_;
+};
+
 class Reader {
  public:
   Reader(const Json& j, std::string path) : json_(j), path_(std::move(path)) {}
   template <typename F>
-  void operator()(const char* name, F& field, const char* /*doc*/ = nullptr) {
+  void operator()(const char* name, F& field, const char* doc = nullptr) {
     known_.insert(name);
     const auto alias = aliases_.find(name);
     if (json_.contains(name)) {
@@ -107,10 +178,12 @@ class Reader {
         Fail(path_ + "." + alias->second, std::string("the same as ") + name + ": give one of them");
       }
       FromJson(json_[name], path_ + "." + name, &field);
+      CheckRange(field, doc, path_ + "." + name);
       return;
     }
     if (alias != aliases_.end() && json_.contains(alias->second)) {
       FromJson(json_[alias->second], path_ + "." + alias->second, &field);
+      CheckRange(field, doc, path_ + "." + alias->second);
     }
   }
   /// Another key the field's value may come under (a spec's short name); before the field.
@@ -200,6 +273,16 @@ T ConfigFromJson(const Json& j, const std::string& path = "$") {
   T value;
   FromJson(j, path, &value);
   return value;
+}
+
+/// Checks a configuration made in code as reading checks one from JSON: every field in
+/// its described range (ConfigError naming the field's path), then its Validate().
+template <typename T>
+void ValidateConfig(const T& config) {
+  T copy = config;   // Describe is one non-const list
+  config_detail::RangeChecker check("");
+  copy.Describe(check);
+  ValidateIfAny(config, 0);
 }
 
 /// One parameter of a described struct, for `servobench describe` and help: its dotted
@@ -295,8 +378,5 @@ std::string GroupKeyValue(const Json& value);
 /// an object left empty is left out): what of a configuration is not its default. A member
 /// `defaults` lacks is kept.
 Json NonDefaultMembers(const Json& value, const Json& defaults);
-
-/// A number as a short label ("0.1", "0.025"): six significant digits.
-std::string FormatNumber(double x);
 
 }  // namespace servobench

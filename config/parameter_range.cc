@@ -60,7 +60,10 @@ ParameterRange ParseParameterRange(const std::string& text_in) {
   std::string rest;
   std::string interval = text;
   const size_t or_at = text.find(" or ");
-  if (or_at != std::string::npos && Number(text.substr(0, or_at))) {
+  if (or_at != std::string::npos && Trim(text.substr(0, or_at)) == "null") {
+    r.null_allowed = true;
+    interval = Trim(text.substr(or_at + 4));
+  } else if (or_at != std::string::npos && Number(text.substr(0, or_at))) {
     r.also = Number(text.substr(0, or_at));
     interval = Trim(text.substr(or_at + 4));
   }
@@ -73,12 +76,13 @@ ParameterRange ParseParameterRange(const std::string& text_in) {
     }
     return ParameterRange{};
   }
-  if (r.also) return ParameterRange{};
+  if (r.also || r.null_allowed) return ParameterRange{};
   // a | b | c, then perhaps ", qualifier"
   std::string choices = text;
   const size_t comma = text.find(", ");
   if (comma != std::string::npos) {
     r.qualifier = Trim(text.substr(comma + 2));
+    r.empty_allowed = r.qualifier.rfind("or empty", 0) == 0;
     choices = text.substr(0, comma);
   }
   if (choices.find(" | ") == std::string::npos) return ParameterRange{};

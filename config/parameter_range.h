@@ -6,7 +6,10 @@
 //                                        every component's
 //   V or INTERVAL                        a value the interval leaves out also allowed
 //                                        (the doc says what it means: "0 or [0.01, 45]")
-//   a | b | c                            the values a string may take
+//   a | b | c                            the values a string (or an integer) may take;
+//                                        ", or empty: MEANING" after them allows ""
+//   null or INTERVAL                     a vector whose components may all be null (NaN):
+//                                        "not given", the doc says what stands for it
 // and after it ", QUALIFIER" where other fields narrow it ("(0, 2), at most zero").
 // describe prints it in a column of its own, and a test checks each against Validate():
 // the ends inside are accepted and the values just outside refused.
@@ -23,6 +26,8 @@ struct ParameterRange {
   double low = 0, high = 0;
   bool low_open = false, high_open = false;
   std::optional<double> also;        // V in "V or INTERVAL"
+  bool null_allowed = false;         // "null or INTERVAL"
+  bool empty_allowed = false;        // "a | b, or empty: …"
   std::vector<std::string> choices;  // kChoices
   std::string qualifier;             // non-empty: other fields narrow the range
 };

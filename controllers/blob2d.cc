@@ -53,12 +53,6 @@ Eigen::VectorXd ImageFeatureError(const Eigen::VectorXd& s, const Eigen::VectorX
   return e;
 }
 
-void Blob2dController::Params::Validate() const {
-  TwistLawParams::Validate();
-  Require(angle_unit == "deg" || angle_unit == "rad",
-          "unknown angle unit '" + angle_unit + "' (known: deg, rad)");
-}
-
 std::optional<std::string> Blob2dController::Refuses(const Params&, const Observables& o) {
   if (o.cameras < 2) return "blob2d is a stereo law; the scenario has one camera";
   if (!o.oriented_blobs) return "blob2d needs oriented blobs (u, v, θ); the scenario's points have no axis";
@@ -67,7 +61,7 @@ std::optional<std::string> Blob2dController::Refuses(const Params&, const Observ
 
 Blob2dController::Blob2dController(const Params& params, double control_period_s)
     : Controller(params, control_period_s), angle_scale_(params.angle_unit == "deg" ? 180 / M_PI : 1.0) {
-  params.Validate();
+  ValidateConfig(params);
 }
 
 Eigen::VectorXd Blob2dController::Features(const StereoBlobObservation& o) const {

@@ -44,7 +44,6 @@ class Blob2dController : public Controller {
       TwistLawParams::Describe(v);
       v("angle_unit", angle_unit, "unit of the line-angle features, which weighs them against pixels; deg | rad");
     }
-    void Validate() const;
     static std::vector<FlagAlias> Flags() {
       std::vector<FlagAlias> flags = TwistLawParams::Flags();
       flags.push_back(PathFlag("--angle-unit", "controller.angle_unit", "unit of the line-angle features: deg (default) | rad"));

@@ -49,12 +49,6 @@ double AdaptiveGain::At(double x) const {
 }
 
 void TwistLawParams::Validate() const {
-  for (int i = 0; i < 6; ++i) {
-    Require(gains[i] > 0 && gains[i] < 2, "gain " + std::to_string(i + 1) + " = " +
-                                              std::to_string(gains[i]) +
-                                              " is out of range (0, 2) (gains are per control cycle)");
-  }
-  ParseInteractionAt(interaction);
   adaptive_gain.Validate();
 }
 
@@ -81,7 +75,7 @@ std::vector<FlagAlias> TwistLawParams::Flags() {
 
 Controller::Controller(const TwistLawParams& params, double control_period_s)
     : params_(params), control_period_s_(control_period_s) {
-  params_.Validate();
+  ValidateConfig(params_);
   interaction_ = ParseInteractionAt(params_.interaction);
   Require(control_period_s > 0 && control_period_s <= 1,
           "control period " + std::to_string(control_period_s) + " s is out of range (0, 1]");

@@ -90,7 +90,6 @@ bool SameCalibration(const StereoCalibration& a, const StereoCalibration& b) {
 }  // namespace
 
 void ExternalCommand::Validate() const {
-  Require(timeout_s > 0 && timeout_s <= 60, "timeout_s " + std::to_string(timeout_s) + " is out of range (0, 60]");
   Require(label.size() <= 64, "label is " + std::to_string(label.size()) + " characters long, at most 64");
   for (const char c : label) {
     Require(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-' || c == '+',
@@ -571,9 +570,6 @@ Eigen::VectorXd ExternalProcess::Numbers(const nlohmann::json& reply, const char
 // --- twist laws ---------------------------------------------------------------------
 
 void ExternalObservation::Validate() const {
-  Require(protocol == 1 || protocol == 2, "protocol " + std::to_string(protocol) + " is out of range: 1 | 2");
-  Require(depth == "none" || depth == "scalar" || depth == "dense",
-          "depth: unknown depth '" + depth + "' (known: none, scalar, dense)");
   Require(protocol == 2 || !images, "images: images need protocol 2");
   Require(protocol == 2 || depth == "none", "depth: depth " + depth + " needs protocol 2");
 }
@@ -665,7 +661,7 @@ void SharedFrames::Unlink() {
 
 ExternalController::ExternalController(const Params& params, double control_period_s)
     : Controller(params, control_period_s), params_(params) {
-  params.Validate();
+  ValidateConfig(params);
   process_ = std::make_unique<ExternalProcess>(params, "twist", ToJson(params), control_period_s);
 }
 
@@ -803,7 +799,7 @@ std::string ExternalController::ObservationV2(const StereoBlobObservation& curre
 // --- TCP-increment laws -------------------------------------------------------------
 
 ExternalTcpLaw::ExternalTcpLaw(const Params& params) : TcpServoLaw(params) {
-  params.Validate();
+  ValidateConfig(params);
   process_ = std::make_unique<ExternalProcess>(params, "tcp_increment", ToJson(params), 0.0);
 }
 

@@ -159,7 +159,7 @@ struct ExternalParams : LawParams, ExternalCommand {
     ExternalCommand::Describe(v);
   }
   void Validate() const {
-    LawParams::Validate();
+    ValidateIfAny(static_cast<const LawParams&>(*this), 0);
     ExternalCommand::Validate();
   }
 };

@@ -11,20 +11,7 @@ namespace servobench {
 
 void FeatureIbvsController::Params::Validate() const {
   TwistLawParams::Validate();
-  try {
-    ParseKeypointDetector(detector);
-    ParseGeometricModel(model);
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(e.what());
-  }
-  ParseCameras(cameras);
-  Require(ratio > 0 && ratio <= 1, "ratio " + FormatNumber(ratio) + " is out of range (0, 1]");
-  Require(ransac_px > 0 && ransac_px <= 50, "ransac_px " + FormatNumber(ransac_px) + " is out of range (0, 50]");
-  Require(max_features >= 10 && max_features <= 100000,
-          "max_features " + std::to_string(max_features) + " is out of range [10, 100000]");
-  Require(min_inliers >= 4 && min_inliers <= 10000, "min_inliers " + std::to_string(min_inliers) + " is out of range [4, 10000]");
   Require(model != "fundamental" || min_inliers >= 8, "min_inliers: the fundamental matrix needs at least 8");
-  Require(depth == "prior" || depth == "stereo", "depth: unknown depth '" + depth + "' (known: prior, stereo)");
   Require(depth != "stereo" || cameras == "stereo", "depth: stereo needs cameras stereo");
 }
 
@@ -34,7 +21,7 @@ FeatureIbvsController::FeatureIbvsController(const Params& params, double contro
       detector_(ParseKeypointDetector(params.detector)),
       model_(ParseGeometricModel(params.model)),
       cameras_(ParseCameras(params.cameras)) {
-  params.Validate();
+  ValidateConfig(params);
 }
 
 ObservationNeeds FeatureIbvsController::Needs(const Params&) { return {true, DepthNeed::kScalar}; }

@@ -180,17 +180,9 @@ Eigen::Matrix<double, 6, 1> TahriFeatures(const ImageMoments& moments, bool disc
   return value;
 }
 
-void MomentsIbvsController::Params::Validate() const {
-  TwistLawParams::Validate();
-  ParseCameras(cameras);
-  Require(moments == "points" || moments == "regions",
-          "moments: unknown moments '" + moments + "' (known: points, regions)");
-  Require(depth == "prior" || depth == "truth", "depth: unknown depth '" + depth + "' (known: prior, truth)");
-}
-
 MomentsIbvsController::MomentsIbvsController(const Params& params, double control_period_s)
     : Controller(params, control_period_s), params_(params), cameras_(ParseCameras(params.cameras)) {
-  params.Validate();
+  ValidateConfig(params);
 }
 
 ObservationNeeds MomentsIbvsController::Needs(const Params& p) {

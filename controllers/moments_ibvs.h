@@ -105,7 +105,6 @@ class MomentsIbvsController : public Controller {
       v("moments", moments, "the dots' centroids as points, or their rendered regions (not with ideal perception); points | regions");
       v("depth", depth, "the depth in L: the plane parallel to the image at the prior, or the true points (privileged); prior | truth");
     }
-    void Validate() const;
   };
   MomentsIbvsController(const Params& params, double control_period_s);
   static ObservationNeeds Needs(const Params& params);

@@ -74,11 +74,6 @@ std::vector<int> ConvexHull(const Eigen::VectorXd& points) {
   return hull;
 }
 
-void PartitionedController::Params::Validate() const {
-  TwistLawParams::Validate();
-  ParsePointDepth(depth);
-}
-
 std::optional<std::string> PartitionedController::Refuses(const Params& p, const Observables& o) {
   if (o.points < 3) return "partitioned needs 3 or more image points; the scenario gives " + std::to_string(o.points);
   if (p.depth == "stereo" && o.cameras < 2) return "depth=stereo needs two cameras; the scenario has one";
@@ -88,7 +83,7 @@ std::optional<std::string> PartitionedController::Refuses(const Params& p, const
 
 PartitionedController::PartitionedController(const Params& params, double control_period_s)
     : Controller(params, control_period_s), depth_(ParsePointDepth(params.depth)) {
-  params.Validate();
+  ValidateConfig(params);
 }
 
 Eigen::VectorXd PartitionedController::FeaturesFor(const StereoBlobObservation& o,

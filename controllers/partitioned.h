@@ -45,7 +45,6 @@ class PartitionedController : public Controller {
       TwistLawParams::Describe(v);
       v("depth", depth, "the points' depths Z in L_xy and Z̄: the goal's, stereo estimates or true; goal | stereo | truth");
     }
-    void Validate() const;
   };
   PartitionedController(const Params& params, double control_period_s);
   /// Why it cannot work on what a scenario observes (observables.h), or nullopt.

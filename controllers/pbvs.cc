@@ -55,11 +55,6 @@ Eigen::Isometry3d TargetInLeftCamera(const StereoBlobObservation& o,
 
 }  // namespace
 
-void PbvsController::Params::Validate() const {
-  TwistLawParams::Validate();
-  ParseCameras(cameras);
-}
-
 std::optional<std::string> PbvsController::Refuses(const Params& p, const Observables& o) {
   if (p.cameras == "stereo") {
     if (o.cameras < 2) return "cameras=stereo needs two cameras; the scenario has one";
@@ -75,7 +70,7 @@ std::optional<std::string> PbvsController::Refuses(const Params& p, const Observ
 
 PbvsController::PbvsController(const Params& params, double control_period_s)
     : Controller(params, control_period_s), cameras_(ParseCameras(params.cameras)) {
-  params.Validate();
+  ValidateConfig(params);
 }
 
 Eigen::VectorXd PbvsController::Features(const StereoBlobObservation& o) const {

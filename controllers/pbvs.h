@@ -52,7 +52,6 @@ class PbvsController : public Controller {
       TwistLawParams::Describe(v);
       v("cameras", cameras, "the pose from the left camera and the model, or from both cameras' stereo points; mono | stereo");
     }
-    void Validate() const;
   };
   PbvsController(const Params& params, double control_period_s);
   /// Why it cannot work on what a scenario observes (observables.h), or nullopt.

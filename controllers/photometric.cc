@@ -27,19 +27,9 @@ cv::Mat LuminanceGradient(const cv::Mat& grey, bool along_u) {
   return gradient;
 }
 
-void PhotometricController::Params::Validate() const {
-  TwistLawParams::Validate();
-  ParseCameras(cameras);
-  Require(depth == "prior" || depth == "dense", "depth: unknown depth '" + depth + "' (known: prior, dense)");
-  Require(mu >= 0 && mu <= 100, "mu " + FormatNumber(mu) + " is out of range [0, 100]");
-  Require(border_px >= 3 && border_px <= 1000, "border_px " + std::to_string(border_px) + " is out of range [3, 1000]");
-  Require(stride_px >= 1 && stride_px <= 64, "stride_px " + std::to_string(stride_px) + " is out of range [1, 64]");
-  Require(smoothing_px >= 0 && smoothing_px <= 20, "smoothing_px " + FormatNumber(smoothing_px) + " is out of range [0, 20]");
-}
-
 PhotometricController::PhotometricController(const Params& params, double control_period_s)
     : Controller(params, control_period_s), params_(params), cameras_(ParseCameras(params.cameras)) {
-  params.Validate();
+  ValidateConfig(params);
 }
 
 ObservationNeeds PhotometricController::Needs(const Params& p) {

@@ -64,7 +64,6 @@ class PhotometricController : public Controller {
       v("stride_px", stride_px, "every stride-th pixel in u and v is a feature; [1, 64]");
       v("smoothing_px", smoothing_px, "σ of a Gaussian smoothing before the gradient, px (0: none); [0, 20]");
     }
-    void Validate() const;
   };
   PhotometricController(const Params& params, double control_period_s);
   static ObservationNeeds Needs(const Params& params);

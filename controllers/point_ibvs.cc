@@ -74,12 +74,6 @@ Eigen::VectorXd StackPoints(const StereoBlobObservation& o, int c) {
   return s;
 }
 
-void PointIbvsController::Params::Validate() const {
-  TwistLawParams::Validate();
-  ParseCameras(cameras);
-  ParsePointDepth(depth);
-}
-
 std::optional<std::string> PointIbvsController::Refuses(const Params& p, const Observables& o) {
   // three points are the fewest whose 2n rows can give L rank 6
   if (o.points < 3) return "point IBVS needs 3 or more image points; the scenario gives " + std::to_string(o.points);
@@ -93,7 +87,7 @@ PointIbvsController::PointIbvsController(const Params& params, double control_pe
     : Controller(params, control_period_s),
       cameras_(ParseCameras(params.cameras)),
       depth_(ParsePointDepth(params.depth)) {
-  params.Validate();
+  ValidateConfig(params);
 }
 
 Eigen::VectorXd PointIbvsController::Features(const StereoBlobObservation& o) const {

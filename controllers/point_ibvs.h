@@ -63,7 +63,6 @@ class PointIbvsController : public Controller {
       v("cameras", cameras, "the left camera alone, or both stacked; mono | stereo");
       v("depth", depth, "the points' depths Z in L: the goal's, stereo estimates or true; goal | stereo | truth");
     }
-    void Validate() const;
   };
   PointIbvsController(const Params& params, double control_period_s);
   /// Why it cannot work on what a scenario observes (observables.h), or nullopt.

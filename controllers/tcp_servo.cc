@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "config/json_archive.h"
 #include "config/config_error.h"
 #include "controllers/matrix_rank.h"
 #include "controllers/projection_servo.h"
@@ -10,17 +11,7 @@
 
 namespace servobench {
 
-void TcpServoConfig::Validate() const {
-  Require(servo_factor > 0 && servo_factor <= 2,
-          "servo_factor " + std::to_string(servo_factor) + " is out of range (0, 2]");
-  Require(eta_px >= 0 && eta_px <= 50, "eta_px " + std::to_string(eta_px) + " is out of range [0, 50]");
-  Require(max_step_m > 0 && max_step_m <= 0.2,
-          "max_step_m " + std::to_string(max_step_m) + " is out of range (0, 0.2]");
-  Require(max_step_rad > 0 && max_step_rad <= 0.5,
-          "max_step_rad " + std::to_string(max_step_rad) + " is out of range (0, 0.5]");
-}
-
-TcpServoLaw::TcpServoLaw(const TcpServoConfig& config) : config_(config) { config_.Validate(); }
+TcpServoLaw::TcpServoLaw(const TcpServoConfig& config) : config_(config) { ValidateConfig(config_); }
 
 TcpServoStep TcpServoLaw::Step(const Eigen::VectorXd& Q, const Eigen::VectorXd& Q_star,
                                const Eigen::VectorXd& Sv, const Eigen::MatrixXd& J_model,

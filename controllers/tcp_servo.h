@@ -34,7 +34,6 @@ struct TcpServoConfig {
     v("max_step_m", max_step_m, "each translation component of the increment C clipped to this, m; (0, 0.2]");
     v("max_step_rad", max_step_rad, "each rotation component of the increment C clipped to this, rad; (0, 0.5]");
   }
-  void Validate() const;   // throws ConfigError naming the bad field
   /// --servo-factor, --eta (every TCP-increment law's).
   /// A summary's group key always names s and η, first in its brackets.
   static std::vector<GroupKeyField> KeyFields() { return {{"servo_factor", "s", false}, {"eta_px", "eta", false}}; }

@@ -7,6 +7,7 @@
 
 #include <Eigen/SVD>
 
+#include "config/json_archive.h"
 #include "harness/errors.h"
 #include "harness/world.h"
 
@@ -18,18 +19,10 @@ void ArmConfig::Validate() const {
                      std::to_string(joints.size()) + " joints, " +
                      std::to_string(actuators.size()) + " actuators)");
   }
-  Require(max_damping >= 0 && max_damping <= 1, "arm: max_damping " + std::to_string(max_damping) +
-                                                    " is out of range [0, 1]");
-  Require(singular_threshold > 0 && singular_threshold <= 1,
-          "arm: singular_threshold " + std::to_string(singular_threshold) + " is out of range (0, 1]");
-  Require(limit_avoidance_gain >= 0 && limit_avoidance_gain <= 10,
-          "arm: limit_avoidance_gain " + std::to_string(limit_avoidance_gain) + " is out of range [0, 10]");
-  Require(limit_margin >= 0 && limit_margin <= 0.5,
-          "arm: limit_margin " + std::to_string(limit_margin) + " is out of range [0, 0.5]");
 }
 
 Arm::Arm(World& world, const ArmConfig& config) : world_(world), config_(config) {
-  config_.Validate();
+  ValidateConfig(config_);
   const mjModel* m = world_.model();
   site_id_ = world_.SiteId(config_.tool_site);
   const int n = static_cast<int>(config_.joints.size());

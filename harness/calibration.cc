@@ -14,23 +14,6 @@
 
 namespace servobench {
 
-void CalibrationNoise::Validate() const {
-  auto check = [](const char* name, double v, double max) {
-    if (!(v >= 0 && v <= max)) {
-      throw ConfigError(std::string("calibration noise ") + name + " = " +
-                                  std::to_string(v) + " is out of range [0, " +
-                                  std::to_string(max) + "]");
-    }
-  };
-  check("focal_rel", focal_rel, 0.5);
-  check("principal_px", principal_px, 100);
-  check("baseline_rel", baseline_rel, 0.5);
-  check("rotation_deg", rotation_deg, 30);
-  check("translation_mm", translation_mm, 100);
-  check("rig_rotation_deg", rig_rotation_deg, 30);
-  check("rig_translation_mm", rig_translation_mm, 100);
-}
-
 bool CalibrationNoise::IsZero() const {
   return focal_rel == 0 && principal_px == 0 && baseline_rel == 0 && rotation_deg == 0 &&
          translation_mm == 0 && rig_rotation_deg == 0 && rig_translation_mm == 0;
@@ -82,7 +65,7 @@ CalibrationNoise ParseCalibrationNoise(const std::string& spec) {
     }
     first = false;
   }
-  noise.Validate();
+  ValidateConfig(noise);
   return noise;
 }
 
@@ -101,7 +84,7 @@ StereoCalibration TrueCalibration(const World& world, const RigInfo& rig,
 
 StereoCalibration PerturbCalibration(const StereoCalibration& truth, const CalibrationNoise& noise,
                                      uint64_t seed) {
-  noise.Validate();
+  ValidateConfig(noise);
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> n(0, 1);
   auto random_rotation = [&](double sigma_deg) {

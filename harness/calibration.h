@@ -39,7 +39,6 @@ struct CalibrationNoise {
     v("rig_rotation_deg", rig_rotation_deg, "σ of the whole rig's rotation on the hand, about a random axis, deg; [0, 30]");
     v("rig_translation_mm", rig_translation_mm, "σ of the whole rig's offset on the hand, per axis, mm; [0, 100]");
   }
-  void Validate() const;        // throws ConfigError naming the field
   bool IsZero() const;
 };
 

@@ -192,7 +192,7 @@ std::vector<std::string> ScenarioNames() {
 Episode::Episode(const EpisodeConfig& config, Renderer* renderer, const FrameSink& sink)
     : config_(config), sink_(sink) {
   const LoopConfig& L = config_.episode;
-  L.Validate();
+  ValidateConfig(L);
   const bool rendered = L.perception == "rendered";
   if (rendered && !renderer) throw ConfigError("rendered perception needs a renderer");
   if (rendered && (renderer->options().width != L.width || renderer->options().height != L.height ||

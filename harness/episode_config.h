@@ -48,7 +48,6 @@ struct ImagePerturbationConfig {
     v("erase_size_px", erase_size_px, "random erasing: each patch's side, px; [1, 4096]");
     v("jpeg_quality", jpeg_quality, "JPEG compression at this quality (0: none); 0 or [1, 100]");
   }
-  void Validate() const;   // throws ConfigError naming the field
   /// Whether any image is changed.
   bool Any() const {
     return read_noise_dn > 0 || shot_noise_gain > 0 || defocus_sigma_px > 0 || motion_blur_exposure_s > 0 ||
@@ -77,7 +76,6 @@ struct PerturbationConfig {
     v("on_dropout", on_dropout, "a lost frame: hold the last command, or stop; hold | stop");
     v("image", image);
   }
-  void Validate() const;   // throws ConfigError naming the field
   /// Whether the episode's seed draws anything here (noise, dropout, image noise, erasing).
   bool DrawsFromSeed() const { return pixel_noise_px > 0 || dropout > 0 || image.DrawsFromSeed(); }
 };
@@ -119,7 +117,6 @@ struct LoopConfig {
     v("perception", perception, "rendered: EGL images and perception on them; ideal: projected geometry; rendered | ideal");
     v("perturbation", perturbation);
   }
-  void Validate() const;   // throws ConfigError naming the field
 };
 
 /// An episode, complete: made only by EpisodeConfigFromJson (or DefaultEpisodeConfig),

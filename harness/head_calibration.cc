@@ -17,18 +17,7 @@ namespace servobench {
 
 void HeadCalibrationConfig::Validate() const {
   const bool centre_given = !centre_W.array().isNaN().all();
-  const bool extent_given = !half_extent_m.array().isNaN().all();
-  if (centre_given && !(centre_W.allFinite() && centre_W.norm() < 3)) {
-    throw ConfigError("head calibration centre_W must be three finite numbers within 3 m");
-  }
-  if (extent_given && !(half_extent_m.allFinite() && half_extent_m.minCoeff() > 0.01 &&
-                        half_extent_m.maxCoeff() <= 0.5)) {
-    throw ConfigError("head calibration half_extent_m must be in (0.01, 0.5] m per axis");
-  }
-  if (points_per_axis < 2 || points_per_axis > 8) {
-    throw ConfigError("head calibration points_per_axis " +
-                                std::to_string(points_per_axis) + " is out of range [2, 8]");
-  }
+  if (centre_given && !(centre_W.norm() < 3)) throw ConfigError("head calibration centre_W must lie within 3 m");
 }
 
 std::array<Eigen::Vector3d, 2> HandTipMarkerPoints(const World& world) {

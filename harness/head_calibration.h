@@ -36,8 +36,8 @@ struct HeadCalibrationConfig {
   template <typename V>
   void Describe(V& v) {
     v("centre_W", centre_W, "centre of the grid of TCP positions, world (arm base) frame, m, null: the task's "
-                            "working volume; (-3, 3), norm below 3");
-    v("half_extent_m", half_extent_m, "half the grid's extent per axis, m, null: the task's working volume; (0.01, 0.5]");
+                            "working volume; null or (-3, 3), norm below 3");
+    v("half_extent_m", half_extent_m, "half the grid's extent per axis, m, null: the task's working volume; null or (0.01, 0.5]");
     v("points_per_axis", points_per_axis, "grid positions per axis (3: 27 positions); [2, 8]");
     v("hand_tip", hand_tip);   // the markers every head servo and the calibration look for
   }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "config/json_archive.h"
 #include "geometry/spatial.h"
 #include "perception/image_corruption.h"
 
@@ -17,7 +18,7 @@ std::mt19937_64 Stream(uint64_t seed, uint32_t salt) {
 
 FeaturePerturbation::FeaturePerturbation(const PerturbationConfig& config, uint64_t seed)
     : config_(config), noise_rng_(Stream(seed, 0x6e6f6973u)), dropout_rng_(Stream(seed, 0x64726f70u)) {
-  config_.Validate();
+  ValidateConfig(config_);
 }
 
 double FeaturePerturbation::PixelNoise() {
@@ -55,7 +56,7 @@ bool FeaturePerturbation::DropFrame() {
 
 ImagePerturbation::ImagePerturbation(const ImagePerturbationConfig& config, uint64_t seed)
     : config_(config), noise_rng_(Stream(seed, 0x73686f74u)), erase_rng_(Stream(seed, 0x65726173u)) {
-  config_.Validate();
+  ValidateConfig(config_);
 }
 
 void ImagePerturbation::Apply(cv::Mat* bgr, const Eigen::Vector2d& motion_px) {

@@ -16,6 +16,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "config/json_archive.h"
 #include "harness/errors.h"
 #include "harness/world.h"
 
@@ -101,18 +102,8 @@ struct Renderer::Impl {
   }
 };
 
-void RenderOptions::Validate() const {
-  if (width < 1 || width > 8192 || height < 1 || height > 8192) {
-    throw ConfigError("image size " + std::to_string(width) + "x" + std::to_string(height) +
-                      " is out of range [1, 8192] each");
-  }
-  if (multisamples < 0 || multisamples > 16) {
-    throw ConfigError("multisamples " + std::to_string(multisamples) + " is out of range [0, 16]");
-  }
-}
-
 Renderer::Renderer(const RenderOptions& options) : options_(options), impl_(new Impl) {
-  options_.Validate();
+  ValidateConfig(options_);
   if (renderer_alive.exchange(true)) {
     throw std::logic_error("only one Renderer may exist per process");
   }

@@ -29,7 +29,6 @@ struct RenderOptions {
     v("multisamples", multisamples, "MSAA samples (0: crisp, cheap edges; MuJoCo's default is 4); [0, 16]");
   }
   /// Throws ConfigError naming the offending value.
-  void Validate() const;
 };
 
 struct RenderedView {

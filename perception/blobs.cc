@@ -14,28 +14,9 @@ namespace servobench {
 
 void BlobOptions::Validate() const {
   color.Validate();
-  if (!(min_area_px >= 1 && min_area_px <= 100000)) {
-    throw ConfigError("blobs min_area_px " + std::to_string(min_area_px) + " is out of range [1, 100000]");
-  }
-  if (!(min_elongation >= 1 && min_elongation <= 100)) {
-    throw ConfigError("blobs min_elongation " + std::to_string(min_elongation) + " is out of range [1, 100]");
-  }
 }
 
 void ColorThresholds::Validate() const {
-  auto check = [](const char* name, int v, int hi) {
-    if (v < 0 || v > hi) {
-      throw ConfigError(std::string("colour threshold ") + name + " = " +
-                                  std::to_string(v) + " is out of range [0, " +
-                                  std::to_string(hi) + "]");
-    }
-  };
-  check("hue_min", hue_min, 179);
-  check("hue_max", hue_max, 179);
-  check("saturation_min", saturation_min, 255);
-  check("saturation_max", saturation_max, 255);
-  check("value_min", value_min, 255);
-  check("value_max", value_max, 255);
   if (saturation_min > saturation_max || value_min > value_max) {
     throw ConfigError("colour thresholds: a minimum exceeds its maximum");
   }

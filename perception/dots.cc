@@ -4,13 +4,6 @@
 
 namespace servobench {
 
-void DotOptions::Validate() const {
-  Require(hue_tolerance >= 1 && hue_tolerance <= 14, "dots.hue_tolerance must be in [1, 14] (hues are 30 apart)");
-  Require(saturation_min >= 0 && saturation_min <= 255, "dots.saturation_min must be in [0, 255]");
-  Require(value_min >= 0 && value_min <= 255, "dots.value_min must be in [0, 255]");
-  Require(min_area_px >= 1 && min_area_px <= 100000, "dots.min_area_px must be in [1, 100000]");
-}
-
 const char* DotColorName(int label) {
   static const char* kNames[] = {"red", "yellow", "green", "cyan", "blue", "magenta"};
   return label >= 0 && label < kMaxDots ? kNames[label] : "unknown";

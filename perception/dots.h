@@ -30,7 +30,6 @@ struct DotOptions {
     v("value_min", value_min, "lowest value (the largest BGR channel) of a dot's pixels; [0, 255]");
     v("min_area_px", min_area_px, "smallest dot, px (smaller components are noise); [1, 100000]");
   }
-  void Validate() const;      // throws ConfigError naming the field
 };
 
 struct DotDetection {

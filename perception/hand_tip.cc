@@ -10,10 +10,6 @@ namespace servobench {
 
 void HandTipOptions::Validate() const {
   color.Validate();
-  Require(min_area_px >= 1 && min_area_px <= 100000,
-          "hand_tip min_area_px " + std::to_string(min_area_px) + " is out of range [1, 100000]");
-  Require(max_area_ratio >= 1 && max_area_ratio <= 100,
-          "hand_tip max_area_ratio " + std::to_string(max_area_ratio) + " is out of range [1, 100]");
 }
 
 HandTip DetectHandTip(const cv::Mat& bgr, const HandTipOptions& options) {

@@ -551,11 +551,8 @@ struct LawTimeout {
   double timeout_s = 10.0;
   template <typename V>
   void Describe(V& v) {
-    v("timeout_s", timeout_s, "longest a call of the callable may take, s (it ends the episode as timeout): (0, 60]; "
-                              "10 by default, for a first call that loads a model");
-  }
-  void Validate() const {
-    Require(timeout_s > 0 && timeout_s <= 60, "timeout_s " + FormatNumber(timeout_s) + " is out of range (0, 60]");
+    v("timeout_s", timeout_s, "longest a call of the callable may take, s (it ends the episode as timeout; 10 by "
+                              "default, for a first call that loads a model); (0, 60]");
   }
 };
 
@@ -577,17 +574,12 @@ class PythonLaw : public Controller {
                         "none | scalar | dense");
       LawTimeout::Describe(v);
     }
-    void Validate() const {
-      TwistLawParams::Validate();
-      LawTimeout::Validate();
-      Require(depth == "none" || depth == "scalar" || depth == "dense",
-              "depth: unknown depth '" + depth + "' (known: none, scalar, dense)");
-    }
+    void Validate() const { TwistLawParams::Validate(); }
   };
 
   PythonLaw(const Params& params, double control_period_s)
       : Controller(params, control_period_s), params_(params), stepped_(params.callable == kSteppedLaw) {
-    params.Validate();
+    ValidateConfig(params);
     callable_ = LawCallable(params.callable);
     if (callable_) clock_ = std::make_unique<LawClock>(params.timeout_s);
   }
@@ -661,14 +653,10 @@ class PythonTcpLaw : public TcpServoLaw {
       v("callable", callable, "the Python callable, module and qualified name (servobench.run(config, law=f) binds it)");
       LawTimeout::Describe(v);
     }
-    void Validate() const {
-      TcpServoConfig::Validate();
-      LawTimeout::Validate();
-    }
   };
   explicit PythonTcpLaw(const Params& params)
       : TcpServoLaw(params), params_(params), stepped_(params.callable == kSteppedLaw) {
-    params.Validate();
+    ValidateConfig(params);
     callable_ = LawCallable(params.callable);
     if (callable_) clock_ = std::make_unique<LawClock>(params.timeout_s);
   }

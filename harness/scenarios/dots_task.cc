@@ -36,8 +36,6 @@ Eigen::Isometry3d TargetPose::X_ET() const {
 
 void StartPose::Validate() const {
   TargetPose::Validate("start");
-  Require(offset_spread_m >= 0 && offset_spread_m <= 0.5, "start.offset_spread_m is out of range [0, 0.5]");
-  Require(rotation_spread_deg >= 0 && rotation_spread_deg <= 180, "start.rotation_spread_deg is out of range [0, 180]");
 }
 
 Eigen::Isometry3d StartPose::Draw() const {
@@ -56,15 +54,11 @@ Eigen::Isometry3d StartPose::Draw() const {
 }
 
 void TargetLayout::Validate() const {
-  Require(count >= 3 && count <= kMaxDots, "target.count " + std::to_string(count) + " is out of range [3, 6]");
-  Require(side_m >= 0.02 && side_m <= 0.5, "target.side_m " + std::to_string(side_m) + " is out of range [0.02, 0.5]");
-  Require(layout == "polygon" || layout == "irregular",
-          "target.layout: unknown layout '" + layout + "' (known: polygon, irregular)");
-  Require(radius_m >= 0.002 && radius_m <= side_m / 4, "target.radius_m must be in [0.002, side_m / 4]");
+  static_assert(kMaxDots == 6, "target.count's stated range is [3, 6]");
+  Require(radius_m <= side_m / 4, "target.radius_m must be at most side_m / 4");
   // the irregular points are 0.64 half-sides apart at the closest: discs of at most a
   // quarter half-side keep a gap between them
   Require(layout == "polygon" || radius_m <= side_m / 8, "target.radius_m: at most side_m / 8 with layout irregular");
-  detection.Validate();
 }
 
 namespace {
@@ -92,8 +86,7 @@ std::vector<Eigen::Vector3d> TargetLayout::Points_T() const {
 }
 
 void CanonicalTask::Validate() const {
-  Require(amount >= -180 && amount <= 180, "canonical.amount " + std::to_string(amount) + " is out of range [-180, 180]");
-  if (task == "none") return;
+  // the stated [-180, 180] and the task's choice are checked as read; the task narrows it
   if (task == "optical_axis_rotation") {
     Require(amount >= -180 && amount <= 180, "canonical.amount: a rotation in [-180, 180] degrees");
   } else if (task == "optical_axis_translation") {
@@ -102,9 +95,6 @@ void CanonicalTask::Validate() const {
     Require(amount >= -80 && amount <= 80, "canonical.amount: a rotation in [-80, 80] degrees");
   } else if (task == "general") {
     Require(amount > 0 && amount <= 2, "canonical.amount: a scale in (0, 2]");
-  } else {
-    throw ConfigError("unknown canonical.task '" + task +
-                      "' (known: none, optical_axis_rotation, optical_axis_translation, perpendicular_rotation, general)");
   }
 }
 
@@ -135,12 +125,10 @@ Eigen::Isometry3d CanonicalTask::Start(const Eigen::Isometry3d& X_ET_goal) const
 std::string CanonicalTask::Label() const { return task == "none" ? "none" : task + "(" + FormatNumber(amount) + ")"; }
 
 void DotsParams::Validate() const {
-  Require(camera == "stereo" || camera == "mono", "unknown camera '" + camera + "' (known: stereo, mono)");
   goal.Validate("goal");
   start.Validate();
   canonical.Validate();
   target.Validate();
-  calibration_noise.Validate();
 }
 
 Eigen::Isometry3d DotsParams::StartX_ET() const {
@@ -170,11 +158,7 @@ Eigen::Isometry3d PlaceTarget(World& world, const TargetLayout& layout) {
 }
 
 void Lighting::Validate() const {
-  Require(intensity >= 0 && intensity <= 2, "lighting.intensity " + FormatNumber(intensity) + " is out of range [0, 2]");
-  Require(direction_W.cwiseAbs().maxCoeff() <= 1 && direction_W.norm() > 1e-6,
-          "lighting.direction_W must have components in [-1, 1] and not be zero");
-  Require(ambient >= 0 && ambient <= 1, "lighting.ambient " + FormatNumber(ambient) + " is out of range [0, 1]");
-  Require(headlight >= 0 && headlight <= 1, "lighting.headlight " + FormatNumber(headlight) + " is out of range [0, 1]");
+  Require(direction_W.norm() > 1e-6, "lighting.direction_W must not be zero");
 }
 
 void Light(World& world, const Lighting& lighting) {

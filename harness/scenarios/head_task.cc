@@ -8,46 +8,15 @@
 namespace servobench {
 
 void HeadTaskConfig::Validate() const {
-  Require(head.zoom >= StereoHead::kMinZoom && head.zoom <= StereoHead::kMaxZoom,
-          "head zoom " + std::to_string(head.zoom) + " is out of range [0.5, 4]");
-  Require(std::abs(head.pan_rad) <= 2.6, "head pan_rad " + std::to_string(head.pan_rad) + " is out of range [-2.6, 2.6]");
-  Require(head.tilt_rad >= -1.0 && head.tilt_rad <= 1.2,
-          "head tilt_rad " + std::to_string(head.tilt_rad) + " is out of range [-1, 1.2]");
-  for (double verge : {head.verge_left_rad, head.verge_right_rad}) {
-    Require(verge >= -0.2 && verge <= 0.6, "head verge " + std::to_string(verge) + " rad is out of range [-0.2, 0.6]");
-  }
+  // each field's own range is checked as it is read (its doc states it); here what ties
+  // fields together
+  static_assert(StereoHead::kMinZoom == 0.5 && StereoHead::kMaxZoom == 4, "head.zoom's stated range is [0.5, 4]");
   calibration.Validate();
-  Require(hole_clearance_mm >= 0.1 && hole_clearance_mm <= 2,
-          "hole_clearance_mm " + std::to_string(hole_clearance_mm) + " is out of range [0.1, 2] (the board is built with 2)");
-  Require(axis_near_x_m > axis_far_x_m + 0.05 && axis_near_x_m <= 1.2 && axis_far_x_m >= 0.3,
-          "the optical-axis planes need 1.2 >= axis_near_x_m > axis_far_x_m + 0.05 >= 0.35 m");
-  Require(axis_start_offset_m.allFinite() && axis_start_offset_m.norm() <= 0.2,
-          "axis_start_offset_m must be finite and at most 0.2 m");
-  Require(axis_camera == "left" || axis_camera == "right" || axis_camera == "both",
-          "unknown axis_camera '" + axis_camera + "' (known: left, right, both)");
-  Require(peg == "cylinder" || peg == "cuboid", "unknown peg '" + peg + "' (known: cylinder, cuboid)");
-  Require(hole.empty() || hole == "circle" || hole == "square" || hole == "rectangle" || hole == "cross",
-          "unknown hole '" + hole + "' (known: circle, square, rectangle, cross, or empty to inspect)");
-  Require(approach_height_m >= 0.01 && approach_height_m <= 0.2,
-          "approach_height_m " + std::to_string(approach_height_m) + " is out of range [0.01, 0.2]");
-  Require(align_height_m >= 0 && align_height_m < approach_height_m,
-          "align_height_m must be in [0, approach_height_m)");
-  Require(insert_depth_m >= 0.002 && insert_depth_m <= 0.025,
-          "insert_depth_m " + std::to_string(insert_depth_m) + " is out of range [0.002, 0.025]");
-  Require(insert_start_offset_m.allFinite() && insert_start_offset_m.norm() <= 0.3 &&
-              insert_start_offset_m.z() >= approach_height_m,
-          "insert_start_offset_m must be finite, at most 0.3 m, and start at least "
-          "approach_height_m above the board");
-  Require(std::abs(insert_start_yaw_deg) <= 30,
-          "insert_start_yaw_deg " + std::to_string(insert_start_yaw_deg) + " is out of range [-30, 30]");
-  Require(inspection_camera == "left" || inspection_camera == "right",
-          "unknown inspection_camera '" + inspection_camera + "' (known: left, right)");
-  Require(inspection_start_distance_m >= 0.3 && inspection_start_distance_m <= 1.2,
-          "inspection_start_distance_m is out of range [0.3, 1.2]");
-  Require(inspection_finger_width > 0.02 && inspection_finger_width < 0.5,
-          "inspection_finger_width (of the image width) is out of range (0.02, 0.5)");
-  Require(std::abs(inspection_start_roll_deg) <= 45, "inspection_start_roll_deg is out of range [-45, 45]");
-  start.Validate();
+  Require(axis_near_x_m > axis_far_x_m + 0.05, "the optical-axis planes need axis_near_x_m > axis_far_x_m + 0.05");
+  Require(axis_start_offset_m.norm() <= 0.2, "axis_start_offset_m must be at most 0.2 m");
+  Require(align_height_m < approach_height_m, "align_height_m must be below approach_height_m");
+  Require(insert_start_offset_m.norm() <= 0.3 && insert_start_offset_m.z() >= approach_height_m,
+          "insert_start_offset_m must be at most 0.3 m and start at least approach_height_m above the board");
 }
 
 void HeadScenarioTraits::LoopDefaults(LoopConfig* loop) {

@@ -85,9 +85,6 @@ struct HeadTaskConfig {
       v("offset_spread_m", offset_spread_m, "sampled: each offset uniform in ± this per axis (turns by up to half "
                                             "their nominal value), m; [0, 0.1]");
     }
-    void Validate() const {
-      Require(offset_spread_m >= 0 && offset_spread_m <= 0.1, "start offset_spread_m is out of range [0, 0.1]");
-    }
   } start;
 
   template <typename V>

@@ -50,14 +50,8 @@ struct StartPoseConfig {
     v("offset_spread_m", offset_spread_m, "sampled: offset uniform in ± this per axis, m; [0, 0.1]");
   }
   void Validate() const {
-    Require(rotation_deg >= 0 && rotation_deg <= 90,
-            "start rotation_deg " + std::to_string(rotation_deg) + " is out of range [0, 90]");
-    Require(axis_T.allFinite() && axis_T.norm() > 1e-9, "start axis_T must be a non-zero vector");
-    Require(offset_E.allFinite() && offset_E.norm() <= 0.3, "start offset_E must be finite and at most 0.3 m");
-    Require(rotation_spread_deg >= 0 && rotation_spread_deg <= 45,
-            "start rotation_spread_deg is out of range [0, 45]");
-    Require(axis_tilt >= 0 && axis_tilt <= 2, "start axis_tilt is out of range [0, 2]");
-    Require(offset_spread_m >= 0 && offset_spread_m <= 0.1, "start offset_spread_m is out of range [0, 0.1]");
+    Require(axis_T.norm() > 1e-9, "start axis_T must be a non-zero vector");
+    Require(offset_E.norm() <= 0.3, "start offset_E must be at most 0.3 m");
   }
 };
 
@@ -127,12 +121,7 @@ class PliersScenario : public Scenario {
     }
     void Validate() const {
       start.Validate();
-      Require(goal_distance_m >= 0.15 && goal_distance_m <= 0.8,
-              "goal_distance_m " + std::to_string(goal_distance_m) + " is out of range [0.15, 0.8]");
-      calibration_noise.Validate();
       blobs.Validate();
-      Require(max_blob_jump_px > 0 && max_blob_jump_px <= 1000,
-              "max_blob_jump_px " + std::to_string(max_blob_jump_px) + " is out of range (0, 1000]");
     }
   };
   static constexpr CommandKind kCommand = CommandKind::kTwist;

@@ -49,9 +49,7 @@ class TexturedScenario : public Scenario, public dots_task::DotsScenarioTraits {
     }
     void Validate() const {
       dots_task::DotsParams::Validate();
-      Require(mount == "free" || mount == "arm", "mount: unknown mount '" + mount + "' (known: free, arm)");
       Require(mount == "free" || camera == "stereo", "camera: the arm carries the stereo rig (mono is the free camera's)");
-      Require(side_m >= 0.05 && side_m <= 2, "side_m " + FormatNumber(side_m) + " is out of range [0.05, 2]");
       Require(side_m >= std::sqrt(2.0) * target.side_m + 2 * target.radius_m,
               "side_m " + FormatNumber(side_m) + " is smaller than the dots' extent");
       lighting.Validate();

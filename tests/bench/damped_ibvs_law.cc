@@ -21,10 +21,6 @@ class DampedIbvsController : public PointIbvsController {
       PointIbvsController::Params::Describe(v);
       v("damping", damping, "μ of the damped least-squares inverse, in the units of L's singular values; [0, 1000]");
     }
-    void Validate() const {
-      PointIbvsController::Params::Validate();
-      Require(damping >= 0 && damping <= 1000, "damping is out of range [0, 1000]");
-    }
   };
   DampedIbvsController(const Params& params, double control_period_s)
       : PointIbvsController(params, control_period_s), damping_(params.damping) {}

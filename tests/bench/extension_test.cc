@@ -28,10 +28,6 @@ class ScaledBlob3d : public Blob3dController {
       TwistLawParams::Describe(v);
       v("scale", scale, "the twist's scale factor (L divided by it); (0, 1]");
     }
-    void Validate() const {
-      TwistLawParams::Validate();
-      Require(scale > 0 && scale <= 1, "scale " + std::to_string(scale) + " is out of range (0, 1]");
-    }
   };
   ScaledBlob3d(const Params& p, double period) : Blob3dController(p, period), scale_(p.scale) {}
   Eigen::MatrixXd InteractionMatrix(const StereoBlobObservation& o, const StereoCalibration& c) const override {
@@ -102,7 +98,7 @@ TEST(ExtensionTest, ALawsParameterIsCheckedWhereTheSpecGivesIt) {
     ParseSweepSpec(j, CodeVersion());
     FAIL() << "scale 3 was taken";
   } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("$.controllers[0].scale[1]: $.controller: scale 3"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("$.controllers[0].scale[1]: $.controller.scale: 3 is out of range (0, 1]"), std::string::npos)
         << e.what();
   }
 }

@@ -21,10 +21,6 @@ class TiltedCameraScenario : public FreeCameraScenario {
       FreeCameraScenario::Params::Describe(v);
       v("tilt_deg", tilt_deg, "the goal turned about the target's x axis by this, deg; [0, 30]");
     }
-    void Validate() const {
-      FreeCameraScenario::Params::Validate();
-      Require(tilt_deg >= 0 && tilt_deg <= 30, "tilt_deg is out of range [0, 30]");
-    }
   };
 
   TiltedCameraScenario(const EpisodeConfig& config, const Params& params)

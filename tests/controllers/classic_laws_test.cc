@@ -367,15 +367,15 @@ TEST(ClassicLawsTest, BadParametersAreConfigErrors) {
       EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
     }
   };
-  refused("point_ibvs", {{"cameras", "trinocular"}}, "unknown cameras 'trinocular'");
-  refused("pbvs", {{"cameras", "both"}}, "unknown cameras 'both'");
-  refused("point_ibvs", {{"depth", "laser"}}, "unknown depth 'laser'");
-  refused("partitioned", {{"depth", "stereo_true"}}, "unknown depth");
+  refused("point_ibvs", {{"cameras", "trinocular"}}, "$.cameras: unknown value 'trinocular' (known: mono, stereo)");
+  refused("pbvs", {{"cameras", "both"}}, "$.cameras: unknown value 'both'");
+  refused("point_ibvs", {{"depth", "laser"}}, "$.depth: unknown value 'laser'");
+  refused("partitioned", {{"depth", "stereo_true"}}, "$.depth: unknown value 'stereo_true'");
   refused("partitioned", {{"cameras", "mono"}}, "$.cameras: unknown key");   // mono only: no choice
   refused("point_ibvs", {{"adaptive_gain", {{"zero", 0.2}, {"infinity", 0.3}, {"slope", 1}}}},
           "$.adaptive_gain: infinity = 0.3");
   refused("pbvs", {{"adaptive_gain", {{"zero", 2}, {"infinity", 0.3}, {"slope", 1}}}},
-          "$.adaptive_gain: zero = 2");
+          "$.adaptive_gain.zero: 2 is out of range 0 or (0, 2)");
   refused("partitioned", {{"adaptive_gain", {{"zero", 0.5}, {"infinity", 0.3}, {"slope", 0}}}},
           "$.adaptive_gain: slope = 0");
   refused("blob2d", {{"adaptive_gain", {{"zero", 0.5}}}}, "$.adaptive_gain: infinity = 0");

@@ -80,7 +80,7 @@ TEST(LawTest, RejectsBadConfigurationsAndNames) {
     MakeController("blob2d", {{"gains", {0.1, 0.1, 0.1, -0.1, 0.1, 0.1}}});
     FAIL() << "a negative gain was taken";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("gain 4"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("$.gains[3]: -0.1 is out of range (0, 2)"), std::string::npos) << e.what();
   }
   try {
     MakeController("blob9d");

@@ -102,7 +102,7 @@ TEST(TcpServoTest, StepsAreClippedPerComponentAndBadInputIsRefused) {
   EXPECT_THROW(law.Step(Stereo(P), Stereo(P), Eigen::Vector2d(0, 0), J), std::invalid_argument);
   TcpServoConfig bad;
   bad.servo_factor = 3;
-  EXPECT_THROW(bad.Validate(), ConfigError);
+  EXPECT_THROW(ValidateConfig(bad), ConfigError);
   try {
     MakeTcpServoLaw("newton");
     FAIL() << "an unknown law was made";

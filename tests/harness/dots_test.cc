@@ -119,10 +119,10 @@ TEST(DotsTest, BadParametersAreRefusedByName) {
     }
     return std::string();
   };
-  EXPECT_NE(refused({{"camera", "fisheye"}}).find("unknown camera 'fisheye'"), std::string::npos);
-  EXPECT_NE(refused({{"canonical", {{"task", "spiral"}}}}).find("unknown canonical.task 'spiral'"), std::string::npos);
+  EXPECT_NE(refused({{"camera", "fisheye"}}).find("camera: unknown value 'fisheye'"), std::string::npos);
+  EXPECT_NE(refused({{"canonical", {{"task", "spiral"}}}}).find("canonical.task: unknown value 'spiral'"), std::string::npos);
   EXPECT_NE(refused({{"goal", {{"t_m", {0, 0, 0.01}}}}}).find("goal.t_m"), std::string::npos);
-  EXPECT_NE(refused({{"target", {{"count", 9}}}}).find("target.count 9"), std::string::npos);
+  EXPECT_NE(refused({{"target", {{"count", 9}}}}).find("target.count: 9 is out of range [3, 6]"), std::string::npos);
   EXPECT_NE(refused({{"camera", "mono"}}, "dots").find("the arm carries the stereo rig"), std::string::npos);
 }
 

@@ -118,7 +118,7 @@ TEST(EpisodeTest, BadConfigurationsAreRefusedWithTheirPath) {
   refused({{"scenario", "pliers"}}, "$.controller.name: scenario pliers needs a twist law");
   refused({{"controller", {{"name", "pid"}}}}, "unknown controller 'pid' (known: blob2d, blob3d");
   refused({{"controller", {{"name", "blob2d"}}}, {"scenario_params", {{"start", {{"rotation_deg", 120}}}}}},
-          "$.scenario_params.start: start rotation_deg 120");
+          "$.scenario_params.start.rotation_deg: 120 is out of range [0, 90]");
   refused({{"controller", {{"name", "blob2d"}}}, {"scenario_params", {{"start", {{"rotation_deg", "x"}}}}}},
           "$.scenario_params.start.rotation_deg: expected a number");
   refused({{"controller", {{"name", "blob2d"}}}, {"episode", {{"colour", 1}}}}, "$.episode.colour: unknown key");

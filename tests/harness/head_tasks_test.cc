@@ -149,11 +149,11 @@ TEST(HeadTasksTest, InspectionPicksTheRectangleForTheCuboid) {
 
 TEST(HeadTasksTest, BadHeadConfigurationsAreRefusedByName) {
   const auto refused = testing::ExpectRefused;
-  refused({{"scenario", "peg_in_hole"}, {"scenario_params", {{"peg", "sphere"}}}}, "unknown peg 'sphere'");
+  refused({{"scenario", "peg_in_hole"}, {"scenario_params", {{"peg", "sphere"}}}}, "$.scenario_params.peg: unknown value 'sphere'");
   refused({{"scenario", "peg_in_hole"}, {"controller", {{"name", "newton"}}}}, "unknown TCP servo law 'newton'");
   refused({{"scenario", "optical_axis"}, {"episode", {{"perception", "ideal"}}}}, "has no ideal perception");
   refused({{"scenario", "juggling"}}, "unknown scenario 'juggling'");
-  refused({{"scenario", "inspection"}, {"scenario_params", {{"head", {{"zoom", 9}}}}}}, "head zoom 9");
+  refused({{"scenario", "inspection"}, {"scenario_params", {{"head", {{"zoom", 9}}}}}}, "$.scenario_params.head.zoom: 9 is out of range [0.5, 4]");
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "config/json_archive.h"
 #include "harness/camera.h"
 #include "harness/errors.h"
 #include "harness/renderer.h"
@@ -42,10 +43,10 @@ TEST(RendererTest, OnlyOneRendererPerProcess) {
 }
 
 TEST(RendererTest, RejectsOutOfRangeOptions) {
-  EXPECT_THROW(Options(0, 10).Validate(), UsageError);
+  EXPECT_THROW(ValidateConfig(Options(0, 10)), UsageError);
   RenderOptions o;
   o.multisamples = -1;
-  EXPECT_THROW(o.Validate(), UsageError);
+  EXPECT_THROW(ValidateConfig(o), UsageError);
 }
 
 // a window rendered through its own off-axis frustum is the crop of the full image, with

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "config/config_error.h"
+#include "config/json_archive.h"
 #include "perception/blob_tracker.h"
 #include "tests/perception/same_blobs.h"
 
@@ -109,7 +110,7 @@ TEST(BlobsTest, ThresholdsRejectOtherColoursAndBadRanges) {
   EXPECT_TRUE(DetectBlobs(image, BlobOptions()).empty());
   ColorThresholds t;
   t.value_min = 300;
-  EXPECT_THROW(t.Validate(), ConfigError);
+  EXPECT_THROW(ValidateConfig(t), ConfigError);
 }
 
 // bars hard-edged and antialiased (their edge pixels' colours straddle the thresholds),
