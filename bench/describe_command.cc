@@ -1,5 +1,6 @@
 #include "bench/describe_command.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <vector>
 
@@ -7,6 +8,7 @@
 #include "harness/errors.h"
 #include "harness/arm.h"
 #include "harness/episode_config.h"
+#include "harness/image_perturbation.h"
 #include "harness/metrics.h"
 #include "harness/renderer.h"
 #include "perception/hand_tip.h"
@@ -97,6 +99,26 @@ void ListLaws(const Registry& registry, const char* kind, std::string* out) {
   for (const auto& law : registry.entries()) out->append("  " + law.name + ": " + law.description + "\n");
 }
 
+const char* StageName(ImageStage stage) {
+  switch (stage) {
+    case ImageStage::kScene: return "scene";
+    case ImageStage::kMotion: return "motion";
+    case ImageStage::kOptics: return "optics";
+    case ImageStage::kExposure: return "exposure";
+    case ImageStage::kSensor: return "sensor";
+    case ImageStage::kOcclusion: return "occlusion";
+    case ImageStage::kEncoding: return "encoding";
+  }
+  return "";
+}
+
+constexpr const char* kImagePerturbationPrefix = "episode.perturbation.image.";
+
+std::vector<ParameterDoc> Prefixed(std::vector<ParameterDoc> parameters, const std::string& prefix) {
+  for (ParameterDoc& p : parameters) p.path = prefix + p.path;
+  return parameters;
+}
+
 }  // namespace
 
 nlohmann::json Declarations() {
@@ -120,8 +142,16 @@ nlohmann::json Declarations() {
   AppendLaws(TcpServoLaws(), "tcp_increment", &laws);
   nlohmann::json metrics = nlohmann::json::array();
   for (const MetricSpec& m : DeclaredMetrics()) metrics.push_back(MetricJson(m, ""));
+  nlohmann::json image_perturbations = nlohmann::json::array();
+  for (const ImagePerturbationEntry& e : ImagePerturbations().entries()) {
+    image_perturbations.push_back({{"name", e.name},
+                                   {"description", e.description},
+                                   {"stage", StageName(e.stage)},
+                                   {"parameters", ParametersJson(Prefixed(e.parameters, kImagePerturbationPrefix))}});
+  }
   return {{"scenarios", scenarios},
           {"laws", laws},
+          {"image_perturbations", image_perturbations},
           {"metrics", metrics},
           {"episode", ParametersJson(DocumentParameters<EpisodeConfig>())}};
 }
@@ -133,7 +163,12 @@ std::string RegistryOverview() {
   }
   ListLaws(Controllers(), "twist laws", &out);
   ListLaws(TcpServoLaws(), "TCP-increment laws", &out);
-  out += "servobench describe NAME lists a scenario's or a law's parameters and metrics";
+  out += "image perturbations (episode.perturbation.image, in the order they act):\n";
+  std::vector<const ImagePerturbationEntry*> chain;
+  for (const ImagePerturbationEntry& e : ImagePerturbations().entries()) chain.push_back(&e);
+  std::stable_sort(chain.begin(), chain.end(), [](const auto* a, const auto* b) { return a->stage < b->stage; });
+  for (const ImagePerturbationEntry* e : chain) out += "  " + e->name + " (" + StageName(e->stage) + "): " + e->description + "\n";
+  out += "servobench describe NAME lists a scenario's, a law's or a perturbation's parameters and metrics";
   return out;
 }
 
@@ -145,7 +180,7 @@ void RunDescribeCommand(const std::string& name, bool as_json) {
       return;
     }
     nlohmann::json named = nlohmann::json::array();
-    for (const char* kind : {"scenarios", "laws"}) {
+    for (const char* kind : {"scenarios", "laws", "image_perturbations"}) {
       for (const nlohmann::json& entry : all[kind]) {
         if (entry["name"] == name) named.push_back(entry);
       }
@@ -154,7 +189,8 @@ void RunDescribeCommand(const std::string& name, bool as_json) {
     if (name == "episode") named = all["episode"];
     if (named.empty()) {
       throw UsageError("describe: no scenario or law '" + name + "' (known: " + Scenarios().Names() + "; " +
-                       Controllers().Names() + "; " + TcpServoLaws().Names() + "; episode, metrics)");
+                       Controllers().Names() + "; " + TcpServoLaws().Names() + "; " + ImagePerturbations().Names() +
+                       "; episode, metrics)");
     }
     std::printf("%s\n", named.dump(1).c_str());
     return;
@@ -193,9 +229,16 @@ void RunDescribeCommand(const std::string& name, bool as_json) {
   }
   found |= DescribeLaw(Controllers(), name, "twist law");
   found |= DescribeLaw(TcpServoLaws(), name, "TCP-increment law");
+  if (ImagePerturbations().Has(name)) {
+    const ImagePerturbationEntry& e = ImagePerturbations().Find(name);
+    std::printf("image perturbation %s (%s): %s\n", e.name.c_str(), StageName(e.stage), e.description.c_str());
+    PrintParameters(kImagePerturbationPrefix, e.parameters);
+    found = true;
+  }
   if (!found) {
     throw UsageError("describe: no scenario or law '" + name + "' (known: " + Scenarios().Names() + "; " +
-                     Controllers().Names() + "; " + TcpServoLaws().Names() + "; episode, metrics, arm, render, hand_tip)");
+                     Controllers().Names() + "; " + TcpServoLaws().Names() + "; " + ImagePerturbations().Names() +
+                     "; episode, metrics, arm, render, hand_tip)");
   }
 }
 

@@ -13,6 +13,7 @@ namespace servobench {
 /// Every declaration, as data: {"scenarios": [{name, description, command, default_controller,
 /// ideal_perception, parameters: [{path, type, default, range, doc}], spec_keys, metrics}],
 /// "laws": [{name, kind ("twist" | "tcp_increment"), description, parameters, needs}],
+/// "image_perturbations": [{name, description, stage, parameters}],
 /// "metrics": [{name, unit, better, gated, abs, rel, description}] (every declared metric,
 /// the scenarios' as task.NAME), "episode": [parameters]}: what `describe --json` prints and
 /// the Python module's scenarios(), laws() and metrics() return, so that scripts read the

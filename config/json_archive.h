@@ -41,6 +41,16 @@ template <typename T>
 struct IsDescribed<T, std::void_t<decltype(std::declval<T&>().Describe(std::declval<ProbeVisitor&>()))>>
     : std::true_type {};
 
+// A type whose fields are not fixed at compile time (perturbation.image: the fields of
+// whatever perturbations are registered) reads, writes and documents itself:
+//   static constexpr bool kSelfDescribed = true;
+//   Json ToJson() const;  void Read(const Json&, const std::string& path);
+//   static std::vector<ParameterDoc> Document(const std::string& prefix);
+template <typename T, typename = void>
+struct IsSelfDescribed : std::false_type {};
+template <typename T>
+struct IsSelfDescribed<T, std::void_t<decltype(T::kSelfDescribed)>> : std::bool_constant<T::kSelfDescribed> {};
+
 template <typename T>
 struct IsEigenVector : std::false_type {};
 template <int N>
@@ -77,7 +87,9 @@ class Writer {
 template <typename T>
 Json ToJson(const T& value) {
   using namespace config_detail;
-  if constexpr (IsDescribed<T>::value) {
+  if constexpr (IsSelfDescribed<T>::value) {
+    return value.ToJson();
+  } else if constexpr (IsDescribed<T>::value) {
     T copy = value;   // Describe is one non-const list for reading and writing
     Writer w;
     copy.Describe(w);
@@ -220,7 +232,9 @@ inline double ReadNumber(const Json& j, const std::string& path) {
 template <typename T>
 void FromJson(const Json& j, const std::string& path, T* value) {
   using namespace config_detail;
-  if constexpr (IsDescribed<T>::value) {
+  if constexpr (IsSelfDescribed<T>::value) {
+    value->Read(j, path);
+  } else if constexpr (IsDescribed<T>::value) {
     if (!j.is_object()) Fail(path, std::string("expected an object, got ") + j.type_name());
     Reader r(j, path);
     value->Describe(r);
@@ -315,7 +329,10 @@ class Documenter {
   template <typename F>
   void operator()(const char* name, F& field, const char* doc = nullptr) {
     const std::string path = prefix_ + name;
-    if constexpr (IsDescribed<F>::value) {
+    if constexpr (IsSelfDescribed<F>::value) {
+      const std::vector<ParameterDoc> own = F::Document(path + ".");
+      docs_.insert(docs_.end(), own.begin(), own.end());
+    } else if constexpr (IsDescribed<F>::value) {
       Documenter nested(path + ".");
       field.Describe(nested);
       docs_.insert(docs_.end(), nested.docs_.begin(), nested.docs_.end());

@@ -2,8 +2,10 @@
 # servo loop, and the scenarios (scenarios/, one file each). Scenarios and laws register
 # themselves from their files' initialisers, so their libraries are linked whole: a
 # static link would otherwise drop every file nothing refers to
-# every source here and under scenarios/: a new scenario is one new file
-file(GLOB harness_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.cc)
+# every source here and under scenarios/ and image_perturbations/: a new scenario or image
+# perturbation is one new file
+file(GLOB harness_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/image_perturbations/*.cc)
 add_library(servobench_harness ${harness_sources})
 add_library(servobench::harness ALIAS servobench_harness)
 target_include_directories(servobench_harness PUBLIC

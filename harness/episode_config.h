@@ -11,51 +11,16 @@
 #include "config/flag_alias.h"
 #include "config/json_archive.h"
 #include "controllers/registry.h"
+#include "harness/image_perturbation.h"
 
 namespace servobench {
 
 /// What corrupts the measurements and the loop ("episode.perturbation"; a sweep axis of
 /// its own, "perturbation"). Every draw is seeded by the episode's seed, in streams of
 /// its own (noise and dropout), so one perturbation never moves another's draws.
-/// Perturbations of the rendered images themselves, applied by the loop to every image a
-/// servo cycle renders, before any perception or law sees it (perception/
-/// image_corruption.h), in this order: light change (in the scene), motion blur, defocus,
-/// exposure, sensor noise, erasing, JPEG. Each draws from a stream of its own.
-struct ImagePerturbationConfig {
-  double read_noise_dn = 0;       // σ of Gaussian read noise, digital numbers (0..255)
-  double shot_noise_gain = 0;     // conversion gain, DN per photo-electron (Poisson shot noise)
-  double defocus_sigma_px = 0;    // σ of a Gaussian defocus blur
-  double motion_blur_exposure_s = 0;   // exposure over which the camera's own motion blurs
-  double exposure_gain = 1;       // every value times this (an exposure or gain change)
-  double light_change_at_s = 0;   // when the scene's lights change (with light_change_factor)
-  double light_change_factor = 1; // the lights' intensities times this, from then on
-  int erase_count = 0;            // random erasing: patches per image
-  int erase_size_px = 32;         // their side
-  int jpeg_quality = 0;           // JPEG round trip at this quality (0: none)
-
-  template <typename V>
-  void Describe(V& v) {
-    v("read_noise_dn", read_noise_dn, "σ of Gaussian read noise on every pixel value, DN; [0, 50]");
-    v("shot_noise_gain", shot_noise_gain, "Poisson shot noise: DN per photo-electron, variance gain x mean (0: none); "
-                                          "0 or [0.001, 10]");
-    v("defocus_sigma_px", defocus_sigma_px, "σ of a Gaussian defocus blur, px; [0, 20]");
-    v("motion_blur_exposure_s", motion_blur_exposure_s,
-      "motion blur over this exposure from the camera's own velocity, s (0: none); [0, 0.5]");
-    v("exposure_gain", exposure_gain, "every pixel value times this (an exposure or gain change), saturated; [0.05, 20]");
-    v("light_change_at_s", light_change_at_s, "simulated time at which the lights change by light_change_factor, s; [0, 3600]");
-    v("light_change_factor", light_change_factor, "the lights' intensities times this from light_change_at_s (1: none); [0, 10]");
-    v("erase_count", erase_count, "random erasing: square patches of random colour per image; [0, 100]");
-    v("erase_size_px", erase_size_px, "random erasing: each patch's side, px; [1, 4096]");
-    v("jpeg_quality", jpeg_quality, "JPEG compression at this quality (0: none); 0 or [1, 100]");
-  }
-  /// Whether any image is changed.
-  bool Any() const {
-    return read_noise_dn > 0 || shot_noise_gain > 0 || defocus_sigma_px > 0 || motion_blur_exposure_s > 0 ||
-           exposure_gain != 1 || light_change_factor != 1 || erase_count > 0 || jpeg_quality > 0;
-  }
-  bool DrawsFromSeed() const { return read_noise_dn > 0 || shot_noise_gain > 0 || erase_count > 0; }
-};
-
+/// The perturbations of the rendered images themselves ("image") are registered, one file
+/// each (harness/image_perturbation.h): the loop applies them to every image a servo
+/// cycle renders, before any perception or law sees it, in the imaging chain's order.
 struct PerturbationConfig {
   double pixel_noise_px = 0;     // σ of zero-mean Gaussian noise on every measured image
                                  // point, per coordinate (before stereo: estimates see it)
@@ -65,7 +30,8 @@ struct PerturbationConfig {
                                  // the image of cycle k − latency (zero command before)
   double dropout = 0;            // probability that a cycle's frame is lost (never the first)
   std::string on_dropout = "hold";   // a lost frame: "hold" the last command, or "stop"
-  ImagePerturbationConfig image;     // of the rendered images (rendered perception only)
+  ImagePerturbationConfig image;     // of the rendered images (rendered perception only;
+                                     // harness/image_perturbations/, one file each)
 
   template <typename V>
   void Describe(V& v) {

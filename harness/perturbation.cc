@@ -4,20 +4,11 @@
 
 #include "config/json_archive.h"
 #include "geometry/spatial.h"
-#include "perception/image_corruption.h"
 
 namespace servobench {
-namespace {
-
-std::mt19937_64 Stream(uint64_t seed, uint32_t salt) {
-  std::seed_seq seq{static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32), salt};
-  return std::mt19937_64(seq);
-}
-
-}  // namespace
 
 FeaturePerturbation::FeaturePerturbation(const PerturbationConfig& config, uint64_t seed)
-    : config_(config), noise_rng_(Stream(seed, 0x6e6f6973u)), dropout_rng_(Stream(seed, 0x64726f70u)) {
+    : config_(config), noise_rng_(EpisodeStream(seed, "nois")), dropout_rng_(EpisodeStream(seed, "drop")) {
   ValidateConfig(config_);
 }
 
@@ -52,21 +43,6 @@ void FeaturePerturbation::PerturbBlobs(std::vector<Blob>* blobs) {
 
 bool FeaturePerturbation::DropFrame() {
   return config_.dropout > 0 && uniform_(dropout_rng_) < config_.dropout;
-}
-
-ImagePerturbation::ImagePerturbation(const ImagePerturbationConfig& config, uint64_t seed)
-    : config_(config), noise_rng_(Stream(seed, 0x73686f74u)), erase_rng_(Stream(seed, 0x65726173u)) {
-  ValidateConfig(config_);
-}
-
-void ImagePerturbation::Apply(cv::Mat* bgr, const Eigen::Vector2d& motion_px) {
-  const ImagePerturbationConfig& c = config_;
-  if (c.motion_blur_exposure_s > 0) MotionBlur(bgr, motion_px);
-  if (c.defocus_sigma_px > 0) DefocusBlur(bgr, c.defocus_sigma_px);
-  if (c.exposure_gain != 1) ScaleExposure(bgr, c.exposure_gain);
-  if (c.read_noise_dn > 0 || c.shot_noise_gain > 0) AddSensorNoise(bgr, c.read_noise_dn, c.shot_noise_gain, noise_rng_);
-  if (c.erase_count > 0) EraseRandomPatches(bgr, c.erase_count, c.erase_size_px, erase_rng_);
-  if (c.jpeg_quality > 0) JpegRoundTrip(bgr, c.jpeg_quality);
 }
 
 }  // namespace servobench

@@ -50,7 +50,7 @@ ServoLoop::ServoLoop(const EpisodeConfig& config, Renderer* renderer, const Fram
       renderer_(renderer),
       sink_(sink),
       perturbation_(config.episode.perturbation, config.seed),
-      image_perturbation_(config.episode.perturbation.image, config.seed),
+      image_effects_(config.episode.perturbation.image.Make(config.seed)),
       wall_start_(Clock::now()) {
   if (scenario_.command == CommandKind::kTwist) {
     needs_ = Controllers().Find(config.controller.name).needs(config.controller.params);
@@ -128,23 +128,23 @@ cv::Mat ServoLoop::Render(int camera_id, cv::Mat* depth_m) {
 }
 
 cv::Mat ServoLoop::Perturbed(int camera_id, cv::Mat view) {
-  if (!cycle_times_ || !image_perturbation_.config().Any()) return view;
+  if (!cycle_times_ || image_effects_.empty()) return view;
   const auto t0 = Clock::now();
-  const Eigen::Vector2d motion =
-      image_perturbation_.config().motion_blur_exposure_s > 0 ? ImageMotion(camera_id) : Eigen::Vector2d::Zero();
-  image_perturbation_.Apply(&view, motion);
+  ImageContext context;
+  context.camera_id = camera_id;
+  context.motion_px = [this, camera_id](double exposure_s) { return ImageMotion(camera_id, exposure_s); };
+  for (const auto& effect : image_effects_) effect->Apply(&view, context);
   cycle_times_->perception_ms += MsSince(t0);   // what a camera's pipeline would cost
   return view;
 }
 
-Eigen::Vector2d ServoLoop::ImageMotion(int camera_id) const {
+Eigen::Vector2d ServoLoop::ImageMotion(int camera_id, double exposure) const {
   const CameraModel camera = ReadCamera(*world_, world_->CameraName(camera_id), width(), height());
   const Eigen::Isometry3d X_CE = camera.X_WC.inverse() * tool_pose_();
   const Vector6d T_C = TwistTransform(X_CE) * carried_twist_E_;   // the camera's (v, ω) in C
   // the depth of the scene point on the optical axis, from a ray (the far floor when none)
   const double Z = world_->RayDistance(camera.X_WC.translation(), camera.X_WC.linear().col(2), camera_id);
   // the principal point's (x, y) = 0 moves as ẋ = −v_x/Z − ω_y, ẏ = −v_y/Z + ω_x
-  const double exposure = image_perturbation_.config().motion_blur_exposure_s;
   const double xdot = -T_C[0] / Z - T_C[4], ydot = -T_C[1] / Z + T_C[3];
   Eigen::Vector2d motion = exposure * Eigen::Vector2d(camera.intrinsics.fu * xdot, camera.intrinsics.fv * ydot);
   // a streak longer than the image's diagonal smears it all alike: capped there
@@ -225,11 +225,7 @@ MaybeEnd ServoLoop::ObserveCycle() {
   cycle.k = static_cast<int>(record_.trace.size());
   cycle.t_s = world_->time();
   cycle.phase = r.phase->name();
-  const ImagePerturbationConfig& image = loop().perturbation.image;
-  if (!lights_changed_ && image.light_change_factor != 1 && world_->time() >= image.light_change_at_s) {
-    world_->ScaleLighting(image.light_change_factor);   // once, from then on
-    lights_changed_ = true;
-  }
+  for (const auto& effect : image_effects_) effect->BeforeRender(world_->time(), *world_);
 
   // the first frame of a phase is always seen: there is nothing to hold before it
   r.dropped = r.k > 0 && perturbation_.DropFrame();

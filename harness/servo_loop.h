@@ -236,7 +236,7 @@ class ServoLoop {
   // a servo cycle's render, perturbed (episode.perturbation.image); goal renders are not
   cv::Mat Perturbed(int camera_id, cv::Mat view);
   // the principal point's image motion over the exposure, from the camera's velocity
-  Eigen::Vector2d ImageMotion(int camera_id) const;
+  Eigen::Vector2d ImageMotion(int camera_id, double exposure_s) const;
   // the cycle's trace row and the metrics kept as the cycles go, from what it observed
   void Observed(const Measurement& m, const LawStep& step, CycleRecord* cycle);
   void Push(const CycleRecord& cycle);
@@ -246,8 +246,7 @@ class ServoLoop {
   Renderer* renderer_;
   const FrameSink& sink_;
   FeaturePerturbation perturbation_;
-  ImagePerturbation image_perturbation_;
-  bool lights_changed_ = false;
+  std::vector<std::unique_ptr<ImageEffect>> image_effects_;   // the active ones, in order
   Vector6d carried_twist_E_ = Vector6d::Zero();   // the twist carried out last (motion blur)
   std::shared_ptr<World> world_;   // the scene's, from the model compiled once (World::Compiled)
   std::unique_ptr<Controller> law_;

@@ -802,6 +802,7 @@ void BindRegistries(py::module_& m) {
   m.def("scenarios", [] { return Declarations()["scenarios"].dump(); });
   m.def("laws", [] { return Declarations()["laws"].dump(); });
   m.def("metrics", [] { return Declarations()["metrics"].dump(); });
+  m.def("image_perturbations", [] { return Declarations()["image_perturbations"].dump(); });
   m.def(
       "resolve",
       [](const std::string& config_text) {

@@ -28,7 +28,7 @@ from .env import Env, make, config_json as _config_json  # noqa: E402
 from .vector import VectorEnv, vector  # noqa: E402
 from .datasets import collect, load_dataset  # noqa: E402
 
-__all__ = ["scenarios", "laws", "metrics", "run", "sweep", "suite", "load", "Records", "law_name", "make", "Env", "vector",
+__all__ = ["scenarios", "laws", "metrics", "image_perturbations", "run", "sweep", "suite", "load", "Records", "law_name", "make", "Env", "vector",
            "VectorEnv", "collect", "load_dataset", "LawTimedOut"]
 
 LawTimedOut = _servobench.LawTimedOut   # raised in an in-process law that overran its timeout_s
@@ -51,6 +51,13 @@ def metrics():
     """Every declared metric: name, unit, better (lower, higher, neither), gated with its
     abs and rel tolerances, description."""
     return json.loads(_servobench.metrics())
+
+
+def image_perturbations():
+    """Every image perturbation: name, description, stage (where in the making of an
+    image it acts, the order they are applied in) and its fields, keys of
+    episode.perturbation.image (path, type, default, range, doc)."""
+    return json.loads(_servobench.image_perturbations())
 
 
 def _idle():

@@ -39,6 +39,10 @@ def test_laws_and_scenarios_are_the_descriptions_describe_prints():
     scenarios = {s["name"]: s for s in servobench.scenarios()}
     assert scenarios["peg_in_hole"]["command"] == "tcp_increment"
     assert scenarios["free_camera"]["default_controller"] == "point_ibvs"
+    perturbations = {p["name"]: p for p in servobench.image_perturbations()}
+    jpeg = perturbations["jpeg"]["parameters"]
+    assert perturbations["jpeg"]["stage"] == "encoding"
+    assert [p["path"] for p in jpeg] == ["episode.perturbation.image.jpeg_quality"] and jpeg[0]["range"] == "0 or [1, 100]"
 
 
 def test_a_runs_record_is_the_clis(tmp_path):
