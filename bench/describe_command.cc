@@ -135,7 +135,8 @@ nlohmann::json Declarations() {
                          {"parameters", ParametersJson(s.parameters)},
                          {"spec_keys", keys},
                          {"metrics", metrics},
-                         {"figures", s.figures}});
+                         {"figures", s.figures},
+                         {"headline_metrics", s.headline_metrics}});
   }
   nlohmann::json laws = nlohmann::json::array();
   AppendLaws(Controllers(), "twist", &laws);

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "bench/describe_command.h"
 #include "harness/errors.h"
 
 namespace servobench {
@@ -35,6 +36,26 @@ int RunProjectScript(const std::string& name, const std::vector<std::string>& sc
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 1;
   if (code == 127) throw EnvironmentError(name + ": cannot run " + python + " (apt-get install python3)");
   return code;
+}
+
+int RunProjectScriptWithDeclarations(const std::string& name, const std::vector<std::string>& script_args) {
+  std::error_code ec;
+  std::string path_template = (std::filesystem::temp_directory_path(ec) / "servobench-declarations-XXXXXX").string();
+  std::vector<char> path(path_template.begin(), path_template.end());
+  path.push_back('\0');
+  const int fd = mkstemp(path.data());
+  if (fd < 0) throw EnvironmentError(name + ": cannot write a temporary file: " + std::strerror(errno));
+  struct Remove {
+    const char* path;
+    ~Remove() { unlink(path); }
+  } remove{path.data()};
+  const std::string text = Declarations().dump();
+  const bool written = write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size());
+  close(fd);
+  if (!written) throw EnvironmentError(name + ": cannot write the declarations");
+  std::vector<std::string> args = {"--declarations", path.data()};
+  args.insert(args.end(), script_args.begin(), script_args.end());
+  return RunProjectScript(name, args);
 }
 
 }  // namespace servobench

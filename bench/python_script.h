@@ -12,4 +12,9 @@ namespace servobench {
 /// where the interpreter cannot run.
 int RunProjectScript(const std::string& name, const std::vector<std::string>& args);
 
+/// The same with `--declarations FILE` first: every declaration (describe --json's, a
+/// loaded plug-in's included) in a temporary file removed afterwards, so that the script
+/// reads what scenarios, laws and metrics declare rather than naming any.
+int RunProjectScriptWithDeclarations(const std::string& name, const std::vector<std::string>& args);
+
 }  // namespace servobench

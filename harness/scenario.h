@@ -103,6 +103,11 @@ struct ScenarioEntry {
   // "points", "head_phases", "optical_axis"), written into every record; none: the generic
   // one (the feature errors against the cycle), never another scenario's
   std::vector<std::string> figures;
+  // the declared metrics that say most of how one of its episodes went, besides whether it
+  // converged (the free camera's: retreat, excursion, straightness), written into every
+  // record: what the report's headline table and the figures' titles show of it (none
+  // declared: its own task metrics)
+  std::vector<std::string> headline_metrics;
   std::function<std::unique_ptr<Scenario>(const EpisodeConfig& config)> make;
 };
 
@@ -116,6 +121,10 @@ template <typename T, typename = void>
 struct HasFiguresOf : std::false_type {};
 template <typename T>
 struct HasFiguresOf<T, std::void_t<decltype(T::Figures())>> : std::true_type {};
+template <typename T, typename = void>
+struct HasHeadlineMetricsOf : std::false_type {};
+template <typename T>
+struct HasHeadlineMetricsOf<T, std::void_t<decltype(T::HeadlineMetrics())>> : std::true_type {};
 
 /// The entry of scenario class T (see the top of this file). T also defines
 ///   static void LoopDefaults(LoopConfig*);
@@ -125,6 +134,7 @@ struct HasFiguresOf<T, std::void_t<decltype(T::Figures())>> : std::true_type {};
 ///   static bool DrawsFromSeed(const Params&);   // does the episode's seed draw anything
 ///   static Observables ObservablesOf(const Params&);   // optional: what it observes
 ///   static std::vector<std::string> Figures();          // optional: its records' figures
+///   static std::vector<std::string> HeadlineMetrics();  // optional: declared metrics, in order
 ///   static constexpr const char* kDefaultController; static constexpr bool kIdealPerception;
 template <typename T>
 ScenarioEntry ScenarioEntryFor(std::string name, std::string description, std::vector<MetricSpec> metrics = {}) {
@@ -156,6 +166,11 @@ ScenarioEntry ScenarioEntryFor(std::string name, std::string description, std::v
     }
   };
   if constexpr (HasFiguresOf<T>::value) e.figures = T::Figures();
+  if constexpr (HasHeadlineMetricsOf<T>::value) {
+    e.headline_metrics = T::HeadlineMetrics();
+  } else {
+    for (const MetricSpec& m : e.metrics) e.headline_metrics.push_back(kTaskMetricPrefix + m.name);
+  }
   e.make = [](const EpisodeConfig& config) -> std::unique_ptr<Scenario> {
     return std::make_unique<T>(config, ConfigFromJson<Params>(config.scenario_params));
   };

@@ -58,6 +58,7 @@ ServoLoop::ServoLoop(const EpisodeConfig& config, Renderer* renderer, const Fram
   // what the record is drawn as and what its features are made of, from the scenario's
   // declarations: a figure script reads these, never the scenario's name
   if (!scenario_.figures.empty()) record_.details["figures"] = scenario_.figures;
+  if (!scenario_.headline_metrics.empty()) record_.details["headline_metrics"] = scenario_.headline_metrics;
   if (const std::optional<Observables> o = scenario_.observables(config.scenario_params)) {
     record_.details["observed"] = {{"cameras", o->cameras}, {"points", o->points}, {"oriented_blobs", o->oriented_blobs}};
   }

@@ -75,7 +75,7 @@ def title_of(run):
     gain = f"λ = {gains[0]:g}" if len(set(gains)) == 1 else "Λ = diag(" + ", ".join(f"{g:g}" for g in gains) + ")"
     m = run["metrics"]
     return (f"{c['name']}, {gain}, calibration {run['config']['scenario_params']['calibration']}: "
-            f"{m['reason']} after {m['iterations']} cycles")
+            f"{m['reason']} after {len(run['trace'])} cycles")
 
 
 def image_trajectories(ax, run):
@@ -108,6 +108,24 @@ def point_count(run):
     return cameras, observed.get("points") or len(run["desired"]["image_features"]) // (2 * cameras)
 
 
+# the declarations servobench passes (--declarations: describe --json's); without them
+# (the script run by hand) metrics are named without their units
+DECLARED = {"metrics": []}
+
+
+def headline(run, limit=4):
+    """What the record's scenario declares says most of how its episode went (its
+    "headline_metrics"), as "name value unit" for those it measured, with the declared units."""
+    units = {m["name"]: m.get("unit", "") for m in DECLARED.get("metrics", [])}
+    shown = []
+    for name in run.get("headline_metrics") or []:
+        value = measured(run["metrics"], {"name": name})
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            unit = units.get(name, "")
+            shown.append(f"{name} {value:.3g}" + (f" {unit}" if unit and unit != "1" else ""))
+    return shown[:limit]
+
+
 def figures_of(run):
     """The figures the record's scenario declares it is drawn as (its "figures"); none:
     the generic figure."""
@@ -121,7 +139,7 @@ def generic_figure(run, path):
     k = [c["k"] for c in trace]
     fig = plt.figure(figsize=(11, 4.2))
     fig.suptitle(f"{run['config']['scenario']}, {run['config']['controller']['name']}: "
-                 f"{run['metrics']['reason']} after {run['metrics']['iterations']} cycles", fontsize=10)
+                 f"{run['metrics']['reason']} after {len(run['trace'])} cycles", fontsize=10)
     ax = fig.add_subplot(1, 2, 1)
     for i, e in enumerate(columns([c for c in trace if c.get("image_error")], "image_error")):
         ax.plot(k[:len(e)], e, lw=1, color=f"C{i % 10}")
@@ -159,9 +177,7 @@ def point_trajectories(ax, run, title=True):
     ax.set_xlabel("u (px)")
     ax.set_ylabel("v (px)")
     if title:
-        excursion = run["metrics"].get("max_feature_excursion_px")
-        ax.set_title("image trajectories (o start, x goal)" +
-                     (f"; excursion {excursion:.1f} px" if excursion is not None else ""), fontsize=9)
+        ax.set_title("image trajectories (o start, x goal)", fontsize=9)
     ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.0, 0.5))
 
 
@@ -172,7 +188,7 @@ def point_figure(run, path):
     trace = run["trace"]
     k = [c["k"] for c in trace]
     fig = plt.figure(figsize=(12, 10))
-    fig.suptitle(title_of(run), fontsize=10)
+    fig.suptitle(title_of(run) + "\n" + ", ".join(headline(run)), fontsize=10)
     e = columns(trace, "image_error")
     cameras, points = point_count(run)
     ax = fig.add_subplot(3, 2, 1)
@@ -195,11 +211,7 @@ def point_figure(run, path):
     ax.plot(p[0], p[1], p[2], lw=1.5)
     ax.scatter([p[0][0]], [p[1][0]], [p[2][0]], marker="o", s=14)
     ax.scatter([p[0][-1]], [p[1][-1]], [p[2][-1]], marker="x", s=24, color="k")
-    retreat = run["metrics"].get("max_camera_retreat_m")
-    straight = run["metrics"].get("camera_path_straightness")
-    ax.set_title("camera path (m, world; o start, x end)" +
-                 (f"; retreat {retreat:.3f} m" if retreat is not None else "") +
-                 (f", straightness {straight:.2f}" if straight is not None else ""), fontsize=9)
+    ax.set_title("camera path (m, world; o start, x end)", fontsize=9)
     ax.set_xlabel("x"); ax.set_ylabel("y"); ax.set_zlabel("z")
     fig.tight_layout()
     fig.savefig(path, dpi=90)
@@ -212,7 +224,7 @@ def run_figure(run, path):
     is3d = run["config"]["controller"]["name"] == "blob3d"
     rows = 4 if is3d else 3
     fig = plt.figure(figsize=(11, 3.2 * rows))
-    fig.suptitle(title_of(run), fontsize=10)
+    fig.suptitle(title_of(run) + "\n" + ", ".join(headline(run)), fontsize=10)
     e = columns(trace, "image_error")
     n = len(e) // 3
     panel = 1
@@ -267,15 +279,10 @@ def comparison_figure(runs, names, path):
     for ax, run, name in zip(axes[0], runs, names):
         points = "points" in figures_of(run)
         (point_trajectories(ax, run, title=False) if points else image_trajectories(ax, run))
-        m = run["metrics"]
-        # what the record measured: a metric it lacks is left out, never a KeyError
-        shown = [f"{label} {m[key]:{spec}}{unit}" for key, label, spec, unit in
-                 (("image_straightness", "straightness", ".2f", ""), ("image_max_deviation", "max deviation", ".2f", ""),
-                  ("max_feature_excursion_px", "excursion", ".1f", " px"),
-                  ("max_camera_retreat_m", "retreat", ".3f", " m"))
-                 if isinstance(m.get(key), (int, float))]
-        ax.set_title(f"{run['config']['controller']['name']} ({name})\n" + ", ".join(shown + [f"{m['iterations']} cycles"]),
-                     fontsize=9)
+        # what its scenario declares as its headline and the record measured (a metric it
+        # lacks is left out, never a KeyError)
+        ax.set_title(f"{run['config']['controller']['name']} ({name})\n" +
+                     ",\n".join(headline(run) + [f"{len(run['trace'])} cycles"]), fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
@@ -473,7 +480,7 @@ def head_title(run):
     m = run["metrics"]
     extra = p.get("peg", "") if "optical_axis" not in figures_of(run) else ""
     return (f"{c['scenario']} {extra}, {c['controller']['name']} s = {c['controller']['servo_factor']:g}, "
-            f"zoom {p['head']['zoom']:g}: {m['reason']} after {m['iterations']} cycles")
+            f"zoom {p['head']['zoom']:g}: {m['reason']} after {len(run['trace'])} cycles")
 
 
 def head_figure(run, path):
@@ -556,10 +563,12 @@ def axis_figure(run, path):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True)
-    parser.add_argument("--metrics", help="the declared metrics (JSON, from servobench figures)")
+    parser.add_argument("--declarations", help="every declaration (describe --json's; servobench figures passes it)")
     parser.add_argument("runs", nargs="+")
     args = parser.parse_args()
-    declared = load_json(args.metrics) if args.metrics else []
+    if args.declarations:
+        DECLARED.update(load_json(args.declarations))
+    declared = DECLARED["metrics"]
     # everything is read and checked before anything is written
     inputs = [load_json(p) for p in args.runs]
     summary = len(inputs) == 1 and inputs[0].get("schema") in ("servobench.summary/2", "servobench.summary/3")
@@ -602,7 +611,7 @@ def measured(metrics, spec):
 def print_run(run, path, declared):
     """Every declared metric the record measured, with its unit: what the run measured."""
     m = run["metrics"]
-    print(f"{path}: {m['reason']} after {m['iterations']} cycles")
+    print(f"{path}: {m['reason']} after {len(run['trace'])} cycles")
     for spec in declared:
         value = measured(m, spec)
         if isinstance(value, (int, float)) and not isinstance(value, bool):

@@ -4,7 +4,9 @@ reference (scripts/reproduce_image_based.sh runs the sweeps): success by the ini
 rotation's thirds with 95% Wilson intervals, ideal and under image perturbation, and the
 canonical tasks per law.
 
-    image_based_figures.py OUT SWEEP_DIR...
+    image_based_figures.py OUT DECLARATIONS SWEEP_DIR...
+
+DECLARATIONS is `servobench describe --json`'s output (the image perturbations' defaults).
 
 Success is the image-based papers' loose pose success (the final pose within 10% of the
 target's distance and 10 degrees: pose_success_loose) reached by a converged episode. The
@@ -60,19 +62,25 @@ def law_label(record):
     return name + (" (dots)" if scenario != "poster" else "")
 
 
-# episode.perturbation.image at its defaults (harness/episode_config.h)
-IMAGE_DEFAULTS = {"read_noise_dn": 0, "shot_noise_gain": 0, "defocus_sigma_px": 0, "motion_blur_exposure_s": 0,
-                  "exposure_gain": 1, "light_change_at_s": 0, "light_change_factor": 1, "erase_count": 0,
-                  "erase_size_px": 32, "jpeg_quality": 0}
+IMAGE_PREFIX = "episode.perturbation.image."
 
 
-def condition(record):
+def image_defaults(declarations):
+    """episode.perturbation.image at its defaults: every registered perturbation's fields,
+    as the declarations give them."""
+    return {p["path"][len(IMAGE_PREFIX):]: p["default"]
+            for entry in declarations["image_perturbations"] for p in entry["parameters"]}
+
+
+def condition(record, defaults):
     image = record["config"]["episode"]["perturbation"]["image"]
-    return "perturbed" if any(image.get(k, v) != v for k, v in IMAGE_DEFAULTS.items()) else "ideal"
+    return "perturbed" if any(image.get(k, v) != v for k, v in defaults.items()) else "ideal"
 
 
 def main():
-    out, sweeps = sys.argv[1], sys.argv[2:]
+    out, declarations_path, sweeps = sys.argv[1], sys.argv[2], sys.argv[3:]
+    with open(declarations_path) as f:
+        defaults = image_defaults(json.load(f))
     os.makedirs(out, exist_ok=True)
     sampled, canonical = [], []
     for sweep in sweeps:
@@ -83,7 +91,7 @@ def main():
             m = r["metrics"]
             row = {
                 "law": law_label(r),
-                "condition": condition(r),
+                "condition": condition(r, defaults),
                 "rotation_deg": angle_between_deg(p["goal"]["thetau_deg"], r["start"]["thetau_deg"]),
                 "success": bool(m["converged"]) and m.get("pose_success_loose") == 1,
                 "reason": m["reason"],

@@ -3,8 +3,8 @@
 (what `servobench report` runs; docs/report.md).
 
 The page holds, per folder: its scorecard (a suite's folder), success against condition,
-performance profiles of the time to converge, the canonical tasks' retreat, excursion and
-straightness, every group's success, a comparison of the folders' common groups, and a
+performance profiles of the time to converge, the headline metrics the scenarios declare
+(describe --json's, passed as --declarations), every group's success, a comparison of the folders' common groups, and a
 drill-down to each episode (its metrics, its course drawn from its record, the record's
 path and the command that replays it with video). Inline CSS, JS and SVG; no network.
 
@@ -28,8 +28,39 @@ import sys
 FORMATS = {"rate": "{:.2f}", "g4": "{:.4g}", "int": "{:d}"}
 COLOURS = ["#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e", "#e6ab02", "#a6761d", "#666666", "#1f78b4",
            "#b2df8a", "#fb9a99", "#cab2d6"]
-CANONICAL_METRICS = ["max_camera_retreat_m", "max_feature_excursion_px", "image_straightness",
-                     "camera_path_straightness"]
+# every declaration (describe --json's, which servobench report passes as --declarations):
+# which metrics each scenario declares its headline. Run by hand without it, the page has
+# no headline table.
+DECLARED = {"scenarios": [], "metrics": []}
+
+
+def headline_metrics(groups):
+    """The headline metrics the groups' scenarios declare, in their declared order."""
+    by_scenario = {s["name"]: s.get("headline_metrics", []) for s in DECLARED.get("scenarios", [])}
+    names = []
+    for g in groups:
+        for m in by_scenario.get(g.get("scenario"), []):
+            if m not in names:
+                names.append(m)
+    return names
+
+
+def stat_path(name):
+    """Where a declared metric lives in a record's metrics or a group: a scenario's own
+    ("task.x") in its task block."""
+    return ("task", name[len("task."):]) if name.startswith("task.") else (name,)
+
+
+def metric_value(metrics, name):
+    for part in stat_path(name):
+        metrics = metrics.get(part) if isinstance(metrics, dict) else None
+    return metrics
+
+
+def group_stat(group, name):
+    """A group's statistics of a declared metric ({median, q1, q3, n}), or None."""
+    stat = metric_value(group, name)
+    return stat if isinstance(stat, dict) else None
 
 
 class Malformed(Exception):
@@ -298,38 +329,42 @@ def folder_section(index, folder, summary, scorecard, max_courses, max_inline):
     parts.append(svg_profiles([(law, t, total[0]) for law, (t, total) in sorted(by_law.items())],
                               "fraction of episodes converged within t"))
 
-    # the canonical tasks' retreat, excursion and straightness: a suite's per law and task
-    # (medians over its converged episodes: data-query says which), else each group's
-    canonical = [(i, g) for i, g in enumerate(groups) if any(m in g for m in CANONICAL_METRICS)]
+    # the metrics the scenarios declare their headline (the point tasks': retreat, excursion,
+    # straightness): a suite's per law and task (medians over its converged episodes:
+    # data-query says which), else each group's
+    headline = headline_metrics(groups)
+    canonical = [(i, g) for i, g in enumerate(groups) if any(group_stat(g, m) for m in headline)]
     tagged = [e for e in episodes if "tags" in e and "law" in e]
     if canonical and tagged:
         cells = {}
         for e in tagged:
             if e.get("converged"):
-                for m in CANONICAL_METRICS:
-                    if isinstance(e["metrics"].get(m), (int, float)):
-                        cells.setdefault((e["law"], e["tags"]["task"]), {}).setdefault(m, []).append(e["metrics"][m])
-        parts.append(f'<h3 id="canonical-{index}">Retreat, excursion and straightness (medians over converged '
+                for m in headline:
+                    value = metric_value(e["metrics"], m)
+                    if isinstance(value, (int, float)) and not isinstance(value, bool):
+                        cells.setdefault((e["law"], e["tags"]["task"]), {}).setdefault(m, []).append(value)
+        parts.append(f'<h3 id="canonical-{index}">Headline metrics (medians over converged '
                      'episodes, every condition)</h3><table><tr><th>law</th><th>task</th>' +
-                     "".join(f"<th>{m}</th>" for m in CANONICAL_METRICS) + "</tr>")
+                     "".join(f"<th>{html.escape(m)}</th>" for m in headline) + "</tr>")
         for (law, task), values in sorted(cells.items()):
             row = "".join(
                 f'<td><span class="num" data-file="{index}:summary" data-query="median" data-law="{html.escape(law)}" '
-                f'data-task="{html.escape(task)}" data-metric="{m}" data-fmt="g4">'
+                f'data-task="{html.escape(task)}" data-metric="{html.escape(m)}" data-fmt="g4">'
                 f'{fmt(statistics.median(values[m]), "g4")}</span></td>' if m in values else '<td class="absent">-</td>'
-                for m in CANONICAL_METRICS)
+                for m in headline)
             parts.append(f"<tr><td>{html.escape(law)}</td><td>{html.escape(task)}</td>{row}</tr>")
         parts.append("</table>")
     elif canonical:
-        parts.append(f'<h3 id="canonical-{index}">Retreat, excursion and straightness (medians over converged '
+        parts.append(f'<h3 id="canonical-{index}">Headline metrics (medians over converged '
                      'episodes)</h3><table><tr><th>group</th>' +
-                     "".join(f"<th>{m}</th>" for m in CANONICAL_METRICS) + "</tr>")
+                     "".join(f"<th>{html.escape(m)}</th>" for m in headline) + "</tr>")
         for i, g in canonical[:400]:
-            cells = "".join(
-                f"<td>{num(g[m]['median'], file_s, pointer('groups', i, m, 'median'))}</td>"
-                if isinstance(g.get(m), dict) and g[m].get("median") is not None else '<td class="absent">-</td>'
-                for m in CANONICAL_METRICS)
-            parts.append(f"<tr><td>{html.escape(g['key'])}</td>{cells}</tr>")
+            row = []
+            for m in headline:
+                stat, path = group_stat(g, m), stat_path(m)
+                row.append(f"<td>{num(stat['median'], file_s, pointer('groups', i, *path, 'median'))}</td>"
+                           if stat and isinstance(stat.get("median"), (int, float)) else '<td class="absent">-</td>')
+            parts.append(f"<tr><td>{html.escape(g['key'])}</td>{''.join(row)}</tr>")
         parts.append("</table>")
         if len(canonical) > 400:
             parts.append(f"<p>{len(canonical) - 400} more groups: summary.json has them.</p>")
@@ -577,9 +612,9 @@ def check_summary(summary):
         where = f"$.groups[{i}]"
         need_keys(g, where, key="str", controller="str", converged="int", recorded="int", success_rate="num",
                   success_rate_ci95="pair", perturbation="dict?")
-        for m in CANONICAL_METRICS:
-            if isinstance(g.get(m), dict):
-                need_keys(g[m], f"{where}.{m}", median="num?")
+        for m in headline_metrics([g]):
+            if group_stat(g, m) is not None:
+                need_keys(group_stat(g, m), f"{where}.{m}", median="num?")
     for i, e in enumerate(summary["episodes"]):
         need_keys(e, f"$.episodes[{i}]", id="str", group="str", converged="bool?", reason="str?", metrics="dict?",
                   law="str?", tags="dict?")
@@ -667,6 +702,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="servobench report")
     parser.add_argument("folders", nargs="+")
     parser.add_argument("--out", required=True)
+    parser.add_argument("--declarations", help="every declaration, as describe --json prints it (servobench passes it)")
     parser.add_argument("--max-courses", type=int, default=300, help="episodes whose course is inlined, per folder")
     parser.add_argument("--max-inline", type=int, default=5000,
                         help="episodes whose metrics are inlined for the drill-down, per folder")
@@ -677,6 +713,9 @@ def main(argv=None):
         print(f"servobench report: --out '{one_line(args.out)}' is a folder, not the page's file", file=sys.stderr)
         return 2
     try:
+        if args.declarations:
+            with open(args.declarations, encoding="utf-8") as f:
+                DECLARED.update(json.load(f))
         summaries, cards = [], []
         for folder in args.folders:
             summary, card = read_folder(folder)

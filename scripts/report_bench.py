@@ -2,7 +2,7 @@
 """How servobench report scales: a report over 10^5 episodes (issue: at most about 30 s to
 build, a page a browser opens). The folder is made up: a summary.json of the shape a sweep
 writes (servobench.summary/3: 100 groups of 1000 episodes each, every declared metric of a
-free-camera episode), no records (their courses are not inlined). It times the report's
+point scenario's episode, as describe --json declares them), no records (their courses are not inlined). It times the report's
 build, says the page's size, and loads the page in headless Chromium (--dump-dom), timed.
 
     /usr/bin/python3 scripts/report_bench.py SERVOBENCH [--episodes N] [--out FILE]
@@ -18,27 +18,36 @@ import subprocess
 import tempfile
 import time
 
-METRICS = ["camera_path_max_deviation", "camera_path_straightness", "cycles_to_converge", "final_feature_error_px",
-           "final_position_error_mm", "final_rotation_error_deg", "initial_feature_error_px", "iterations",
-           "max_camera_retreat_m", "max_condition", "max_feature_excursion_px", "path_length_m",
-           "peak_angular_velocity_radps", "peak_linear_velocity_mps", "pose_success_loose", "sim_time_s",
-           "time_to_converge_s"]
+def declared(servobench):
+    """Every declaration (describe --json): the made-up episodes measure what a free-camera
+    episode of the first point scenario's default law would, named as declared."""
+    out = subprocess.run([servobench, "describe", "--json"], capture_output=True, text=True, check=True).stdout
+    return json.loads(out)
 
 
-def made_up_summary(episodes, groups, rng):
+def made_up_summary(episodes, groups, rng, declarations):
+    # a twist-law scenario with headline metrics of the loop's, and its default law
+    scenario = next(s for s in declarations["scenarios"]
+                    if s["command"] == "twist" and s["default_controller"] and s["headline_metrics"]
+                    and not any(m.startswith("task.") for m in s["headline_metrics"]))
+    name, law = scenario["name"], scenario["default_controller"]
+    # every metric an episode records (the summary's group fields, such as its success rate, aside)
+    group_fields = {"success_rate"}
+    metrics_of = [m["name"] for m in declarations["metrics"]
+                  if not m["name"].startswith("task.") and m["name"] not in group_fields]
     per_group = episodes // groups
     out_groups, out_episodes = [], []
     for g in range(groups):
-        key = f"point_ibvs gains={0.01 * (g + 1):.2f} camera=mono calibration=exact"
+        key = f"{law} gains={0.01 * (g + 1):.2f} camera=mono calibration=exact"
         converged = 0
         for i in range(per_group):
             ok = rng.random() < 0.9
             converged += ok
-            metrics = {m: rng.lognormvariate(0, 1) for m in METRICS}
+            metrics = {m: rng.lognormvariate(0, 1) for m in metrics_of}
             out_episodes.append({"id": f"{g * per_group + i:016x}", "group": key, "seed": 1, "converged": ok,
                                  "reason": "converged" if ok else "timeout", "metrics": metrics})
-        stats = {m: {"median": 1.0, "q1": 0.5, "q3": 2.0, "n": converged} for m in METRICS}
-        out_groups.append({"key": key, "scenario": "free_camera", "controller": "point_ibvs",
+        stats = {m: {"median": 1.0, "q1": 0.5, "q3": 2.0, "n": converged} for m in metrics_of}
+        out_groups.append({"key": key, "scenario": name, "controller": law,
                            "parameters": {"gains": [0.01 * (g + 1)] * 6}, "settings": {"calibration": "exact"},
                            "perturbation": {}, "episodes": per_group, "recorded": per_group, "converged": converged,
                            "success_rate": converged / per_group, "success_rate_ci95": [0.0, 1.0],
@@ -59,7 +68,7 @@ def main():
         folder = os.path.join(work, "sweep")
         os.makedirs(folder)
         with open(os.path.join(folder, "summary.json"), "w") as f:
-            json.dump(made_up_summary(args.episodes, 100, random.Random(1)), f)
+            json.dump(made_up_summary(args.episodes, 100, random.Random(1), declared(args.servobench)), f)
         page = os.path.join(work, "report.html")
         start = time.perf_counter()
         subprocess.run([args.servobench, "report", folder, "--out", page], check=True, capture_output=True)

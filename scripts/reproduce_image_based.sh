@@ -29,5 +29,6 @@ for spec in image_based_poster_canonical image_based_poster_sampled image_based_
   "$servobench" sweep "$root/results/specs/$spec.json" --out "$work/$spec" --quiet
   sweeps+=("$work/$spec")
 done
-/usr/bin/python3 "$root/scripts/image_based_figures.py" "$out" "${sweeps[@]}"
+"$servobench" describe --json > "$work/declarations.json"
+/usr/bin/python3 "$root/scripts/image_based_figures.py" "$out" "$work/declarations.json" "${sweeps[@]}"
 echo "wrote $out ($(( $(date +%s) - start )) s)"

@@ -18,7 +18,7 @@ struct ReportCommand {
 [[maybe_unused]] const bool kRegistered = Subcommands().Register(
     {"report",
      "One self-contained HTML page of sweep folders: scorecard, success against condition, performance profiles, "
-     "retreat/excursion/straightness, comparison, a drill-down to each episode",
+     "the scenarios' headline metrics, comparison, a drill-down to each episode",
      [](CLI::App* command, SharedOptions&) -> SubcommandRun {
        auto c = std::make_shared<ReportCommand>();
        command->add_option("folders", c->folders, "sweep folders (their summary.json, scorecard.json)")->required();
@@ -34,7 +34,7 @@ struct ReportCommand {
          std::vector<std::string> args = c->folders;
          args.insert(args.end(), {"--out", c->out, "--max-courses", std::to_string(c->courses), "--max-inline",
                                   std::to_string(c->inline_episodes)});
-         return RunProjectScript("report.py", args);
+         return RunProjectScriptWithDeclarations("report.py", args);
        };
      }});
 

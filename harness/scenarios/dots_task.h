@@ -239,6 +239,11 @@ struct DotsScenarioTraits {
   static std::vector<SpecAxis> SpecAxes() { return {{"calibration", ExpandCalibrationAxis}}; }
   /// each point's image course per camera, the camera's path
   static std::vector<std::string> Figures() { return {"points"}; }
+  // how a point law's path went (Chaumette's canonical tasks: does the camera retreat, do
+  // the points leave the view, are the paths straight)
+  static std::vector<std::string> HeadlineMetrics() {
+    return {"max_camera_retreat_m", "max_feature_excursion_px", "camera_path_straightness"};
+  }
   /// --goal-pose, --start-pose, --canonical, --camera, --calibration, the sampled start's.
   static std::vector<FlagAlias> Flags();
   // the seed draws the calibration noise, and nothing else (the start has its own)

@@ -285,9 +285,16 @@ Next InspectionTask(head_task::HeadTask& t) {
   });
 }
 
-[[maybe_unused]] const bool kRegistered = Scenarios().Register(ScenarioEntryFor<head_task::HeadScenario<InspectionTask>>(
-    "inspection", "Pauli et al. §5: the grasped peg's face described and matched to a hole",
-    head_task::Concat(head_task::HeadCalibrationMetrics(), head_task::InspectionMetrics())));
+ScenarioEntry InspectionEntry() {
+  ScenarioEntry e = ScenarioEntryFor<head_task::HeadScenario<InspectionTask>>(
+      "inspection", "Pauli et al. §5: the grasped peg's face described and matched to a hole",
+      head_task::Concat(head_task::HeadCalibrationMetrics(), head_task::InspectionMetrics()));
+  // the paper's result: the right hole chosen, from a face seen square on
+  e.headline_metrics = {"task.chose_right_hole", "task.inspection_tilt_deg", "task.axis_angle_deg"};
+  return e;
+}
+
+[[maybe_unused]] const bool kRegistered = Scenarios().Register(InspectionEntry());
 
 }  // namespace
 

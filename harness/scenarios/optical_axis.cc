@@ -168,6 +168,8 @@ ScenarioEntry OpticalAxisEntry() {
       "optical_axis", "Pauli et al. §4: each head camera's optical axis from two servoed hand-tip points",
       OpticalAxisMetrics());
   e.figures.push_back("optical_axis");
+  // the paper's result: how far the estimated axis is from the true one
+  e.headline_metrics = {"task.axis_angle_deg", "task.axis_distance_mm"};
   return e;
 }
 

@@ -780,8 +780,16 @@ std::vector<MetricSpec> PegInHoleMetrics() {
   return Concat(Concat(head_task::HeadCalibrationMetrics(), head_task::InspectionMetrics()), m);
 }
 
-[[maybe_unused]] const bool kRegistered = Scenarios().Register(ScenarioEntryFor<head_task::HeadScenario<head_task::RunPegInHole>>(
-    "peg_in_hole", "Pauli et al. §6, §7: cylinder and cuboid aligned over their hole and inserted", PegInHoleMetrics()));
+ScenarioEntry PegInHoleEntry() {
+  ScenarioEntry e = ScenarioEntryFor<head_task::HeadScenario<head_task::RunPegInHole>>(
+      "peg_in_hole", "Pauli et al. §6, §7: cylinder and cuboid aligned over their hole and inserted", PegInHoleMetrics());
+  // the paper's result: inserted, and how well aligned before the descent
+  e.headline_metrics = {"task.inserted", "task.insert_depth_mm", "task.lateral_misalignment_mm",
+                        "task.angular_misalignment_deg"};
+  return e;
+}
+
+[[maybe_unused]] const bool kRegistered = Scenarios().Register(PegInHoleEntry());
 
 }  // namespace
 

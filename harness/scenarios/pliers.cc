@@ -147,6 +147,10 @@ class PliersScenario : public Scenario {
   static Observables ObservablesOf(const Params&) { return {2, 2, true, false}; }
   // Cervera et al.'s Fig. 6/7: the blobs' errors, the twist, the image and tool paths
   static std::vector<std::string> Figures() { return {"oriented_blobs"}; }
+  // Cervera et al.'s comparison of the 2D and 3D laws: the image paths' straightness
+  static std::vector<std::string> HeadlineMetrics() {
+    return {"image_straightness", "image_max_deviation", "final_position_error_mm", "final_rotation_error_deg"};
+  }
 
   PliersScenario(const EpisodeConfig& config, const Params& params) : config_(config), params_(params) {}
   Next Initialize(ServoLoop& loop) override;

@@ -50,6 +50,12 @@ TEST(DescribeJsonTest, EveryDeclarationIsData) {
   }
   EXPECT_TRUE(metrics.count("final_position_error_mm"));
   EXPECT_TRUE(metrics.count("task.lateral_misalignment_mm"));
+  // every scenario's headline metrics are declared ones; none declared: its own task metrics
+  for (const json& s : all["scenarios"]) {
+    EXPECT_FALSE(s["headline_metrics"].empty()) << s["name"];
+    for (const json& m : s["headline_metrics"]) EXPECT_TRUE(metrics.count(m.get<std::string>())) << s["name"] << " " << m;
+    if (s["name"] == "free_camera") EXPECT_EQ(s["headline_metrics"][0], "max_camera_retreat_m");
+  }
   for (const json& l : all["laws"]) {
     if (l["name"] == "photometric") EXPECT_TRUE(l["needs"]["images"].get<bool>());
   }

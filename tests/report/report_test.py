@@ -81,9 +81,14 @@ def check_numbers(dom, files):
         text = text.strip()
         document = files[attrs["data-file"]]
         if attrs.get("data-query") == "median":
-            values = [e["metrics"][attrs["data-metric"]] for e in document["episodes"]
+            name = attrs["data-metric"]   # a scenario's own metric ("task.x") is in the task block
+
+            def measured(e):
+                m = e["metrics"]
+                return m.get("task", {}).get(name[5:]) if name.startswith("task.") else m.get(name)
+            values = [measured(e) for e in document["episodes"]
                       if e.get("law") == attrs["data-law"] and e.get("tags", {}).get("task") == attrs["data-task"]
-                      and e.get("converged") and isinstance(e["metrics"].get(attrs["data-metric"]), (int, float))]
+                      and e.get("converged") and isinstance(measured(e), (int, float))]
             value = statistics.median(values)
         else:
             value = resolve(document, attrs["data-src"])
