@@ -34,6 +34,15 @@ void LargestErrors(const Measurement& m, double* px, double* deg) {
   }
 }
 
+const char* UnitName(FeatureUnit unit) {
+  switch (unit) {
+    case FeatureUnit::kPixel: return "px";
+    case FeatureUnit::kDegree: return "deg";
+    case FeatureUnit::kOther: break;
+  }
+  return "other";
+}
+
 // a step that commands no motion (of the same kind and size as s)
 LawStep Stopped(const LawStep& s) {
   LawStep stopped = s;
@@ -256,6 +265,13 @@ MaybeEnd ServoLoop::ObserveCycle() {
       Outcome<Measurement> observed = r.phase->Observe();
       if (!observed.ok()) return observed.end();   // its detail says where
       r.last_seen = std::move(observed.value());
+      // what each phase's trace rows hold (the image features' unit, component by
+      // component), once a phase: a figure labels them from this, not from the scenario
+      if (r.k == 0) {
+        Json units = Json::array();
+        for (const FeatureUnit u : r.last_seen.units) units.push_back(UnitName(u));
+        record_.details["features"][r.phase->name().empty() ? "servo" : r.phase->name()] = {{"units", units}};
+      }
     } catch (const std::domain_error& e) {   // geometry's: e.g. a point projected from behind a camera
       return EpisodeEnd{"features_lost", r.prefix + e.what()};
     }

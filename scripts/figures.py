@@ -133,19 +133,36 @@ def figures_of(run):
     return figures if isinstance(figures, list) and figures else ["generic"]
 
 
+def units_of(run, cycle):
+    """The units of a trace row's image features, as its phase's record says ("features":
+    px, deg or other per component), or None where the record does not say."""
+    phase = cycle.get("phase") or "servo"
+    return ((run.get("features") or {}).get(phase) or {}).get("units")
+
+
 def generic_figure(run, path):
-    """Any scenario's run: each feature error against the cycle, and the tool's path."""
+    """Any scenario's run: each feature error against the cycle, one panel per unit the
+    record declares its features in (one panel where it declares none), and the tool's path."""
     trace = run["trace"]
-    k = [c["k"] for c in trace]
     fig = plt.figure(figsize=(11, 4.2))
     fig.suptitle(f"{run['config']['scenario']}, {run['config']['controller']['name']}: "
-                 f"{run['metrics']['reason']} after {len(run['trace'])} cycles", fontsize=10)
-    ax = fig.add_subplot(1, 2, 1)
-    for i, e in enumerate(columns([c for c in trace if c.get("image_error")], "image_error")):
-        ax.plot(k[:len(e)], e, lw=1, color=f"C{i % 10}")
-    ax.set_title("feature errors against the goal (the scenario's units)", fontsize=9)
-    ax.set_xlabel("iteration")
-    ax = fig.add_subplot(1, 2, 2, projection="3d")
+                 f"{run['metrics']['reason']} after {len(run['trace'])} cycles" +
+                 ("\n" + ", ".join(headline(run)) if headline(run) else ""), fontsize=10)
+    # (unit → component → [(k, error)]), each row by its own phase's units
+    series = {}
+    for c in trace:
+        units = units_of(run, c)
+        for i, e in enumerate(c.get("image_error") or []):
+            unit = units[i] if units and i < len(units) else "the scenario's units"
+            series.setdefault(unit, {}).setdefault(i, []).append((c["k"], e))
+    panels = max(1, len(series))
+    for p_i, (unit, by_component) in enumerate(sorted(series.items())):
+        ax = fig.add_subplot(1, panels + 1, p_i + 1)
+        for i, points in sorted(by_component.items()):
+            ax.plot([q[0] for q in points], [q[1] for q in points], lw=1, color=f"C{i % 10}")
+        ax.set_title(f"feature errors against the goal ({unit})", fontsize=9)
+        ax.set_xlabel("iteration")
+    ax = fig.add_subplot(1, panels + 1, panels + 1, projection="3d")
     p = columns(trace, "p_WE")
     ax.plot(p[0], p[1], p[2], lw=1.5)
     ax.set_title("tool path (m, world)", fontsize=9)

@@ -68,6 +68,13 @@ TEST(RunCliTest, WritesARecordWithMetadataMetricsTraceAndAVideo) {
   EXPECT_EQ(j["figures"], nlohmann::json::array({"oriented_blobs"}));
   EXPECT_EQ(j["observed"]["cameras"], 2);
   EXPECT_EQ(j["observed"]["points"], 2);
+  // and its features' units, component by component (u, v in px, θ in deg per blob)
+  const nlohmann::json units = j["features"]["servo"]["units"];
+  ASSERT_EQ(units.size(), 12u) << j["features"].dump();
+  EXPECT_EQ(units[0], "px");
+  EXPECT_EQ(units[1], "px");
+  EXPECT_EQ(units[2], "deg");
+  EXPECT_EQ(j["headline_metrics"][0], "image_straightness");
   nlohmann::json undeclared = j;   // a scenario that declares none: the generic figure
   undeclared.erase("figures");
   std::ofstream(dir / "undeclared.json") << undeclared.dump();
