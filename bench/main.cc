@@ -85,6 +85,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "servobench: the command line cannot be built: %s (a plug-in's flag?)\n",
                  servobench::PrintableText(e.what()).c_str());
     return kExitUsage;
+  } catch (const servobench::UsageError& e) {   // a flag under a name another already has
+    std::fprintf(stderr, "servobench: the command line cannot be built: %s\n", servobench::PrintableText(e.what()).c_str());
+    return kExitUsage;
   }
   try {
     app.parse(argc, argv);

@@ -58,6 +58,13 @@ std::vector<FlagAlias> RunFlags() {
   std::map<std::string, std::string> owners;   // a flag's help says whose it is
   auto add = [&](const std::vector<FlagAlias>& flags, const std::string& owner) {
     for (const FlagAlias& f : flags) {
+      // laws share a flag by sharing its alias (TwistLawParams' --gain); another flag under
+      // a name already taken (a plug-in's --rate) would be lost to the first: refused
+      const auto taken = std::find_if(all.begin(), all.end(), [&](const FlagAlias& a) { return a.name == f.name; });
+      if (taken != all.end() && (taken->help != f.help || taken->arity != f.arity)) {
+        throw UsageError("the flag " + f.name + " of " + (owner.empty() ? "the episode" : owner) +
+                         " is taken: it already means \"" + taken->help + "\"");
+      }
       if (!owners.count(f.name)) all.push_back(f);
       std::string& of = owners[f.name];
       if (!owner.empty()) of += (of.empty() ? "" : ", ") + owner;

@@ -123,7 +123,7 @@ add_test(NAME soak.ExternalControllersLeaveNothingBehind
 set_tests_properties(soak.ExternalControllersLeaveNothingBehind PROPERTIES TIMEOUT 400)
 
 # plug-ins for the --plugin tests: symbols resolve against the servobench executable
-set(test_plugin_kinds good wrong_abi clash not_a_plugin exits)
+set(test_plugin_kinds good wrong_abi clash not_a_plugin exits flag_clash)
 foreach(kind IN LISTS test_plugin_kinds)
   list(FIND test_plugin_kinds ${kind} index)
   math(EXPR number "${index} + 1")

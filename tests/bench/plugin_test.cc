@@ -101,7 +101,9 @@ TEST(PluginTest, BrokenPluginsAreOneLineAndExitTwo) {
            {(dir / "spec.json").string(), "plugin '"},   // not a shared library: dlopen's own words
            {Plugin("not_a_plugin"), "not a servobench plug-in"},
            {Plugin("wrong_abi"), std::string("was built for plug-in ABI 1001, this servobench has ABI ") + std::to_string(servobench::kPluginAbiVersion)},
-           {Plugin("clash"), "registered twice"}}) {
+           {Plugin("clash"), "registered twice"},
+           // a law's flag under a name the episode's flags have: refused, not silently lost
+           {Plugin("flag_clash"), "the flag --rate of test_plugin_flag_clash is taken: it already means"}}) {
     const Result r = Servobench(sweep + " --plugin " + plugin);
     EXPECT_EQ(r.exit_code, 2) << plugin << ": " << r.err;
     EXPECT_NE(r.err.find(message), std::string::npos) << plugin << ": " << r.err;
