@@ -1,6 +1,5 @@
 #include "bench/describe_command.h"
 
-#include <algorithm>
 #include <cstdio>
 #include <vector>
 
@@ -99,19 +98,6 @@ void ListLaws(const Registry& registry, const char* kind, std::string* out) {
   for (const auto& law : registry.entries()) out->append("  " + law.name + ": " + law.description + "\n");
 }
 
-const char* StageName(ImageStage stage) {
-  switch (stage) {
-    case ImageStage::kScene: return "scene";
-    case ImageStage::kMotion: return "motion";
-    case ImageStage::kOptics: return "optics";
-    case ImageStage::kExposure: return "exposure";
-    case ImageStage::kSensor: return "sensor";
-    case ImageStage::kOcclusion: return "occlusion";
-    case ImageStage::kEncoding: return "encoding";
-  }
-  return "";
-}
-
 constexpr const char* kImagePerturbationPrefix = "episode.perturbation.image.";
 
 std::vector<ParameterDoc> Prefixed(std::vector<ParameterDoc> parameters, const std::string& prefix) {
@@ -147,7 +133,7 @@ nlohmann::json Declarations() {
   for (const ImagePerturbationEntry& e : ImagePerturbations().entries()) {
     image_perturbations.push_back({{"name", e.name},
                                    {"description", e.description},
-                                   {"stage", StageName(e.stage)},
+                                   {"stage", ImageStageName(e.stage)},
                                    {"parameters", ParametersJson(Prefixed(e.parameters, kImagePerturbationPrefix))}});
   }
   return {{"scenarios", scenarios},
@@ -165,10 +151,7 @@ std::string RegistryOverview() {
   ListLaws(Controllers(), "twist laws", &out);
   ListLaws(TcpServoLaws(), "TCP-increment laws", &out);
   out += "image perturbations (episode.perturbation.image, in the order they act):\n";
-  std::vector<const ImagePerturbationEntry*> chain;
-  for (const ImagePerturbationEntry& e : ImagePerturbations().entries()) chain.push_back(&e);
-  std::stable_sort(chain.begin(), chain.end(), [](const auto* a, const auto* b) { return a->stage < b->stage; });
-  for (const ImagePerturbationEntry* e : chain) out += "  " + e->name + " (" + StageName(e->stage) + "): " + e->description + "\n";
+  for (const ImagePerturbationEntry* e : ImagePerturbations().Chain()) out += "  " + e->name + " (" + ImageStageName(e->stage) + "): " + e->description + "\n";
   out += "servobench describe NAME lists a scenario's, a law's or a perturbation's parameters and metrics";
   return out;
 }
@@ -232,7 +215,7 @@ void RunDescribeCommand(const std::string& name, bool as_json) {
   found |= DescribeLaw(TcpServoLaws(), name, "TCP-increment law");
   if (ImagePerturbations().Has(name)) {
     const ImagePerturbationEntry& e = ImagePerturbations().Find(name);
-    std::printf("image perturbation %s (%s): %s\n", e.name.c_str(), StageName(e.stage), e.description.c_str());
+    std::printf("image perturbation %s (%s): %s\n", e.name.c_str(), ImageStageName(e.stage), e.description.c_str());
     PrintParameters(kImagePerturbationPrefix, e.parameters);
     found = true;
   }

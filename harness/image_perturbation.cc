@@ -12,6 +12,19 @@ std::mt19937_64 EpisodeStream(uint64_t seed, const char (&tag)[5]) {
   return std::mt19937_64(seq);
 }
 
+const char* ImageStageName(ImageStage stage) {
+  switch (stage) {
+    case ImageStage::kScene: return "scene";
+    case ImageStage::kMotion: return "motion";
+    case ImageStage::kOptics: return "optics";
+    case ImageStage::kExposure: return "exposure";
+    case ImageStage::kSensor: return "sensor";
+    case ImageStage::kOcclusion: return "occlusion";
+    case ImageStage::kEncoding: return "encoding";
+  }
+  return "";
+}
+
 bool ImagePerturbationRegistry::Register(ImagePerturbationEntry entry) {
   for (auto it = entry.defaults.begin(); it != entry.defaults.end(); ++it) {
     if (const ImagePerturbationEntry* other = Owner(it.key())) {
@@ -27,6 +40,14 @@ const ImagePerturbationEntry* ImagePerturbationRegistry::Owner(const std::string
     if (e.defaults.contains(field)) return &e;
   }
   return nullptr;
+}
+
+std::vector<const ImagePerturbationEntry*> ImagePerturbationRegistry::Chain() const {
+  std::vector<const ImagePerturbationEntry*> chain;
+  for (const ImagePerturbationEntry& e : entries()) chain.push_back(&e);
+  // entries are in name order: a stable sort keeps it within a stage
+  std::stable_sort(chain.begin(), chain.end(), [](const auto* a, const auto* b) { return a->stage < b->stage; });
+  return chain;
 }
 
 ImagePerturbationRegistry& ImagePerturbations() {
@@ -105,14 +126,11 @@ bool ImagePerturbationConfig::DrawsFromSeed() const {
 }
 
 std::vector<std::unique_ptr<ImageEffect>> ImagePerturbationConfig::Make(uint64_t seed) const {
-  std::vector<const ImagePerturbationEntry*> active;
-  for (const ImagePerturbationEntry& e : ImagePerturbations().entries()) {
-    if (e.active(ParamsOf(e))) active.push_back(&e);
-  }
-  // entries are in name order: a stable sort keeps it within a stage
-  std::stable_sort(active.begin(), active.end(), [](const auto* a, const auto* b) { return a->stage < b->stage; });
   std::vector<std::unique_ptr<ImageEffect>> effects;
-  for (const ImagePerturbationEntry* e : active) effects.push_back(e->make(ParamsOf(*e), seed));
+  for (const ImagePerturbationEntry* e : ImagePerturbations().Chain()) {
+    const Json params = ParamsOf(*e);
+    if (e->active(params)) effects.push_back(e->make(params, seed));
+  }
   return effects;
 }
 

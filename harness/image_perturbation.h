@@ -50,6 +50,9 @@ enum class ImageStage {
   kEncoding,   // compression on the way to the law
 };
 
+/// The stage's name, as describe prints it ("optics").
+const char* ImageStageName(ImageStage stage);
+
 /// What a perturbation may ask of the image it is given.
 struct ImageContext {
   int camera_id = -1;
@@ -123,6 +126,8 @@ class ImagePerturbationRegistry : public Registry<ImagePerturbationEntry> {
   bool Register(ImagePerturbationEntry entry);
   /// The entry a field of perturbation.image belongs to, or nullptr.
   const ImagePerturbationEntry* Owner(const std::string& field) const;
+  /// Every entry in the imaging chain's order: by stage, by name within one.
+  std::vector<const ImagePerturbationEntry*> Chain() const;
 };
 
 /// Every image perturbation, each registered from its own file (a test's too).
